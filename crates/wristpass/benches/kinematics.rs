@@ -1,0 +1,3 @@
+//! Kinematics benchmarks (work in progress).
+
+fn main() {}

@@ -1,0 +1,21 @@
+//! # wristpass
+//!
+//! Real-time management of wrist singularities for six-axis anthropomorphic robots with a spherical wrist,
+//! after C. Guarino Lo Bianco and M. Raineri, *"An experimentally validated technique for the real-time
+//! management of wrist singularities in non-redundant anthropomorphic manipulators"*.
+//!
+//! The crate is `no_std` (disable the default `std` feature) and never allocates. Its three parts follow the
+//! data flow of one control sample:
+//!
+//! * [`kinematics`]: the robot model of the paper's Table I, forward / closed-form inverse kinematics,
+//!   analytic Jacobian, bias acceleration `J̇q̇`, manipulability ellipsoid.
+//! * [`trajectory`]: on-the-fly operational-space trajectories (paths, orientation, time laws, sampler).
+//! * [`sas`]: the Singularity Avoidance System of the paper's Fig. 4.
+#![cfg_attr(not(feature = "std"), no_std)]
+#![deny(missing_docs)]
+
+pub mod kinematics;
+pub mod math;
+pub mod sas;
+pub mod tolerances;
+pub mod trajectory;

@@ -1,0 +1,122 @@
+//! Equivalent bound evaluator (paper Fig. 4, eqs. 20–21; spec §4.6): turns the joint bounds (18)–(19)
+//! into intervals on θ̃̇ and θ̃̈, and (our addition) into an exact interval on the filter's acceleration for
+//! the sampled joint positions.
+
+use nalgebra::{Cholesky, Matrix6, Vector3, Vector6};
+
+use super::config::JointBounds;
+use super::filter::FilterBounds;
+use crate::kinematics::{Joints, Robot};
+use crate::math::abs;
+
+/// Intervals are clamped to ±this (rad/s, rad/s²) so that ill-conditioned Jacobians never give ±∞.
+pub const INTERVAL_CLAMP: f64 = 1e3;
+/// |gᵢ| below this: joint i does not depend on θ (no constraint if it is within bounds).
+const G_NEGLIGIBLE: f64 = 1e-12;
+/// Damping λ of the fallback least-squares solve at a singular Jacobian.
+const FALLBACK_DAMPING: f64 = 1e-3;
+
+/// Affine joint-rate model of one sample: q̇ = q̇0 + g·θ̃̇, q̈ = h + g·θ̃̈.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointRateModel {
+    /// q̇0 = J⁻¹[v; ω] (rad/s).
+    pub qd0: Joints,
+    /// g = J⁻¹[0; k₀] (rad per rad).
+    pub g: Joints,
+    /// h = J⁻¹([a; α + θ̃̇ (ω × k₀)] − J̇q̇) (rad/s²).
+    pub h: Joints,
+    /// True when the Jacobian was singular and a damped least-squares solve was used.
+    pub singular: bool,
+}
+
+fn solve(robot_axes: &crate::kinematics::Axes, rhs: &Vector6<f64>, singular: &mut bool) -> Vector6<f64> {
+    match Robot::solve_decoupled(robot_axes, rhs) {
+        Ok(x) => x,
+        Err(_) => {
+            *singular = true;
+            let j: Matrix6<f64> = Robot::jacobian_from_axes(robot_axes);
+            let jjt = j * j.transpose() + Matrix6::identity() * (FALLBACK_DAMPING * FALLBACK_DAMPING);
+            match Cholesky::new(jjt) {
+                Some(ch) => j.transpose() * ch.solve(rhs),
+                None => Vector6::zeros(),
+            }
+        }
+    }
+}
+
+/// Builds the affine model at configuration `q` for the nominal twist `[v; ω]`, acceleration `[a; α]`,
+/// base-frame axis `axis_world` and current θ̃̇ (spec §4.6).
+pub fn joint_rate_model(
+    robot: &Robot,
+    q: &Joints,
+    velocity: &Vector3<f64>,
+    angular_velocity: &Vector3<f64>,
+    acceleration: &Vector3<f64>,
+    angular_acceleration: &Vector3<f64>,
+    axis_world: &Vector3<f64>,
+    theta_rate: f64,
+) -> JointRateModel {
+    let ax = robot.axes(q);
+    let mut singular = false;
+    let twist = Vector6::new(velocity.x, velocity.y, velocity.z, angular_velocity.x, angular_velocity.y, angular_velocity.z);
+    let qd0 = solve(&ax, &twist, &mut singular);
+    let g = solve(&ax, &Vector6::new(0.0, 0.0, 0.0, axis_world.x, axis_world.y, axis_world.z), &mut singular);
+    let qd = qd0 + g * theta_rate;
+    let bias = Robot::bias_from_axes(&ax, &qd);
+    let alpha = angular_acceleration + angular_velocity.cross(axis_world) * theta_rate;
+    let rhs = Vector6::new(acceleration.x, acceleration.y, acceleration.z, alpha.x, alpha.y, alpha.z) - bias;
+    let h = solve(&ax, &rhs, &mut singular);
+    JointRateModel { qd0, g, h, singular }
+}
+
+/// Intersection over the joints of `lo·μ ≤ base_i + g_i·x ≤ hi·μ`, as an interval on x (may be empty).
+pub fn interval(base: &Joints, g: &Joints, lo: &[f64; 6], hi: &[f64; 6], margin: f64) -> (f64, f64) {
+    let (mut lower, mut upper) = (-INTERVAL_CLAMP, INTERVAL_CLAMP);
+    for i in 0..6 {
+        let (l, u) = (lo[i] * margin - base[i], hi[i] * margin - base[i]);
+        if abs(g[i]) < G_NEGLIGIBLE {
+            if l > 0.0 || u < 0.0 {
+                return (INTERVAL_CLAMP, -INTERVAL_CLAMP);
+            }
+            continue;
+        }
+        let (a, b) = if g[i] > 0.0 { (l / g[i], u / g[i]) } else { (u / g[i], l / g[i]) };
+        lower = lower.max(a);
+        upper = upper.min(b);
+    }
+    (lower.clamp(-INTERVAL_CLAMP, INTERVAL_CLAMP), upper.clamp(-INTERVAL_CLAMP, INTERVAL_CLAMP))
+}
+
+/// The filter bounds [θ̇⁻, θ̇⁺], [θ̈⁻, θ̈⁺] of eqs. 20–21 from the affine model and the joint bounds.
+pub fn equivalent_bounds(model: &JointRateModel, bounds: &JointBounds, margin: f64) -> FilterBounds {
+    let (velocity_min, velocity_max) = interval(&model.qd0, &model.g, &bounds.velocity_min, &bounds.velocity_max, margin);
+    let (acceleration_min, acceleration_max) =
+        interval(&model.h, &model.g, &bounds.acceleration_min, &bounds.acceleration_max, margin);
+    FilterBounds { velocity_min, velocity_max, acceleration_min, acceleration_max }
+}
+
+/// Minimises a convex function of one variable on [`lower`, `upper`] by golden-section search (bounded
+/// work: 80 iterations, interval shrinks by 0.618⁸⁰). Used for the minimax fallback of spec §4.5.2 step 7.
+pub fn minimize_convex(f: impl Fn(f64) -> f64, lower: f64, upper: f64) -> f64 {
+    const G: f64 = 0.618_033_988_749_894_8;
+    let (mut a, mut b) = (lower, upper);
+    let mut c = b - G * (b - a);
+    let mut d = a + G * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..80 {
+        if fc <= fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - G * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + G * (b - a);
+            fd = f(d);
+        }
+    }
+    0.5 * (a + b)
+}

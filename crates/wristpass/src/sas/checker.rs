@@ -1,0 +1,117 @@
+//! The strict feasibility checker of the evaluation protocol §5.4, as a streaming, allocation-free
+//! object: backward differences of the commanded joint positions, no tolerance beyond floating-point
+//! noise ([`STRICT_BOUND_RATIO`]).
+
+use super::config::JointBounds;
+use crate::kinematics::Joints;
+use crate::tolerances::STRICT_BOUND_RATIO;
+
+/// The first violation found, if any.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Violation {
+    /// |q̇ᵢ| above its bound at sample `k`.
+    Velocity {
+        /// Sample index.
+        k: usize,
+        /// Joint, 1..=6.
+        joint: usize,
+        /// Backward-difference velocity (rad/s).
+        value: f64,
+    },
+    /// |q̈ᵢ| above its bound at sample `k`.
+    Acceleration {
+        /// Sample index.
+        k: usize,
+        /// Joint, 1..=6.
+        joint: usize,
+        /// Second backward difference (rad/s²).
+        value: f64,
+    },
+}
+
+/// Streaming strict checker: push every commanded q_k in order.
+#[derive(Clone, Copy, Debug)]
+pub struct StrictChecker {
+    bounds: JointBounds,
+    sample_time: f64,
+    q1: Joints,
+    q2: Joints,
+    count: usize,
+    /// Largest |q̇ᵢ|/bound over joints and samples so far.
+    pub peak_velocity_ratio: f64,
+    /// Largest |q̈ᵢ|/bound over joints and samples so far.
+    pub peak_acceleration_ratio: f64,
+    /// The first violation, if any.
+    pub first_violation: Option<Violation>,
+}
+
+impl StrictChecker {
+    /// A checker for `bounds` at sample time `sample_time` (s).
+    pub fn new(bounds: JointBounds, sample_time: f64) -> Self {
+        Self {
+            bounds,
+            sample_time,
+            q1: Joints::zeros(),
+            q2: Joints::zeros(),
+            count: 0,
+            peak_velocity_ratio: 0.0,
+            peak_acceleration_ratio: 0.0,
+            first_violation: None,
+        }
+    }
+
+    /// Starts from a known history (the last two commanded positions, newest first), e.g. to check a
+    /// continuation; `count` is the number of samples already seen (≥ 2 for both to be used).
+    pub fn with_history(mut self, newest: Joints, previous: Joints, count: usize) -> Self {
+        self.q1 = newest;
+        self.q2 = previous;
+        self.count = count;
+        self
+    }
+
+    fn ratio(value: f64, lo: f64, hi: f64) -> f64 {
+        if value >= 0.0 {
+            value / hi
+        } else {
+            value / lo
+        }
+    }
+
+    /// Adds q_k; returns false once any violation has been seen.
+    pub fn push(&mut self, q: &Joints) -> bool {
+        let k = self.count;
+        let t = self.sample_time;
+        if k >= 1 {
+            for i in 0..6 {
+                let v = (q[i] - self.q1[i]) / t;
+                let r = Self::ratio(v, self.bounds.velocity_min[i], self.bounds.velocity_max[i]);
+                self.peak_velocity_ratio = self.peak_velocity_ratio.max(r);
+                if !(r <= 1.0 + STRICT_BOUND_RATIO) && self.first_violation.is_none() {
+                    self.first_violation = Some(Violation::Velocity { k, joint: i + 1, value: v });
+                }
+                if k >= 2 {
+                    let a = (q[i] - 2.0 * self.q1[i] + self.q2[i]) / (t * t);
+                    let r = Self::ratio(a, self.bounds.acceleration_min[i], self.bounds.acceleration_max[i]);
+                    self.peak_acceleration_ratio = self.peak_acceleration_ratio.max(r);
+                    if !(r <= 1.0 + STRICT_BOUND_RATIO) && self.first_violation.is_none() {
+                        self.first_violation = Some(Violation::Acceleration { k, joint: i + 1, value: a });
+                    }
+                }
+            }
+        }
+        self.q2 = self.q1;
+        self.q1 = *q;
+        self.count += 1;
+        self.first_violation.is_none()
+    }
+
+    /// Samples seen.
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// True while no violation has been seen.
+    pub fn feasible(&self) -> bool {
+        self.first_violation.is_none()
+    }
+}

@@ -1,0 +1,315 @@
+//! Configuration of the SAS: every coefficient of the paper's laws (eqs. 23–26) and every choice the
+//! paper leaves open (spec §8), with the paper's values as defaults.
+
+use core::fmt;
+
+use super::filter::FilterLaw;
+use crate::math::abs;
+
+/// Rotation-angle law, paper eqs. (23)–(24):
+/// `θ̄ = a + b·min(|q5′(s*)|, c)`, `θ = θ̄0 + (θ̄ − θ̄0)·‖v_T‖ / v_ref`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThetaLaw {
+    /// a (rad), eq. 23. Paper: 0.0147.
+    pub a: f64,
+    /// b (rad per rad/m), eq. 23. Paper: 0.1033.
+    pub b: f64,
+    /// c (rad/m), saturation of |q5′|, eq. 23. Paper: 1.6.
+    pub c: f64,
+    /// θ̄0 (rad), the angle at zero speed, eq. 24. Paper: 0.009.
+    pub theta0: f64,
+    /// v_ref (m/s), the tuning speed, eq. 24. Paper: 0.4.
+    pub reference_speed: f64,
+}
+
+impl Default for ThetaLaw {
+    fn default() -> Self {
+        Self { a: 0.0147, b: 0.1033, c: 1.6, theta0: 0.009, reference_speed: 0.4 }
+    }
+}
+
+impl ThetaLaw {
+    /// θ̄(|q5′|) of eq. 23 (rad); `q5_slope` = |q5′(s*)| (rad/m).
+    pub fn theta_bar(&self, q5_slope: f64) -> f64 {
+        self.a + self.b * abs(q5_slope).min(self.c)
+    }
+
+    /// θ of eq. 24 (rad) at tool speed `speed` (m/s).
+    pub fn theta(&self, q5_slope: f64, speed: f64) -> f64 {
+        self.theta0 + (self.theta_bar(q5_slope) - self.theta0) * abs(speed) / self.reference_speed
+    }
+}
+
+/// Activation-distance law, paper eqs. (25)–(26):
+/// `d̄ = d0 + d1·‖v_T‖ / v_ref`, `d_a = (d̄|q5′| + k − q̄ d̄) / (|q5′| − q̄)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActivationLaw {
+    /// k (m·rad/m), the hyperbola's shape, eq. 25. Paper: 0.1.
+    pub k: f64,
+    /// d0 (m), eq. 26. Paper: −0.027.
+    pub d0: f64,
+    /// d1 (m), eq. 26. Paper: 0.147.
+    pub d1: f64,
+    /// q̄ (rad/m), horizontal shift, eq. 25; must be negative. Paper: −0.8.
+    pub q_bar: f64,
+    /// v_ref (m/s), eq. 26. Paper: 0.4.
+    pub reference_speed: f64,
+}
+
+impl Default for ActivationLaw {
+    fn default() -> Self {
+        Self { k: 0.1, d0: -0.027, d1: 0.147, q_bar: -0.8, reference_speed: 0.4 }
+    }
+}
+
+impl ActivationLaw {
+    /// d̄ of eq. 26 (m).
+    pub fn d_bar(&self, speed: f64) -> f64 {
+        self.d0 + self.d1 * abs(speed) / self.reference_speed
+    }
+
+    /// d_a of eq. 25 (m), the half-width of the activation window.
+    pub fn activation_distance(&self, q5_slope: f64, speed: f64) -> f64 {
+        let d_bar = self.d_bar(speed);
+        let x = abs(q5_slope);
+        (d_bar * x + self.k - self.q_bar * d_bar) / (x - self.q_bar)
+    }
+}
+
+/// Singularity detector settings (spec §4.1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DetectorConfig {
+    /// Sampling step Δs along the path (m). Spec: 1 mm.
+    pub step: f64,
+    /// Only minima of |q5| below this are singularities to manage (rad). Spec: 0.2.
+    pub threshold: f64,
+    /// δ: s* = s_sing − δ (m). Spec: 10 mm.
+    pub delta: f64,
+    /// h of the central difference for q5′(s*) (m). Spec: 1e-4.
+    pub slope_step: f64,
+    /// Golden-section refinement tolerance on s_sing (m). Spec: 1e-7.
+    pub refine_tolerance: f64,
+}
+
+impl Default for DetectorConfig {
+    fn default() -> Self {
+        Self { step: 1e-3, threshold: 0.2, delta: 0.010, slope_step: 1e-4, refine_tolerance: 1e-7 }
+    }
+}
+
+/// Which equivalent bound evaluator feeds the filter (spec §4.6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum BoundEvaluation {
+    /// The spec's continuous-time evaluator only (instantaneous J⁻¹, margin μ).
+    Continuous,
+    /// The continuous evaluator for the filter, then the filter's acceleration clamped to the interval that
+    /// keeps the *sampled* joint positions' backward differences inside the bounds (what a drive and the
+    /// strict checker see). See `docs/sas.md`.
+    #[default]
+    ContinuousThenDiscrete,
+}
+
+/// What the SAS does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SasMode {
+    /// The paper's SAS: fitted laws, one axis, one angle, one window.
+    #[default]
+    Paper,
+    /// Plain IK with continuity (no orientation change): the baseline.
+    Bypass,
+}
+
+/// Every setting of the SAS. `Default` gives the paper's values and the spec's choices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SasConfig {
+    /// Sample time T (s). Paper: 2 ms.
+    pub sample_time: f64,
+    /// Largest allowed orientation deviation θ (rad); θ from eq. 24 is capped to it. Paper: 0.18.
+    pub max_deviation: f64,
+    /// Eqs. 23–24.
+    pub theta_law: ThetaLaw,
+    /// Eqs. 25–26.
+    pub activation_law: ActivationLaw,
+    /// γ (rad): the rotation axis is the ellipsoid axis ᵀẑ5(s*) turned by γ about ᵀẑ6 (spec §4.2).
+    /// Paper: 0.8–0.9; default 0.85.
+    pub gamma: f64,
+    /// Safety margin μ ∈ (0, 1] on the joint bounds in the continuous evaluator (spec §4.6). Default 0.97.
+    pub margin: f64,
+    /// Margin on the joint bounds used by the discrete clamp (dimensionless, ∈ (0, 1]). Default 0.999.
+    pub discrete_margin: f64,
+    /// Detector settings.
+    pub detector: DetectorConfig,
+    /// Filter law (spec §4.5).
+    pub filter_law: FilterLaw,
+    /// Bound evaluator.
+    pub bound_evaluation: BoundEvaluation,
+    /// Mode.
+    pub mode: SasMode,
+}
+
+impl Default for SasConfig {
+    fn default() -> Self {
+        Self {
+            sample_time: 0.002,
+            max_deviation: 0.18,
+            theta_law: ThetaLaw::default(),
+            activation_law: ActivationLaw::default(),
+            gamma: 0.85,
+            margin: 0.97,
+            discrete_margin: 0.999,
+            detector: DetectorConfig::default(),
+            filter_law: FilterLaw::default(),
+            bound_evaluation: BoundEvaluation::default(),
+            mode: SasMode::default(),
+        }
+    }
+}
+
+/// A configuration or bound that cannot be used, naming the field and value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ConfigError {
+    /// Not a finite number.
+    NonFinite {
+        /// Field, e.g. `"theta_law.b"`.
+        field: &'static str,
+        /// Value given.
+        value: f64,
+    },
+    /// Outside its valid range.
+    OutOfRange {
+        /// Field.
+        field: &'static str,
+        /// Value given.
+        value: f64,
+        /// The valid range, in words.
+        expected: &'static str,
+    },
+    /// A joint's lower bound is not below its upper bound (velocity or acceleration).
+    InconsistentBounds {
+        /// `"joint_velocity"` or `"joint_acceleration"`.
+        field: &'static str,
+        /// Joint, 1..=6.
+        joint: usize,
+        /// Lower bound.
+        lower: f64,
+        /// Upper bound.
+        upper: f64,
+    },
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::NonFinite { field, value } => write!(f, "`{field}` must be finite, got {value}"),
+            Self::OutOfRange { field, value, expected } => write!(f, "`{field}` must be {expected}, got {value}"),
+            Self::InconsistentBounds { field, joint, lower, upper } => {
+                write!(f, "`{field}` of joint {joint}: lower bound {lower} must be < 0 < upper bound {upper}")
+            }
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for ConfigError {}
+
+fn finite(field: &'static str, value: f64) -> Result<f64, ConfigError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(ConfigError::NonFinite { field, value })
+    }
+}
+
+fn range(field: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), ConfigError> {
+    finite(field, value)?;
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError::OutOfRange { field, value, expected })
+    }
+}
+
+impl SasConfig {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the first bad field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let c = self;
+        range("sample_time", c.sample_time, c.sample_time > 0.0 && c.sample_time <= 1.0, "in (0, 1] s")?;
+        range("max_deviation", c.max_deviation, c.max_deviation > 0.0 && c.max_deviation <= 1.5, "in (0, 1.5] rad")?;
+        let t = &c.theta_law;
+        range("theta_law.a", t.a, t.a >= 0.0, ">= 0 rad")?;
+        range("theta_law.b", t.b, t.b >= 0.0, ">= 0")?;
+        range("theta_law.c", t.c, t.c > 0.0, "> 0 rad/m")?;
+        range("theta_law.theta0", t.theta0, t.theta0 >= 0.0, ">= 0 rad")?;
+        range("theta_law.reference_speed", t.reference_speed, t.reference_speed > 0.0, "> 0 m/s")?;
+        let a = &c.activation_law;
+        range("activation_law.k", a.k, a.k >= 0.0, ">= 0")?;
+        finite("activation_law.d0", a.d0)?;
+        finite("activation_law.d1", a.d1)?;
+        range("activation_law.q_bar", a.q_bar, a.q_bar < 0.0, "< 0 rad/m")?;
+        range("activation_law.reference_speed", a.reference_speed, a.reference_speed > 0.0, "> 0 m/s")?;
+        finite("gamma", c.gamma)?;
+        range("margin", c.margin, c.margin > 0.0 && c.margin <= 1.0, "in (0, 1]")?;
+        range("discrete_margin", c.discrete_margin, c.discrete_margin > 0.0 && c.discrete_margin <= 1.0, "in (0, 1]")?;
+        let d = &c.detector;
+        range("detector.step", d.step, d.step > 0.0 && d.step <= 0.1, "in (0, 0.1] m")?;
+        range("detector.threshold", d.threshold, d.threshold > 0.0 && d.threshold < 1.5, "in (0, 1.5) rad")?;
+        range("detector.delta", d.delta, d.delta >= 0.0, ">= 0 m")?;
+        range("detector.slope_step", d.slope_step, d.slope_step > 0.0 && d.slope_step < d.step, "in (0, detector.step) m")?;
+        range("detector.refine_tolerance", d.refine_tolerance, d.refine_tolerance > 0.0 && d.refine_tolerance < d.step, "in (0, detector.step) m")?;
+        Ok(())
+    }
+}
+
+/// Joint velocity and acceleration bounds q̇⁻ ≤ q̇ ≤ q̇⁺, q̈⁻ ≤ q̈ ≤ q̈⁺ (paper eqs. 18–19), rad/s and rad/s².
+/// Lower bounds must be negative and upper bounds positive.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointBounds {
+    /// q̇⁻ (rad/s).
+    pub velocity_min: [f64; 6],
+    /// q̇⁺ (rad/s).
+    pub velocity_max: [f64; 6],
+    /// q̈⁻ (rad/s²).
+    pub acceleration_min: [f64; 6],
+    /// q̈⁺ (rad/s²).
+    pub acceleration_max: [f64; 6],
+}
+
+impl JointBounds {
+    /// `|q̇ᵢ| ≤ velocity`, `|q̈ᵢ| ≤ acceleration` for every joint. Paper: 10 rad/s, 25 rad/s².
+    pub fn symmetric(velocity: f64, acceleration: f64) -> Self {
+        Self::per_joint([velocity; 6], [acceleration; 6])
+    }
+
+    /// Symmetric per-joint bounds.
+    pub fn per_joint(velocity: [f64; 6], acceleration: [f64; 6]) -> Self {
+        Self {
+            velocity_min: velocity.map(|v| -v),
+            velocity_max: velocity,
+            acceleration_min: acceleration.map(|a| -a),
+            acceleration_max: acceleration,
+        }
+    }
+
+    /// Checks that every bound is finite, lower < 0 < upper.
+    ///
+    /// # Errors
+    /// [`ConfigError::NonFinite`] or [`ConfigError::InconsistentBounds`].
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        for i in 0..6 {
+            for (field, lo, hi) in [
+                ("joint_velocity", self.velocity_min[i], self.velocity_max[i]),
+                ("joint_acceleration", self.acceleration_min[i], self.acceleration_max[i]),
+            ] {
+                finite(field, lo)?;
+                finite(field, hi)?;
+                if !(lo < 0.0 && hi > 0.0) {
+                    return Err(ConfigError::InconsistentBounds { field, joint: i + 1, lower: lo, upper: hi });
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,215 @@
+//! Singularity detector (paper Fig. 4; spec §4.1): once per segment, at planning time, find where the
+//! path comes close to the wrist singularity (local minima of |q5(s)| on the branch-continuous IK), and
+//! give s*, |q5′(s*)|, the planned speed there and q(s*).
+
+use crate::kinematics::{IkError, Joints, Robot};
+use crate::math::abs;
+use crate::trajectory::Segment;
+
+use super::config::DetectorConfig;
+
+/// Most singular points handled per segment (further ones are counted and reported, not managed).
+pub const MAX_SINGULARITIES: usize = 4;
+
+/// Samples kept behind the march to restart the IK near s* without re-marching from the start.
+const RING: usize = 64;
+
+/// One wrist-singular point ahead on the path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Singularity {
+    /// s_sing: arc length of the minimum of |q5| (m).
+    pub s_singular: f64,
+    /// |q5| at the minimum (rad): 0 for a crossing, > 0 for a near miss.
+    pub min_abs_q5: f64,
+    /// s* = max(s_sing − δ, 0) (m).
+    pub s_star: f64,
+    /// |q5′(s*)| (rad/m).
+    pub q5_slope: f64,
+    /// Planned tool speed ‖v_T‖ at s* (m/s).
+    pub speed: f64,
+    /// Nominal joints at s* (branch-continuous from the segment start).
+    pub q_star: Joints,
+    /// The minimum lies at an end of the segment (the singularity may continue into the next one).
+    pub at_segment_end: bool,
+}
+
+/// What the detector found on one segment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Detection {
+    items: [Option<Singularity>; MAX_SINGULARITIES],
+    len: usize,
+    /// Minima below the threshold, including any beyond [`MAX_SINGULARITIES`].
+    pub minima_found: usize,
+    /// Smallest |q5| met on the whole segment (rad).
+    pub min_abs_q5: f64,
+}
+
+impl Detection {
+    /// The managed singular points, in path order.
+    pub fn iter(&self) -> impl Iterator<Item = &Singularity> {
+        self.items[..self.len].iter().flatten()
+    }
+    /// Number of managed singular points.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+    /// True when the segment stays clear of the wrist singularity.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    /// Singular point `i`.
+    pub fn get(&self, i: usize) -> Option<&Singularity> {
+        self.items.get(i).and_then(Option::as_ref)
+    }
+}
+
+/// Why the detector could not scan the segment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DetectorError {
+    /// Arc length at which the nominal IK failed (m).
+    pub s: f64,
+    /// The IK error there.
+    pub error: IkError,
+}
+
+struct Tracker<'a> {
+    robot: &'a Robot,
+    segment: &'a Segment,
+}
+
+impl Tracker<'_> {
+    fn ik(&self, s: f64, near: &Joints) -> Result<Joints, DetectorError> {
+        let (p, r) = self.segment.pose_at_s(s);
+        self.robot.inverse_near_matrix(&p, r.matrix(), near).map_err(|error| DetectorError { s, error })
+    }
+
+    /// Branch-continuous IK marched from (s0, q0) to `s` in steps of at most `step`.
+    fn march(&self, s0: f64, q0: &Joints, s: f64, step: f64) -> Result<Joints, DetectorError> {
+        let n = (abs(s - s0) / step) as usize + 1;
+        let mut q = *q0;
+        for i in 1..=n {
+            q = self.ik(s0 + (s - s0) * (i as f64) / (n as f64), &q)?;
+        }
+        Ok(q)
+    }
+}
+
+/// Scans `segment` from joints `q_start` (near the pose at s = 0).
+///
+/// # Errors
+/// [`DetectorError`] when the nominal path leaves the workspace (IK fails) somewhere.
+pub fn detect(robot: &Robot, segment: &Segment, q_start: &Joints, config: &DetectorConfig) -> Result<Detection, DetectorError> {
+    let tracker = Tracker { robot, segment };
+    let length = segment.path.length();
+    let n = ((length / config.step) as usize).max(1);
+    let ds = length / n as f64;
+    let mut ring_s = [0.0f64; RING];
+    let mut ring_q = [Joints::zeros(); RING];
+    let mut detection = Detection { items: [None; MAX_SINGULARITIES], len: 0, minima_found: 0, min_abs_q5: f64::INFINITY };
+
+    let mut q = tracker.ik(0.0, q_start)?;
+    let (mut mu_prev2, mut mu_prev) = (f64::INFINITY, abs(q[4]));
+    let mut q_prev2 = q;
+    let mut q_prev = q;
+    ring_s[0] = 0.0;
+    ring_q[0] = q;
+    detection.min_abs_q5 = mu_prev;
+    for i in 1..=n + 1 {
+        // One sample past the end (mu = +inf) closes a minimum lying at s = length.
+        let mu = if i <= n {
+            q = tracker.ik(ds * i as f64, &q_prev)?;
+            ring_s[i % RING] = ds * i as f64;
+            ring_q[i % RING] = q;
+            abs(q[4])
+        } else {
+            f64::INFINITY
+        };
+        detection.min_abs_q5 = detection.min_abs_q5.min(mu);
+        if mu_prev < config.threshold && mu_prev <= mu_prev2 && mu_prev < mu {
+            detection.minima_found += 1;
+            if detection.len < MAX_SINGULARITIES {
+                let centre = ds * (i - 1) as f64;
+                let lo = (centre - ds).max(0.0);
+                let hi = (centre + ds).min(length);
+                let item = characterise(&tracker, config, lo, hi, &q_prev2, i == n + 1, (&ring_s, &ring_q, i - 1), q_start)?;
+                detection.items[detection.len] = Some(item);
+                detection.len += 1;
+            }
+        }
+        mu_prev2 = mu_prev;
+        mu_prev = mu;
+        q_prev2 = q_prev;
+        q_prev = q;
+    }
+    Ok(detection)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn characterise(
+    tracker: &Tracker<'_>,
+    config: &DetectorConfig,
+    lo: f64,
+    hi: f64,
+    q_lo: &Joints,
+    at_end: bool,
+    ring: (&[f64; RING], &[Joints; RING], usize),
+    q_start: &Joints,
+) -> Result<Singularity, DetectorError> {
+    // Golden-section search of |q5(s)| on [lo, hi] (spec §4.1 step 3).
+    const G: f64 = 0.618_033_988_749_894_8; // (√5 − 1)/2
+    let g = G;
+    let (mut a, mut b) = (lo, hi);
+    let mu = |s: f64| -> Result<(f64, Joints), DetectorError> {
+        let q = tracker.ik(s, q_lo)?;
+        Ok((abs(q[4]), q))
+    };
+    let mut c = b - g * (b - a);
+    let mut d = a + g * (b - a);
+    let (mut fc, _) = mu(c)?;
+    let (mut fd, _) = mu(d)?;
+    for _ in 0..200 {
+        if b - a <= config.refine_tolerance {
+            break;
+        }
+        if fc <= fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = mu(c)?.0;
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = mu(d)?.0;
+        }
+    }
+    let s_singular = 0.5 * (a + b);
+    let (min_abs_q5, _) = mu(s_singular)?;
+    let s_star = (s_singular - config.delta).max(0.0);
+
+    // q(s*): restart from the newest ring sample at or before s*, else from the segment start.
+    let (ring_s, ring_q, newest) = ring;
+    let mut from = (0.0, *q_start, true);
+    for back in 0..RING.min(newest + 1) {
+        let idx = (newest - back) % RING;
+        if ring_s[idx] <= s_star {
+            from = (ring_s[idx], ring_q[idx], false);
+            break;
+        }
+    }
+    let q_star = if from.2 {
+        let q0 = tracker.ik(0.0, q_start)?;
+        tracker.march(0.0, &q0, s_star, config.step)?
+    } else {
+        tracker.march(from.0, &from.1, s_star, config.step)?
+    };
+    let h = config.slope_step;
+    let (s_minus, s_plus) = ((s_star - h).max(0.0), s_star + h);
+    let q_minus = tracker.ik(s_minus, &q_star)?;
+    let q_plus = tracker.ik(s_plus, &q_star)?;
+    let q5_slope = abs(q_plus[4] - q_minus[4]) / (s_plus - s_minus);
+    let speed = tracker.segment.time_law.speed_at_s(s_star);
+    Ok(Singularity { s_singular, min_abs_q5, s_star, q5_slope, speed, q_star, at_segment_end: at_end || lo == 0.0 })
+}

@@ -1,0 +1,559 @@
+//! The Singularity Avoidance System of the paper's Fig. 4, one module per block:
+//!
+//! | Fig. 4 block | module |
+//! |---|---|
+//! | Singularity detector | [`detector`] |
+//! | Orientation modifier (ᵀk̂, θ, d_a; eqs. 22–26) | [`orientation_modifier`], laws in [`config`] |
+//! | Equivalent bound evaluator (eqs. 20–21) | [`bound_evaluator`] |
+//! | Nonlinear filter | [`filter`] |
+//! | Orientation synthesizer | [`synthesizer`] |
+//! | Inverse kinematics | [`crate::kinematics::Robot::inverse_near_matrix`] |
+//!
+//! The position branch goes straight to the IK: the path and the time law are kept exactly. Only the
+//! orientation is turned, by θ̃ ≤ θ ≤ `max_deviation` about ᵀk̂.
+//!
+//! Real-time API in the style of Ruckig: a fallible [`Sas::new`], then [`Sas::begin_segment`] once per
+//! segment (planning time) and [`Sas::step`] every sample into a caller-owned [`SasOutput`]. Nothing
+//! allocates; every failure is a [`SasStatus`].
+//!
+//! ```
+//! use nalgebra::Vector3;
+//! use wristpass::kinematics::{presets, Joints};
+//! use wristpass::sas::{JointBounds, Sas, SasConfig, SasOutput, SasStatus};
+//! use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
+//!
+//! let robot = presets::comau_smart_six();
+//! // A horizontal line through a wrist-singular configuration (q5 = 0), at 0.4 m/s.
+//! let q_sing = Joints::new(0.0, -0.7853981633974483, 0.0, 0.0, 0.0, 0.0);
+//! let (centre, rotation) = robot.forward_matrix(&q_sing);
+//! let dir = Vector3::new(0.0, 1.0, 0.0);
+//! let line = Line::new(centre - dir * 0.29, centre + dir * 0.29).unwrap();
+//! let segment = Segment::new(Path::Line(line), Orientation::constant(rotation),
+//!     TimeLaw::constant_speed(0.58, 0.4).unwrap()).unwrap();
+//! let mut program = Program::<1>::new(0.002).unwrap();
+//! program.push(segment).unwrap();
+//!
+//! let mut sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default()).unwrap();
+//! let (p0, r0) = segment.pose_at_s(0.0);
+//! sas.reset(&robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap()).unwrap();
+//! let prediction = sas.begin_segment(&segment).unwrap();
+//! assert!(prediction.plan.is_some());
+//! let (mut sample, mut out) = (Sample::default(), SasOutput::default());
+//! let mut sampler = program.sampler();
+//! while sampler.next_sample(&mut sample) {
+//!     let status = sas.step(&sample, &mut out);
+//!     assert!(matches!(status, SasStatus::Nominal | SasStatus::Active | SasStatus::BoundsInfeasible));
+//!     assert!(out.theta.abs() <= 0.18);
+//! }
+//! ```
+
+pub mod bound_evaluator;
+pub mod checker;
+pub mod config;
+pub mod detector;
+pub mod filter;
+mod lookahead;
+pub mod orientation_modifier;
+pub mod synthesizer;
+
+use core::fmt;
+
+use nalgebra::{Matrix3, Unit, Vector3};
+
+pub use checker::{StrictChecker, Violation};
+pub use config::{ActivationLaw, BoundEvaluation, ConfigError, DetectorConfig, JointBounds, SasConfig, SasMode, ThetaLaw};
+pub use detector::{Detection, DetectorError, Singularity, MAX_SINGULARITIES};
+pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};
+pub use lookahead::{LookaheadConfig, LookaheadReport};
+pub use orientation_modifier::ActivationPlan;
+
+use crate::kinematics::{IkError, Joints, Robot};
+use crate::math::axis_angle;
+use crate::trajectory::{Sample, Segment};
+
+/// What one [`Sas::step`] did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SasStatus {
+    /// Far from singularities: θ̃ = 0, the output is the nominal IK exactly.
+    Nominal,
+    /// The orientation is being modified (θ̃ ≠ 0 or the reference is on).
+    Active,
+    /// The equivalent bounds were empty this sample: the least-violating acceleration was applied and the
+    /// joint bounds may be exceeded (the trajectory is not manageable as planned).
+    BoundsInfeasible,
+    /// The IK failed (pose out of reach): the previous joints are held.
+    IkFailed(IkError),
+    /// The sample contains NaN or infinite values: the previous joints are held.
+    InvalidSample,
+    /// [`Sas::reset`] was not called yet.
+    NotReady,
+}
+
+/// Per-sample output, written by [`Sas::step`] into caller-owned memory.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SasOutput {
+    /// Commanded joints q_k (rad).
+    pub q: Joints,
+    /// Commanded joint velocities, backward difference (q_k − q_{k−1})/T (rad/s); 0 on the first sample.
+    pub qd: Joints,
+    /// Commanded joint accelerations, second backward difference (rad/s²); 0 on the first two samples.
+    pub qdd: Joints,
+    /// θ̃ (rad): the orientation deviation angle, |angle(Rᵀ R̃)|.
+    pub theta: f64,
+    /// θ̃̇ (rad/s).
+    pub theta_rate: f64,
+    /// θ̃̈ (rad/s²).
+    pub theta_acceleration: f64,
+    /// The filter reference r (rad): θ inside the activation window, 0 outside.
+    pub reference: f64,
+    /// Rotation axis k₀ in the world frame (unit; meaningful while active).
+    pub axis_world: Vector3<f64>,
+    /// True while the orientation is being modified.
+    pub active: bool,
+    /// The commanded TCP orientation R̃ (world frame).
+    pub rotation: Matrix3<f64>,
+    /// Per joint, 1 − |q̇ᵢ|/bound (negative when violated).
+    pub velocity_margin: [f64; 6],
+    /// Per joint, 1 − |q̈ᵢ|/bound (negative when violated).
+    pub acceleration_margin: [f64; 6],
+    /// The filter bounds used this sample (from the equivalent bound evaluator), when active.
+    pub filter_bounds: FilterBounds,
+}
+
+impl Default for SasOutput {
+    fn default() -> Self {
+        Self {
+            q: Joints::zeros(),
+            qd: Joints::zeros(),
+            qdd: Joints::zeros(),
+            theta: 0.0,
+            theta_rate: 0.0,
+            theta_acceleration: 0.0,
+            reference: 0.0,
+            axis_world: Vector3::zeros(),
+            active: false,
+            rotation: Matrix3::identity(),
+            velocity_margin: [1.0; 6],
+            acceleration_margin: [1.0; 6],
+            filter_bounds: FilterBounds::symmetric(0.0, 0.0),
+        }
+    }
+}
+
+/// Is the segment manageable?
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Manageability {
+    /// No wrist singularity ahead: the SAS stays off.
+    NoSingularity,
+    /// The look-ahead ran the real SAS over the segment and the strict checker passed.
+    Manageable,
+    /// The look-ahead found no feasible run (the reason of the best candidate).
+    Unmanageable(Unmanageable),
+    /// Not checked (look-ahead disabled, or bypass mode).
+    NotChecked,
+}
+
+/// Why a segment is not manageable.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Unmanageable {
+    /// A joint velocity bound would be exceeded.
+    Velocity(Violation),
+    /// A joint acceleration bound would be exceeded.
+    Acceleration(Violation),
+    /// The IK fails on the modified path.
+    Ik(IkError),
+    /// More singular points than [`MAX_SINGULARITIES`].
+    TooManySingularities,
+}
+
+/// The outcome of [`Sas::begin_segment`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prediction {
+    /// What the detector found.
+    pub detection: Detection,
+    /// The plan of the first singular point (θ, axis, window), if any.
+    pub plan: Option<ActivationPlan>,
+    /// Manageability, from the look-ahead.
+    pub manageable: Manageability,
+    /// Look-ahead cost and choice.
+    pub lookahead: LookaheadReport,
+}
+
+/// Why the SAS cannot be built or a segment cannot be started.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SasError {
+    /// Bad configuration or bounds.
+    Config(ConfigError),
+    /// The nominal path leaves the workspace.
+    Detector(DetectorError),
+    /// Joints given to [`Sas::reset`] are not finite.
+    NonFiniteJoints,
+    /// [`Sas::begin_segment`] before [`Sas::reset`].
+    NotReady,
+}
+
+impl fmt::Display for SasError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Config(e) => write!(f, "{e}"),
+            Self::Detector(e) => write!(f, "the nominal path leaves the workspace at s = {:.6} m: {}", e.s, e.error),
+            Self::NonFiniteJoints => write!(f, "initial joints must be finite"),
+            Self::NotReady => write!(f, "call reset() with the current joints before begin_segment()"),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for SasError {}
+
+impl From<ConfigError> for SasError {
+    fn from(e: ConfigError) -> Self {
+        Self::Config(e)
+    }
+}
+
+/// The Singularity Avoidance System. `Copy`: the look-ahead simulates on a copy.
+#[derive(Clone, Copy, Debug)]
+pub struct Sas {
+    robot: Robot,
+    bounds: JointBounds,
+    config: SasConfig,
+    lookahead: LookaheadConfig,
+    filter: SecondOrderFilter,
+    /// q_{k−1}, q_{k−2}: the last two commanded positions.
+    q_last: Joints,
+    q_before: Joints,
+    /// Commanded samples since reset (saturates).
+    history: usize,
+    ready: bool,
+    plans: [Option<ActivationPlan>; MAX_SINGULARITIES],
+    current_plan: usize,
+    /// Axis of the transient under way (kept until θ̃ is back to exactly 0).
+    axis_tool: Unit<Vector3<f64>>,
+}
+
+impl Sas {
+    /// Builds the SAS for `robot` with joint bounds `bounds` and settings `config`.
+    ///
+    /// # Errors
+    /// [`SasError::Config`] naming the bad field.
+    pub fn new(robot: Robot, bounds: JointBounds, config: SasConfig) -> Result<Self, SasError> {
+        config.validate()?;
+        bounds.validate()?;
+        let filter = SecondOrderFilter::new(config.sample_time, config.filter_law)
+            .map_err(|_| ConfigError::OutOfRange { field: "sample_time", value: config.sample_time, expected: "> 0 s" })?;
+        Ok(Self {
+            robot,
+            bounds,
+            config,
+            lookahead: LookaheadConfig::default(),
+            filter,
+            q_last: Joints::zeros(),
+            q_before: Joints::zeros(),
+            history: 0,
+            ready: false,
+            plans: [None; MAX_SINGULARITIES],
+            current_plan: 0,
+            axis_tool: Vector3::x_axis(),
+        })
+    }
+
+    /// Sets the look-ahead (prediction / candidate search) settings.
+    ///
+    /// # Errors
+    /// [`SasError::Config`] naming the bad field.
+    pub fn with_lookahead(mut self, lookahead: LookaheadConfig) -> Result<Self, SasError> {
+        lookahead.validate()?;
+        self.lookahead = lookahead;
+        Ok(self)
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+    /// The configuration.
+    pub fn config(&self) -> &SasConfig {
+        &self.config
+    }
+    /// The joint bounds.
+    pub fn bounds(&self) -> &JointBounds {
+        &self.bounds
+    }
+
+    /// Changes the joint bounds (e.g. per sample, paper: "bounds may also be time-varying").
+    ///
+    /// # Errors
+    /// [`SasError::Config`] for non-finite or inconsistent bounds; the old bounds are kept.
+    pub fn set_bounds(&mut self, bounds: JointBounds) -> Result<(), SasError> {
+        bounds.validate()?;
+        self.bounds = bounds;
+        Ok(())
+    }
+
+    /// Starts from the robot's current joints `q` (at rest as far as the SAS knows), clearing any plan and
+    /// the filter.
+    ///
+    /// # Errors
+    /// [`SasError::NonFiniteJoints`].
+    pub fn reset(&mut self, q: &Joints) -> Result<(), SasError> {
+        if !q.iter().all(|v| v.is_finite()) {
+            return Err(SasError::NonFiniteJoints);
+        }
+        self.q_last = *q;
+        self.q_before = *q;
+        self.history = 0;
+        self.ready = true;
+        self.plans = [None; MAX_SINGULARITIES];
+        self.current_plan = 0;
+        self.filter.reset(0.0, 0.0);
+        Ok(())
+    }
+
+    /// The last commanded joints.
+    pub fn joints(&self) -> &Joints {
+        &self.q_last
+    }
+
+    /// Planning time, once per segment: detects the singular points ahead, plans θ, ᵀk̂ and the window for
+    /// each, and runs the look-ahead (the real per-sample SAS over the segment, judged by the strict
+    /// checker). Samples are assumed at t = k·T from the segment start.
+    ///
+    /// # Errors
+    /// [`SasError::NotReady`] before [`Sas::reset`]; [`SasError::Detector`] if the nominal path leaves the
+    /// workspace.
+    pub fn begin_segment(&mut self, segment: &Segment) -> Result<Prediction, SasError> {
+        if !self.ready {
+            return Err(SasError::NotReady);
+        }
+        let detection = detector::detect(&self.robot, segment, &self.q_last, &self.config.detector).map_err(SasError::Detector)?;
+        self.plans = [None; MAX_SINGULARITIES];
+        self.current_plan = 0;
+        if self.config.mode == SasMode::Bypass {
+            return Ok(Prediction { detection, plan: None, manageable: Manageability::NotChecked, lookahead: LookaheadReport::default() });
+        }
+        for (i, singularity) in detection.iter().enumerate() {
+            self.plans[i] = Some(orientation_modifier::plan(&self.robot, singularity, &self.config, self.config.gamma, 1.0, 1.0));
+        }
+        let (manageable, report) = lookahead::choose(self, segment, &detection);
+        if detection.minima_found > MAX_SINGULARITIES {
+            return Ok(Prediction {
+                detection,
+                plan: self.plans[0],
+                manageable: Manageability::Unmanageable(Unmanageable::TooManySingularities),
+                lookahead: report,
+            });
+        }
+        let manageable = if detection.is_empty() && matches!(manageable, Manageability::Manageable) { Manageability::NoSingularity } else { manageable };
+        Ok(Prediction { detection, plan: self.plans[0], manageable, lookahead: report })
+    }
+
+    /// Replaces the plan of singular point `index` (0-based, in path order) after [`Sas::begin_segment`],
+    /// e.g. for the tuning procedure (constant θ, shorter d_a). The prediction of `begin_segment` no longer
+    /// applies. Returns false (and changes nothing) if `index` is out of range.
+    pub fn override_plan(&mut self, index: usize, plan: ActivationPlan) -> bool {
+        if index >= MAX_SINGULARITIES || (index > 0 && self.plans[index - 1].is_none()) {
+            return false;
+        }
+        self.plans[index] = Some(plan);
+        true
+    }
+
+    /// The current plans, in path order.
+    pub fn current_plans(&self) -> [Option<ActivationPlan>; MAX_SINGULARITIES] {
+        self.plans
+    }
+
+    pub(crate) fn set_plans(&mut self, plans: [Option<ActivationPlan>; MAX_SINGULARITIES]) {
+        self.plans = plans;
+        self.current_plan = 0;
+    }
+
+    pub(crate) fn plans(&self) -> [Option<ActivationPlan>; MAX_SINGULARITIES] {
+        self.plans
+    }
+
+    pub(crate) fn history(&self) -> (Joints, Joints, usize) {
+        (self.q_last, self.q_before, self.history)
+    }
+
+    fn filter_at_rest(&self) -> bool {
+        let s = self.filter.state();
+        s.position == 0.0 && s.velocity == 0.0
+    }
+
+    /// One control sample: from the nominal sample `{p, v, a, R, ω, α}` to the commanded joints.
+    /// Bounded work, no allocation, no panic.
+    pub fn step(&mut self, sample: &Sample, out: &mut SasOutput) -> SasStatus {
+        if !self.ready {
+            return SasStatus::NotReady;
+        }
+        if !sample_is_finite(sample) {
+            self.hold(out);
+            return SasStatus::InvalidSample;
+        }
+        let rotation = *sample.rotation.matrix();
+        let mut reference = 0.0;
+        if self.config.mode != SasMode::Bypass {
+            while self.current_plan + 1 < MAX_SINGULARITIES
+                && self.plans[self.current_plan].is_some_and(|p| sample.s > p.s_deactivate)
+                && self.plans[self.current_plan + 1].is_some()
+                && self.filter_at_rest()
+            {
+                self.current_plan += 1;
+            }
+            if let Some(plan) = self.plans[self.current_plan] {
+                if plan.contains(sample.s) {
+                    reference = plan.theta;
+                    if self.filter_at_rest() {
+                        self.axis_tool = plan.axis_tool;
+                    }
+                }
+            }
+        }
+        if reference == 0.0 && self.filter_at_rest() {
+            return match self.robot.inverse_near_matrix(&sample.position, &rotation, &self.q_last) {
+                Ok(q) => {
+                    self.commit(q, out);
+                    out.theta = 0.0;
+                    out.theta_rate = 0.0;
+                    out.theta_acceleration = 0.0;
+                    out.reference = 0.0;
+                    out.active = false;
+                    out.rotation = rotation;
+                    out.axis_world = rotation * self.axis_tool.as_ref();
+                    SasStatus::Nominal
+                }
+                Err(e) => {
+                    self.hold(out);
+                    SasStatus::IkFailed(e)
+                }
+            };
+        }
+        self.active_step(sample, &rotation, reference, out)
+    }
+
+    fn active_step(&mut self, sample: &Sample, rotation: &Matrix3<f64>, reference: f64, out: &mut SasOutput) -> SasStatus {
+        let axis_world = rotation * self.axis_tool.as_ref();
+        let state = self.filter.state();
+        let model = bound_evaluator::joint_rate_model(
+            &self.robot,
+            &self.q_last,
+            &sample.velocity,
+            &sample.angular_velocity,
+            &sample.acceleration,
+            &sample.angular_acceleration,
+            &axis_world,
+            state.velocity,
+        );
+        let fb = bound_evaluator::equivalent_bounds(&model, &self.bounds, self.config.margin);
+        let (mut u, fstatus) = self.filter.peek_acceleration(reference, &fb);
+        let mut infeasible = matches!(fstatus, FilterStatus::AccelerationIntervalEmpty);
+        if self.config.bound_evaluation == BoundEvaluation::ContinuousThenDiscrete && self.history >= 1 {
+            if let Some(clamped) = self.discrete_clamp(sample, rotation, &axis_world, u) {
+                infeasible = clamped.1;
+                u = clamped.0;
+            }
+        }
+        let new_state = self.filter.apply(reference, u);
+        let r_mod = if new_state.position == 0.0 { *rotation } else { rotation * axis_angle(&self.axis_tool, new_state.position).matrix() };
+        match self.robot.inverse_near_matrix(&sample.position, &r_mod, &self.q_last) {
+            Ok(q) => {
+                self.commit(q, out);
+                out.theta = new_state.position;
+                out.theta_rate = new_state.velocity;
+                out.theta_acceleration = new_state.acceleration;
+                out.reference = reference;
+                out.active = true;
+                out.rotation = r_mod;
+                out.axis_world = axis_world;
+                out.filter_bounds = fb;
+                if infeasible {
+                    SasStatus::BoundsInfeasible
+                } else {
+                    SasStatus::Active
+                }
+            }
+            Err(e) => {
+                self.hold(out);
+                SasStatus::IkFailed(e)
+            }
+        }
+    }
+
+    /// The filter acceleration clamped so that the sampled joint positions' backward differences stay
+    /// within `discrete_margin`·bounds, linearised about the zero-acceleration prediction
+    /// x̂ = θ̃ + T θ̃̇: q_k(u) ≈ q̂ + g·(T²/2)·u. Returns (u, interval empty?).
+    fn discrete_clamp(&self, sample: &Sample, rotation: &Matrix3<f64>, axis_world: &Vector3<f64>, u: f64) -> Option<(f64, bool)> {
+        let t = self.config.sample_time;
+        let st = self.filter.state();
+        let x_hat = st.position + t * st.velocity;
+        let r_hat = rotation * axis_angle(&self.axis_tool, x_hat).matrix();
+        let q_hat = self.robot.inverse_near_matrix(&sample.position, &r_hat, &self.q_last).ok()?;
+        let zero = Vector3::zeros();
+        let g = bound_evaluator::joint_rate_model(&self.robot, &q_hat, &zero, &zero, &zero, &zero, axis_world, 0.0).g;
+        let c = 0.5 * t * t;
+        let m = self.config.discrete_margin;
+        let base_v = (q_hat - self.q_last) / t;
+        let g_v = g * (c / t);
+        let (mut lo, mut hi) = bound_evaluator::interval(&base_v, &g_v, &self.bounds.velocity_min, &self.bounds.velocity_max, m);
+        let base_a = (q_hat - self.q_last * 2.0 + self.q_before) / (t * t);
+        let g_a = g * (c / (t * t));
+        if self.history >= 2 {
+            let (la, ha) = bound_evaluator::interval(&base_a, &g_a, &self.bounds.acceleration_min, &self.bounds.acceleration_max, m);
+            lo = lo.max(la);
+            hi = hi.min(ha);
+        }
+        if lo <= hi {
+            return Some((u.clamp(lo, hi), false));
+        }
+        // Empty: the acceleration minimising the largest normalised violation (spec §4.5.2 step 7).
+        let b = &self.bounds;
+        let use_acc = self.history >= 2;
+        let worst = |x: f64| -> f64 {
+            let mut w = f64::NEG_INFINITY;
+            for i in 0..6 {
+                let v = base_v[i] + g_v[i] * x;
+                w = w.max(v / b.velocity_max[i]).max(v / b.velocity_min[i]);
+                if use_acc {
+                    let a = base_a[i] + g_a[i] * x;
+                    w = w.max(a / b.acceleration_max[i]).max(a / b.acceleration_min[i]);
+                }
+            }
+            w
+        };
+        Some((bound_evaluator::minimize_convex(worst, -bound_evaluator::INTERVAL_CLAMP, bound_evaluator::INTERVAL_CLAMP), true))
+    }
+
+    fn commit(&mut self, q: Joints, out: &mut SasOutput) {
+        let t = self.config.sample_time;
+        out.q = q;
+        out.qd = if self.history >= 1 { (q - self.q_last) / t } else { Joints::zeros() };
+        out.qdd = if self.history >= 2 { (q - self.q_last * 2.0 + self.q_before) / (t * t) } else { Joints::zeros() };
+        for i in 0..6 {
+            let (v, a) = (out.qd[i], out.qdd[i]);
+            let vb = if v >= 0.0 { self.bounds.velocity_max[i] } else { -self.bounds.velocity_min[i] };
+            let ab = if a >= 0.0 { self.bounds.acceleration_max[i] } else { -self.bounds.acceleration_min[i] };
+            out.velocity_margin[i] = 1.0 - crate::math::abs(v) / vb;
+            out.acceleration_margin[i] = 1.0 - crate::math::abs(a) / ab;
+        }
+        self.q_before = self.q_last;
+        self.q_last = q;
+        self.history = self.history.saturating_add(1);
+    }
+
+    fn hold(&mut self, out: &mut SasOutput) {
+        let q = self.q_last;
+        self.commit(q, out);
+    }
+}
+
+fn sample_is_finite(s: &Sample) -> bool {
+    s.s.is_finite()
+        && s.position.iter().all(|v| v.is_finite())
+        && s.velocity.iter().all(|v| v.is_finite())
+        && s.acceleration.iter().all(|v| v.is_finite())
+        && s.rotation.matrix().iter().all(|v| v.is_finite())
+        && s.angular_velocity.iter().all(|v| v.is_finite())
+        && s.angular_acceleration.iter().all(|v| v.is_finite())
+}

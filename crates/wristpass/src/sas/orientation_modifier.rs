@@ -1,0 +1,61 @@
+//! Orientation modifier (paper Fig. 4, eqs. 22–26; spec §4.2–4.4): the rotation axis ᵀk̂, the target
+//! angle θ and the activation window [s_a, s_d] of one singular point.
+
+use nalgebra::{Unit, Vector3};
+
+use super::config::SasConfig;
+use super::detector::Singularity;
+use crate::kinematics::Robot;
+use crate::math::sin_cos;
+
+/// The planned orientation change for one singular point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActivationPlan {
+    /// ᵀk̂: rotation axis in the TCP frame (lies in frame 6's xy-plane).
+    pub axis_tool: Unit<Vector3<f64>>,
+    /// θ (rad), eq. 24, capped to the configured maximum deviation.
+    pub theta: f64,
+    /// d_a (m), eq. 25.
+    pub activation_distance: f64,
+    /// s_a = s* − d_a, clipped at 0 (m).
+    pub s_activate: f64,
+    /// s_d = s* + d_a (m).
+    pub s_deactivate: f64,
+    /// s* (m).
+    pub s_star: f64,
+    /// True when s* − d_a < 0 and the window was clipped to start at s = 0 (the singular point is too close
+    /// to the segment start for the law's window).
+    pub clipped: bool,
+}
+
+impl ActivationPlan {
+    /// True when `s` lies in the window [s_a, s_d].
+    pub fn contains(&self, s: f64) -> bool {
+        s >= self.s_activate && s <= self.s_deactivate
+    }
+}
+
+/// The rotation axis in the TCP frame: ᵀk̂ = Rz(γ)·ᵀẑ5(q*) = [−sin(q6 − γ), −cos(q6 − γ), 0] in frame 6
+/// (spec §4.2), turned into the TCP frame.
+pub fn rotation_axis(robot: &Robot, singularity: &Singularity, gamma: f64) -> Unit<Vector3<f64>> {
+    let (s, c) = sin_cos(singularity.q_star[5] - gamma);
+    let in_frame6 = Vector3::new(-s, -c, 0.0);
+    Unit::new_normalize(robot.six_to_tcp().rotation.inverse() * in_frame6)
+}
+
+/// Plans the orientation change for `singularity` with the laws and settings of `config`, scaled by
+/// `theta_scale` and `distance_scale` (1, 1 for the paper's SAS) and with rotation `gamma` (rad).
+pub fn plan(robot: &Robot, singularity: &Singularity, config: &SasConfig, gamma: f64, theta_scale: f64, distance_scale: f64) -> ActivationPlan {
+    let theta = (config.theta_law.theta(singularity.q5_slope, singularity.speed) * theta_scale).min(config.max_deviation);
+    let activation_distance = config.activation_law.activation_distance(singularity.q5_slope, singularity.speed) * distance_scale;
+    let start = singularity.s_star - activation_distance;
+    ActivationPlan {
+        axis_tool: rotation_axis(robot, singularity, gamma),
+        theta,
+        activation_distance,
+        s_activate: start.max(0.0),
+        s_deactivate: singularity.s_star + activation_distance,
+        s_star: singularity.s_star,
+        clipped: start < 0.0,
+    }
+}

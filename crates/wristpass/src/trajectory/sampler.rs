@@ -1,0 +1,341 @@
+//! Segments, fixed-capacity programs of segments, and the per-sample evaluation.
+
+use nalgebra::{Rotation3, Vector3};
+
+use super::orientation::check_rotation;
+use super::{
+    check_positive, Line, Orientation, Path, TimeLaw, TrajectoryError, JOINT_ORIENTATION_RAD, JOINT_POSITION_M,
+    JOINT_SPEED_RELATIVE, LENGTH_AGREEMENT_RELATIVE, SAMPLE_SNAP_RELATIVE,
+};
+use crate::math;
+
+/// One trajectory sample, base frame, SI units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Time (s): program time for [`Program::sample`], local time for [`Segment::sample_at`].
+    pub t: f64,
+    /// Arc length `s` along the current segment (m).
+    pub s: f64,
+    /// Path speed `ṡ` (m/s).
+    pub speed: f64,
+    /// Path acceleration `s̈` (m/s²).
+    pub path_acceleration: f64,
+    /// Position `p(s)` (m).
+    pub position: Vector3<f64>,
+    /// Velocity `v = p′ ṡ` (m/s).
+    pub velocity: Vector3<f64>,
+    /// Acceleration `a = p′ s̈ + p″ ṡ²` (m/s²).
+    pub acceleration: Vector3<f64>,
+    /// Orientation `R(s)`.
+    pub rotation: Rotation3<f64>,
+    /// Angular velocity `ω = w ṡ` (rad/s).
+    pub angular_velocity: Vector3<f64>,
+    /// Angular acceleration `α = w s̈ + w′ ṡ²` (rad/s²).
+    pub angular_acceleration: Vector3<f64>,
+    /// Index of the segment this sample belongs to (0 for [`Segment::sample_at`]).
+    pub segment_index: usize,
+}
+
+impl Default for Sample {
+    /// All zeros, identity rotation: a cheap value to create before the sampling loop.
+    fn default() -> Self {
+        Self {
+            t: 0.0,
+            s: 0.0,
+            speed: 0.0,
+            path_acceleration: 0.0,
+            position: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+            acceleration: Vector3::zeros(),
+            rotation: Rotation3::identity(),
+            angular_velocity: Vector3::zeros(),
+            angular_acceleration: Vector3::zeros(),
+            segment_index: 0,
+        }
+    }
+}
+
+/// A path, the orientation along it and the time law that runs along it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    /// Geometric path `p(s)`.
+    pub path: Path,
+    /// Orientation `R(s)`.
+    pub orientation: Orientation,
+    /// Time law `s(t)`.
+    pub time_law: TimeLaw,
+}
+
+impl Segment {
+    /// A segment; checks that the lengths of the path, of the time law and (for SLERP) of the orientation
+    /// agree within [`LENGTH_AGREEMENT_RELATIVE`](super::LENGTH_AGREEMENT_RELATIVE).
+    ///
+    /// # Errors
+    /// [`TrajectoryError::LengthMismatch`] naming `"segment.time_law"` or `"segment.orientation"`;
+    /// [`TrajectoryError::NonFinite`] / [`TrajectoryError::NotOrthonormal`] naming
+    /// `"segment.orientation"` when a constant orientation is not a proper rotation.
+    pub fn new(path: Path, orientation: Orientation, time_law: TimeLaw) -> Result<Self, TrajectoryError> {
+        let segment = Self { path, orientation, time_law };
+        segment.check()?;
+        Ok(segment)
+    }
+
+    fn check(&self) -> Result<(), TrajectoryError> {
+        let expected = self.path.length();
+        let tolerance = LENGTH_AGREEMENT_RELATIVE * expected;
+        let found = self.time_law.length();
+        if math::abs(found - expected) > tolerance {
+            return Err(TrajectoryError::LengthMismatch { field: "segment.time_law", expected, found });
+        }
+        if let Orientation::Constant(rotation) = &self.orientation {
+            check_rotation("segment.orientation", rotation)?;
+        }
+        if let Some(found) = self.orientation.path_length() {
+            if math::abs(found - expected) > tolerance {
+                return Err(TrajectoryError::LengthMismatch { field: "segment.orientation", expected, found });
+            }
+        }
+        Ok(())
+    }
+
+    /// Duration of the time law (s).
+    pub fn duration(&self) -> f64 {
+        self.time_law.duration()
+    }
+
+    /// Writes the sample at local time `t` (s, clamped to `[0, T]`) into `out` (`out.t = t`,
+    /// `out.segment_index = 0`). No allocation, no panic.
+    #[inline]
+    pub fn sample_at(&self, t: f64, out: &mut Sample) {
+        let state = self.time_law.at(t);
+        let point = self.path.point(state.s);
+        let pose = self.orientation.at(state.s);
+        let speed_squared = state.speed * state.speed;
+        out.t = t;
+        out.s = state.s;
+        out.speed = state.speed;
+        out.path_acceleration = state.acceleration;
+        out.position = point.position;
+        out.velocity = point.tangent * state.speed;
+        out.acceleration = point.tangent * state.acceleration + point.curvature_vector * speed_squared;
+        out.rotation = pose.rotation;
+        out.angular_velocity = pose.angular_rate * state.speed;
+        out.angular_acceleration = pose.angular_rate * state.acceleration + pose.angular_rate_derivative * speed_squared;
+        out.segment_index = 0;
+    }
+
+    /// Position (m) and orientation at arc length `s` (m, clamped to `[0, L]`).
+    pub fn pose_at_s(&self, s: f64) -> (Vector3<f64>, Rotation3<f64>) {
+        (self.path.point(s).position, self.orientation.at(s).rotation)
+    }
+}
+
+/// A fixed-capacity program of up to `N` segments run one after the other (no allocation).
+///
+/// Sampling: sample `k` is at `t_k = k·Ts` for `k = 0..=m`, `m = ⌊T/Ts⌋`, and one more sample is added at
+/// exactly `t = T` when `T − m·Ts` exceeds [`SAMPLE_SNAP_RELATIVE`](super::SAMPLE_SNAP_RELATIVE)`·Ts`;
+/// otherwise sample `m` itself is moved to `T`. So the first sample is the start and the last is exactly
+/// the end of the program. A sample whose time lies in `[start_j, start_j + T_j)` belongs to segment `j`
+/// (the last segment also owns its end instant) and is evaluated at local time `t − start_j`.
+#[derive(Clone, Debug)]
+pub struct Program<const N: usize> {
+    segments: [Segment; N],
+    starts: [f64; N],
+    len: usize,
+    sample_time: f64,
+    duration: f64,
+    sample_count: usize,
+}
+
+impl<const N: usize> Program<N> {
+    /// An empty program sampled every `sample_time` (s).
+    ///
+    /// # Errors
+    /// [`TrajectoryError::NonFinite`] / [`TrajectoryError::NonPositive`] naming `"sample_time"`.
+    pub fn new(sample_time: f64) -> Result<Self, TrajectoryError> {
+        check_positive("sample_time", sample_time)?;
+        Ok(Self {
+            segments: [placeholder_segment(); N],
+            starts: [0.0; N],
+            len: 0,
+            sample_time,
+            duration: 0.0,
+            sample_count: 0,
+        })
+    }
+
+    /// Appends a segment.
+    ///
+    /// # Errors
+    /// [`TrajectoryError::ProgramFull`] when `N` segments are already there;
+    /// [`TrajectoryError::LengthMismatch`] as in [`Segment::new`];
+    /// [`TrajectoryError::Discontinuity`] naming the new segment's index and `"position"`
+    /// (gap > [`JOINT_POSITION_M`](super::JOINT_POSITION_M)), `"orientation"`
+    /// (> [`JOINT_ORIENTATION_RAD`](super::JOINT_ORIENTATION_RAD)) or `"speed"` (`ṡ` jump >
+    /// [`JOINT_SPEED_RELATIVE`](super::JOINT_SPEED_RELATIVE) of the larger speed) when it does not continue
+    /// the previous segment.
+    pub fn push(&mut self, segment: Segment) -> Result<(), TrajectoryError> {
+        let index = self.len;
+        segment.check()?;
+        if let Some(previous) = self.segments().last() {
+            let gap = (segment.path.start() - previous.path.end()).norm();
+            if gap.is_nan() || gap > JOINT_POSITION_M {
+                return Err(discontinuity(index, "position", gap, JOINT_POSITION_M));
+            }
+            let gap = math::rotation_angle_between(&previous.orientation.end(), &segment.orientation.start());
+            if gap.is_nan() || gap > JOINT_ORIENTATION_RAD {
+                return Err(discontinuity(index, "orientation", gap, JOINT_ORIENTATION_RAD));
+            }
+            let (before, after) = (previous.time_law.end_speed(), segment.time_law.start_speed());
+            let (gap, tolerance) = (math::abs(after - before), JOINT_SPEED_RELATIVE * before.max(after));
+            if gap.is_nan() || gap > tolerance {
+                return Err(discontinuity(index, "speed", gap, tolerance));
+            }
+        }
+        let (Some(slot), Some(start)) = (self.segments.get_mut(index), self.starts.get_mut(index)) else {
+            return Err(TrajectoryError::ProgramFull { capacity: N });
+        };
+        *slot = segment;
+        *start = self.duration;
+        self.duration += segment.duration();
+        self.len += 1;
+        self.sample_count = self.count_samples();
+        Ok(())
+    }
+
+    fn count_samples(&self) -> usize {
+        if self.len == 0 {
+            return 0;
+        }
+        let ratio = self.duration / self.sample_time;
+        let whole = math::floor(ratio);
+        // `as` saturates: an absurdly small Ts gives usize::MAX samples, not a panic.
+        let m = whole as usize;
+        if ratio - whole > SAMPLE_SNAP_RELATIVE {
+            m.saturating_add(2)
+        } else {
+            m.saturating_add(1)
+        }
+    }
+
+    /// The segments pushed so far.
+    pub fn segments(&self) -> &[Segment] {
+        self.segments.get(..self.len).unwrap_or(&[])
+    }
+
+    /// Sample time `Ts` (s).
+    pub fn sample_time(&self) -> f64 {
+        self.sample_time
+    }
+
+    /// Total duration `T` (s), the sum of the segment durations.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// Program time (s) at which segment `index` starts, `None` past the last segment.
+    pub fn segment_start_time(&self, index: usize) -> Option<f64> {
+        self.starts.get(..self.len).and_then(|starts| starts.get(index)).copied()
+    }
+
+    /// Number of samples (0 for an empty program); see the type documentation.
+    pub fn sample_count(&self) -> usize {
+        self.sample_count
+    }
+
+    /// Program time (s) of sample `k` (meaningful for `k < sample_count()`).
+    pub fn sample_instant(&self, k: usize) -> f64 {
+        if k.saturating_add(1) >= self.sample_count {
+            self.duration
+        } else {
+            k as f64 * self.sample_time
+        }
+    }
+
+    /// Writes sample `k` into `out`; returns `false` (leaving `out` untouched) when `k ≥ sample_count()`.
+    /// No allocation, no panic.
+    #[inline]
+    pub fn sample(&self, k: usize, out: &mut Sample) -> bool {
+        if k >= self.sample_count {
+            return false;
+        }
+        self.sample_at_time(self.sample_instant(k), out)
+    }
+
+    /// Writes the sample at program time `t` (s, clamped to `[0, T]`) into `out`; returns `false` (leaving
+    /// `out` untouched) for an empty program. No allocation, no panic.
+    pub fn sample_at_time(&self, t: f64, out: &mut Sample) -> bool {
+        let segments = self.segments();
+        let starts = self.starts.get(..self.len).unwrap_or(&[]);
+        let Some(last) = segments.len().checked_sub(1) else {
+            return false;
+        };
+        let t = t.clamp(0.0, self.duration);
+        // First segment starting after t, minus one; the last segment owns the final instant.
+        let index = starts.partition_point(|&start| start <= t).saturating_sub(1).min(last);
+        let (Some(segment), Some(&start)) = (segments.get(index), starts.get(index)) else {
+            return false;
+        };
+        let local = if t >= self.duration { segment.duration() } else { t - start };
+        segment.sample_at(local, out);
+        out.t = t;
+        out.segment_index = index;
+        true
+    }
+
+    /// An iterator-like sampler over all samples, from `k = 0`.
+    pub fn sampler(&self) -> Sampler<'_, N> {
+        Sampler { program: self, next: 0 }
+    }
+}
+
+/// Walks through a [`Program`]'s samples in order (also an [`Iterator`] of [`Sample`]s).
+#[derive(Clone, Debug)]
+pub struct Sampler<'a, const N: usize> {
+    program: &'a Program<N>,
+    next: usize,
+}
+
+impl<const N: usize> Sampler<'_, N> {
+    /// Writes the next sample into `out`; `false` (leaving `out` untouched) past the end.
+    #[inline]
+    pub fn next_sample(&mut self, out: &mut Sample) -> bool {
+        let produced = self.program.sample(self.next, out);
+        if produced {
+            self.next += 1;
+        }
+        produced
+    }
+
+    /// Index of the next sample.
+    pub fn position(&self) -> usize {
+        self.next
+    }
+}
+
+impl<const N: usize> Iterator for Sampler<'_, N> {
+    type Item = Sample;
+
+    fn next(&mut self) -> Option<Sample> {
+        let mut out = Sample::default();
+        self.next_sample(&mut out).then_some(out)
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let remaining = self.program.sample_count().saturating_sub(self.next);
+        (remaining, Some(remaining))
+    }
+}
+
+fn discontinuity(segment: usize, field: &'static str, gap: f64, tolerance: f64) -> TrajectoryError {
+    TrajectoryError::Discontinuity { segment, field, gap, tolerance }
+}
+
+/// Filler for the unused slots of a [`Program`] (never sampled nor exposed).
+fn placeholder_segment() -> Segment {
+    Segment {
+        path: Path::Line(Line::filler()),
+        orientation: Orientation::Constant(Rotation3::identity()),
+        time_law: TimeLaw::filler(),
+    }
+}

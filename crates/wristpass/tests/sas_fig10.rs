@@ -1,0 +1,105 @@
+//! The paper's Fig. 10 case: a horizontal straight line through a wrist-singular configuration of the
+//! Comau Smart SiX at 0.4 m/s, bounds ±10 rad/s and ±25 rad/s².
+
+use nalgebra::Vector3;
+use wristpass::kinematics::{presets, Joints};
+use wristpass::math::rotation_angle_between;
+use wristpass::sas::{JointBounds, Manageability, Sas, SasConfig, SasMode, SasOutput, SasStatus, StrictChecker};
+use wristpass::tolerances::POSITION_KEPT_M;
+use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
+
+struct Run {
+    outputs: Vec<SasOutput>,
+    checker: StrictChecker,
+    manageable: Manageability,
+    max_position_error: f64,
+    max_deviation: f64,
+}
+
+fn fig10_segment(direction: Vector3<f64>, offset: Vector3<f64>) -> (Segment, Joints) {
+    let robot = presets::comau_smart_six();
+    let q_sing = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0);
+    let (centre, rotation) = robot.forward_matrix(&q_sing);
+    let centre = centre + offset;
+    let d = direction.normalize();
+    let line = Line::new(centre - d * 0.29, centre + d * 0.29).unwrap();
+    let segment = Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap()).unwrap();
+    (segment, q_sing)
+}
+
+fn run(direction: Vector3<f64>, offset: Vector3<f64>, mode: SasMode) -> Run {
+    let robot = presets::comau_smart_six();
+    let (segment, q_sing) = fig10_segment(direction, offset);
+    let bounds = JointBounds::symmetric(10.0, 25.0);
+    let config = SasConfig { mode, ..SasConfig::default() };
+    let mut sas = Sas::new(robot, bounds, config).unwrap();
+    let (p0, r0) = segment.pose_at_s(0.0);
+    sas.reset(&robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap()).unwrap();
+    let prediction = sas.begin_segment(&segment).unwrap();
+    let mut program = Program::<1>::new(0.002).unwrap();
+    program.push(segment).unwrap();
+    let mut checker = StrictChecker::new(bounds, 0.002);
+    let (mut sample, mut out) = (Sample::default(), SasOutput::default());
+    let mut outputs = Vec::new();
+    let (mut max_position_error, mut max_deviation) = (0.0f64, 0.0f64);
+    let mut sampler = program.sampler();
+    while sampler.next_sample(&mut sample) {
+        let status = sas.step(&sample, &mut out);
+        assert!(!matches!(status, SasStatus::IkFailed(_) | SasStatus::InvalidSample | SasStatus::NotReady), "{status:?}");
+        checker.push(&out.q);
+        let (p, r) = robot.forward_matrix(&out.q);
+        max_position_error = max_position_error.max((p - sample.position).norm());
+        let dev = rotation_angle_between(&sample.rotation, &r);
+        max_deviation = max_deviation.max(dev);
+        assert!(dev <= out.theta.abs() + 1e-9, "deviation {dev} above θ̃ {}", out.theta);
+        if mode == SasMode::Paper && !out.active {
+            assert_eq!(out.theta, 0.0);
+        }
+        outputs.push(out);
+    }
+    Run { outputs, checker, manageable: prediction.manageable, max_position_error, max_deviation }
+}
+
+/// The exact crossing is feasible even without the SAS with our IK (q5 changes sign, q4/q6 stay
+/// continuous); the paper's π flip comes from rounding. A line 0.1 mm off the singular point — the same
+/// line to any real planner's precision — needs the flip without the SAS. See docs/sas.md.
+const NEAR_CROSSING_OFFSET_M: f64 = 1e-4;
+
+fn check_sas_run(r: &Run) {
+    assert!(r.max_position_error <= POSITION_KEPT_M, "position error {}", r.max_position_error);
+    assert!(r.max_deviation <= 0.18);
+    assert!(r.checker.feasible(), "{:?}", r.checker.first_violation);
+    assert_eq!(r.manageable, Manageability::Manageable);
+    // Eq. 29: q4 and q6 swap; Proposition 2: sign(q̇4), sign(q̇6) constant through the transient.
+    let first = r.outputs.first().unwrap().q;
+    let last = r.outputs.last().unwrap().q;
+    let (d4, d6) = (last[3] - first[3], last[5] - first[5]);
+    assert!(d4 * d6 < 0.0 && d4.abs() > 2.5 && d6.abs() > 2.5, "q4, q6 must turn by about π in opposite directions: Δq4 {d4}, Δq6 {d6}");
+    let (mut s4, mut s6) = (0.0f64, 0.0f64);
+    for o in r.outputs.iter().skip(2).filter(|o| o.active) {
+        for (s, v) in [(&mut s4, o.qd[3]), (&mut s6, o.qd[5])] {
+            if v.abs() > 1e-6 {
+                assert!(*s == 0.0 || s.signum() == v.signum(), "sign of q̇4/q̇6 changed during the transient");
+                *s = v;
+            }
+        }
+    }
+    assert!(s4 * s6 < 0.0, "q̇4 and q̇6 have opposite signs (eq. 29)");
+}
+
+#[test]
+fn fig10_line_is_feasible_with_the_sas_and_violates_bounds_without() {
+    let dir = Vector3::new(0.0, 1.0, 0.0);
+    let offset = Vector3::new(0.0, 0.0, NEAR_CROSSING_OFFSET_M);
+    let with = run(dir, offset, SasMode::Paper);
+    check_sas_run(&with);
+    let without = run(dir, offset, SasMode::Bypass);
+    assert!(!without.checker.feasible());
+    assert!(without.checker.peak_velocity_ratio > 1.0);
+}
+
+#[test]
+fn exact_crossing_is_feasible_with_the_sas() {
+    let with = run(Vector3::new(0.0, 1.0, 0.0), Vector3::zeros(), SasMode::Paper);
+    check_sas_run(&with);
+}
