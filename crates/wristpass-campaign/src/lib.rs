@@ -1,1 +1,8 @@
 //! Evaluation campaign (paper Sec. IV).
+pub mod campaign;
+pub mod dls;
+pub mod judge;
+pub mod run;
+pub mod tables;
+pub mod testset;
+pub mod tune;

@@ -366,6 +366,23 @@ fn tiny_steps_are_exact() {
 }
 
 #[test]
+fn zero_slack_optima_cost_at_most_one_sample() {
+    // r = n²·T²·U is reached by exactly n full-acceleration and n full-braking samples: an optimum without
+    // any slack, which floating point cannot reproduce exactly. Arrival is still exact, within one sample.
+    for n in [1_u32, 2, 3, 7, 50, 500] {
+        for a in [1.0, 6.25, 25.0, 100.0] {
+            let r = f64::from(n * n) * T * T * a;
+            let bounds = FilterBounds::symmetric(1e3, a);
+            let mut f = filter(FilterLaw::Asymmetric, ReferenceDerivative::Zero);
+            let trace = hold_reference(&mut f, r, &bounds, 1200);
+            assert_exact_arrival(&trace, r);
+            let arrival = trace.arrival.unwrap();
+            assert!(arrival == 2 * n as usize || arrival == 2 * n as usize + 1, "n = {n}, a = {a}: {arrival}");
+        }
+    }
+}
+
+#[test]
 fn backward_difference_spike_on_tiny_steps_still_arrives_exactly() {
     // A step smaller than T²A²/(2B) = 4e-3 rad: the one-sample ṙ spike (Δr/T) makes the first sample too
     // aggressive, so the filter overshoots; it still arrives exactly. With ṙ = 0 it does not overshoot.

@@ -366,7 +366,8 @@ fn check_time_law(law: &TimeLaw, max_speed: f64, max_acceleration: f64, max_jerk
         let acceleration = scalar(&|state| state.speed, t);
         assert!((speed - now.speed).abs() <= 1e-7 * now.speed.abs().max(1e-2 * max_speed), "{law:?} ṡ at {t}");
         assert!(
-            (acceleration - now.acceleration).abs() <= 1e-7 * now.acceleration.abs().max(1e-2 * max_acceleration).max(1e-3),
+            (acceleration - now.acceleration).abs()
+                <= 1e-7 * now.acceleration.abs().max(1e-2 * max_acceleration).max(1e-3),
             "{law:?} s̈ at {t}: {acceleration} vs {}",
             now.acceleration
         );
@@ -430,7 +431,11 @@ fn trapezoid_between_speeds() {
     // Cannot stop within the segment.
     assert_eq!(
         TimeLaw::trapezoid_with_speeds(0.01, 0.5, 0.5, 0.0, 1.0),
-        Err(TrajectoryError::SpeedNotReachable { field: "time_law.end_speed", requested: 0.0, reachable: (0.23f64).sqrt() })
+        Err(TrajectoryError::SpeedNotReachable {
+            field: "time_law.end_speed",
+            requested: 0.0,
+            reachable: (0.23f64).sqrt()
+        })
     );
     assert!(matches!(
         TimeLaw::trapezoid_with_speeds(0.01, 0.0, 0.5, 0.5, 1.0),
@@ -514,10 +519,14 @@ fn sample_fields_are_consistent() {
     let arc = Arc::from_center(v3(0.5, 0.0, 0.5), v3(0.0, 1.0, 1.0), v3(0.8, 0.0, 0.5), 1.2).unwrap();
     let law = TimeLaw::trapezoid(arc.length(), 0.3, 1.0).unwrap();
     let r1 = rot(v3(1.0, 0.0, 0.0), 0.5);
-    let segment = Segment::new(arc.into(), Orientation::slerp(Rotation3::identity(), r1, arc.length()).unwrap(), law).unwrap();
+    let segment =
+        Segment::new(arc.into(), Orientation::slerp(Rotation3::identity(), r1, arc.length()).unwrap(), law).unwrap();
     let s = sample(&segment, 0.7);
     let state = law.at(0.7);
-    assert_eq!((s.t, s.s, s.speed, s.path_acceleration, s.segment_index), (0.7, state.s, state.speed, state.acceleration, 0));
+    assert_eq!(
+        (s.t, s.s, s.speed, s.path_acceleration, s.segment_index),
+        (0.7, state.s, state.speed, state.acceleration, 0)
+    );
     let (position, rotation) = segment.pose_at_s(state.s);
     assert_eq!((s.position, s.rotation), (position, rotation));
     // |v| = ṡ, and the normal component of a is ṡ²/r.
@@ -615,7 +624,12 @@ fn program_samples_every_ts_and_ends_exactly_at_the_end() {
 fn program_snaps_the_last_sample_when_the_remainder_is_negligible() {
     // 1 m at 0.5 m/s: T = 2 s = 1000 · 2 ms (up to rounding) → samples 0..=1000, the last exactly at T.
     let line = Line::new(Vector3::zeros(), Vector3::x()).unwrap();
-    let segment = Segment::new(line.into(), Orientation::constant(Rotation3::identity()), TimeLaw::constant_speed(1.0, 0.5).unwrap()).unwrap();
+    let segment = Segment::new(
+        line.into(),
+        Orientation::constant(Rotation3::identity()),
+        TimeLaw::constant_speed(1.0, 0.5).unwrap(),
+    )
+    .unwrap();
     let mut program = Program::<1>::new(0.002).unwrap();
     assert_eq!(program.sample_count(), 0);
     let mut out = Sample::default();
@@ -712,7 +726,10 @@ fn invalid_paths_are_rejected() {
     let o = Vector3::zeros();
     let nan = v3(f64::NAN, 0.0, 0.0);
     assert!(matches!(Line::new(nan, Vector3::x()), Err(NonFinite { field: "line.start", .. })));
-    assert!(matches!(Line::new(o, v3(0.0, f64::INFINITY, 0.0)), Err(NonFinite { field: "line.end", value: f64::INFINITY })));
+    assert!(matches!(
+        Line::new(o, v3(0.0, f64::INFINITY, 0.0)),
+        Err(NonFinite { field: "line.end", value: f64::INFINITY })
+    ));
     assert!(matches!(Line::new(o, v3(1e-10, 0.0, 0.0)), Err(DegeneratePath { field: "line.end", .. })));
     assert!(matches!(Line::new(o, v3(1e200, 1e200, 0.0) * 1e200), Err(NonFinite { .. })));
 
@@ -761,7 +778,10 @@ fn invalid_orientations_and_time_laws_are_rejected() {
     assert!(matches!(TimeLaw::trapezoid(1.0, 1.0, -2.0), Err(NonPositive { field: "time_law.max_acceleration", .. })));
     assert!(matches!(TimeLaw::trapezoid(f64::NAN, 1.0, 1.0), Err(NonFinite { field: "time_law.length", .. })));
     assert!(matches!(TimeLaw::double_s(1.0, 1.0, 1.0, 0.0), Err(NonPositive { field: "time_law.max_jerk", .. })));
-    assert!(matches!(TimeLaw::double_s(1.0, 1.0, 0.0, 1.0), Err(NonPositive { field: "time_law.max_acceleration", .. })));
+    assert!(matches!(
+        TimeLaw::double_s(1.0, 1.0, 0.0, 1.0),
+        Err(NonPositive { field: "time_law.max_acceleration", .. })
+    ));
     assert!(matches!(TimeLaw::double_s(1.0, f64::NAN, 1.0, 1.0), Err(NonFinite { field: "time_law.max_speed", .. })));
     assert!(matches!(TimeLaw::double_s(-1.0, 1.0, 1.0, 1.0), Err(NonPositive { field: "time_law.length", .. })));
 }
@@ -781,7 +801,10 @@ fn invalid_segments_and_programs_are_rejected() {
         Err(LengthMismatch { field: "segment.orientation", expected: 1.0, found: 2.0 })
     ));
     let skewed = Rotation3::from_matrix_unchecked(i.matrix() * 2.0);
-    assert!(matches!(Segment::new(line.into(), Orientation::constant(skewed), law), Err(NotOrthonormal { field: "segment.orientation", .. })));
+    assert!(matches!(
+        Segment::new(line.into(), Orientation::constant(skewed), law),
+        Err(NotOrthonormal { field: "segment.orientation", .. })
+    ));
 
     assert!(matches!(Program::<2>::new(0.0), Err(NonPositive { field: "sample_time", .. })));
     assert!(matches!(Program::<2>::new(f64::NAN), Err(NonFinite { field: "sample_time", .. })));
@@ -792,19 +815,29 @@ fn invalid_segments_and_programs_are_rejected() {
     assert!(matches!(program.push(segment), Err(Discontinuity { segment: 1, field: "position", .. })));
     let next = Line::new(Vector3::x(), v3(1.0, 1.0, 0.0)).unwrap();
     let turned = Orientation::constant(rot(Vector3::z(), 1e-6));
-    assert!(matches!(program.push(Segment::new(next.into(), turned, law).unwrap()), Err(Discontinuity { segment: 1, field: "orientation", .. })));
+    assert!(matches!(
+        program.push(Segment::new(next.into(), turned, law).unwrap()),
+        Err(Discontinuity { segment: 1, field: "orientation", .. })
+    ));
     let slower = TimeLaw::constant_speed(1.0, 0.4).unwrap();
     assert!(matches!(
         program.push(Segment::new(next.into(), Orientation::constant(i), slower).unwrap()),
         Err(Discontinuity { segment: 1, field: "speed", .. })
     ));
     // A bypassed constructor is still checked.
-    let mismatched = Segment { path: next.into(), orientation: Orientation::constant(i), time_law: TimeLaw::constant_speed(3.0, 0.5).unwrap() };
+    let mismatched = Segment {
+        path: next.into(),
+        orientation: Orientation::constant(i),
+        time_law: TimeLaw::constant_speed(3.0, 0.5).unwrap(),
+    };
     assert!(matches!(program.push(mismatched), Err(LengthMismatch { .. })));
     assert_eq!(program.segments().len(), 1);
     program.push(Segment::new(next.into(), Orientation::constant(i), law).unwrap()).unwrap();
     let third = Line::new(v3(1.0, 1.0, 0.0), v3(2.0, 1.0, 0.0)).unwrap();
-    assert_eq!(program.push(Segment::new(third.into(), Orientation::constant(i), law).unwrap()), Err(ProgramFull { capacity: 2 }));
+    assert_eq!(
+        program.push(Segment::new(third.into(), Orientation::constant(i), law).unwrap()),
+        Err(ProgramFull { capacity: 2 })
+    );
     assert_eq!(program.segments().len(), 2);
     assert!((program.duration() - 4.0).abs() < 1e-15);
 }
@@ -905,7 +938,7 @@ proptest! {
 
     #[test]
     fn random_arcs_from_center(
-        center in point(), axis in direction(), radius in 0.05..1.0f64, angle in -6.28..6.28f64, params in law_parameters(),
+        center in point(), axis in direction(), radius in 0.05..1.0f64, angle in -math::TAU..math::TAU, params in law_parameters(),
     ) {
         prop_assume!(angle.abs() > 0.1);
         let (u, _, _) = frame(axis);

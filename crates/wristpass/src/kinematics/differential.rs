@@ -101,7 +101,12 @@ impl Robot {
         if !self.tcp_is_frame6 {
             tcp += a.r06 * self.six_to_tcp.translation.vector;
         }
-        let mut axes = Axes { z: [z1, z2, z2, z4, z5, z6], o: [Vector3::zeros(), o2, o3, a.wrist, a.wrist, a.wrist], tcp, wrist: a.wrist };
+        let mut axes = Axes {
+            z: [z1, z2, z2, z4, z5, z6],
+            o: [Vector3::zeros(), o2, o3, a.wrist, a.wrist, a.wrist],
+            tcp,
+            wrist: a.wrist,
+        };
         if !self.base_is_identity {
             let br = self.p.base.rotation;
             let bt = self.p.base.translation.vector;
@@ -202,7 +207,12 @@ impl Robot {
     ///
     /// # Errors
     /// As [`Robot::joint_velocities`].
-    pub fn joint_accelerations(&self, q: &Joints, qd: &Joints, acceleration: &Vector6<f64>) -> Result<Joints, DifferentialError> {
+    pub fn joint_accelerations(
+        &self,
+        q: &Joints,
+        qd: &Joints,
+        acceleration: &Vector6<f64>,
+    ) -> Result<Joints, DifferentialError> {
         if !(q.iter().chain(qd.iter()).chain(acceleration.iter()).all(|v| v.is_finite())) {
             return Err(DifferentialError::NonFinite);
         }
@@ -237,6 +247,10 @@ impl Robot {
         idx.sort_unstable_by(|a, b| eig.eigenvalues[*b].total_cmp(&eig.eigenvalues[*a]));
         let axis = |k: usize| Unit::new_normalize(eig.eigenvectors.column(idx[k]).into_owned());
         let semi = |k: usize| crate::math::sqrt(eig.eigenvalues[idx[k]].max(0.0));
-        AngularEllipsoid { axes: [axis(0), axis(1), axis(2)], semi_axes: [semi(0), semi(1), semi(2)], xy_major_axis: Unit::new_normalize(w.z5) }
+        AngularEllipsoid {
+            axes: [axis(0), axis(1), axis(2)],
+            semi_axes: [semi(0), semi(1), semi(2)],
+            xy_major_axis: Unit::new_normalize(w.z5),
+        }
     }
 }

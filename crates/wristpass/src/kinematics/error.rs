@@ -59,10 +59,9 @@ impl fmt::Display for RobotError {
             Self::NegativeLength { field, value } => {
                 write!(f, "robot field `{field}` must be a non-negative length in metres, got {value}")
             }
-            Self::InconsistentLimits { joint, lower, upper } => write!(
-                f,
-                "joint {joint} limits are inconsistent: lower {lower} rad must be below upper {upper} rad"
-            ),
+            Self::InconsistentLimits { joint, lower, upper } => {
+                write!(f, "joint {joint} limits are inconsistent: lower {lower} rad must be below upper {upper} rad")
+            }
             Self::NotARotation { field, error } => {
                 write!(f, "robot field `{field}` is not a rotation (‖RᵀR − I‖ = {error:e})")
             }

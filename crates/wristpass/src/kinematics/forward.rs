@@ -108,13 +108,24 @@ impl Robot {
     pub fn link_frames(&self, q: &Joints) -> LinkFrames {
         let p = &self.p;
         use core::f64::consts::FRAC_PI_2;
-        let dh: [(f64, f64, f64); 6] =
-            [(0.0, 0.0, 0.0), (-FRAC_PI_2, p.l1, 0.0), (0.0, p.l2, 0.0), (-FRAC_PI_2, p.l3, p.l4), (FRAC_PI_2, 0.0, 0.0), (-FRAC_PI_2, 0.0, p.l5)];
+        let dh: [(f64, f64, f64); 6] = [
+            (0.0, 0.0, 0.0),
+            (-FRAC_PI_2, p.l1, 0.0),
+            (0.0, p.l2, 0.0),
+            (-FRAC_PI_2, p.l3, p.l4),
+            (FRAC_PI_2, 0.0, 0.0),
+            (-FRAC_PI_2, 0.0, p.l5),
+        ];
         let mut frames = [p.base; 7];
         for (i, (alpha, a, d)) in dh.iter().enumerate() {
-            let step = Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&Vector3::x_axis(), *alpha))
-                * Isometry3::translation(*a, 0.0, 0.0)
-                * Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q[i]))
+            let step = Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), *alpha),
+            ) * Isometry3::translation(*a, 0.0, 0.0)
+                * Isometry3::from_parts(
+                    Translation3::identity(),
+                    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q[i]),
+                )
                 * Isometry3::translation(0.0, 0.0, *d);
             frames[i + 1] = frames[i] * step;
         }

@@ -36,7 +36,11 @@ impl Default for IkSolutions {
 impl IkSolutions {
     /// An empty container.
     pub const fn new() -> Self {
-        Self { solutions: [Joints::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0); 8], branches: [Branch { shoulder: 1, elbow: 1, wrist: 1 }; 8], len: 0 }
+        Self {
+            solutions: [Joints::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0); 8],
+            branches: [Branch { shoulder: 1, elbow: 1, wrist: 1 }; 8],
+            len: 0,
+        }
     }
     /// Number of solutions (0..=8).
     pub fn len(&self) -> usize {
@@ -122,7 +126,12 @@ impl Robot {
     }
 
     /// Arm solutions (up to 4). `q1_on_axis` is used when the wrist centre is on the shoulder axis.
-    fn arm_solutions(&self, wrist: &Vector3<f64>, q1_on_axis: f64, out: &mut [ArmSolution; 4]) -> Result<usize, IkError> {
+    fn arm_solutions(
+        &self,
+        wrist: &Vector3<f64>,
+        q1_on_axis: f64,
+        out: &mut [ArmSolution; 4],
+    ) -> Result<usize, IkError> {
         let p = &self.p;
         let q1_front = if hypot(wrist.x, wrist.y) <= SHOULDER_AXIS_M { q1_on_axis } else { atan2(wrist.y, wrist.x) };
         let mut n = 0;
@@ -158,7 +167,12 @@ impl Robot {
 
     /// Wrist solutions (1 or 2) for one arm solution: M = ⁰R₃ᵀ·⁰R₆·Rx(π/2) = Ry(q4)Rz(q5)Ry(q6).
     /// `q4_singular` is the q4 kept when q5 = 0 (only q4 + q6 is then defined).
-    fn wrist_solutions(arm: &ArmSolution, r06: &Matrix3<f64>, q4_singular: f64, out: &mut [(Joints, Branch); 2]) -> usize {
+    fn wrist_solutions(
+        arm: &ArmSolution,
+        r06: &Matrix3<f64>,
+        q4_singular: f64,
+        out: &mut [(Joints, Branch); 2],
+    ) -> usize {
         let (s1, c1) = sin_cos(arm.q[0]);
         let (s23, c23) = sin_cos(arm.q[1] + arm.q[2]);
         let r03 = Matrix3::new(c1 * c23, -c1 * s23, -s1, s1 * c23, -s1 * s23, c1, -s23, -c23, 0.0);
@@ -178,7 +192,10 @@ impl Robot {
         // conditioned for q5 near 0, where q4 and q6 separately are not.
         let sum46 = atan2(m13 - m31, m11 + m33);
         let mk = |q4: f64, q5: f64, q6: f64, wrist: i8| {
-            (Joints::new(arm.q[0], arm.q[1], arm.q[2], q4, q5, q6), Branch { shoulder: arm.shoulder, elbow: arm.elbow, wrist })
+            (
+                Joints::new(arm.q[0], arm.q[1], arm.q[2], q4, q5, q6),
+                Branch { shoulder: arm.shoulder, elbow: arm.elbow, wrist },
+            )
         };
         if w <= WRIST_SINGULAR_SIN_Q5 {
             // Only q4 ± q6 is defined: keep q4 (spec §2.3 step 7).
@@ -222,7 +239,12 @@ impl Robot {
     ///
     /// # Errors
     /// As [`Robot::inverse`].
-    pub fn inverse_matrix(&self, position: &Vector3<f64>, rotation: &Matrix3<f64>, out: &mut IkSolutions) -> Result<(), IkError> {
+    pub fn inverse_matrix(
+        &self,
+        position: &Vector3<f64>,
+        rotation: &Matrix3<f64>,
+        out: &mut IkSolutions,
+    ) -> Result<(), IkError> {
         out.clear();
         self.candidates(position, rotation, 0.0, 0.0, |q, b, target, robot| {
             let (pe, re) = robot.verify(&q, target);
@@ -231,11 +253,24 @@ impl Robot {
             }
             pe
         })?
-        .map_or(Ok(()), |best| if out.is_empty() { Err(IkError::VerificationFailed { position_error: best }) } else { Ok(()) })
+        .map_or(Ok(()), |best| {
+            if out.is_empty() {
+                Err(IkError::VerificationFailed { position_error: best })
+            } else {
+                Ok(())
+            }
+        })
     }
 
     /// Runs `visit` on every candidate; returns the smallest value `visit` returned.
-    fn candidates<F>(&self, position: &Vector3<f64>, rotation: &Matrix3<f64>, q1_hint: f64, q4_hint: f64, mut visit: F) -> Result<Option<f64>, IkError>
+    fn candidates<F>(
+        &self,
+        position: &Vector3<f64>,
+        rotation: &Matrix3<f64>,
+        q1_hint: f64,
+        q4_hint: f64,
+        mut visit: F,
+    ) -> Result<Option<f64>, IkError>
     where
         F: FnMut(Joints, Branch, &ArmTarget, &Robot) -> f64,
     {
@@ -279,30 +314,59 @@ impl Robot {
     ///
     /// # Errors
     /// As [`Robot::inverse_near`].
-    pub fn inverse_near_matrix(&self, position: &Vector3<f64>, rotation: &Matrix3<f64>, near: &Joints) -> Result<Joints, IkError> {
+    pub fn inverse_near_matrix(
+        &self,
+        position: &Vector3<f64>,
+        rotation: &Matrix3<f64>,
+        near: &Joints,
+    ) -> Result<Joints, IkError> {
         if !near.iter().all(|v| v.is_finite()) {
             return Err(IkError::NonFinitePose);
         }
+        if !(position.iter().all(|v| v.is_finite()) && rotation.iter().all(|v| v.is_finite())) {
+            return Err(IkError::NonFinitePose);
+        }
+        let target = self.arm_target(position, rotation);
+        let wrist = target.flange - target.r06.column(2) * self.p.l5;
+        let mut arms = [ArmSolution { q: [0.0; 3], shoulder: 1, elbow: 1 }; 4];
+        let n_arm = self.arm_solutions(&wrist, near[0], &mut arms)?;
+        // The arm part of the distance is a lower bound of the whole: visit the arm solutions nearest
+        // first and stop as soon as an arm alone is farther than the best full solution.
+        let mut arm_d = [f64::INFINITY; 4];
+        for (i, arm) in arms[..n_arm].iter_mut().enumerate() {
+            let mut d = 0.0;
+            for j in 0..3 {
+                arm.q[j] = unwrap_near(arm.q[j], near[j]);
+                let e = arm.q[j] - near[j];
+                d += e * e;
+            }
+            arm_d[i] = d;
+        }
+        let mut order = [0usize, 1, 2, 3];
+        order[..n_arm].sort_unstable_by(|a, b| arm_d[*a].total_cmp(&arm_d[*b]));
         let mut best = Joints::zeros();
         let mut best_d = f64::INFINITY;
-        let mut target_copy = None;
-        self.candidates(position, rotation, near[0], near[3], |q, _, target, _| {
-            let u = Joints::from_fn(|i, _| unwrap_near(q[i], near[i]));
-            let d = (u - near).norm_squared();
-            if d < best_d {
-                best_d = d;
-                best = u;
+        let mut wr = [(Joints::zeros(), Branch::default()); 2];
+        for &i in &order[..n_arm] {
+            if arm_d[i] >= best_d {
+                break;
             }
-            if target_copy.is_none() {
-                target_copy = Some(ArmTarget { flange: target.flange, r06: target.r06 });
+            let n_wr = Self::wrist_solutions(&arms[i], &target.r06, near[3], &mut wr);
+            for (q, _) in &wr[..n_wr] {
+                let mut u = *q;
+                for j in 3..6 {
+                    u[j] = unwrap_near(q[j], near[j]);
+                }
+                let d = (u - near).norm_squared();
+                if d < best_d {
+                    best_d = d;
+                    best = u;
+                }
             }
-            d
-        })?;
-        if let Some(target) = target_copy {
-            let (pe, re) = self.verify(&best, &target);
-            if !(pe <= IK_VERIFY_POSITION_M && re <= IK_VERIFY_ORIENTATION_RAD) {
-                return Err(IkError::VerificationFailed { position_error: pe });
-            }
+        }
+        let (pe, re) = self.verify(&best, &target);
+        if !(pe <= IK_VERIFY_POSITION_M && re <= IK_VERIFY_ORIENTATION_RAD) {
+            return Err(IkError::VerificationFailed { position_error: pe });
         }
         Ok(best)
     }
@@ -311,7 +375,12 @@ impl Robot {
     ///
     /// # Errors
     /// As [`Robot::inverse_near`].
-    pub fn inverse_near_rotation(&self, position: &Vector3<f64>, rotation: &Rotation3<f64>, near: &Joints) -> Result<Joints, IkError> {
+    pub fn inverse_near_rotation(
+        &self,
+        position: &Vector3<f64>,
+        rotation: &Rotation3<f64>,
+        near: &Joints,
+    ) -> Result<Joints, IkError> {
         self.inverse_near_matrix(position, rotation.matrix(), near)
     }
 }

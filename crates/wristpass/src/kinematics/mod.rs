@@ -25,8 +25,8 @@ mod inverse;
 pub mod presets;
 mod robot;
 
-pub use differential::{AngularEllipsoid, DifferentialError, WristAxes};
 pub(crate) use differential::Axes;
+pub use differential::{AngularEllipsoid, DifferentialError, WristAxes};
 pub use error::{IkError, RobotError};
 pub use forward::LinkFrames;
 pub use inverse::{Branch, IkSolutions};

@@ -129,7 +129,10 @@ pub fn from_opw(opw: &OpwParameters, lower_maker_deg: [f64; 6], upper_maker_deg:
         l5: opw.c4,
         limits: JointLimits { lower, upper },
         base: Isometry3::translation(0.0, 0.0, opw.c1),
-        flange: Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), PI)),
+        flange: Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), PI),
+        ),
         tool: Isometry3::identity(),
         convention,
     })
@@ -159,11 +162,17 @@ pub fn comau_smart_six() -> Robot {
         l3: 0.130,
         l4: 0.64707,
         l5: 0.095,
-        limits: JointLimits::from_deg([-170.0, -175.0, -90.0, -210.0, -130.0, -2700.0], [170.0, 65.0, 80.0, 210.0, 130.0, 2700.0]),
+        limits: JointLimits::from_deg(
+            [-170.0, -175.0, -90.0, -210.0, -130.0, -2700.0],
+            [170.0, 65.0, 80.0, 210.0, 130.0, 2700.0],
+        ),
         base: Isometry3::identity(),
         flange: Isometry3::identity(),
         tool: Isometry3::identity(),
-        convention: JointConvention { sign: [1.0, 1.0, -1.0, 1.0, 1.0, 1.0], offset: [0.0, -FRAC_PI_2, -FRAC_PI_2, 0.0, 0.0, 0.0] },
+        convention: JointConvention {
+            sign: [1.0, 1.0, -1.0, 1.0, 1.0, 1.0],
+            offset: [0.0, -FRAC_PI_2, -FRAC_PI_2, 0.0, 0.0, 0.0],
+        },
     })
     .unwrap_or_else(|_| unreachable!("preset parameters are valid (tested)"))
 }
@@ -185,7 +194,8 @@ pub fn comau_smart_six_on_floor() -> Robot {
 // ---------------------------------------------------------------------------------------------------------
 
 fn opw_preset(opw: &OpwParameters, lower_maker_deg: [f64; 6], upper_maker_deg: [f64; 6]) -> Robot {
-    from_opw(opw, lower_maker_deg, upper_maker_deg).unwrap_or_else(|_| unreachable!("preset parameters are valid (tested)"))
+    from_opw(opw, lower_maker_deg, upper_maker_deg)
+        .unwrap_or_else(|_| unreachable!("preset parameters are valid (tested)"))
 }
 
 /// ABB IRB 2400/10 OPW set: ROS-Industrial / `opw_kinematics` (C++) and `rs-opw-kinematics`
@@ -210,7 +220,11 @@ pub const ABB_IRB2400_10_OPW: OpwParameters = OpwParameters {
 /// * Convention: ABB = ROS-I joints; ABB zero is upper arm vertical, forearm horizontal.
 /// * Status: **tested** (rs-opw FK + IK, URDF chain, zero pose; tests/opw_oracle.rs).
 pub fn abb_irb2400_10() -> Robot {
-    opw_preset(&ABB_IRB2400_10_OPW, [-180.0, -100.0, -60.0, -200.0, -120.0, -400.0], [180.0, 110.0, 65.0, 200.0, 120.0, 400.0])
+    opw_preset(
+        &ABB_IRB2400_10_OPW,
+        [-180.0, -100.0, -60.0, -200.0, -120.0, -400.0],
+        [180.0, 110.0, 65.0, 200.0, 120.0, 400.0],
+    )
 }
 
 /// ABB IRB 1600-10/1.45 OPW set: ros-industrial/abb `opw_parameters_irb1600_10_145.yaml` via
@@ -234,7 +248,11 @@ pub const ABB_IRB1600_10_145_OPW: OpwParameters = OpwParameters {
 /// * Limits (ABB axes, degrees; same URDF): ±180, −90…120, −245…65, ±200, ±115, ±400.
 /// * Status: **tested** (rs-opw FK + IK, URDF chain, zero pose).
 pub fn abb_irb1600_10_145() -> Robot {
-    opw_preset(&ABB_IRB1600_10_145_OPW, [-180.0, -90.0, -245.0, -200.0, -115.0, -400.0], [180.0, 120.0, 65.0, 200.0, 115.0, 400.0])
+    opw_preset(
+        &ABB_IRB1600_10_145_OPW,
+        [-180.0, -90.0, -245.0, -200.0, -115.0, -400.0],
+        [180.0, 120.0, 65.0, 200.0, 115.0, 400.0],
+    )
 }
 
 /// KUKA sign pattern of the ROS-I OPW files: A1, A4, A6 turn opposite to the OPW paper's axes.
@@ -373,7 +391,11 @@ pub const STAUBLI_TX2_140_OPW: OpwParameters = OpwParameters {
 ///   they are identical to that package's TX2-90XL entry and were not checked against a Stäubli data sheet.
 /// * Status: **geometry tested** (rs-opw FK + IK, second DH model, zero pose); limits unverified.
 pub fn staubli_tx2_140() -> Robot {
-    opw_preset(&STAUBLI_TX2_140_OPW, [-180.0, -130.0, -145.0, -270.0, -115.0, -270.0], [180.0, 147.5, 145.0, 270.0, 140.0, 270.0])
+    opw_preset(
+        &STAUBLI_TX2_140_OPW,
+        [-180.0, -130.0, -145.0, -270.0, -115.0, -270.0],
+        [180.0, 147.5, 145.0, 270.0, 140.0, 270.0],
+    )
 }
 
 /// A named preset.

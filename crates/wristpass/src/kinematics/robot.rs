@@ -36,7 +36,12 @@ impl JointLimits {
     pub fn check(&self, q: &Joints) -> Result<(), IkError> {
         for i in 0..6 {
             if !(q[i] >= self.lower[i] && q[i] <= self.upper[i]) {
-                return Err(IkError::OutOfLimits { joint: i + 1, value: q[i], lower: self.lower[i], upper: self.upper[i] });
+                return Err(IkError::OutOfLimits {
+                    joint: i + 1,
+                    value: q[i],
+                    lower: self.lower[i],
+                    upper: self.upper[i],
+                });
             }
         }
         Ok(())

@@ -58,7 +58,8 @@ pub fn joint_rate_model(
 ) -> JointRateModel {
     let ax = robot.axes(q);
     let mut singular = false;
-    let twist = Vector6::new(velocity.x, velocity.y, velocity.z, angular_velocity.x, angular_velocity.y, angular_velocity.z);
+    let twist =
+        Vector6::new(velocity.x, velocity.y, velocity.z, angular_velocity.x, angular_velocity.y, angular_velocity.z);
     let qd0 = solve(&ax, &twist, &mut singular);
     let g = solve(&ax, &Vector6::new(0.0, 0.0, 0.0, axis_world.x, axis_world.y, axis_world.z), &mut singular);
     let qd = qd0 + g * theta_rate;
@@ -89,7 +90,8 @@ pub fn interval(base: &Joints, g: &Joints, lo: &[f64; 6], hi: &[f64; 6], margin:
 
 /// The filter bounds [θ̇⁻, θ̇⁺], [θ̈⁻, θ̈⁺] of eqs. 20–21 from the affine model and the joint bounds.
 pub fn equivalent_bounds(model: &JointRateModel, bounds: &JointBounds, margin: f64) -> FilterBounds {
-    let (velocity_min, velocity_max) = interval(&model.qd0, &model.g, &bounds.velocity_min, &bounds.velocity_max, margin);
+    let (velocity_min, velocity_max) =
+        interval(&model.qd0, &model.g, &bounds.velocity_min, &bounds.velocity_max, margin);
     let (acceleration_min, acceleration_max) =
         interval(&model.h, &model.g, &bounds.acceleration_min, &bounds.acceleration_max, margin);
     FilterBounds { velocity_min, velocity_max, acceleration_min, acceleration_max }

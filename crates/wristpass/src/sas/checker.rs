@@ -43,6 +43,8 @@ pub struct StrictChecker {
     pub peak_acceleration_ratio: f64,
     /// The first violation, if any.
     pub first_violation: Option<Violation>,
+    /// Index of the last sample with a violation, if any.
+    pub last_violation_k: Option<usize>,
 }
 
 impl StrictChecker {
@@ -57,6 +59,7 @@ impl StrictChecker {
             peak_velocity_ratio: 0.0,
             peak_acceleration_ratio: 0.0,
             first_violation: None,
+            last_violation_k: None,
         }
     }
 
@@ -86,15 +89,21 @@ impl StrictChecker {
                 let v = (q[i] - self.q1[i]) / t;
                 let r = Self::ratio(v, self.bounds.velocity_min[i], self.bounds.velocity_max[i]);
                 self.peak_velocity_ratio = self.peak_velocity_ratio.max(r);
-                if !(r <= 1.0 + STRICT_BOUND_RATIO) && self.first_violation.is_none() {
-                    self.first_violation = Some(Violation::Velocity { k, joint: i + 1, value: v });
+                if !(r <= 1.0 + STRICT_BOUND_RATIO) {
+                    self.last_violation_k = Some(k);
+                    if self.first_violation.is_none() {
+                        self.first_violation = Some(Violation::Velocity { k, joint: i + 1, value: v });
+                    }
                 }
                 if k >= 2 {
                     let a = (q[i] - 2.0 * self.q1[i] + self.q2[i]) / (t * t);
                     let r = Self::ratio(a, self.bounds.acceleration_min[i], self.bounds.acceleration_max[i]);
                     self.peak_acceleration_ratio = self.peak_acceleration_ratio.max(r);
-                    if !(r <= 1.0 + STRICT_BOUND_RATIO) && self.first_violation.is_none() {
-                        self.first_violation = Some(Violation::Acceleration { k, joint: i + 1, value: a });
+                    if !(r <= 1.0 + STRICT_BOUND_RATIO) {
+                        self.last_violation_k = Some(k);
+                        if self.first_violation.is_none() {
+                            self.first_violation = Some(Violation::Acceleration { k, joint: i + 1, value: a });
+                        }
                     }
                 }
             }

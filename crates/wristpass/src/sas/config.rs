@@ -109,6 +109,18 @@ pub enum BoundEvaluation {
     ContinuousThenDiscrete,
 }
 
+/// How the sign of γ is chosen (the tilt side; spec §4.2 leaves it open).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum GammaSign {
+    /// Use `gamma` as given.
+    Fixed,
+    /// Per singular point, the sign whose constant tilt gives the larger |q5| at the singular point
+    /// (the tool is tilted away from the singularity, as the ellipsoid's escape direction of the paper's
+    /// Fig. 5a suggests). One IK per sign at planning time.
+    #[default]
+    AwayFromSingularity,
+}
+
 /// What the SAS does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum SasMode {
@@ -133,6 +145,8 @@ pub struct SasConfig {
     /// γ (rad): the rotation axis is the ellipsoid axis ᵀẑ5(s*) turned by γ about ᵀẑ6 (spec §4.2).
     /// Paper: 0.8–0.9; default 0.85.
     pub gamma: f64,
+    /// How the sign of γ is chosen.
+    pub gamma_sign: GammaSign,
     /// Safety margin μ ∈ (0, 1] on the joint bounds in the continuous evaluator (spec §4.6). Default 0.97.
     pub margin: f64,
     /// Margin on the joint bounds used by the discrete clamp (dimensionless, ∈ (0, 1]). Default 0.999.
@@ -155,6 +169,7 @@ impl Default for SasConfig {
             theta_law: ThetaLaw::default(),
             activation_law: ActivationLaw::default(),
             gamma: 0.85,
+            gamma_sign: GammaSign::default(),
             margin: 0.97,
             discrete_margin: 0.999,
             detector: DetectorConfig::default(),
@@ -257,8 +272,18 @@ impl SasConfig {
         range("detector.step", d.step, d.step > 0.0 && d.step <= 0.1, "in (0, 0.1] m")?;
         range("detector.threshold", d.threshold, d.threshold > 0.0 && d.threshold < 1.5, "in (0, 1.5) rad")?;
         range("detector.delta", d.delta, d.delta >= 0.0, ">= 0 m")?;
-        range("detector.slope_step", d.slope_step, d.slope_step > 0.0 && d.slope_step < d.step, "in (0, detector.step) m")?;
-        range("detector.refine_tolerance", d.refine_tolerance, d.refine_tolerance > 0.0 && d.refine_tolerance < d.step, "in (0, detector.step) m")?;
+        range(
+            "detector.slope_step",
+            d.slope_step,
+            d.slope_step > 0.0 && d.slope_step < d.step,
+            "in (0, detector.step) m",
+        )?;
+        range(
+            "detector.refine_tolerance",
+            d.refine_tolerance,
+            d.refine_tolerance > 0.0 && d.refine_tolerance < d.step,
+            "in (0, detector.step) m",
+        )?;
         Ok(())
     }
 }

@@ -29,7 +29,9 @@ pub struct Singularity {
     pub speed: f64,
     /// Nominal joints at s* (branch-continuous from the segment start).
     pub q_star: Joints,
-    /// The minimum lies at an end of the segment (the singularity may continue into the next one).
+    /// Nominal joints at s_sing.
+    pub q_singular: Joints,
+    /// The minimum lies at the end of the segment (the singularity may continue into the next one).
     pub at_segment_end: bool,
 }
 
@@ -98,14 +100,20 @@ impl Tracker<'_> {
 ///
 /// # Errors
 /// [`DetectorError`] when the nominal path leaves the workspace (IK fails) somewhere.
-pub fn detect(robot: &Robot, segment: &Segment, q_start: &Joints, config: &DetectorConfig) -> Result<Detection, DetectorError> {
+pub fn detect(
+    robot: &Robot,
+    segment: &Segment,
+    q_start: &Joints,
+    config: &DetectorConfig,
+) -> Result<Detection, DetectorError> {
     let tracker = Tracker { robot, segment };
     let length = segment.path.length();
     let n = ((length / config.step) as usize).max(1);
     let ds = length / n as f64;
     let mut ring_s = [0.0f64; RING];
     let mut ring_q = [Joints::zeros(); RING];
-    let mut detection = Detection { items: [None; MAX_SINGULARITIES], len: 0, minima_found: 0, min_abs_q5: f64::INFINITY };
+    let mut detection =
+        Detection { items: [None; MAX_SINGULARITIES], len: 0, minima_found: 0, min_abs_q5: f64::INFINITY };
 
     let mut q = tracker.ik(0.0, q_start)?;
     let (mut mu_prev2, mut mu_prev) = (f64::INFINITY, abs(q[4]));
@@ -125,13 +133,16 @@ pub fn detect(robot: &Robot, segment: &Segment, q_start: &Joints, config: &Detec
             f64::INFINITY
         };
         detection.min_abs_q5 = detection.min_abs_q5.min(mu);
-        if mu_prev < config.threshold && mu_prev <= mu_prev2 && mu_prev < mu {
+        // A minimum at s = 0 means the path starts near the singularity and moves away from it: there is
+        // nothing ahead to avoid (and no room for a window), so it is not managed.
+        if i >= 2 && mu_prev < config.threshold && mu_prev <= mu_prev2 && mu_prev < mu {
             detection.minima_found += 1;
             if detection.len < MAX_SINGULARITIES {
                 let centre = ds * (i - 1) as f64;
                 let lo = (centre - ds).max(0.0);
                 let hi = (centre + ds).min(length);
-                let item = characterise(&tracker, config, lo, hi, &q_prev2, i == n + 1, (&ring_s, &ring_q, i - 1), q_start)?;
+                let item =
+                    characterise(&tracker, config, lo, hi, &q_prev2, i == n + 1, (&ring_s, &ring_q, i - 1), q_start)?;
                 detection.items[detection.len] = Some(item);
                 detection.len += 1;
             }
@@ -186,7 +197,7 @@ fn characterise(
         }
     }
     let s_singular = 0.5 * (a + b);
-    let (min_abs_q5, _) = mu(s_singular)?;
+    let (min_abs_q5, q_singular) = mu(s_singular)?;
     let s_star = (s_singular - config.delta).max(0.0);
 
     // q(s*): restart from the newest ring sample at or before s*, else from the segment start.
@@ -211,5 +222,5 @@ fn characterise(
     let q_plus = tracker.ik(s_plus, &q_star)?;
     let q5_slope = abs(q_plus[4] - q_minus[4]) / (s_plus - s_minus);
     let speed = tracker.segment.time_law.speed_at_s(s_star);
-    Ok(Singularity { s_singular, min_abs_q5, s_star, q5_slope, speed, q_star, at_segment_end: at_end || lo == 0.0 })
+    Ok(Singularity { s_singular, min_abs_q5, s_star, q5_slope, speed, q_star, q_singular, at_segment_end: at_end })
 }

@@ -20,7 +20,8 @@
 //!
 //! 1. `ζ = e + T·ė/2` (this is `T²·ζ` of the spec, in rad). If `ζ > 0` the filter must move down and brakes
 //!    with `U_b = a⁺`; otherwise it moves up and brakes with `U_b = −a⁻`. `U_b` is guarded to at least
-//!    [`MIN_BRAKING_ACCELERATION`].
+//!    [`MIN_BRAKING_ACCELERATION`]. (A rounding margin of a few ulps, [`BRAKING_MARGIN_ULPS`], is left
+//!    out of the formulas below.)
 //! 2. Distance to go `d`, speed towards the target `s`, `c = d − T·s/2 = |ζ| ≥ 0`. With
 //!    `n = c/(T²U_b)` and `k = ⌈(√(1 + 8n) − 1)/2⌉` (the `m` of Zanasi et al.), the largest speed towards
 //!    the target at the next sample from which full braking with `U_b` still ends *exactly* at rest on
@@ -35,8 +36,12 @@
 //!    it is set exactly there, so that the filter sits *exactly* at rest (`θ̃ ≡ 0` far from the SAS window,
 //!    spec §4.7) and `u = 0` exactly afterwards.
 //!
-//! The law is the discrete time-optimal one: from rest it reaches a step in the minimum number of samples
-//! of any ZOH acceleration sequence in `[a⁻, a⁺]`, with no overshoot and exact arrival.
+//! The law is the discrete time-optimal one: from rest (and from any moving state) it reaches a constant
+//! reference in the minimum number of samples of any ZOH acceleration sequence in `[a⁻, a⁺]`, with exact
+//! arrival and no overshoot unless one is unavoidable (checked against a brute-force optimum in
+//! `tests/filter.rs`), also when the optimum has no slack (e.g. `r = n²T²U` exactly). One caveat: with
+//! [`ReferenceDerivative::BackwardDifference`] the one-sample `ṙ` spike of a step makes steps smaller than
+//! about `T²A²/(2B)` overshoot slightly (see [`ReferenceDerivative`]). Velocity-limited rise times are within two samples of `r/V + V/(2A) + V/(2B)`.
 //!
 //! # Example
 //!
@@ -69,22 +74,20 @@ use crate::math;
 /// as the bounds allow.
 pub const MIN_BRAKING_ACCELERATION: f64 = 1e-9;
 
-/// Arrival snap tolerance, as a multiple of the machine epsilon of the magnitudes involved in one update
-/// (dimensionless). The implied change of acceleration is far below the strict checker's tolerance
-/// (`crate::tolerances::STRICT_BOUND_RATIO`): at most `32·ε·|x|/T²` ≈ 2e-10 rad/s² for `|x| = 0.18 rad`.
+/// Arrival snap tolerance, as a multiple of the machine epsilon of the magnitudes involved in the last two
+/// updates (dimensionless). The correction actually made is a few ulps; its bound, expressed as an
+/// acceleration, is `≈ 2·32·ε·(|x| + |r|)/T²` ≈ 1e-9 rad/s² for 0.18 rad and T = 2 ms, well inside the
+/// strict checker's tolerance (`crate::tolerances::STRICT_BOUND_RATIO` of the bound).
 pub const ARRIVAL_SNAP_ULPS: f64 = 32.0;
 
 /// Rounding margin of the switching curve, as a multiple of the machine epsilon of the positions involved
-/// (dimensionless). The curve is computed for the braking capacity `U_b·(1 − κ)` with
-/// `κ = BRAKING_MARGIN_ULPS·ε·|x|/(T²U_b)` (≈ 2e-10 for 0.18 rad, 25 rad/s², 2 ms). Braking is then
-/// never saturated, so every sample corrects the rounding of the update instead of letting it accumulate;
-/// this is what makes arrival exact *in the optimal number of samples* in floating point. The cost is a
-/// relative `κ/2` of the braking time.
-pub const BRAKING_MARGIN_ULPS: f64 = 64.0;
-
-/// Upper limit of the relative margin `κ` (dimensionless), reached only for positions huge compared with
-/// `T²U_b`.
-const MAX_BRAKING_MARGIN: f64 = 1e-6;
+/// (dimensionless). With `k` braking samples to go, the law aims `(k − 1)·μ` short of the braking curve,
+/// `μ = BRAKING_MARGIN_ULPS·ε·(|x| + |r| + T|ẋ|)` (a few ulps of the angle). Each braking sample then
+/// has a slack of `μ` to correct the rounding of the update instead of saturating at the bound and
+/// letting it accumulate, and the margin is gone at the final (linear) sample, whose residual of a few ulps
+/// the arrival snap removes. This is what makes arrival exact *in the optimal number of samples* in
+/// floating point, even when the optimum has no slack at all.
+pub const BRAKING_MARGIN_ULPS: f64 = 8.0;
 
 /// Velocity reachability slack for the status, as a multiple of the machine epsilon of the velocities
 /// involved (dimensionless): a velocity bound missed by less than this is still reported as
@@ -231,7 +234,7 @@ impl fmt::Display for FilterError {
 
 impl core::error::Error for FilterError {}
 
-/// The nonlinear second-order filter (spec §4.5; paper Fig. 4; Zanasi et al. 2000 generalised as in [32]).
+/// The nonlinear second-order filter (spec §4.5; paper Fig. 4; Zanasi et al. 2000 generalised as in the paper's ref. \[32\]).
 ///
 /// Fixed size, no allocation, no panics, `O(1)` work per sample (one `sqrt` and one `floor`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -421,27 +424,19 @@ fn time_optimal(error: f64, error_rate: f64, t: f64, a_lo: f64, a_hi: f64, scale
     let zeta = error + 0.5 * t * error_rate;
     if zeta > 0.0 {
         // Above the target: move down, brake upwards with U_b = a⁺.
-        -towards(error, -error_rate, t, braking_capacity(a_hi, t, scale))
+        -towards(error, -error_rate, t, a_hi.max(MIN_BRAKING_ACCELERATION), scale)
     } else {
         // Below (or on the one-step line ζ = 0): move up, brake downwards with U_b = −a⁻.
-        towards(-error, error_rate, t, braking_capacity(-a_lo, t, scale))
+        towards(-error, error_rate, t, (-a_lo).max(MIN_BRAKING_ACCELERATION), scale)
     }
-}
-
-/// The braking capacity `U_b` (rad/s²) that defines the switching curve: the bound, guarded to at least
-/// [`MIN_BRAKING_ACCELERATION`], reduced by the relative rounding margin `κ` (see [`BRAKING_MARGIN_ULPS`]).
-#[inline]
-fn braking_capacity(bound: f64, t: f64, scale: f64) -> f64 {
-    let braking = bound.max(MIN_BRAKING_ACCELERATION);
-    let margin = (BRAKING_MARGIN_ULPS * f64::EPSILON * scale / (t * t * braking)).min(MAX_BRAKING_MARGIN);
-    braking * (1.0 - margin)
 }
 
 /// Acceleration towards the target (rad/s²) that puts the next state exactly on the discrete braking curve
 /// of capacity `braking` (rad/s²), for distance to go `distance` (rad) and speed towards the target
-/// `speed` (rad/s), with `c = distance − T·speed/2 ≥ 0` (up to rounding).
+/// `speed` (rad/s), with `c = distance − T·speed/2 ≥ 0` (up to rounding). `scale` (rad) is the magnitude
+/// of the positions involved, which sets the rounding margin.
 #[inline]
-fn towards(distance: f64, speed: f64, t: f64, braking: f64) -> f64 {
+fn towards(distance: f64, speed: f64, t: f64, braking: f64, scale: f64) -> f64 {
     let c = distance - 0.5 * t * speed;
     let next_speed = if c <= 0.0 {
         // One-step arrival line (and its rounding neighbourhood): linear dead-beat.
@@ -450,6 +445,10 @@ fn towards(distance: f64, speed: f64, t: f64, braking: f64) -> f64 {
         let n = c / (t * t * braking);
         // k = ⌈(√(1 + 8n) − 1)/2⌉ ≥ 1: the number of braking samples (the `m` of Zanasi et al.).
         let k = (-math::floor(-0.5 * (math::sqrt(1.0 + 8.0 * n) - 1.0))).max(1.0);
+        // Rounding margin: aim (k − 1)·μ short of the curve, μ = BRAKING_MARGIN_ULPS·ε·scale. It shrinks
+        // by μ per braking sample (slack to correct rounding, so braking never saturates and rounding never
+        // accumulates) and vanishes on the final linear step.
+        let c = c - (k - 1.0) * BRAKING_MARGIN_ULPS * f64::EPSILON * scale;
         let s = c / (t * k) + 0.5 * t * braking * (k - 1.0);
         // Only an infinite `c` (overflow far from the target) gives NaN: go full speed towards it.
         if s.is_nan() {

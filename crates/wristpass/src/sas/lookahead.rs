@@ -1,16 +1,24 @@
 //! Look-ahead at planning time (beyond the paper): run the real per-sample SAS over the segment on a copy,
 //! judge it with the strict checker, and — in predictive mode — try a bounded set of candidate corrections
-//! (γ and its sign, θ and d_a scaled) and keep the feasible one with the smallest deviation (ties: the
-//! shortest window). `predicted manageable` is only ever said of a run that passed the checker.
+//! (no correction, the paper's plan, γ and its sign, θ and d_a scaled) and commit to the feasible one with
+//! the smallest deviation (ties: the shortest window). `Manageable` is only ever said of a run that passed
+//! the checker.
+//!
+//! Cost control (all bounded, no allocation):
+//! * the nominal prefix up to the earliest window is simulated once and shared by every candidate;
+//! * in predictive mode the nominal run (θ = 0) goes to the end once and records its last violation; a
+//!   candidate run stops as soon as its transient is over and it is past that sample, because from there on
+//!   its joint differences are the nominal ones (the other wrist branch has the same |differences|);
+//! * a sample budget caps the total.
 
 use super::checker::{StrictChecker, Violation};
 use super::config::ConfigError;
 use super::detector::{Detection, MAX_SINGULARITIES};
-use super::orientation_modifier::{plan, ActivationPlan};
+use super::orientation_modifier::ActivationPlan;
 use super::{Manageability, Sas, SasOutput, SasStatus, Unmanageable};
 use crate::trajectory::{Program, Sample, Segment};
 
-/// Most candidates a look-ahead may try.
+/// Most candidates a look-ahead may try (besides the nominal run and the paper's plan).
 pub const MAX_CANDIDATES: usize = 48;
 
 /// Look-ahead settings.
@@ -28,6 +36,9 @@ pub struct LookaheadConfig {
     pub distance_scales: [f64; 3],
     /// Budget: most samples simulated in one look-ahead (bounds the planning time).
     pub max_samples: usize,
+    /// In predictive mode, first try no modification at all (θ = 0): chosen when the nominal path is
+    /// already feasible. Default true.
+    pub try_nominal: bool,
 }
 
 impl Default for LookaheadConfig {
@@ -36,9 +47,10 @@ impl Default for LookaheadConfig {
             enabled: true,
             predictive: false,
             gammas: [0.85, -0.85, 0.5, -0.5, 1.2, -1.2],
-            theta_scales: [1.0, 0.6, 1.5, 2.2],
-            distance_scales: [1.0, 1.5, 0.7],
+            theta_scales: [0.6, 1.0, 1.6, 2.5],
+            distance_scales: [0.7, 1.0, 1.8],
             max_samples: 40_000,
+            try_nominal: true,
         }
     }
 }
@@ -56,7 +68,11 @@ impl LookaheadConfig {
     pub fn validate(&self) -> Result<(), ConfigError> {
         for v in self.theta_scales.iter().chain(self.distance_scales.iter()) {
             if !v.is_nan() && !(v.is_finite() && *v > 0.0) {
-                return Err(ConfigError::OutOfRange { field: "lookahead.scales", value: *v, expected: "> 0 or NaN (unused)" });
+                return Err(ConfigError::OutOfRange {
+                    field: "lookahead.scales",
+                    value: *v,
+                    expected: "> 0 or NaN (unused)",
+                });
             }
         }
         for v in &self.gammas {
@@ -74,9 +90,9 @@ impl LookaheadConfig {
 /// One candidate correction.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Candidate {
-    /// γ (rad).
+    /// γ (rad); for the paper's plan, the γ actually used (after the sign rule).
     pub gamma: f64,
-    /// Factor on θ.
+    /// Factor on θ (0: no modification).
     pub theta_scale: f64,
     /// Factor on d_a.
     pub distance_scale: f64,
@@ -85,52 +101,82 @@ pub struct Candidate {
 /// What the look-ahead did.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct LookaheadReport {
-    /// Candidates simulated.
+    /// Runs simulated (nominal, paper plan and candidates).
     pub candidates_tried: usize,
     /// Samples simulated in all.
     pub samples_simulated: usize,
-    /// The candidate committed to (None: the paper's plan, or no singularity).
+    /// The candidate committed to (None: the paper's plan, or no singularity; θ scale 0: no modification).
     pub chosen: Option<Candidate>,
-    /// The sample budget ran out before a feasible candidate was found.
+    /// The sample budget ran out before the search was complete.
     pub budget_exhausted: bool,
-    /// Peak |q̇|/bound of the committed plan's run.
+    /// Peak |q̇|/bound of the committed plan's run (up to where it was simulated).
     pub peak_velocity_ratio: f64,
-    /// Peak |q̈|/bound of the committed plan's run.
+    /// Peak |q̈|/bound of the committed plan's run (up to where it was simulated).
     pub peak_acceleration_ratio: f64,
 }
 
-struct Run {
-    result: Result<(), Unmanageable>,
-    checker: StrictChecker,
+/// Where a simulation may stop.
+#[derive(Clone, Copy)]
+enum Stop {
+    /// At the first sample with s ≥ this (shared prefix).
+    AtS(f64),
+    /// At the end, going on after violations (the nominal run: to learn its last violation).
+    EndRecording,
+    /// At the first violation, or once the transient is over and the sample index is past this.
+    SettledAfter(Option<usize>),
+    /// At the first violation, or the end.
+    End,
 }
 
-/// Simulates `sas` from sample `k` to the end of `program` (or until `stop_below_s` is reached, when given).
-fn simulate(sas: &mut Sas, program: &Program<1>, k: &mut usize, checker: &mut StrictChecker, stop_at_s: Option<f64>, budget: &mut usize) -> Result<(), Unmanageable> {
+fn to_unmanageable(v: Option<Violation>) -> Unmanageable {
+    match v {
+        Some(v @ Violation::Velocity { .. }) => Unmanageable::Velocity(v),
+        Some(v) => Unmanageable::Acceleration(v),
+        None => Unmanageable::TooManySingularities,
+    }
+}
+
+/// Simulates `sas` from sample `k` of `program`.
+fn simulate(
+    sas: &mut Sas,
+    program: &Program<1>,
+    k: &mut usize,
+    checker: &mut StrictChecker,
+    stop: Stop,
+    budget: &mut usize,
+) -> Result<(), Unmanageable> {
     let mut sample = Sample::default();
     let mut out = SasOutput::default();
+    let mut settled_for = 0usize;
     while program.sample(*k, &mut sample) {
-        if stop_at_s.is_some_and(|s| sample.s >= s) {
-            return Ok(());
+        match stop {
+            Stop::AtS(s) if sample.s >= s => return Ok(()),
+            Stop::SettledAfter(last) if settled_for >= 2 && last.is_none_or(|l| checker.count() > l) => return Ok(()),
+            _ => {}
         }
         if *budget == 0 {
             return Err(Unmanageable::TooManySingularities);
         }
         *budget -= 1;
         *k += 1;
-        match sas.step(&sample, &mut out) {
+        let status = sas.step(&sample, &mut out);
+        match status {
             SasStatus::IkFailed(e) => return Err(Unmanageable::Ik(e)),
             SasStatus::InvalidSample | SasStatus::NotReady => return Err(Unmanageable::TooManySingularities),
             _ => {}
         }
-        if !checker.push(&out.q) {
-            return Err(match checker.first_violation {
-                Some(v @ Violation::Velocity { .. }) => Unmanageable::Velocity(v),
-                Some(v) => Unmanageable::Acceleration(v),
-                None => Unmanageable::TooManySingularities,
-            });
+        let done_with_plans = status == SasStatus::Nominal
+            && sas.plans[sas.current_plan..].iter().flatten().all(|p| sample.s > p.s_deactivate);
+        settled_for = if done_with_plans { settled_for + 1 } else { 0 };
+        if !checker.push(&out.q) && !matches!(stop, Stop::EndRecording) {
+            return Err(to_unmanageable(checker.first_violation));
         }
     }
-    Ok(())
+    if checker.feasible() {
+        Ok(())
+    } else {
+        Err(to_unmanageable(checker.first_violation))
+    }
 }
 
 /// Runs the look-ahead for `sas` (whose plans are the paper's) and commits to a choice.
@@ -148,28 +194,30 @@ pub(crate) fn choose(sas: &mut Sas, segment: &Segment, detection: &Detection) ->
         return (Manageability::NotChecked, report);
     }
     let (q_last, q_before, history) = sas.history();
-    let mut checker = StrictChecker::new(sas.bounds, sas.config.sample_time).with_history(q_last, q_before, history.min(2));
+    let checker0 =
+        StrictChecker::new(sas.bounds, sas.config.sample_time).with_history(q_last, q_before, history.min(2));
     let mut budget = la.max_samples;
     let paper_plans = sas.plans();
+    let first = detection.get(0);
+    let predictive = la.predictive && first.is_some();
 
     // Candidate list, ordered by (θ, window) so that the first feasible one is the best.
     let mut candidates = [(Candidate::default(), f64::INFINITY, f64::INFINITY); MAX_CANDIDATES];
     let mut n = 0;
-    let first = detection.get(0);
-    if let (Some(singularity), true) = (first, la.predictive) {
+    if let (Some(singularity), true) = (first, predictive) {
         for &gamma in la.gammas.iter().filter(|g| !g.is_nan()) {
             for &ts in la.theta_scales.iter().filter(|v| !v.is_nan()) {
                 for &ds in la.distance_scales.iter().filter(|v| !v.is_nan()) {
                     if n < MAX_CANDIDATES {
-                        let p = plan(&sas.robot, singularity, &sas.config, gamma, ts, ds);
-                        candidates[n] = (Candidate { gamma, theta_scale: ts, distance_scale: ds }, p.theta, p.activation_distance);
+                        let p = super::orientation_modifier::plan(&sas.robot, singularity, &sas.config, gamma, ts, ds);
+                        candidates[n] =
+                            (Candidate { gamma, theta_scale: ts, distance_scale: ds }, p.theta, p.activation_distance);
                         n += 1;
                     }
                 }
             }
         }
-        // Stable insertion sort (n ≤ 48): smallest θ first, then the shortest window; the list order
-        // (γ = paper first) breaks exact ties.
+        // Stable insertion sort (n ≤ 48): smallest θ first, then the shortest window.
         for i in 1..n {
             let mut j = i;
             while j > 0 && (candidates[j].1, candidates[j].2) < (candidates[j - 1].1, candidates[j - 1].2) {
@@ -180,75 +228,114 @@ pub(crate) fn choose(sas: &mut Sas, segment: &Segment, detection: &Detection) ->
     }
 
     // Shared nominal prefix up to the earliest window start.
-    let earliest = match first {
-        Some(s) if la.predictive => {
-            let mut e = f64::INFINITY;
-            for (_, _, d) in &candidates[..n] {
-                e = e.min((s.s_star - d).max(0.0));
-            }
-            e
+    let mut earliest = paper_plans[0].map_or(f64::INFINITY, |p| p.s_activate);
+    if let (Some(s), true) = (first, predictive) {
+        for (_, _, d) in &candidates[..n] {
+            earliest = earliest.min((s.s_star - d).max(0.0));
         }
-        _ => paper_plans[0].map_or(f64::INFINITY, |p| p.s_activate),
-    };
+    }
     let mut prefix = *sas;
-    let mut k = 0;
-    if let Err(e) = simulate(&mut prefix, &program, &mut k, &mut checker, Some(earliest), &mut budget) {
+    prefix.set_plans([None; MAX_SINGULARITIES]);
+    let mut k0 = 0;
+    let mut checker = checker0;
+    if let Err(e) = simulate(&mut prefix, &program, &mut k0, &mut checker, Stop::AtS(earliest), &mut budget) {
         report.samples_simulated = la.max_samples - budget;
+        sas.set_plans(paper_plans);
         return (Manageability::Unmanageable(e), report);
     }
+    let prefix_checker = checker;
 
-    let run_with = |plans: [Option<ActivationPlan>; MAX_SINGULARITIES], budget: &mut usize| -> Run {
+    let run = |plans: [Option<ActivationPlan>; MAX_SINGULARITIES], stop: Stop, budget: &mut usize| {
         let mut sim = prefix;
         sim.set_plans(plans);
-        let mut kk = k;
-        let mut ch = checker;
-        let result = simulate(&mut sim, &program, &mut kk, &mut ch, None, budget);
-        Run { result, checker: ch }
+        let mut k = k0;
+        let mut ch = prefix_checker;
+        let result = simulate(&mut sim, &program, &mut k, &mut ch, stop, budget);
+        (result, ch)
+    };
+    let commit = |sas: &mut Sas, plans, cand: Option<Candidate>, ch: &StrictChecker, report: &mut LookaheadReport| {
+        report.chosen = cand;
+        report.peak_velocity_ratio = ch.peak_velocity_ratio;
+        report.peak_acceleration_ratio = ch.peak_acceleration_ratio;
+        sas.set_plans(plans);
     };
 
-    if !la.predictive || first.is_none() {
-        let run = run_with(paper_plans, &mut budget);
+    if !predictive {
+        let (result, ch) = run(paper_plans, Stop::End, &mut budget);
         report.candidates_tried = usize::from(first.is_some());
         report.samples_simulated = la.max_samples - budget;
-        report.peak_velocity_ratio = run.checker.peak_velocity_ratio;
-        report.peak_acceleration_ratio = run.checker.peak_acceleration_ratio;
-        sas.set_plans(paper_plans);
-        return match run.result {
+        commit(sas, paper_plans, None, &ch, &mut report);
+        return match result {
             Ok(()) => (Manageability::Manageable, report),
             Err(e) => (Manageability::Unmanageable(e), report),
         };
     }
 
-    let singularity = first.copied();
+    // 1. No modification (θ = 0): the smallest deviation of all. Runs to the end and records the last
+    //    nominal violation, which lets every later candidate stop early.
+    let mut nominal_last_violation = None;
     let mut first_failure = None;
-    for (cand, _, _) in &candidates[..n] {
+    if la.try_nominal {
+        report.candidates_tried += 1;
+        let (result, ch) = run([None; MAX_SINGULARITIES], Stop::EndRecording, &mut budget);
+        if result.is_ok() {
+            report.samples_simulated = la.max_samples - budget;
+            commit(sas, [None; MAX_SINGULARITIES], Some(Candidate::default()), &ch, &mut report);
+            return (Manageability::Manageable, report);
+        }
+        if budget == 0 {
+            report.budget_exhausted = true;
+        }
+        nominal_last_violation = ch.last_violation_k;
+        first_failure = result.err();
+    }
+    let stop = if la.try_nominal { Stop::SettledAfter(nominal_last_violation) } else { Stop::End };
+
+    // 2. The paper's plan (with the γ-sign rule): if feasible, only smaller-θ candidates can beat it.
+    report.candidates_tried += 1;
+    let (result, ch) = run(paper_plans, stop, &mut budget);
+    let mut best: Option<(f64, f64)> = None;
+    if result.is_ok() {
+        let p = paper_plans[0];
+        best = p.map(|p| (p.theta, p.activation_distance));
+        commit(sas, paper_plans, None, &ch, &mut report);
+    } else if first_failure.is_none() {
+        first_failure = result.err();
+    }
+
+    // 3. Candidates in (θ, d_a) order; stop at the first feasible one (it is the best of the rest).
+    for (cand, theta, distance) in &candidates[..n] {
+        if let Some(b) = best {
+            if (*theta, *distance) >= b {
+                break;
+            }
+        }
         if budget == 0 {
             report.budget_exhausted = true;
             break;
         }
-        let mut plans = paper_plans;
-        if let Some(s) = &singularity {
-            plans[0] = Some(plan(&sas.robot, s, &sas.config, cand.gamma, cand.theta_scale, cand.distance_scale));
-        }
+        let plans = super::plan_all(
+            &sas.robot,
+            segment,
+            detection,
+            &sas.config,
+            cand.gamma,
+            cand.theta_scale,
+            cand.distance_scale,
+            false,
+        );
         report.candidates_tried += 1;
-        let run = run_with(plans, &mut budget);
-        match run.result {
-            Ok(()) => {
-                report.chosen = Some(*cand);
-                report.samples_simulated = la.max_samples - budget;
-                report.peak_velocity_ratio = run.checker.peak_velocity_ratio;
-                report.peak_acceleration_ratio = run.checker.peak_acceleration_ratio;
-                sas.set_plans(plans);
-                return (Manageability::Manageable, report);
-            }
-            Err(e) => {
-                if first_failure.is_none() {
-                    first_failure = Some(e);
-                }
-            }
+        let (result, ch) = run(plans, stop, &mut budget);
+        if result.is_ok() {
+            commit(sas, plans, Some(*cand), &ch, &mut report);
+            best = Some((*theta, *distance));
+            break;
         }
     }
     report.samples_simulated = la.max_samples - budget;
+    if best.is_some() {
+        return (Manageability::Manageable, report);
+    }
     sas.set_plans(paper_plans);
     (Manageability::Unmanageable(first_failure.unwrap_or(Unmanageable::TooManySingularities)), report)
 }

@@ -61,7 +61,9 @@ use core::fmt;
 use nalgebra::{Matrix3, Unit, Vector3};
 
 pub use checker::{StrictChecker, Violation};
-pub use config::{ActivationLaw, BoundEvaluation, ConfigError, DetectorConfig, JointBounds, SasConfig, SasMode, ThetaLaw};
+pub use config::{
+    ActivationLaw, BoundEvaluation, ConfigError, DetectorConfig, GammaSign, JointBounds, SasConfig, SasMode, ThetaLaw,
+};
 pub use detector::{Detection, DetectorError, Singularity, MAX_SINGULARITIES};
 pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};
 pub use lookahead::{LookaheadConfig, LookaheadReport};
@@ -70,6 +72,46 @@ pub use orientation_modifier::ActivationPlan;
 use crate::kinematics::{IkError, Joints, Robot};
 use crate::math::axis_angle;
 use crate::trajectory::{Sample, Segment};
+
+/// Plans every singular point of `detection` (first one with the given γ and scales, the others with the
+/// configured γ), merging windows that would overlap or leave no room for the filter to return in between:
+/// one activation then spans both singular points, with the larger θ and the first axis.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn plan_all(
+    robot: &Robot,
+    segment: &Segment,
+    detection: &Detection,
+    config: &SasConfig,
+    gamma: f64,
+    theta_scale: f64,
+    distance_scale: f64,
+    auto_sign: bool,
+) -> [Option<ActivationPlan>; MAX_SINGULARITIES] {
+    let mut plans: [Option<ActivationPlan>; MAX_SINGULARITIES] = [None; MAX_SINGULARITIES];
+    let mut n = 0usize;
+    for (i, singularity) in detection.iter().enumerate() {
+        let (g, ts, ds) = if i == 0 { (gamma, theta_scale, distance_scale) } else { (config.gamma, 1.0, 1.0) };
+        let mut p = orientation_modifier::plan(robot, singularity, config, g, ts, ds);
+        if (auto_sign || i > 0) && config.gamma_sign == GammaSign::AwayFromSingularity {
+            let g = orientation_modifier::gamma_away_from_singularity(robot, segment, singularity, g, p.theta);
+            p.axis_tool = orientation_modifier::rotation_axis(robot, singularity, g);
+        }
+        if let Some(prev) = n.checked_sub(1).and_then(|j| plans[j].as_mut()) {
+            // The return transient of the previous window needs about a window half-width.
+            if p.s_activate <= prev.s_deactivate + prev.activation_distance {
+                prev.s_deactivate = prev.s_deactivate.max(p.s_deactivate);
+                prev.theta = prev.theta.max(p.theta);
+                continue;
+            }
+        }
+        plans[n] = Some(p);
+        n += 1;
+    }
+    plans
+}
+
+/// Most secant refinements of the discrete clamp per sample (bounded work).
+pub const DISCRETE_ITERATIONS: usize = 3;
 
 /// What one [`Sas::step`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -230,6 +272,8 @@ pub struct Sas {
     current_plan: usize,
     /// Axis of the transient under way (kept until θ̃ is back to exactly 0).
     axis_tool: Unit<Vector3<f64>>,
+    /// θ of the transient under way: θ̃ is kept in [−θ, θ] (the deviation bound comes first).
+    theta_cap: f64,
 }
 
 impl Sas {
@@ -240,8 +284,14 @@ impl Sas {
     pub fn new(robot: Robot, bounds: JointBounds, config: SasConfig) -> Result<Self, SasError> {
         config.validate()?;
         bounds.validate()?;
+        // ṙ ≡ 0 (spec A8): the reference is a step, and a backward difference would make small steps overshoot.
         let filter = SecondOrderFilter::new(config.sample_time, config.filter_law)
-            .map_err(|_| ConfigError::OutOfRange { field: "sample_time", value: config.sample_time, expected: "> 0 s" })?;
+            .map_err(|_| ConfigError::OutOfRange {
+                field: "sample_time",
+                value: config.sample_time,
+                expected: "> 0 s",
+            })?
+            .with_reference_derivative(filter::ReferenceDerivative::Zero);
         Ok(Self {
             robot,
             bounds,
@@ -255,6 +305,7 @@ impl Sas {
             plans: [None; MAX_SINGULARITIES],
             current_plan: 0,
             axis_tool: Vector3::x_axis(),
+            theta_cap: 0.0,
         })
     }
 
@@ -326,15 +377,19 @@ impl Sas {
         if !self.ready {
             return Err(SasError::NotReady);
         }
-        let detection = detector::detect(&self.robot, segment, &self.q_last, &self.config.detector).map_err(SasError::Detector)?;
+        let detection =
+            detector::detect(&self.robot, segment, &self.q_last, &self.config.detector).map_err(SasError::Detector)?;
         self.plans = [None; MAX_SINGULARITIES];
         self.current_plan = 0;
         if self.config.mode == SasMode::Bypass {
-            return Ok(Prediction { detection, plan: None, manageable: Manageability::NotChecked, lookahead: LookaheadReport::default() });
+            return Ok(Prediction {
+                detection,
+                plan: None,
+                manageable: Manageability::NotChecked,
+                lookahead: LookaheadReport::default(),
+            });
         }
-        for (i, singularity) in detection.iter().enumerate() {
-            self.plans[i] = Some(orientation_modifier::plan(&self.robot, singularity, &self.config, self.config.gamma, 1.0, 1.0));
-        }
+        self.plans = plan_all(&self.robot, segment, &detection, &self.config, self.config.gamma, 1.0, 1.0, true);
         let (manageable, report) = lookahead::choose(self, segment, &detection);
         if detection.minima_found > MAX_SINGULARITIES {
             return Ok(Prediction {
@@ -344,7 +399,11 @@ impl Sas {
                 lookahead: report,
             });
         }
-        let manageable = if detection.is_empty() && matches!(manageable, Manageability::Manageable) { Manageability::NoSingularity } else { manageable };
+        let manageable = if detection.is_empty() && matches!(manageable, Manageability::Manageable) {
+            Manageability::NoSingularity
+        } else {
+            manageable
+        };
         Ok(Prediction { detection, plan: self.plans[0], manageable, lookahead: report })
     }
 
@@ -407,6 +466,7 @@ impl Sas {
                     reference = plan.theta;
                     if self.filter_at_rest() {
                         self.axis_tool = plan.axis_tool;
+                        self.theta_cap = plan.theta;
                     }
                 }
             }
@@ -433,7 +493,13 @@ impl Sas {
         self.active_step(sample, &rotation, reference, out)
     }
 
-    fn active_step(&mut self, sample: &Sample, rotation: &Matrix3<f64>, reference: f64, out: &mut SasOutput) -> SasStatus {
+    fn active_step(
+        &mut self,
+        sample: &Sample,
+        rotation: &Matrix3<f64>,
+        reference: f64,
+        out: &mut SasOutput,
+    ) -> SasStatus {
         let axis_world = rotation * self.axis_tool.as_ref();
         let state = self.filter.state();
         let model = bound_evaluator::joint_rate_model(
@@ -447,82 +513,170 @@ impl Sas {
             state.velocity,
         );
         let fb = bound_evaluator::equivalent_bounds(&model, &self.bounds, self.config.margin);
-        let (mut u, fstatus) = self.filter.peek_acceleration(reference, &fb);
-        let mut infeasible = matches!(fstatus, FilterStatus::AccelerationIntervalEmpty);
-        if self.config.bound_evaluation == BoundEvaluation::ContinuousThenDiscrete && self.history >= 1 {
-            if let Some(clamped) = self.discrete_clamp(sample, rotation, &axis_world, u) {
-                infeasible = clamped.1;
-                u = clamped.0;
-            }
-        }
-        let new_state = self.filter.apply(reference, u);
-        let r_mod = if new_state.position == 0.0 { *rotation } else { rotation * axis_angle(&self.axis_tool, new_state.position).matrix() };
-        match self.robot.inverse_near_matrix(&sample.position, &r_mod, &self.q_last) {
-            Ok(q) => {
-                self.commit(q, out);
-                out.theta = new_state.position;
-                out.theta_rate = new_state.velocity;
-                out.theta_acceleration = new_state.acceleration;
-                out.reference = reference;
-                out.active = true;
-                out.rotation = r_mod;
-                out.axis_world = axis_world;
-                out.filter_bounds = fb;
-                if infeasible {
-                    SasStatus::BoundsInfeasible
-                } else {
-                    SasStatus::Active
-                }
-            }
+        let (u_filter, fstatus) = self.filter.peek_acceleration(reference, &fb);
+        // The deviation bound comes first: θ̃_{k+1} = θ̃ + Tθ̃̇ + (T²/2)u must stay in [−θ, θ]
+        // (the deviation angle is |θ̃|).
+        let t = self.config.sample_time;
+        let c = 0.5 * t * t;
+        let predicted = state.position + t * state.velocity;
+        let cap = ((-self.theta_cap - predicted) / c, (self.theta_cap - predicted) / c);
+        let discrete = self.config.bound_evaluation == BoundEvaluation::ContinuousThenDiscrete && self.history >= 1;
+        let step = if discrete {
+            self.enforce_discrete(sample, rotation, &model.g, predicted, u_filter, cap)
+        } else {
+            let u = u_filter.clamp(cap.0, cap.1);
+            self.ik_at(sample, rotation, predicted + c * u)
+                .map(|q| (u, q, matches!(fstatus, FilterStatus::AccelerationIntervalEmpty)))
+        };
+        let (u, q, infeasible) = match step {
+            Ok(x) => x,
             Err(e) => {
                 self.hold(out);
-                SasStatus::IkFailed(e)
+                return SasStatus::IkFailed(e);
             }
+        };
+        let new_state = self.filter.apply(reference, u);
+        let r_mod = self.modified_rotation(rotation, new_state.position);
+        // `q` was solved for θ̃ = x̂ + (T²/2)u; the filter's own sum may differ in the last bit.
+        let q = if new_state.position == predicted + c * u {
+            q
+        } else {
+            match self.robot.inverse_near_matrix(&sample.position, &r_mod, &self.q_last) {
+                Ok(q) => q,
+                Err(e) => {
+                    self.hold(out);
+                    return SasStatus::IkFailed(e);
+                }
+            }
+        };
+        self.commit(q, out);
+        out.theta = new_state.position;
+        out.theta_rate = new_state.velocity;
+        out.theta_acceleration = new_state.acceleration;
+        out.reference = reference;
+        out.active = true;
+        out.rotation = r_mod;
+        out.axis_world = axis_world;
+        out.filter_bounds = fb;
+        if infeasible {
+            SasStatus::BoundsInfeasible
+        } else {
+            SasStatus::Active
         }
     }
 
-    /// The filter acceleration clamped so that the sampled joint positions' backward differences stay
-    /// within `discrete_margin`·bounds, linearised about the zero-acceleration prediction
-    /// x̂ = θ̃ + T θ̃̇: q_k(u) ≈ q̂ + g·(T²/2)·u. Returns (u, interval empty?).
-    fn discrete_clamp(&self, sample: &Sample, rotation: &Matrix3<f64>, axis_world: &Vector3<f64>, u: f64) -> Option<(f64, bool)> {
+    fn modified_rotation(&self, rotation: &Matrix3<f64>, theta: f64) -> Matrix3<f64> {
+        if theta == 0.0 {
+            *rotation
+        } else {
+            rotation * axis_angle(&self.axis_tool, theta).matrix()
+        }
+    }
+
+    fn ik_at(&self, sample: &Sample, rotation: &Matrix3<f64>, theta: f64) -> Result<Joints, IkError> {
+        self.robot.inverse_near_matrix(&sample.position, &self.modified_rotation(rotation, theta), &self.q_last)
+    }
+
+    /// Largest ratio |backward difference| / bound over the joints for candidate q_k (≤ 1: feasible).
+    fn discrete_ratio(&self, q: &Joints) -> f64 {
         let t = self.config.sample_time;
-        let st = self.filter.state();
-        let x_hat = st.position + t * st.velocity;
-        let r_hat = rotation * axis_angle(&self.axis_tool, x_hat).matrix();
-        let q_hat = self.robot.inverse_near_matrix(&sample.position, &r_hat, &self.q_last).ok()?;
-        let zero = Vector3::zeros();
-        let g = bound_evaluator::joint_rate_model(&self.robot, &q_hat, &zero, &zero, &zero, &zero, axis_world, 0.0).g;
+        let b = &self.bounds;
+        let mut worst = f64::NEG_INFINITY;
+        for i in 0..6 {
+            let v = (q[i] - self.q_last[i]) / t;
+            worst = worst.max(v / b.velocity_max[i]).max(v / b.velocity_min[i]);
+            if self.history >= 2 {
+                let a = (q[i] - 2.0 * self.q_last[i] + self.q_before[i]) / (t * t);
+                worst = worst.max(a / b.acceleration_max[i]).max(a / b.acceleration_min[i]);
+            }
+        }
+        worst
+    }
+
+    /// Chooses the filter acceleration u so that the *sampled* joint positions' backward differences stay
+    /// within the bounds (what a drive and the strict checker see), closest to the filter's wish `u_filter`,
+    /// within the deviation cap. q_k(u) is modelled as affine, q_ref + G·(u − u_ref), with G first from the
+    /// Jacobian (G = g·T²/2) and then refined by secants through the exact IK (at most
+    /// [`DISCRETE_ITERATIONS`] IK solves). Returns (u, q_k(u), infeasible).
+    fn enforce_discrete(
+        &self,
+        sample: &Sample,
+        rotation: &Matrix3<f64>,
+        g: &Joints,
+        predicted: f64,
+        u_filter: f64,
+        cap: (f64, f64),
+    ) -> Result<(f64, Joints, bool), IkError> {
+        let t = self.config.sample_time;
         let c = 0.5 * t * t;
         let m = self.config.discrete_margin;
-        let base_v = (q_hat - self.q_last) / t;
-        let g_v = g * (c / t);
-        let (mut lo, mut hi) = bound_evaluator::interval(&base_v, &g_v, &self.bounds.velocity_min, &self.bounds.velocity_max, m);
-        let base_a = (q_hat - self.q_last * 2.0 + self.q_before) / (t * t);
-        let g_a = g * (c / (t * t));
-        if self.history >= 2 {
-            let (la, ha) = bound_evaluator::interval(&base_a, &g_a, &self.bounds.acceleration_min, &self.bounds.acceleration_max, m);
-            lo = lo.max(la);
-            hi = hi.min(ha);
+        let u_wish = u_filter.clamp(cap.0, cap.1);
+        let mut u_ref = u_wish;
+        let mut q_ref = self.ik_at(sample, rotation, predicted + c * u_ref)?;
+        if self.discrete_ratio(&q_ref) <= 1.0 {
+            // The common case: the filter's choice is feasible as sampled.
+            return Ok((u_ref, q_ref, false));
         }
-        if lo <= hi {
-            return Some((u.clamp(lo, hi), false));
-        }
-        // Empty: the acceleration minimising the largest normalised violation (spec §4.5.2 step 7).
-        let b = &self.bounds;
-        let use_acc = self.history >= 2;
-        let worst = |x: f64| -> f64 {
-            let mut w = f64::NEG_INFINITY;
-            for i in 0..6 {
-                let v = base_v[i] + g_v[i] * x;
-                w = w.max(v / b.velocity_max[i]).max(v / b.velocity_min[i]);
-                if use_acc {
-                    let a = base_a[i] + g_a[i] * x;
-                    w = w.max(a / b.acceleration_max[i]).max(a / b.acceleration_min[i]);
-                }
+        let mut slope = g * c;
+        let mut best = (u_ref, q_ref, self.discrete_ratio(&q_ref));
+        for _ in 0..DISCRETE_ITERATIONS {
+            let base = q_ref - slope * u_ref;
+            let base_v = (base - self.q_last) / t;
+            let slope_v = slope / t;
+            let (mut lo, mut hi) =
+                bound_evaluator::interval(&base_v, &slope_v, &self.bounds.velocity_min, &self.bounds.velocity_max, m);
+            let base_a = (base - self.q_last * 2.0 + self.q_before) / (t * t);
+            let slope_a = slope / (t * t);
+            if self.history >= 2 {
+                let (la, ha) = bound_evaluator::interval(
+                    &base_a,
+                    &slope_a,
+                    &self.bounds.acceleration_min,
+                    &self.bounds.acceleration_max,
+                    m,
+                );
+                lo = lo.max(la);
+                hi = hi.min(ha);
             }
-            w
-        };
-        Some((bound_evaluator::minimize_convex(worst, -bound_evaluator::INTERVAL_CLAMP, bound_evaluator::INTERVAL_CLAMP), true))
+            lo = lo.max(cap.0);
+            hi = hi.min(cap.1);
+            let u = if lo <= hi {
+                u_wish.clamp(lo, hi)
+            } else {
+                // Empty: the least-violating u (spec §4.5.2 step 7), within the deviation cap.
+                let b = &self.bounds;
+                let use_acc = self.history >= 2;
+                let worst = |x: f64| -> f64 {
+                    let mut w = f64::NEG_INFINITY;
+                    for i in 0..6 {
+                        let v = base_v[i] + slope_v[i] * x;
+                        w = w.max(v / b.velocity_max[i]).max(v / b.velocity_min[i]);
+                        if use_acc {
+                            let a = base_a[i] + slope_a[i] * x;
+                            w = w.max(a / b.acceleration_max[i]).max(a / b.acceleration_min[i]);
+                        }
+                    }
+                    w
+                };
+                bound_evaluator::minimize_convex(worst, cap.0, cap.1)
+            };
+            let q = self.ik_at(sample, rotation, predicted + c * u)?;
+            let ratio = self.discrete_ratio(&q);
+            if ratio < best.2 {
+                best = (u, q, ratio);
+            }
+            if ratio <= 1.0 {
+                return Ok((u, q, false));
+            }
+            // Secant through the exact IK for the next model.
+            let du = u - u_ref;
+            if crate::math::abs(du) > 1e-12 {
+                slope = (q - q_ref) / du;
+            }
+            u_ref = u;
+            q_ref = q;
+        }
+        Ok((best.0, best.1, best.2 > 1.0))
     }
 
     fn commit(&mut self, q: Joints, out: &mut SasOutput) {

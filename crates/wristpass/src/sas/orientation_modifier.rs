@@ -6,7 +6,8 @@ use nalgebra::{Unit, Vector3};
 use super::config::SasConfig;
 use super::detector::Singularity;
 use crate::kinematics::Robot;
-use crate::math::sin_cos;
+use crate::math::{abs, axis_angle, sin_cos};
+use crate::trajectory::Segment;
 
 /// The planned orientation change for one singular point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,19 +36,56 @@ impl ActivationPlan {
     }
 }
 
-/// The rotation axis in the TCP frame: ᵀk̂ = Rz(γ)·ᵀẑ5(q*) = [−sin(q6 − γ), −cos(q6 − γ), 0] in frame 6
-/// (spec §4.2), turned into the TCP frame.
+/// The rotation axis in the TCP frame: ᵀk̂ = Rz(γ)·sgn(q5*)·ᵀẑ5(q*), i.e.
+/// sgn(q5*)·[−sin(q6 − γ), −cos(q6 − γ), 0] in frame 6 (spec §4.2), turned into the TCP frame.
+///
+/// The factor sgn(q5(s*)) makes the axis independent of the wrist branch (the other branch has
+/// (q4 + π, −q5, q6 + π) and hence −ᵀẑ5): a positive rotation about sgn(q5)·ᵀẑ5 increases |q5|, i.e. its
+/// component along the ellipsoid axis tilts the tool *away* from the singularity. See `docs/sas.md`.
 pub fn rotation_axis(robot: &Robot, singularity: &Singularity, gamma: f64) -> Unit<Vector3<f64>> {
+    let branch = if singularity.q_star[4] < 0.0 { -1.0 } else { 1.0 };
     let (s, c) = sin_cos(singularity.q_star[5] - gamma);
-    let in_frame6 = Vector3::new(-s, -c, 0.0);
+    let in_frame6 = Vector3::new(-s, -c, 0.0) * branch;
     Unit::new_normalize(robot.six_to_tcp().rotation.inverse() * in_frame6)
+}
+
+/// The sign of γ that tilts the tool away from the singularity: the one whose constant tilt by `theta`
+/// about ᵀk̂(±γ) gives the larger |q5| at s_sing (spec §4.2 leaves the sign open; see `docs/sas.md`).
+/// Returns `gamma` unchanged if neither tilted pose can be solved.
+pub fn gamma_away_from_singularity(
+    robot: &Robot,
+    segment: &Segment,
+    singularity: &Singularity,
+    gamma: f64,
+    theta: f64,
+) -> f64 {
+    let (p, r) = segment.pose_at_s(singularity.s_singular);
+    let miss = |g: f64| -> f64 {
+        let axis = rotation_axis(robot, singularity, g);
+        let tilted = r.matrix() * axis_angle(&axis, theta).matrix();
+        robot.inverse_near_matrix(&p, &tilted, &singularity.q_singular).map_or(-1.0, |q| abs(q[4]))
+    };
+    if miss(-gamma) > miss(gamma) {
+        -gamma
+    } else {
+        gamma
+    }
 }
 
 /// Plans the orientation change for `singularity` with the laws and settings of `config`, scaled by
 /// `theta_scale` and `distance_scale` (1, 1 for the paper's SAS) and with rotation `gamma` (rad).
-pub fn plan(robot: &Robot, singularity: &Singularity, config: &SasConfig, gamma: f64, theta_scale: f64, distance_scale: f64) -> ActivationPlan {
-    let theta = (config.theta_law.theta(singularity.q5_slope, singularity.speed) * theta_scale).min(config.max_deviation);
-    let activation_distance = config.activation_law.activation_distance(singularity.q5_slope, singularity.speed) * distance_scale;
+pub fn plan(
+    robot: &Robot,
+    singularity: &Singularity,
+    config: &SasConfig,
+    gamma: f64,
+    theta_scale: f64,
+    distance_scale: f64,
+) -> ActivationPlan {
+    let theta =
+        (config.theta_law.theta(singularity.q5_slope, singularity.speed) * theta_scale).min(config.max_deviation);
+    let activation_distance =
+        config.activation_law.activation_distance(singularity.q5_slope, singularity.speed) * distance_scale;
     let start = singularity.s_star - activation_distance;
     ActivationPlan {
         axis_tool: rotation_axis(robot, singularity, gamma),

@@ -33,7 +33,9 @@ pub fn synthesize(
     Synthesized {
         rotation: modified,
         angular_velocity: angular_velocity + axis_world * theta_rate,
-        angular_acceleration: angular_acceleration + axis_world * theta_acceleration + angular_velocity.cross(&axis_world) * theta_rate,
+        angular_acceleration: angular_acceleration
+            + axis_world * theta_acceleration
+            + angular_velocity.cross(&axis_world) * theta_rate,
         axis_world,
     }
 }

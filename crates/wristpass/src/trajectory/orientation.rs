@@ -94,9 +94,11 @@ impl Orientation {
     /// `R(s)`, `w(s)`, `w′(s)` at arc length `s` (m), clamped to `[0, L]` (NaN propagates).
     pub fn at(&self, s: f64) -> OrientationPoint {
         match self {
-            Self::Constant(rotation) => {
-                OrientationPoint { rotation: *rotation, angular_rate: Vector3::zeros(), angular_rate_derivative: Vector3::zeros() }
-            }
+            Self::Constant(rotation) => OrientationPoint {
+                rotation: *rotation,
+                angular_rate: Vector3::zeros(),
+                angular_rate_derivative: Vector3::zeros(),
+            },
             Self::Slerp(slerp) => {
                 let lambda = s.clamp(0.0, slerp.path_length) / slerp.path_length;
                 OrientationPoint {

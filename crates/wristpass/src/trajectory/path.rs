@@ -2,7 +2,9 @@
 
 use nalgebra::Vector3;
 
-use super::{check_finite, check_finite_vector, TrajectoryError, ARC_PLANE_RELATIVE, COLLINEAR_SINE, MIN_PATH_LENGTH_M};
+use super::{
+    check_finite, check_finite_vector, TrajectoryError, ARC_PLANE_RELATIVE, COLLINEAR_SINE, MIN_PATH_LENGTH_M,
+};
 use crate::math;
 
 /// A point of a path at arc length `s`, in the base frame.
@@ -74,7 +76,11 @@ impl Line {
     /// The point at arc length `s` (m), clamped to `[0, L]`.
     pub fn point(&self, s: f64) -> PathPoint {
         let s = s.clamp(0.0, self.length);
-        PathPoint { position: self.start + self.direction * s, tangent: self.direction, curvature_vector: Vector3::zeros() }
+        PathPoint {
+            position: self.start + self.direction * s,
+            tangent: self.direction,
+            curvature_vector: Vector3::zeros(),
+        }
     }
 }
 
@@ -119,7 +125,10 @@ impl Arc {
         let n = ab.cross(&ac);
         let nn = n.norm();
         if nn.is_nan() || nn <= COLLINEAR_SINE * nab * nac {
-            return Err(TrajectoryError::DegeneratePath { field: "arc.via", reason: "is collinear with the start and end" });
+            return Err(TrajectoryError::DegeneratePath {
+                field: "arc.via",
+                reason: "is collinear with the start and end",
+            });
         }
         // Circumcentre: c = a + (|ac|² (n × ab) + |ab|² (ac × n)) / (2 |n|²).
         let center = start + (n.cross(&ab) * (nac * nac) + ac.cross(&n) * (nab * nab)) / (2.0 * nn * nn);
@@ -177,7 +186,10 @@ impl Arc {
         let radial = offset - axis * along;
         let radius = radial.norm();
         if radius < MIN_PATH_LENGTH_M {
-            return Err(TrajectoryError::DegeneratePath { field: "arc.start", reason: "lies on the axis through the centre" });
+            return Err(TrajectoryError::DegeneratePath {
+                field: "arc.start",
+                reason: "lies on the axis through the centre",
+            });
         }
         if math::abs(along) > ARC_PLANE_RELATIVE * radius {
             return Err(TrajectoryError::DegeneratePath {
@@ -189,7 +201,10 @@ impl Arc {
             return Err(TrajectoryError::DegeneratePath { field: "arc.angle_rad", reason: "is zero" });
         }
         if radius * math::abs(angle_rad) < MIN_PATH_LENGTH_M {
-            return Err(TrajectoryError::DegeneratePath { field: "arc.angle_rad", reason: "gives an arc of (near-)zero length" });
+            return Err(TrajectoryError::DegeneratePath {
+                field: "arc.angle_rad",
+                reason: "gives an arc of (near-)zero length",
+            });
         }
         // Move the centre onto the plane of `start` (by at most ARC_PLANE_RELATIVE·r).
         let center = center + axis * along;

@@ -120,7 +120,8 @@ impl Segment {
         out.acceleration = point.tangent * state.acceleration + point.curvature_vector * speed_squared;
         out.rotation = pose.rotation;
         out.angular_velocity = pose.angular_rate * state.speed;
-        out.angular_acceleration = pose.angular_rate * state.acceleration + pose.angular_rate_derivative * speed_squared;
+        out.angular_acceleration =
+            pose.angular_rate * state.acceleration + pose.angular_rate_derivative * speed_squared;
         out.segment_index = 0;
     }
 
@@ -176,6 +177,9 @@ impl<const N: usize> Program<N> {
     /// the previous segment.
     pub fn push(&mut self, segment: Segment) -> Result<(), TrajectoryError> {
         let index = self.len;
+        if index >= N {
+            return Err(TrajectoryError::ProgramFull { capacity: N });
+        }
         segment.check()?;
         if let Some(previous) = self.segments().last() {
             let gap = (segment.path.start() - previous.path.end()).norm();

@@ -165,7 +165,12 @@ impl TimeLaw {
     /// # Errors
     /// [`TrajectoryError::NonFinite`] / [`TrajectoryError::NonPositive`] naming `"time_law.length"`,
     /// `"time_law.max_speed"`, `"time_law.max_acceleration"` or `"time_law.max_jerk"`.
-    pub fn double_s(length: f64, max_speed: f64, max_acceleration: f64, max_jerk: f64) -> Result<Self, TrajectoryError> {
+    pub fn double_s(
+        length: f64,
+        max_speed: f64,
+        max_acceleration: f64,
+        max_jerk: f64,
+    ) -> Result<Self, TrajectoryError> {
         let l = check_positive("time_law.length", length)?;
         let vmax = check_positive("time_law.max_speed", max_speed)?;
         let a = check_positive("time_law.max_acceleration", max_acceleration)?;
@@ -405,10 +410,18 @@ impl DoubleS {
             PathState { s: j * t * t * t / 6.0, speed: 0.5 * j * t * t, acceleration: j * t }
         } else if t < ta - tj {
             let a = self.peak_acceleration;
-            PathState { s: a / 6.0 * (3.0 * t * t - 3.0 * tj * t + tj * tj), speed: a * (t - 0.5 * tj), acceleration: a }
+            PathState {
+                s: a / 6.0 * (3.0 * t * t - 3.0 * tj * t + tj * tj),
+                speed: a * (t - 0.5 * tj),
+                acceleration: a,
+            }
         } else {
             let tau = (ta - t).max(0.0);
-            PathState { s: 0.5 * v * ta - v * tau + j * tau * tau * tau / 6.0, speed: v - 0.5 * j * tau * tau, acceleration: j * tau }
+            PathState {
+                s: 0.5 * v * ta - v * tau + j * tau * tau * tau / 6.0,
+                speed: v - 0.5 * j * tau * tau,
+                acceleration: j * tau,
+            }
         }
     }
 

@@ -1,0 +1,629 @@
+//! Runs one trajectory through each method and judges it with the protocol's criterion ([`Judge`]).
+//!
+//! Methods:
+//! * `paper`: the paper's SAS, [`SasConfig::default`] (its look-ahead gives the prediction);
+//! * `predictive`: the SAS with [`LookaheadConfig::predictive`];
+//! * `bypass`: [`SasMode::Bypass`], plain IK with continuity;
+//! * `dls`: damped least squares ([`crate::dls`]);
+//! * `static`: the paper's static constant-θ run, R̃ = R·Rot(ᵀk̂, θ) on the whole segment, θ from eq. 24,
+//!   ᵀk̂ from [`rotation_axis`] at the detector's singularity, no filter;
+//! * `ceiling` (not a method of its own, an option): an offline grid search over γ, θ and d_a for each
+//!   trajectory the paper's SAS fails.
+
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3, Vector6};
+use serde::Serialize;
+use wristpass::kinematics::{Joints, Robot};
+use wristpass::math::axis_angle;
+use wristpass::sas::detector::{self, Singularity};
+use wristpass::sas::orientation_modifier::{plan, rotation_axis};
+use wristpass::sas::{
+    ActivationPlan, JointBounds, LookaheadConfig, Manageability, Prediction, Sas, SasConfig, SasMode, SasOutput,
+    SasStatus,
+};
+use wristpass::trajectory::{Program, Sample, Segment};
+
+use crate::dls::{self, DlsConfig};
+use crate::judge::{Failure, Judge};
+use crate::testset::TestLine;
+
+/// A method of the comparison.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// The paper's SAS.
+    Paper,
+    /// The predictive SAS (look-ahead over a candidate set).
+    Predictive,
+    /// Plain IK with continuity.
+    Bypass,
+    /// Damped least squares CLIK.
+    Dls,
+    /// The paper's static constant-θ run.
+    Static,
+}
+
+impl Method {
+    /// Every method, in record order.
+    pub const ALL: [Method; 5] = [Method::Paper, Method::Predictive, Method::Bypass, Method::Dls, Method::Static];
+
+    /// Name used on the command line and in the records.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Predictive => "predictive",
+            Self::Bypass => "bypass",
+            Self::Dls => "dls",
+            Self::Static => "static",
+        }
+    }
+
+    /// Parses a name.
+    ///
+    /// # Errors
+    /// A message listing the valid names.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        Self::ALL
+            .iter()
+            .copied()
+            .find(|m| m.name() == name.trim())
+            .ok_or_else(|| format!("unknown method `{name}` (expected one of paper, predictive, bypass, dls, static)"))
+    }
+}
+
+/// The grid of the `--ceiling` search (issue #7).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CeilingConfig {
+    /// γ values (rad). Default: 24 values over (−π, π].
+    pub gammas: Vec<f64>,
+    /// Factors on θ of eq. 24 (θ is capped at the maximum deviation). Default 0.3, 0.6, …, 3.0.
+    pub theta_scales: Vec<f64>,
+    /// Factors on d_a of eq. 25. Default 0.5, 0.9, …, 2.5.
+    pub distance_scales: Vec<f64>,
+}
+
+impl Default for CeilingConfig {
+    fn default() -> Self {
+        let pi = std::f64::consts::PI;
+        Self {
+            gammas: (0..24).map(|i| -pi + f64::from(i + 1) * 2.0 * pi / 24.0).collect(),
+            theta_scales: (0..10).map(|i| 0.3 * f64::from(i + 1)).collect(),
+            distance_scales: (0..6).map(|i| 0.5 + 0.4 * f64::from(i)).collect(),
+        }
+    }
+}
+
+/// Everything the runner needs.
+#[derive(Clone, Debug)]
+pub struct RunnerConfig {
+    /// The robot.
+    pub robot: Robot,
+    /// Joint bounds of the criterion and of the SAS. Paper: ±10 rad/s, ±25 rad/s².
+    pub bounds: JointBounds,
+    /// The paper SAS settings (the other SAS methods start from them).
+    pub sas: SasConfig,
+    /// Look-ahead of the `paper` method (default: enabled, not predictive — it only predicts).
+    pub paper_lookahead: LookaheadConfig,
+    /// Look-ahead of the `predictive` method.
+    pub predictive_lookahead: LookaheadConfig,
+    /// DLS baseline settings.
+    pub dls: DlsConfig,
+    /// Methods to run, in record order.
+    pub methods: Vec<Method>,
+    /// The ceiling grid, when requested.
+    pub ceiling: Option<CeilingConfig>,
+}
+
+impl RunnerConfig {
+    /// The paper's settings for `robot` with the given methods.
+    pub fn paper(robot: Robot, methods: Vec<Method>) -> Self {
+        Self {
+            robot,
+            bounds: JointBounds::symmetric(10.0, 25.0),
+            sas: SasConfig::default(),
+            paper_lookahead: LookaheadConfig::default(),
+            predictive_lookahead: LookaheadConfig::predictive(),
+            dls: DlsConfig::default(),
+            methods,
+            ceiling: None,
+        }
+    }
+}
+
+/// One record per trajectory and method (a row of `records.csv`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Record {
+    /// Stable trajectory id `d{mm}-v{speed}-p{pose}-c{centre}-l{direction}`.
+    pub id: String,
+    /// Method name (`paper`, `predictive`, `bypass`, `dls`, `static`, `ceiling`).
+    pub method: &'static str,
+    /// Pose index (1-based).
+    pub pose: usize,
+    /// Direction index (0-based).
+    pub direction: usize,
+    /// Azimuth (deg).
+    pub azimuth_deg: f64,
+    /// Elevation (deg).
+    pub elevation_deg: f64,
+    /// Offset d (mm).
+    pub offset_mm: f64,
+    /// Centre index.
+    pub centre: usize,
+    /// Tool speed (m/s).
+    pub speed: f64,
+    /// The protocol's success: bounds, IK, position kept and deviation within the maximum.
+    pub success: bool,
+    /// First failure.
+    pub failure: Option<Failure>,
+    /// Sample of the first failure.
+    pub failure_sample: Option<usize>,
+    /// Joint bounds respected at every sample (strict checker only).
+    pub bounds_respected: bool,
+    /// Position kept and deviation within the maximum at every sample.
+    pub path_kept: bool,
+    /// Position within 1 mm and deviation within the maximum at every sample (the loose path check reported
+    /// for DLS).
+    pub path_within_1mm: bool,
+    /// The prediction of `begin_segment` said manageable (None: not predicted).
+    pub predicted_manageable: Option<bool>,
+    /// Peak max|q̇ᵢ|/q̇⁺ over the run.
+    pub peak_velocity_ratio: f64,
+    /// Peak max|q̈ᵢ|/q̈⁺ over the run.
+    pub peak_acceleration_ratio: f64,
+    /// Largest orientation deviation (rad).
+    pub max_deviation: f64,
+    /// Largest position error (m).
+    pub max_position_error: f64,
+    /// θ of the (first) plan (rad).
+    pub theta: Option<f64>,
+    /// d_a of the (first) plan (m).
+    pub activation_distance: Option<f64>,
+    /// |q5′(s*)| (rad/m).
+    pub q5_slope: Option<f64>,
+    /// s* (m).
+    pub s_star: Option<f64>,
+    /// Smallest nominal |q5| on the segment (rad), from the detector.
+    pub min_abs_q5: Option<f64>,
+    /// Singular points detected.
+    pub singularities: usize,
+    /// Look-ahead: candidates simulated (ceiling: grid points tried).
+    pub lookahead_candidates: usize,
+    /// Look-ahead: samples simulated.
+    pub lookahead_samples: usize,
+    /// Chosen candidate γ (predictive, ceiling).
+    pub chosen_gamma: Option<f64>,
+    /// Chosen candidate θ factor.
+    pub chosen_theta_scale: Option<f64>,
+    /// Chosen candidate d_a factor.
+    pub chosen_distance_scale: Option<f64>,
+    /// Samples run.
+    pub samples: usize,
+}
+
+/// One trajectory: a test line at a speed.
+#[derive(Clone, Copy, Debug)]
+pub struct Trajectory {
+    /// The line.
+    pub line: TestLine,
+    /// Speed (m/s).
+    pub speed: f64,
+}
+
+impl Trajectory {
+    /// Stable id.
+    pub fn id(&self) -> String {
+        format!(
+            "d{}-v{}-p{}-c{}-l{}",
+            self.line.offset_mm, self.speed, self.line.pose, self.line.centre, self.line.direction.index
+        )
+    }
+}
+
+fn empty_record(t: &Trajectory, method: &'static str) -> Record {
+    Record {
+        id: t.id(),
+        method,
+        pose: t.line.pose,
+        direction: t.line.direction.index,
+        azimuth_deg: t.line.direction.azimuth_deg,
+        elevation_deg: t.line.direction.elevation_deg,
+        offset_mm: t.line.offset_mm,
+        centre: t.line.centre,
+        speed: t.speed,
+        success: false,
+        failure: None,
+        failure_sample: None,
+        bounds_respected: false,
+        path_kept: false,
+        path_within_1mm: false,
+        predicted_manageable: None,
+        peak_velocity_ratio: 0.0,
+        peak_acceleration_ratio: 0.0,
+        max_deviation: 0.0,
+        max_position_error: 0.0,
+        theta: None,
+        activation_distance: None,
+        q5_slope: None,
+        s_star: None,
+        min_abs_q5: None,
+        singularities: 0,
+        lookahead_candidates: 0,
+        lookahead_samples: 0,
+        chosen_gamma: None,
+        chosen_theta_scale: None,
+        chosen_distance_scale: None,
+        samples: 0,
+    }
+}
+
+fn fill_judge(r: &mut Record, judge: &Judge) {
+    r.success = judge.success();
+    r.failure = judge.first_failure.map(|(_, f)| f);
+    r.failure_sample = judge.first_failure.map(|(k, _)| k);
+    r.bounds_respected =
+        judge.first_bound_violation.is_none() && !matches!(judge.first_failure, Some((_, Failure::Ik)));
+    r.path_kept = judge.first_path_failure.is_none() && !matches!(judge.first_failure, Some((_, Failure::Ik)));
+    r.path_within_1mm = judge.path_within_loose() && !matches!(judge.first_failure, Some((_, Failure::Ik)));
+    r.peak_velocity_ratio = judge.checker.peak_velocity_ratio;
+    r.peak_acceleration_ratio = judge.checker.peak_acceleration_ratio;
+    r.max_deviation = judge.max_deviation_seen;
+    r.max_position_error = judge.max_position_error;
+    r.samples = judge.samples();
+}
+
+fn fill_prediction(r: &mut Record, p: &Prediction) {
+    let first = p.detection.get(0);
+    r.singularities = p.detection.minima_found;
+    r.min_abs_q5 = Some(p.detection.min_abs_q5);
+    r.q5_slope = first.map(|s| s.q5_slope);
+    r.s_star = first.map(|s| s.s_star);
+    r.theta = p.plan.map(|pl| pl.theta);
+    r.activation_distance = p.plan.map(|pl| pl.activation_distance);
+    r.predicted_manageable = match p.manageable {
+        Manageability::Manageable | Manageability::NoSingularity => Some(true),
+        Manageability::Unmanageable(_) => Some(false),
+        Manageability::NotChecked => None,
+    };
+    r.lookahead_candidates = p.lookahead.candidates_tried;
+    r.lookahead_samples = p.lookahead.samples_simulated;
+    if let Some(c) = p.lookahead.chosen {
+        r.chosen_gamma = Some(c.gamma);
+        r.chosen_theta_scale = Some(c.theta_scale);
+        r.chosen_distance_scale = Some(c.distance_scale);
+    }
+}
+
+/// Steps `sas` over `program` from sample `k` (stopping before the first sample with `s ≥ stop_at_s` when
+/// given), judging every output; with `early_exit` it stops at the first failure.
+pub fn simulate(
+    sas: &mut Sas,
+    program: &Program<1>,
+    k: &mut usize,
+    judge: &mut Judge,
+    stop_at_s: Option<f64>,
+    early_exit: bool,
+) {
+    let (mut sample, mut out) = (Sample::default(), SasOutput::default());
+    while program.sample(*k, &mut sample) {
+        if stop_at_s.is_some_and(|s| sample.s >= s) {
+            return;
+        }
+        *k += 1;
+        match sas.step(&sample, &mut out) {
+            SasStatus::IkFailed(_) | SasStatus::InvalidSample | SasStatus::NotReady => {
+                judge.ik_failed();
+                return;
+            }
+            SasStatus::Nominal | SasStatus::Active | SasStatus::BoundsInfeasible => {}
+        }
+        if !judge.push(&sample, &out.q) && early_exit {
+            return;
+        }
+    }
+}
+
+/// The runner: a template SAS per SAS method, built once.
+#[derive(Clone, Debug)]
+pub struct Runner {
+    config: RunnerConfig,
+    paper: Sas,
+    predictive: Sas,
+    bypass: Sas,
+    /// The paper SAS without look-ahead (the ceiling search and tuning start from it).
+    plain: Sas,
+}
+
+impl Runner {
+    /// Builds the template SAS objects.
+    ///
+    /// # Errors
+    /// A message naming the bad setting.
+    pub fn new(config: RunnerConfig) -> Result<Self, String> {
+        config.dls.validate()?;
+        let build = |sas: SasConfig, la: LookaheadConfig| -> Result<Sas, String> {
+            Sas::new(config.robot, config.bounds, sas)
+                .and_then(|s| s.with_lookahead(la))
+                .map_err(|e| format!("SAS settings: {e}"))
+        };
+        let paper = build(config.sas, config.paper_lookahead)?;
+        let predictive = build(config.sas, config.predictive_lookahead)?;
+        let bypass = build(SasConfig { mode: SasMode::Bypass, ..config.sas }, LookaheadConfig::default())?;
+        let plain = build(config.sas, LookaheadConfig { enabled: false, ..LookaheadConfig::default() })?;
+        Ok(Self { config, paper, predictive, bypass, plain })
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &RunnerConfig {
+        &self.config
+    }
+
+    /// The paper SAS without look-ahead.
+    pub fn plain_sas(&self) -> &Sas {
+        &self.plain
+    }
+
+    fn new_judge(&self) -> Judge {
+        Judge::new(self.config.robot, self.config.bounds, self.config.sas.sample_time, self.config.sas.max_deviation)
+    }
+
+    /// Runs `trajectory` through every configured method (and the ceiling search if configured); records
+    /// in method order, the ceiling last.
+    pub fn run(&self, trajectory: &Trajectory) -> Vec<Record> {
+        let mut records = Vec::with_capacity(self.config.methods.len() + 1);
+        let built = trajectory.line.program(trajectory.speed, self.config.sas.sample_time);
+        let Ok((segment, program)) = built else {
+            for m in &self.config.methods {
+                let mut r = empty_record(trajectory, m.name());
+                r.failure = Some(Failure::Ik);
+                records.push(r);
+            }
+            return records;
+        };
+        let mut paper_record = None;
+        for &m in &self.config.methods {
+            let r = match m {
+                Method::Paper => self.run_sas(&self.paper, trajectory, &segment, &program, m),
+                Method::Predictive => self.run_sas(&self.predictive, trajectory, &segment, &program, m),
+                Method::Bypass => self.run_sas(&self.bypass, trajectory, &segment, &program, m),
+                Method::Dls => self.run_dls(trajectory, &program),
+                Method::Static => self.run_static(trajectory, &segment, &program),
+            };
+            if m == Method::Paper {
+                paper_record = Some(r.clone());
+            }
+            records.push(r);
+        }
+        if let Some(grid) = &self.config.ceiling {
+            let paper = match paper_record {
+                Some(r) => r,
+                None => self.run_sas(&self.paper, trajectory, &segment, &program, Method::Paper),
+            };
+            records.push(self.ceiling(trajectory, &segment, &program, grid, &paper));
+        }
+        records
+    }
+
+    /// Runs one SAS method (full run, no early exit, so that the peaks cover the whole trajectory).
+    pub fn run_sas(
+        &self,
+        template: &Sas,
+        t: &Trajectory,
+        segment: &Segment,
+        program: &Program<1>,
+        method: Method,
+    ) -> Record {
+        let mut r = empty_record(t, method.name());
+        let mut sas = *template;
+        let mut judge = self.new_judge();
+        if sas.reset(&t.line.q_start).is_err() {
+            r.failure = Some(Failure::Ik);
+            return r;
+        }
+        match sas.begin_segment(segment) {
+            Ok(prediction) => fill_prediction(&mut r, &prediction),
+            Err(_) => {
+                r.failure = Some(Failure::Ik);
+                r.failure_sample = Some(0);
+                return r;
+            }
+        }
+        let mut k = 0;
+        simulate(&mut sas, program, &mut k, &mut judge, None, false);
+        fill_judge(&mut r, &judge);
+        r
+    }
+
+    /// The DLS baseline.
+    pub fn run_dls(&self, t: &Trajectory, program: &Program<1>) -> Record {
+        let mut r = empty_record(t, Method::Dls.name());
+        let robot = &self.config.robot;
+        let ts = self.config.sas.sample_time;
+        let mut judge = self.new_judge();
+        let mut sample = Sample::default();
+        let mut q = t.line.q_start;
+        let (mut p_prev, mut r_prev) = (Vector3::zeros(), Rotation3::identity());
+        let mut k = 0;
+        while program.sample(k, &mut sample) {
+            if k > 0 {
+                let v = sample.velocity;
+                let w = sample.angular_velocity;
+                let xi = Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z);
+                q = dls::step(robot, &self.config.dls, &q, &p_prev, &r_prev, &xi, ts);
+                if !q.iter().all(|x| x.is_finite()) {
+                    judge.ik_failed();
+                    break;
+                }
+            }
+            judge.push(&sample, &q);
+            p_prev = sample.position;
+            r_prev = sample.rotation;
+            k += 1;
+        }
+        fill_judge(&mut r, &judge);
+        r
+    }
+
+    /// Detects the singular points of the nominal segment from the line's initial joints.
+    pub fn detect(&self, t: &Trajectory, segment: &Segment) -> Option<detector::Detection> {
+        detector::detect(&self.config.robot, segment, &t.line.q_start, &self.config.sas.detector).ok()
+    }
+
+    /// The paper's static run with θ from eq. 24 (capped at the maximum deviation) and γ of the config.
+    pub fn run_static(&self, t: &Trajectory, segment: &Segment, program: &Program<1>) -> Record {
+        let mut r = empty_record(t, Method::Static.name());
+        let Some(detection) = self.detect(t, segment) else {
+            r.failure = Some(Failure::Ik);
+            return r;
+        };
+        r.singularities = detection.minima_found;
+        r.min_abs_q5 = Some(detection.min_abs_q5);
+        let cfg = &self.config.sas;
+        let (axis, theta) = match detection.get(0) {
+            Some(s) => {
+                r.q5_slope = Some(s.q5_slope);
+                r.s_star = Some(s.s_star);
+                let theta = cfg.theta_law.theta(s.q5_slope, s.speed).min(cfg.max_deviation);
+                (rotation_axis(&self.config.robot, s, cfg.gamma), theta)
+            }
+            None => (Vector3::x_axis(), 0.0),
+        };
+        r.theta = Some(theta);
+        let judge = static_run(&self.config.robot, self.new_judge(), &t.line.q_start, program, &axis, theta, false);
+        fill_judge(&mut r, &judge);
+        r
+    }
+
+    /// The ceiling search (issue #7): success if the paper SAS succeeds or any grid point (γ, θ factor,
+    /// d_a factor) does, via [`Sas::override_plan`] on the first singular point. The nominal prefix up to
+    /// the earliest window start is simulated once and shared; each candidate stops at its first failure.
+    pub fn ceiling(
+        &self,
+        t: &Trajectory,
+        segment: &Segment,
+        program: &Program<1>,
+        grid: &CeilingConfig,
+        paper: &Record,
+    ) -> Record {
+        let mut r = empty_record(t, "ceiling");
+        r.theta = paper.theta;
+        r.activation_distance = paper.activation_distance;
+        r.q5_slope = paper.q5_slope;
+        r.s_star = paper.s_star;
+        r.min_abs_q5 = paper.min_abs_q5;
+        r.singularities = paper.singularities;
+        if paper.success {
+            r.success = true;
+            r.bounds_respected = true;
+            r.path_kept = true;
+            r.path_within_1mm = true;
+            r.peak_velocity_ratio = paper.peak_velocity_ratio;
+            r.peak_acceleration_ratio = paper.peak_acceleration_ratio;
+            r.max_deviation = paper.max_deviation;
+            r.max_position_error = paper.max_position_error;
+            r.samples = paper.samples;
+            return r;
+        }
+        r.failure = paper.failure;
+        r.failure_sample = paper.failure_sample;
+        let mut sas = self.plain;
+        if sas.reset(&t.line.q_start).is_err() {
+            return r;
+        }
+        let Ok(prediction) = sas.begin_segment(segment) else {
+            return r;
+        };
+        let Some(singularity) = prediction.detection.get(0).copied() else {
+            return r;
+        };
+        let plans = candidate_plans(&self.config.robot, &singularity, &self.config.sas, grid);
+        let mut earliest = prediction.plan.map_or(f64::INFINITY, |p| p.s_activate);
+        for (_, p) in &plans {
+            earliest = earliest.min(p.s_activate);
+        }
+        let mut judge = self.new_judge();
+        let mut k = 0;
+        simulate(&mut sas, program, &mut k, &mut judge, Some(earliest), true);
+        if !judge.success() {
+            return r;
+        }
+        for (cand, p) in &plans {
+            r.lookahead_candidates += 1;
+            let mut sim = sas;
+            sim.override_plan(0, *p);
+            let mut jj = judge;
+            let mut kk = k;
+            simulate(&mut sim, program, &mut kk, &mut jj, None, true);
+            r.lookahead_samples += kk - k;
+            if jj.success() {
+                fill_judge(&mut r, &jj);
+                r.chosen_gamma = Some(cand.0);
+                r.chosen_theta_scale = Some(cand.1);
+                r.chosen_distance_scale = Some(cand.2);
+                r.theta = Some(p.theta);
+                r.activation_distance = Some(p.activation_distance);
+                return r;
+            }
+        }
+        r
+    }
+}
+
+/// The grid's plans for `singularity`, duplicates (θ capped to the same value) removed, ordered by θ then
+/// window length so that gentler corrections come first.
+pub fn candidate_plans(
+    robot: &Robot,
+    singularity: &Singularity,
+    config: &SasConfig,
+    grid: &CeilingConfig,
+) -> Vec<((f64, f64, f64), ActivationPlan)> {
+    let mut out: Vec<((f64, f64, f64), ActivationPlan)> = Vec::new();
+    for &g in &grid.gammas {
+        for &ts in &grid.theta_scales {
+            for &ds in &grid.distance_scales {
+                let p = plan(robot, singularity, config, g, ts, ds);
+                let dup = out.iter().any(|(c, q)| c.0 == g && c.2 == ds && q.theta == p.theta);
+                if !dup {
+                    out.push(((g, ts, ds), p));
+                }
+            }
+        }
+    }
+    out.sort_by(|a, b| {
+        (a.1.theta, a.1.activation_distance)
+            .partial_cmp(&(b.1.theta, b.1.activation_distance))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    out
+}
+
+/// The static constant-θ run: q_k = IK(p_k, R_k·Rot(ᵀk̂, θ)) continuous from the IK of the rotated start
+/// pose near `q_start`, judged by `judge` (which is returned). With `early_exit` it stops at the first
+/// failure (for the tuning searches).
+pub fn static_run(
+    robot: &Robot,
+    mut judge: Judge,
+    q_start: &Joints,
+    program: &Program<1>,
+    axis_tool: &Unit<Vector3<f64>>,
+    theta: f64,
+    early_exit: bool,
+) -> Judge {
+    let turn: Matrix3<f64> = *axis_angle(axis_tool, theta).matrix();
+    let mut sample = Sample::default();
+    let mut q = *q_start;
+    let mut k = 0;
+    while program.sample(k, &mut sample) {
+        let rot = sample.rotation.matrix() * turn;
+        match robot.inverse_near_matrix(&sample.position, &rot, &q) {
+            Ok(next) => q = next,
+            Err(_) => {
+                judge.ik_failed();
+                return judge;
+            }
+        }
+        if !judge.push(&sample, &q) && early_exit {
+            return judge;
+        }
+        k += 1;
+    }
+    judge
+}

@@ -1,0 +1,480 @@
+//! `wristpass campaign` (the paper's Section IV test campaign, Table II) and `wristpass tune` (the
+//! coefficient tuning of the evaluation protocol §5.5, Figs. 7–8). See `docs/campaign.md`.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+use wristpass::kinematics::{presets, Robot};
+use wristpass_campaign::campaign::{run_campaign, CampaignConfig, Progress};
+use wristpass_campaign::run::{CeilingConfig, Method, Record};
+use wristpass_campaign::tables::{self, paper};
+use wristpass_campaign::tune::{coefficients_toml, run_tune, TuneConfig, TuneResult};
+
+use crate::campaign_plots;
+
+/// Arguments of `wristpass campaign`.
+#[derive(Args, Debug)]
+pub struct CampaignArgs {
+    /// Output directory (created): records.csv, table2.json, timing.json, baselines.md, PNG plots.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Robot preset (`wristpass robots` lists them).
+    #[arg(long, value_name = "NAME", default_value = "comau-smart-six")]
+    pub robot: String,
+    /// Tool speeds (m/s), comma-separated.
+    #[arg(long, value_name = "LIST", default_value = "0.1,0.2,0.3,0.4")]
+    pub speeds: String,
+    /// Offsets d of the star centres from the singular points (mm), comma-separated.
+    #[arg(long = "offsets-mm", value_name = "LIST", default_value = "0,1,2,5,10")]
+    pub offsets_mm: String,
+    /// Singular poses (1-based, the protocol's numbering), comma-separated; default all.
+    #[arg(long, value_name = "LIST")]
+    pub poses: Option<String>,
+    /// Worker threads (default: one per core). Results do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Methods: paper (always run), predictive, bypass, dls, static; comma-separated.
+    #[arg(long, value_name = "LIST", default_value = "paper")]
+    pub methods: String,
+    /// Also run the offline ceiling search (γ × θ × d_a grid) on every trajectory the paper SAS fails. Slow:
+    /// combine with --limit-lines.
+    #[arg(long)]
+    pub ceiling: bool,
+    /// Run at most N lines per offset (deterministic stride subsample over all poses).
+    #[arg(long = "limit-lines", value_name = "N")]
+    pub limit_lines: Option<usize>,
+    /// Skip the paper SAS's look-ahead (no prediction columns; about 40 % faster).
+    #[arg(long = "no-prediction")]
+    pub no_prediction: bool,
+    /// Half-length h of every line (m).
+    #[arg(long = "half-length", value_name = "M", default_value_t = 0.29)]
+    pub half_length: f64,
+    /// γ of the SAS (rad): the ellipsoid axis turned by γ about the tool z axis.
+    #[arg(long, value_name = "RAD", default_value_t = 0.85)]
+    pub gamma: f64,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Arguments of `wristpass tune`.
+#[derive(Args, Debug)]
+pub struct TuneArgs {
+    /// Output directory (created): coefficients.toml, tune.json, theta_bar.csv, activation_min.csv,
+    /// fig7.png, fig8.png.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Robot preset (`wristpass robots` lists them).
+    #[arg(long, value_name = "NAME", default_value = "comau-smart-six")]
+    pub robot: String,
+    /// Reference speed of the fits (m/s).
+    #[arg(long, value_name = "M/S", default_value_t = 0.4)]
+    pub speed: f64,
+    /// Low speed of the θ̄0 fit and of the second Fig. 7 statistic (m/s).
+    #[arg(long = "low-speed", value_name = "M/S", default_value_t = 0.1)]
+    pub low_speed: f64,
+    /// Speeds of the activation-distance tuning (m/s), comma-separated.
+    #[arg(long = "activation-speeds", value_name = "LIST", default_value = "0.1,0.2,0.3,0.4")]
+    pub activation_speeds: String,
+    /// γ values of the sweep (rad), comma-separated; the one minimising the mean θ̄ is kept.
+    #[arg(long, value_name = "LIST", default_value = "0.5,0.85,1.2,1.5707963267948966")]
+    pub gammas: String,
+    /// θ step of the static search (rad).
+    #[arg(long = "theta-step", value_name = "RAD", default_value_t = 0.005)]
+    pub theta_step: f64,
+    /// Largest θ of the static search (rad).
+    #[arg(long = "theta-max", value_name = "RAD", default_value_t = 0.5)]
+    pub theta_max: f64,
+    /// Quantile τ of the bound fits (the paper's θ line bounds 91 % of its points).
+    #[arg(long, value_name = "TAU", default_value_t = 0.91)]
+    pub quantile: f64,
+    /// Singular poses (1-based), comma-separated; default all.
+    #[arg(long, value_name = "LIST")]
+    pub poses: Option<String>,
+    /// Use at most N crossing lines (deterministic stride subsample); 0 = all.
+    #[arg(long = "limit-lines", value_name = "N", default_value_t = 1200)]
+    pub limit_lines: usize,
+    /// Half-length h of every line (m).
+    #[arg(long = "half-length", value_name = "M", default_value_t = 0.29)]
+    pub half_length: f64,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// A progress bar on stderr (hidden when stderr is not a terminal or with --quiet).
+struct Bar {
+    bar: Mutex<ProgressBar>,
+    quiet: bool,
+}
+
+impl Bar {
+    fn new(quiet: bool) -> Self {
+        Self { bar: Mutex::new(ProgressBar::hidden()), quiet }
+    }
+}
+
+impl Progress for Bar {
+    fn start(&self, phase: &str, total: u64) {
+        if self.quiet {
+            return;
+        }
+        let bar = ProgressBar::new(total);
+        if let Ok(style) =
+            ProgressStyle::with_template("{msg:>20} [{elapsed_precise}] {wide_bar} {pos}/{len} (eta {eta})")
+        {
+            bar.set_style(style);
+        }
+        bar.set_message(phase.to_string());
+        if let Ok(mut b) = self.bar.lock() {
+            *b = bar;
+        }
+    }
+    fn inc(&self, n: u64) {
+        if let Ok(b) = self.bar.lock() {
+            b.inc(n);
+        }
+    }
+    fn finish(&self) {
+        if let Ok(b) = self.bar.lock() {
+            b.finish_and_clear();
+        }
+    }
+}
+
+/// Parses a comma-separated list of finite numbers given to `flag`.
+fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, String> {
+    let mut out = Vec::new();
+    for piece in text.split(',').map(str::trim) {
+        let v: f64 = piece.parse().map_err(|_| format!("{flag}: `{piece}` is not a number (in `{text}`)"))?;
+        if !v.is_finite() {
+            return Err(format!("{flag}: `{piece}` must be finite (in `{text}`)"));
+        }
+        out.push(v);
+    }
+    if out.is_empty() {
+        return Err(format!("{flag}: the list `{text}` is empty"));
+    }
+    Ok(out)
+}
+
+fn positive(flag: &str, text: &str) -> Result<Vec<f64>, String> {
+    let v = numbers(flag, text)?;
+    match v.iter().find(|x| **x <= 0.0) {
+        Some(x) => Err(format!("{flag}: {x} must be > 0 (in `{text}`)")),
+        None => Ok(v),
+    }
+}
+
+fn pose_list(flag: &str, text: Option<&str>, count: usize) -> Result<Vec<usize>, String> {
+    let Some(text) = text else { return Ok(Vec::new()) };
+    let mut out = Vec::new();
+    for piece in text.split(',').map(str::trim) {
+        let p: usize = piece.parse().map_err(|_| format!("{flag}: `{piece}` is not a pose index (in `{text}`)"))?;
+        if p == 0 || p > count {
+            return Err(format!("{flag}: pose {p} is not in 1..={count} (in `{text}`)"));
+        }
+        if !out.contains(&p) {
+            out.push(p);
+        }
+    }
+    Ok(out)
+}
+
+fn robot(flag: &str, name: &str) -> Result<Robot, String> {
+    presets::by_name(name).ok_or_else(|| {
+        let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
+        format!("{flag}: unknown robot `{name}` (expected one of {})", names.join(", "))
+    })
+}
+
+fn threads(flag: &str, n: Option<usize>) -> Result<usize, String> {
+    match n {
+        Some(0) => Err(format!("{flag}: 0 is not a thread count (omit it for one per core)")),
+        Some(n) if n > 1024 => Err(format!("{flag}: {n} threads is too many (at most 1024)")),
+        Some(n) => Ok(n),
+        None => Ok(0),
+    }
+}
+
+fn half_length(flag: &str, h: f64) -> Result<f64, String> {
+    if h.is_finite() && h > 0.0 && h <= 5.0 {
+        Ok(h)
+    } else {
+        Err(format!("{flag}: {h} must lie in (0, 5] m"))
+    }
+}
+
+fn out_dir(flag: &str, dir: &Path) -> Result<(), String> {
+    fs::create_dir_all(dir).map_err(|e| format!("{flag}: cannot create `{}`: {e}", dir.display()))
+}
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    fs::write(path, text).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+}
+
+fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), String> {
+    let text =
+        serde_json::to_string_pretty(value).map_err(|e| format!("cannot serialise `{}`: {e}", path.display()))?;
+    write(path, &(text + "\n"))
+}
+
+fn write_csv<T: serde::Serialize>(path: &Path, rows: &[T]) -> Result<(), String> {
+    let fail = |e: String| format!("cannot write `{}`: {e}", path.display());
+    let mut w = csv::Writer::from_path(path).map_err(|e| fail(e.to_string()))?;
+    for r in rows {
+        w.serialize(r).map_err(|e| fail(e.to_string()))?;
+    }
+    w.flush().map_err(|e| fail(e.to_string()))
+}
+
+/// `wristpass campaign`.
+///
+/// # Errors
+/// A one-line message naming the bad flag and value, or the file that could not be written.
+pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
+    let robot = robot("--robot", &args.robot)?;
+    let mut methods = vec![Method::Paper];
+    for name in args.methods.split(',') {
+        let m = Method::parse(name).map_err(|e| format!("--methods: {e}"))?;
+        if !methods.contains(&m) {
+            methods.push(m);
+        }
+    }
+    let mut config = CampaignConfig::paper(robot, methods.clone());
+    config.speeds = positive("--speeds", &args.speeds)?;
+    config.offsets_mm = numbers("--offsets-mm", &args.offsets_mm)?;
+    if let Some(d) = config.offsets_mm.iter().find(|d| **d < 0.0 || **d > 1000.0) {
+        return Err(format!("--offsets-mm: {d} must lie in [0, 1000] mm"));
+    }
+    config.testset.half_length = half_length("--half-length", args.half_length)?;
+    config.poses = pose_list("--poses", args.poses.as_deref(), config.testset.pose_count())?;
+    config.threads = threads("--threads", args.threads)?;
+    config.limit_lines = match args.limit_lines {
+        Some(0) => return Err("--limit-lines: 0 is not a line count".into()),
+        other => other,
+    };
+    if !args.gamma.is_finite() {
+        return Err(format!("--gamma: {} must be finite", args.gamma));
+    }
+    config.runner.sas.gamma = args.gamma;
+    config.runner.paper_lookahead.enabled = !args.no_prediction;
+    if args.ceiling {
+        config.runner.ceiling = Some(CeilingConfig::default());
+    }
+    config.validate()?;
+    out_dir("--out", &args.out)?;
+
+    let bar = Bar::new(args.quiet);
+    let result = run_campaign(&config, &bar)?;
+    let records = &result.records;
+    let cells = tables::cells(records);
+
+    println!("robot {}: lines inside the workspace per offset (workspace filter, protocol §5.2):", args.robot);
+    for w in &result.workspace {
+        println!(
+            "  d = {:>4} mm: {:>6} of {:>6} candidates (per pose {:?})",
+            w.offset_mm, w.inside, w.candidates, w.per_pose
+        );
+    }
+    if let Some(w) = result.workspace.iter().find(|w| w.offset_mm == 0.0) {
+        if config.poses.is_empty() && args.robot == "comau-smart-six" {
+            println!(
+                "  d = 0: ours {} vs the paper's {} and the spec prototype's {} {:?}",
+                w.inside,
+                paper::WORKSPACE_COUNT_D0,
+                paper::PROTOTYPE_WORKSPACE_COUNT_D0,
+                paper::PROTOTYPE_PER_POSE_D0
+            );
+        }
+    }
+    for (d, n) in &result.lines_run {
+        if config.limit_lines.is_some() {
+            println!("  d = {d} mm: {n} lines run (--limit-lines)");
+        }
+    }
+    println!();
+    print!("{}", tables::table2_text(&cells));
+    let baselines = methods.len() > 1;
+    let md = tables::baselines_markdown(&cells);
+    if baselines {
+        println!();
+        print!("{md}");
+    }
+    let t = &result.timing;
+    println!(
+        "\n{} trajectories, {} threads: test set {:.1} s, runs {:.1} s ({:.2} ms per trajectory and thread)",
+        t.trajectories, t.threads, t.testset_s, t.runs_s, t.per_trajectory_ms
+    );
+
+    write_csv(&args.out.join("records.csv"), records)?;
+    let extra = json!({
+        "methods": methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
+        "ceiling": args.ceiling,
+        "prediction": !args.no_prediction,
+        "speeds": config.speeds,
+        "offsets_mm": config.offsets_mm,
+        "poses": if config.poses.is_empty() { (1..=config.testset.pose_count()).collect() } else { config.poses.clone() },
+        "limit_lines": config.limit_lines,
+        "lines_run": result.lines_run,
+        "trajectories": t.trajectories,
+        "half_length": config.testset.half_length,
+        "gamma": config.runner.sas.gamma,
+    });
+    write_json(&args.out.join("table2.json"), &tables::table2_json(&cells, &result.workspace, &args.robot, extra))?;
+    write_json(&args.out.join("timing.json"), &serde_json::to_value(t).unwrap_or(serde_json::Value::Null))?;
+    if baselines {
+        write(&args.out.join("baselines.md"), &format!("# Baselines ({})\n\n{md}", args.robot))?;
+    }
+    let paper_records: Vec<&Record> = records.iter().filter(|r| r.method == "paper").collect();
+    campaign_plots::rates_png(&args.out.join("rates.png"), &cells)?;
+    campaign_plots::peak_ratios_png(&args.out.join("peak_ratios.png"), &paper_records)?;
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// `wristpass tune`.
+///
+/// # Errors
+/// A one-line message naming the bad flag and value, or the file that could not be written.
+pub fn tune(args: &TuneArgs) -> Result<(), String> {
+    let robot = robot("--robot", &args.robot)?;
+    let mut config = TuneConfig::paper(robot);
+    let one = |flag: &str, v: f64| -> Result<f64, String> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(format!("{flag}: {v} must be > 0"))
+        }
+    };
+    config.reference_speed = one("--speed", args.speed)?;
+    config.low_speed = one("--low-speed", args.low_speed)?;
+    config.activation_speeds = positive("--activation-speeds", &args.activation_speeds)?;
+    if !config.activation_speeds.iter().any(|v| (v - config.reference_speed).abs() < 1e-12) {
+        config.activation_speeds.push(config.reference_speed);
+    }
+    config.gammas = numbers("--gammas", &args.gammas)?;
+    config.theta_step = one("--theta-step", args.theta_step)?;
+    config.theta_max = one("--theta-max", args.theta_max)?;
+    if config.theta_step > config.theta_max {
+        return Err(format!("--theta-step: {} exceeds --theta-max {}", config.theta_step, config.theta_max));
+    }
+    if !(args.quantile > 0.0 && args.quantile < 1.0) {
+        return Err(format!("--quantile: {} must lie in (0, 1)", args.quantile));
+    }
+    config.quantile = args.quantile;
+    config.testset.half_length = half_length("--half-length", args.half_length)?;
+    config.activation_max = config.testset.half_length;
+    config.poses = pose_list("--poses", args.poses.as_deref(), config.testset.pose_count())?;
+    config.limit_lines = (args.limit_lines > 0).then_some(args.limit_lines);
+    config.threads = threads("--threads", args.threads)?;
+    config.validate()?;
+    out_dir("--out", &args.out)?;
+
+    let bar = Bar::new(args.quiet);
+    let r = run_tune(&config, &args.robot, &bar)?;
+    print_tune(&r);
+    write(&args.out.join("coefficients.toml"), &coefficients_toml(&r))?;
+    let mut summary = serde_json::to_value(&r).unwrap_or(serde_json::Value::Null);
+    if let serde_json::Value::Object(m) = &mut summary {
+        m.remove("theta_points");
+        m.remove("activation_points");
+        m.insert(
+            "paper".into(),
+            json!({"a": 0.0147, "b": 0.1033, "c": 1.6, "theta0": 0.009, "k": 0.1, "d0": -0.027, "d1": 0.147, "q_bar": -0.8,
+                   "fig7_below_percent_04": paper::FIG7_BELOW_PERCENT_04, "fig7_below_percent_01": paper::FIG7_BELOW_PERCENT_01}),
+        );
+    }
+    write_json(&args.out.join("tune.json"), &summary)?;
+    let theta_rows: Vec<ThetaRow> = r
+        .theta_points
+        .iter()
+        .flat_map(|p| {
+            r.gammas.iter().zip(&p.theta_bar).map(move |(g, t)| ThetaRow {
+                id: p.id.clone(),
+                pose: p.pose,
+                direction: p.direction,
+                q5_slope: p.q5_slope,
+                gamma: *g,
+                speed: r.theta_law.reference_speed,
+                theta_bar: *t,
+            })
+        })
+        .chain(r.theta_points.iter().map(|p| ThetaRow {
+            id: p.id.clone(),
+            pose: p.pose,
+            direction: p.direction,
+            q5_slope: p.q5_slope,
+            gamma: r.gamma,
+            speed: config.low_speed,
+            theta_bar: p.theta_bar_low,
+        }))
+        .collect();
+    write_csv(&args.out.join("theta_bar.csv"), &theta_rows)?;
+    write_csv(&args.out.join("activation_min.csv"), &r.activation_points)?;
+    campaign_plots::fig7_png(&args.out.join("fig7.png"), &r, config.low_speed, config.sas.max_deviation)?;
+    campaign_plots::fig8_png(&args.out.join("fig8.png"), &r)?;
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// A row of `theta_bar.csv`.
+#[derive(serde::Serialize)]
+struct ThetaRow {
+    id: String,
+    pose: usize,
+    direction: usize,
+    q5_slope: f64,
+    gamma: f64,
+    speed: f64,
+    theta_bar: Option<f64>,
+}
+
+fn print_tune(r: &TuneResult) {
+    println!(
+        "robot {}: {} crossing lines (of {} d = 0 lines inside the workspace)",
+        r.robot, r.lines, r.workspace_count
+    );
+    println!("gamma sweep (static constant-theta runs at {} m/s):", r.theta_law.reference_speed);
+    for ((g, m), n) in r.gammas.iter().zip(&r.mean_theta_bar).zip(&r.infeasible_per_gamma) {
+        println!("  gamma = {g:>7.4} rad: mean theta_bar = {m:.4} rad ({n} lines infeasible up to theta_max)");
+    }
+    println!("chosen gamma = {:.4} rad (paper: 0.8-0.9)", r.gamma);
+    let t = &r.theta_law;
+    let a = &r.activation_law;
+    println!("\n{:>16} {:>12} {:>12}", "coefficient", "fitted", "paper");
+    for (name, ours, theirs) in [
+        ("a (rad)", t.a, 0.0147),
+        ("b", t.b, 0.1033),
+        ("c (rad/m)", t.c, 1.6),
+        ("theta0 (rad)", t.theta0, 0.009),
+        ("k", a.k, 0.1),
+        ("d0 (m)", a.d0, -0.027),
+        ("d1 (m)", a.d1, 0.147),
+        ("q_bar (rad/m)", a.q_bar, -0.8),
+    ] {
+        println!("{name:>16} {ours:>12.4} {theirs:>12.4}");
+    }
+    println!("\nFig. 7: theta_bar points below the line (paper: 91.0 % at 0.4 m/s, 96.8 % at 0.1 m/s):");
+    for b in &r.theta_below {
+        println!(
+            "  {} m/s: fitted {:.1} %, paper's line {:.1} % ({} points, {} infeasible up to theta_max)",
+            b.speed, b.fitted_percent, b.paper_percent, b.points, b.infeasible
+        );
+    }
+    println!("Fig. 8: d_a,min points below the activation curve:");
+    for b in &r.activation_below {
+        println!(
+            "  {} m/s: fitted {:.1} %, paper's curve {:.1} % ({} points, {} infeasible even at d_a = max)",
+            b.speed, b.fitted_percent, b.paper_percent, b.points, b.infeasible
+        );
+    }
+    println!("tuning took {:.1} s", r.seconds);
+}

@@ -1,0 +1,303 @@
+//! PNG charts with `plotters` (bitmap backend, DejaVu Sans embedded through `ab_glyph`: no system fonts).
+//!
+//! [`panels_png`] draws one or more stacked panels, each with line / dashed / dotted / point series and
+//! shaded x intervals; [`scatter_png`] and [`line_chart_png`] are one-panel shortcuts for the campaign's
+//! plots. Every function calls [`register_fonts`] itself.
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
+
+/// Font family name every chart uses.
+pub const FONT: &str = "sans-serif";
+
+/// Registers DejaVu Sans (regular, bold, oblique) as [`FONT`] with plotters. Idempotent.
+pub fn register_fonts() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The bytes are valid TrueType fonts shipped by the `dejavu` crate; a failure would only mean
+        // unreadable labels, never a crash, so it is ignored.
+        let _ = register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
+        let _ = register_font(FONT, FontStyle::Bold, dejavu::sans::bold());
+        let _ = register_font(FONT, FontStyle::Oblique, dejavu::sans::oblique());
+        let _ = register_font(FONT, FontStyle::Italic, dejavu::sans::oblique());
+    });
+}
+
+/// Colour-blind-friendly palette (Okabe–Ito, then greys), used in order by the helpers.
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),   // blue
+    RGBColor(213, 94, 0),    // vermillion
+    RGBColor(0, 158, 115),   // bluish green
+    RGBColor(204, 121, 167), // reddish purple
+    RGBColor(230, 159, 0),   // orange
+    RGBColor(86, 180, 233),  // sky blue
+    RGBColor(120, 120, 120), // grey
+    RGBColor(0, 0, 0),       // black
+];
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Style {
+    /// Solid line of this width (px).
+    Line(u32),
+    /// Dashed line of this width (px).
+    Dashed(u32),
+    /// Dotted line (small dots).
+    Dotted,
+    /// Filled circles of this radius (px).
+    Points(u32),
+}
+
+/// One data series.
+#[derive(Clone, Debug)]
+pub struct Series<'a> {
+    /// Legend entry (`None`: not in the legend).
+    pub label: Option<String>,
+    /// The (x, y) points; non-finite points are skipped.
+    pub points: &'a [(f64, f64)],
+    /// Colour.
+    pub color: RGBColor,
+    /// Drawing style.
+    pub style: Style,
+}
+
+/// One chart panel.
+#[derive(Clone, Debug, Default)]
+pub struct Panel<'a> {
+    /// Panel caption (above the plot area), if any.
+    pub caption: Option<String>,
+    /// X axis description, with unit.
+    pub x_label: String,
+    /// Y axis description, with unit.
+    pub y_label: String,
+    /// The series, drawn in order.
+    pub series: Vec<Series<'a>>,
+    /// Shaded x intervals (drawn first), with one legend entry.
+    pub bands: Vec<(f64, f64)>,
+    /// Legend entry of the shaded intervals.
+    pub band_label: Option<String>,
+    /// Fixed x range (default: the data's).
+    pub x_range: Option<(f64, f64)>,
+    /// Fixed y range (default: the data's, padded).
+    pub y_range: Option<(f64, f64)>,
+}
+
+fn finite_points<'a>(points: &'a [(f64, f64)]) -> impl Iterator<Item = (f64, f64)> + Clone + 'a {
+    points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite())
+}
+
+/// `[lo, hi]` padded by 5 % (and widened when degenerate).
+fn padded(lo: f64, hi: f64) -> (f64, f64) {
+    if !(lo.is_finite() && hi.is_finite()) || lo > hi {
+        return (0.0, 1.0);
+    }
+    if hi - lo <= f64::EPSILON * hi.abs().max(lo.abs()).max(1e-300) {
+        let half = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
+        return (lo - half, hi + half);
+    }
+    let pad = 0.05 * (hi - lo);
+    (lo - pad, hi + pad)
+}
+
+fn data_ranges(panel: &Panel) -> ((f64, f64), (f64, f64)) {
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for s in &panel.series {
+        for (x, y) in finite_points(s.points) {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+    }
+    for &(a, b) in &panel.bands {
+        x0 = x0.min(a);
+        x1 = x1.max(b);
+    }
+    let x = panel.x_range.unwrap_or_else(|| if x0 < x1 { (x0, x1) } else { padded(x0, x1) });
+    let y = panel.y_range.unwrap_or_else(|| padded(y0, y1));
+    (x, y)
+}
+
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, panel: &Panel) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let ((x0, x1), (y0, y1)) = data_ranges(panel);
+    let mut builder = ChartBuilder::on(area);
+    builder.margin(12).margin_right(24).x_label_area_size(48).y_label_area_size(78);
+    if let Some(caption) = &panel.caption {
+        builder.caption(caption, (FONT, 18));
+    }
+    let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(panel.x_label.as_str())
+        .y_desc(panel.y_label.as_str())
+        .axis_desc_style((FONT, 16))
+        .label_style((FONT, 14))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .x_labels(10)
+        .y_labels(8)
+        .draw()
+        .map_err(err)?;
+    let band_color = RGBColor(255, 200, 60);
+    for (i, &(a, b)) in panel.bands.iter().enumerate() {
+        let rect = Rectangle::new([(a, y0), (b, y1)], band_color.mix(0.25).filled());
+        let drawn = chart.draw_series(std::iter::once(rect)).map_err(err)?;
+        if i == 0 {
+            if let Some(label) = &panel.band_label {
+                drawn.label(label.as_str()).legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 22, y + 6)], band_color.mix(0.4).filled())
+                });
+            }
+        }
+    }
+    let mut labelled = panel.bands.first().is_some() && panel.band_label.is_some();
+    for s in &panel.series {
+        let color = s.color;
+        let points = finite_points(s.points);
+        let drawn = match s.style {
+            Style::Line(width) => chart.draw_series(LineSeries::new(points, color.stroke_width(width))).map_err(err)?,
+            Style::Dashed(width) => {
+                chart.draw_series(DashedLineSeries::new(points, 10, 7, color.stroke_width(width))).map_err(err)?
+            }
+            Style::Dotted => chart.draw_series(DashedLineSeries::new(points, 2, 5, color.stroke_width(2))).map_err(err)?,
+            Style::Points(r) => {
+                chart.draw_series(points.map(|p| Circle::new(p, r, color.mix(0.8).filled()))).map_err(err)?
+            }
+        };
+        if let Some(label) = &s.label {
+            labelled = true;
+            let style = s.style;
+            drawn.label(label.as_str()).legend(move |(x, y)| -> DynElement<'static, DB, (i32, i32)> {
+                match style {
+                    Style::Points(_) => Circle::new((x + 11, y), 4, color.filled()).into_dyn(),
+                    Style::Dashed(w) => {
+                        PathElement::new(vec![(x, y), (x + 8, y)], color.stroke_width(w.max(2))).into_dyn()
+                    }
+                    Style::Dotted => PathElement::new(vec![(x, y), (x + 3, y)], color.stroke_width(2)).into_dyn(),
+                    Style::Line(w) => PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(w.max(2))).into_dyn(),
+                }
+            });
+        }
+    }
+    if labelled {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(160, 160, 160))
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// Draws `panels` stacked vertically under `title` into the PNG `path`, `size` = (width, height) px.
+///
+/// # Errors
+/// A message naming `path` when drawing or writing fails.
+pub fn panels_png(path: impl AsRef<Path>, title: &str, size: (u32, u32), panels: &[Panel]) -> Result<(), String> {
+    register_fonts();
+    let path = path.as_ref();
+    let fail = |e: String| format!("cannot draw {}: {e}", path.display());
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+    let root = root.titled(title, (FONT, 22)).map_err(|e| fail(e.to_string()))?;
+    let areas = root.split_evenly((panels.len().max(1), 1));
+    for (area, panel) in areas.iter().zip(panels) {
+        draw_panel(area, panel).map_err(fail)?;
+    }
+    root.present().map_err(|e| fail(e.to_string()))?;
+    Ok(())
+}
+
+/// A scatter plot: `series` as points (one colour each, in legend order), then `lines` as solid lines
+/// (e.g. fits or bounds), into the 1000 × 700 PNG `path`.
+///
+/// # Errors
+/// A message naming `path` when drawing or writing fails.
+#[allow(dead_code)] // The campaign's plots (campaign_plots.rs) use it.
+pub fn scatter_png(
+    path: impl AsRef<Path>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(&str, &[(f64, f64)])],
+    lines: &[(&str, &[(f64, f64)])],
+) -> Result<(), String> {
+    let mut all = Vec::with_capacity(series.len() + lines.len());
+    for (i, (label, points)) in series.iter().enumerate() {
+        all.push(Series {
+            label: (!label.is_empty()).then(|| label.to_string()),
+            points,
+            color: PALETTE[i % PALETTE.len()],
+            style: Style::Points(3),
+        });
+    }
+    for (i, (label, points)) in lines.iter().enumerate() {
+        all.push(Series {
+            label: (!label.is_empty()).then(|| label.to_string()),
+            points,
+            color: PALETTE[(series.len() + i) % PALETTE.len()],
+            style: Style::Line(2),
+        });
+    }
+    let panel = Panel { x_label: x_label.to_string(), y_label: y_label.to_string(), series: all, ..Panel::default() };
+    panels_png(path, title, (1000, 700), &[panel])
+}
+
+/// A line chart of `lines` (one colour each, in legend order) into the 1000 × 700 PNG `path`.
+///
+/// # Errors
+/// A message naming `path` when drawing or writing fails.
+#[allow(dead_code)] // The campaign's plots (campaign_plots.rs) use it.
+pub fn line_chart_png(
+    path: impl AsRef<Path>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    lines: &[(&str, &[(f64, f64)])],
+) -> Result<(), String> {
+    let series = lines
+        .iter()
+        .enumerate()
+        .map(|(i, (label, points))| Series {
+            label: (!label.is_empty()).then(|| label.to_string()),
+            points,
+            color: PALETTE[i % PALETTE.len()],
+            style: Style::Line(2),
+        })
+        .collect();
+    let panel = Panel { x_label: x_label.to_string(), y_label: y_label.to_string(), series, ..Panel::default() };
+    panels_png(path, title, (1000, 700), &[panel])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn helpers_write_non_trivial_pngs() {
+        let dir = std::env::temp_dir().join(format!("wristpass-plots-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let a: Vec<(f64, f64)> = (0..50).map(|i| (i as f64, (i as f64 * 0.2).sin())).collect();
+        let b: Vec<(f64, f64)> = vec![(0.0, 0.0), (49.0, 1.0), (f64::NAN, 2.0)];
+        let scatter = dir.join("scatter.png");
+        scatter_png(&scatter, "scatter θ", "x [m]", "y [rad]", &[("a", &a)], &[("fit", &b)]).unwrap();
+        let line = dir.join("line.png");
+        line_chart_png(&line, "line", "x", "y", &[("a", &a), ("", &b)]).unwrap();
+        let empty = dir.join("empty.png");
+        line_chart_png(&empty, "empty", "x", "y", &[]).unwrap();
+        for p in [scatter, line, empty] {
+            assert!(std::fs::metadata(&p).unwrap().len() > 2000, "{}", p.display());
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,920 @@
+//! `wristpass run`: runs a trajectory file through the SAS and writes `joints.csv`, `summary.json`,
+//! `joints.png` and `deviation.png` into the output directory, atomically (everything is written into a
+//! temporary directory next to it, which is renamed at the end).
+
+use std::fs;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+use wristpass::kinematics::IkError;
+use wristpass::math::rotation_angle_between;
+use wristpass::sas::{
+    LookaheadConfig, Manageability, Prediction, Sas, SasError, SasOutput, SasStatus, StrictChecker, Unmanageable, Violation,
+};
+use wristpass::tolerances::POSITION_KEPT_M;
+use wristpass::trajectory::Sample;
+
+use crate::error::{CliError, EXIT_FAILURE};
+use crate::plots::{panels_png, Panel, Series, Style, PALETTE};
+use crate::spec::{self, Overrides, RunSpec, Source};
+use crate::{examples, RunArgs};
+
+/// The files a run writes (an existing output directory holding only these may be replaced).
+pub const OUTPUT_FILES: [&str; 4] = ["joints.csv", "summary.json", "joints.png", "deviation.png"];
+
+/// One sample of the run.
+#[derive(Clone, Copy, Debug)]
+pub struct Record {
+    /// Program time (s).
+    pub t: f64,
+    /// Segment index.
+    pub segment: usize,
+    /// Arc length along the segment (m).
+    pub s: f64,
+    /// The SAS output (q, q̇, q̈ by backward differences, θ̃, reference, active flag).
+    pub out: SasOutput,
+    /// Angle between the nominal and the commanded (FK) orientation (rad).
+    pub deviation: f64,
+    /// ‖p_FK(q) − p‖ (m).
+    pub position_error: f64,
+    /// The step's status.
+    pub status: SasStatus,
+}
+
+/// One segment's planning result.
+#[derive(Clone, Copy, Debug)]
+pub struct Planned {
+    /// What `begin_segment` predicted.
+    pub prediction: Prediction,
+    /// Time spent in `begin_segment` (ns).
+    pub planning_ns: u128,
+}
+
+/// Everything a run produced, before writing.
+#[derive(Debug)]
+pub struct RunResult {
+    /// One record per sample.
+    pub records: Vec<Record>,
+    /// One entry per segment.
+    pub planned: Vec<Planned>,
+    /// The strict checker after the last sample.
+    pub checker: StrictChecker,
+    /// Mean time of `Sas::step` (ns).
+    pub step_ns_mean: f64,
+    /// Longest `Sas::step` (ns).
+    pub step_ns_max: u128,
+    /// First sample whose joints are outside the robot's position limits: (k, joint 1..=6, value rad).
+    pub first_limit_violation: Option<(usize, usize, f64)>,
+}
+
+impl RunResult {
+    /// Samples with an IK failure.
+    pub fn ik_failures(&self) -> usize {
+        self.records.iter().filter(|r| matches!(r.status, SasStatus::IkFailed(_))).count()
+    }
+
+    /// Strict checker passed and every sample was tracked.
+    pub fn feasible(&self) -> bool {
+        self.checker.feasible()
+            && self.records.iter().all(|r| !matches!(r.status, SasStatus::IkFailed(_) | SasStatus::InvalidSample))
+    }
+
+    /// Largest FK deviation angle (rad).
+    pub fn max_deviation(&self) -> f64 {
+        self.records.iter().map(|r| r.deviation).fold(0.0, f64::max)
+    }
+
+    /// Largest position error (m).
+    pub fn max_position_error(&self) -> f64 {
+        self.records.iter().map(|r| r.position_error).fold(0.0, f64::max)
+    }
+
+    /// All segments manageable (Some(true)), one not (Some(false)), or not checked (None).
+    pub fn predicted_manageable(&self) -> Option<bool> {
+        let mut all = Some(true);
+        for p in &self.planned {
+            match p.prediction.manageable {
+                Manageability::Unmanageable(_) => return Some(false),
+                Manageability::NotChecked => all = None,
+                Manageability::Manageable | Manageability::NoSingularity => {}
+            }
+        }
+        all
+    }
+}
+
+fn segment_error(spec: &RunSpec, index: usize, e: SasError) -> CliError {
+    let Some(info) = spec.segments.get(index) else {
+        return CliError::failure(format!("segment {index}: {e}"));
+    };
+    match e {
+        SasError::Detector(d) => spec.source.error(
+            &info.to_span,
+            &format!("{}.to", info.path),
+            format!(
+                "the path leaves the workspace at s = {:.4} m of {:.4} m: {}",
+                d.s, info.length, d.error
+            ),
+        ),
+        other => CliError::failure(format!("{}: {}: {other}", spec.source.name, info.path)),
+    }
+}
+
+/// Runs the SAS over the whole program of `spec`.
+///
+/// # Errors
+/// An input error naming the segment when a segment's nominal path leaves the workspace; a failure for
+/// an invalid SAS configuration (validated earlier, so unexpected).
+pub fn simulate(spec: &RunSpec) -> Result<RunResult, CliError> {
+    let config_error = |e: SasError| CliError::input(format!("{}: `sas`: {e}", spec.source.name));
+    let mut sas = Sas::new(spec.robot, spec.bounds, spec.config).map_err(config_error)?;
+    if spec.predictive {
+        sas = sas.with_lookahead(LookaheadConfig::predictive()).map_err(config_error)?;
+    }
+    sas.reset(&spec.initial).map_err(config_error)?;
+    let program = &spec.program;
+    let count = program.sample_count();
+    let mut records = Vec::with_capacity(count);
+    let mut planned: Vec<Planned> = Vec::with_capacity(spec.segments.len());
+    let mut checker = StrictChecker::new(spec.bounds, program.sample_time());
+    let (mut sample, mut out) = (Sample::default(), SasOutput::default());
+    let (mut step_ns_total, mut step_ns_max) = (0u128, 0u128);
+    let mut first_limit_violation = None;
+    for k in 0..count {
+        if !program.sample(k, &mut sample) {
+            break;
+        }
+        // Plan every segment up to this sample's (a segment shorter than a sample period is planned and
+        // skipped).
+        while planned.len() <= sample.segment_index {
+            let index = planned.len();
+            let Some(segment) = program.segments().get(index) else { break };
+            let start = Instant::now();
+            let prediction = sas.begin_segment(segment).map_err(|e| segment_error(spec, index, e))?;
+            planned.push(Planned { prediction, planning_ns: start.elapsed().as_nanos() });
+        }
+        let start = Instant::now();
+        let status = sas.step(&sample, &mut out);
+        let ns = start.elapsed().as_nanos();
+        step_ns_total += ns;
+        step_ns_max = step_ns_max.max(ns);
+        checker.push(&out.q);
+        let (p, r) = spec.robot.forward_matrix(&out.q);
+        if first_limit_violation.is_none() {
+            if let Err(IkError::OutOfLimits { joint, value, .. }) = spec.robot.limits().check(&out.q) {
+                first_limit_violation = Some((k, joint, value));
+            }
+        }
+        records.push(Record {
+            t: sample.t,
+            segment: sample.segment_index,
+            s: sample.s,
+            out,
+            deviation: rotation_angle_between(&sample.rotation, &r),
+            position_error: (p - sample.position).norm(),
+            status,
+        });
+    }
+    let step_ns_mean = if records.is_empty() { 0.0 } else { step_ns_total as f64 / records.len() as f64 };
+    Ok(RunResult { records, planned, checker, step_ns_mean, step_ns_max, first_limit_violation })
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Summary
+// ---------------------------------------------------------------------------------------------------------
+
+fn status_name(status: &SasStatus) -> &'static str {
+    match status {
+        SasStatus::Nominal => "nominal",
+        SasStatus::Active => "active",
+        SasStatus::BoundsInfeasible => "bounds-infeasible",
+        SasStatus::IkFailed(_) => "ik-failed",
+        SasStatus::InvalidSample => "invalid-sample",
+        SasStatus::NotReady => "not-ready",
+    }
+}
+
+#[derive(Serialize)]
+struct ViolationJson {
+    /// `"velocity"` or `"acceleration"`.
+    kind: &'static str,
+    sample: usize,
+    t_s: f64,
+    joint: usize,
+    value: f64,
+    bound: f64,
+    ratio: f64,
+}
+
+fn violation_json(spec: &RunSpec, result: &RunResult, v: &Violation) -> ViolationJson {
+    let (kind, k, joint, value) = match *v {
+        Violation::Velocity { k, joint, value } => ("velocity", k, joint, value),
+        Violation::Acceleration { k, joint, value } => ("acceleration", k, joint, value),
+    };
+    let i = joint.saturating_sub(1).min(5);
+    let b = &spec.bounds;
+    let bound = match (kind, value >= 0.0) {
+        ("velocity", true) => b.velocity_max[i],
+        ("velocity", false) => -b.velocity_min[i],
+        (_, true) => b.acceleration_max[i],
+        (_, false) => -b.acceleration_min[i],
+    };
+    let t_s = result.records.get(k).map_or(f64::NAN, |r| r.t);
+    ViolationJson { kind, sample: k, t_s, joint, value, bound, ratio: value.abs() / bound }
+}
+
+#[derive(Serialize)]
+struct PlanJson {
+    theta_rad: f64,
+    activation_distance_m: f64,
+    s_activate_m: f64,
+    s_deactivate_m: f64,
+    s_star_m: f64,
+    clipped: bool,
+    axis_tool: [f64; 3],
+}
+
+#[derive(Serialize)]
+struct SingularityJson {
+    s_singular_m: f64,
+    min_abs_q5_rad: f64,
+    s_star_m: f64,
+    q5_slope_rad_per_m: f64,
+    speed_m_s: f64,
+    at_segment_end: bool,
+}
+
+#[derive(Serialize)]
+struct CandidateJson {
+    gamma_rad: f64,
+    theta_scale: f64,
+    distance_scale: f64,
+}
+
+#[derive(Serialize)]
+struct LookaheadJson {
+    candidates_tried: usize,
+    samples_simulated: usize,
+    chosen: Option<CandidateJson>,
+    budget_exhausted: bool,
+    peak_velocity_ratio: f64,
+    peak_acceleration_ratio: f64,
+}
+
+#[derive(Serialize)]
+struct PredictionJson {
+    /// `"manageable"`, `"no-singularity"`, `"unmanageable"` or `"not-checked"`.
+    manageability: &'static str,
+    /// Why not manageable, in words.
+    reason: Option<String>,
+    singularities: Vec<SingularityJson>,
+    minima_found: usize,
+    min_abs_q5_rad: f64,
+    plan: Option<PlanJson>,
+    lookahead: LookaheadJson,
+}
+
+#[derive(Serialize)]
+struct SegmentJson {
+    index: usize,
+    kind: &'static str,
+    time_law: &'static str,
+    length_m: f64,
+    start_time_s: f64,
+    duration_s: f64,
+    speed_m_s: f64,
+    peak_speed_m_s: f64,
+    rotation_rad: f64,
+    planning_time_ns: u128,
+    prediction: PredictionJson,
+}
+
+#[derive(Serialize)]
+struct StepTimeJson {
+    mean: f64,
+    max: u128,
+}
+
+#[derive(Serialize)]
+struct StatusCountsJson {
+    nominal: usize,
+    active: usize,
+    bounds_infeasible: usize,
+    ik_failed: usize,
+    invalid_sample: usize,
+}
+
+#[derive(Serialize)]
+struct LimitViolationJson {
+    sample: usize,
+    t_s: f64,
+    joint: usize,
+    value_rad: f64,
+}
+
+#[derive(Serialize)]
+struct SummaryJson {
+    input: String,
+    title: String,
+    robot: String,
+    sas_enabled: bool,
+    predictive: bool,
+    coefficients: String,
+    /// Strict checker passed (backward differences, no tolerance) and no sample failed.
+    feasible: bool,
+    first_violation: Option<ViolationJson>,
+    peak_velocity_ratio: f64,
+    peak_acceleration_ratio: f64,
+    max_deviation_rad: f64,
+    max_theta_rad: f64,
+    max_deviation_allowed_rad: f64,
+    max_position_error_m: f64,
+    position_kept: bool,
+    predicted_manageable: Option<bool>,
+    sample_count: usize,
+    sample_time_s: f64,
+    duration_s: f64,
+    status_counts: StatusCountsJson,
+    first_ik_failure: Option<String>,
+    joint_limits_respected: bool,
+    first_joint_limit_violation: Option<LimitViolationJson>,
+    /// Time of one `Sas::step` call (ns), informative only (not a benchmark).
+    step_time_ns: StepTimeJson,
+    /// Time of all `Sas::begin_segment` calls (ns).
+    planning_time_ns: u128,
+    joint_velocity_bound: [f64; 6],
+    joint_acceleration_bound: [f64; 6],
+    segments: Vec<SegmentJson>,
+}
+
+fn manageability(m: &Manageability) -> (&'static str, Option<String>) {
+    match m {
+        Manageability::NoSingularity => ("no-singularity", None),
+        Manageability::Manageable => ("manageable", None),
+        Manageability::NotChecked => ("not-checked", None),
+        Manageability::Unmanageable(u) => (
+            "unmanageable",
+            Some(match u {
+                Unmanageable::Velocity(v) | Unmanageable::Acceleration(v) => match v {
+                    Violation::Velocity { k, joint, value } => {
+                        format!("joint {joint} velocity {value:.4} rad/s out of bounds at segment sample {k}")
+                    }
+                    Violation::Acceleration { k, joint, value } => {
+                        format!("joint {joint} acceleration {value:.4} rad/s² out of bounds at segment sample {k}")
+                    }
+                },
+                Unmanageable::Ik(e) => format!("inverse kinematics fails on the modified path: {e}"),
+                Unmanageable::TooManySingularities => "too many singular points (or look-ahead budget exhausted)".into(),
+            }),
+        ),
+    }
+}
+
+fn summary(spec: &RunSpec, result: &RunResult) -> SummaryJson {
+    let count = |name: &str| result.records.iter().filter(|r| status_name(&r.status) == name).count();
+    let segments = spec
+        .segments
+        .iter()
+        .zip(&result.planned)
+        .enumerate()
+        .map(|(index, (info, planned))| {
+            let p = &planned.prediction;
+            let (manageability, reason) = manageability(&p.manageable);
+            let l = &p.lookahead;
+            SegmentJson {
+                index,
+                kind: info.kind.name(),
+                time_law: info.time_law.name(),
+                length_m: info.length,
+                start_time_s: info.start_time,
+                duration_s: info.duration,
+                speed_m_s: info.speed,
+                peak_speed_m_s: info.peak_speed,
+                rotation_rad: info.rotation_angle,
+                planning_time_ns: planned.planning_ns,
+                prediction: PredictionJson {
+                    manageability,
+                    reason,
+                    singularities: p
+                        .detection
+                        .iter()
+                        .map(|s| SingularityJson {
+                            s_singular_m: s.s_singular,
+                            min_abs_q5_rad: s.min_abs_q5,
+                            s_star_m: s.s_star,
+                            q5_slope_rad_per_m: s.q5_slope,
+                            speed_m_s: s.speed,
+                            at_segment_end: s.at_segment_end,
+                        })
+                        .collect(),
+                    minima_found: p.detection.minima_found,
+                    min_abs_q5_rad: p.detection.min_abs_q5,
+                    plan: p.plan.map(|plan| PlanJson {
+                        theta_rad: plan.theta,
+                        activation_distance_m: plan.activation_distance,
+                        s_activate_m: plan.s_activate,
+                        s_deactivate_m: plan.s_deactivate,
+                        s_star_m: plan.s_star,
+                        clipped: plan.clipped,
+                        axis_tool: [plan.axis_tool.x, plan.axis_tool.y, plan.axis_tool.z],
+                    }),
+                    lookahead: LookaheadJson {
+                        candidates_tried: l.candidates_tried,
+                        samples_simulated: l.samples_simulated,
+                        chosen: l.chosen.map(|c| CandidateJson {
+                            gamma_rad: c.gamma,
+                            theta_scale: c.theta_scale,
+                            distance_scale: c.distance_scale,
+                        }),
+                        budget_exhausted: l.budget_exhausted,
+                        peak_velocity_ratio: l.peak_velocity_ratio,
+                        peak_acceleration_ratio: l.peak_acceleration_ratio,
+                    },
+                },
+            }
+        })
+        .collect();
+    let first_ik_failure = result.records.iter().enumerate().find_map(|(k, r)| match r.status {
+        SasStatus::IkFailed(e) => Some(format!("sample {k} (t = {:.6} s): {e}", r.t)),
+        _ => None,
+    });
+    let max_position_error = result.max_position_error();
+    SummaryJson {
+        input: spec.source.name.clone(),
+        title: spec.title.clone(),
+        robot: spec.robot_name.clone(),
+        sas_enabled: spec.sas_enabled,
+        predictive: spec.predictive,
+        coefficients: spec.coefficients.clone(),
+        feasible: result.feasible(),
+        first_violation: result.checker.first_violation.as_ref().map(|v| violation_json(spec, result, v)),
+        peak_velocity_ratio: result.checker.peak_velocity_ratio,
+        peak_acceleration_ratio: result.checker.peak_acceleration_ratio,
+        max_deviation_rad: result.max_deviation(),
+        max_theta_rad: result.records.iter().map(|r| r.out.theta.abs()).fold(0.0, f64::max),
+        max_deviation_allowed_rad: spec.config.max_deviation,
+        max_position_error_m: max_position_error,
+        position_kept: max_position_error <= POSITION_KEPT_M,
+        predicted_manageable: result.predicted_manageable(),
+        sample_count: result.records.len(),
+        sample_time_s: spec.program.sample_time(),
+        duration_s: spec.program.duration(),
+        status_counts: StatusCountsJson {
+            nominal: count("nominal"),
+            active: count("active"),
+            bounds_infeasible: count("bounds-infeasible"),
+            ik_failed: count("ik-failed"),
+            invalid_sample: count("invalid-sample"),
+        },
+        first_ik_failure,
+        joint_limits_respected: result.first_limit_violation.is_none(),
+        first_joint_limit_violation: result.first_limit_violation.map(|(sample, joint, value_rad)| LimitViolationJson {
+            sample,
+            t_s: result.records.get(sample).map_or(f64::NAN, |r| r.t),
+            joint,
+            value_rad,
+        }),
+        step_time_ns: StepTimeJson { mean: result.step_ns_mean, max: result.step_ns_max },
+        planning_time_ns: result.planned.iter().map(|p| p.planning_ns).sum(),
+        joint_velocity_bound: spec.bounds.velocity_max,
+        joint_acceleration_bound: spec.bounds.acceleration_max,
+        segments,
+    }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Files
+// ---------------------------------------------------------------------------------------------------------
+
+/// Shortest representation that parses back to the same `f64` (exponent form for very small or large
+/// magnitudes).
+pub fn num(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 {
+        "0".to_string()
+    } else if (1e-5..1e16).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// The CSV header.
+pub fn csv_header() -> Vec<String> {
+    let mut h = vec!["t".to_string()];
+    for prefix in ["q", "qd", "qdd"] {
+        h.extend((1..=6).map(|i| format!("{prefix}{i}")));
+    }
+    h.extend(
+        ["theta", "active", "deviation_rad", "position_error_m", "status", "reference_rad", "segment", "s"]
+            .map(String::from),
+    );
+    h
+}
+
+fn write_csv(path: &Path, result: &RunResult) -> Result<(), String> {
+    let file = fs::File::create(path).map_err(|e| e.to_string())?;
+    let mut w = csv::Writer::from_writer(BufWriter::new(file));
+    w.write_record(csv_header()).map_err(|e| e.to_string())?;
+    let mut row: Vec<String> = Vec::with_capacity(27);
+    for r in &result.records {
+        row.clear();
+        row.push(num(r.t));
+        for v in r.out.q.iter().chain(r.out.qd.iter()).chain(r.out.qdd.iter()) {
+            row.push(num(*v));
+        }
+        row.push(num(r.out.theta));
+        row.push(if r.out.active { "1" } else { "0" }.to_string());
+        row.push(num(r.deviation));
+        row.push(num(r.position_error));
+        row.push(status_name(&r.status).to_string());
+        row.push(num(r.out.reference));
+        row.push(r.segment.to_string());
+        row.push(num(r.s));
+        w.write_record(&row).map_err(|e| e.to_string())?;
+    }
+    w.into_inner().map_err(|e| e.to_string())?.flush().map_err(|e| e.to_string())
+}
+
+fn verdict(spec: &RunSpec, result: &RunResult) -> String {
+    if result.feasible() {
+        return "feasible".to_string();
+    }
+    match &result.checker.first_violation {
+        Some(v) => {
+            let v = violation_json(spec, result, v);
+            format!("NOT feasible: q{} {} {:.2}× bound at t = {:.3} s", v.joint, v.kind, v.ratio, v.t_s)
+        }
+        None => format!("NOT feasible: {} IK failure(s)", result.ik_failures()),
+    }
+}
+
+fn sas_mode(spec: &RunSpec) -> &'static str {
+    match (spec.sas_enabled, spec.predictive) {
+        (false, _) => "SAS off",
+        (true, false) => "SAS on",
+        (true, true) => "SAS on (predictive)",
+    }
+}
+
+/// Intervals of `t` where `on(record)` holds.
+fn intervals(records: &[Record], on: impl Fn(&Record) -> bool) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut start: Option<f64> = None;
+    let mut last_t = 0.0;
+    for r in records {
+        match (on(r), start) {
+            (true, None) => start = Some(r.t),
+            (false, Some(s)) => {
+                out.push((s, r.t));
+                start = None;
+            }
+            _ => {}
+        }
+        last_t = r.t;
+    }
+    if let Some(s) = start {
+        out.push((s, last_t));
+    }
+    out
+}
+
+/// Bound lines: (points, joint whose colour to use; `None` when all joints share the bound).
+type BoundLines = Vec<(Vec<(f64, f64)>, Option<usize>)>;
+
+/// One panel of `joints.png`: six joint series, their bounds (dashed), the SAS-active intervals shaded.
+fn joint_panel<'a>(
+    data: &'a [Vec<(f64, f64)>],
+    bounds: &'a BoundLines,
+    active: &[(f64, f64)],
+    x_range: (f64, f64),
+    peak_ratio: f64,
+    (name, symbol, unit): (&str, &str, &str),
+) -> Panel<'a> {
+    let peak = data.iter().flatten().map(|(_, v)| v.abs()).filter(|v| v.is_finite()).fold(0.0, f64::max);
+    let bound = bounds.iter().flat_map(|(l, _)| l.iter().map(|(_, v)| v.abs())).fold(0.0, f64::max);
+    let top = 1.12 * peak.max(bound);
+    let mut series = Vec::with_capacity(8);
+    for (j, points) in data.iter().enumerate() {
+        series.push(Series {
+            label: Some(format!("{symbol}{}", j + 1)),
+            points: points.as_slice(),
+            color: PALETTE[j],
+            style: Style::Line(2),
+        });
+    }
+    for (i, (points, joint)) in bounds.iter().enumerate() {
+        series.push(Series {
+            label: (i == 0).then(|| "bound".to_string()),
+            points: points.as_slice(),
+            color: joint.map_or(RGB_BLACK, |j| PALETTE[j]),
+            style: Style::Dashed(2),
+        });
+    }
+    Panel {
+        caption: Some(format!("joint {name} (backward differences): peak {peak_ratio:.3}× bound")),
+        x_label: "t [s]".to_string(),
+        y_label: format!("{symbol} [{unit}]"),
+        series,
+        bands: active.to_vec(),
+        band_label: (!active.is_empty()).then(|| "SAS active".to_string()),
+        x_range: Some(x_range),
+        y_range: Some((-top, top)),
+    }
+}
+
+fn write_joint_plot(path: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), String> {
+    let records = &result.records;
+    let (t0, t1) = (records.first().map_or(0.0, |r| r.t), records.last().map_or(1.0, |r| r.t));
+    let velocity: Vec<Vec<(f64, f64)>> =
+        (0..6).map(|j| records.iter().map(|r| (r.t, r.out.qd[j])).collect()).collect();
+    let acceleration: Vec<Vec<(f64, f64)>> =
+        (0..6).map(|j| records.iter().map(|r| (r.t, r.out.qdd[j])).collect()).collect();
+    let b = &spec.bounds;
+    let bound_lines = |lo: [f64; 6], hi: [f64; 6]| -> BoundLines {
+        let uniform = lo.iter().all(|v| *v == lo[0]) && hi.iter().all(|v| *v == hi[0]);
+        if uniform {
+            vec![(vec![(t0, hi[0]), (t1, hi[0])], None), (vec![(t0, lo[0]), (t1, lo[0])], None)]
+        } else {
+            (0..6)
+                .flat_map(|j| [(vec![(t0, hi[j]), (t1, hi[j])], Some(j)), (vec![(t0, lo[j]), (t1, lo[j])], Some(j))])
+                .collect()
+        }
+    };
+    let velocity_bounds = bound_lines(b.velocity_min, b.velocity_max);
+    let acceleration_bounds = bound_lines(b.acceleration_min, b.acceleration_max);
+    let active = intervals(records, |r| r.out.active);
+    let x_range = (t0, t1.max(t0 + 1e-9));
+    let c = &result.checker;
+    let panels = [
+        joint_panel(&velocity, &velocity_bounds, &active, x_range, c.peak_velocity_ratio, ("velocities", "dq", "rad/s")),
+        joint_panel(
+            &acceleration,
+            &acceleration_bounds,
+            &active,
+            x_range,
+            c.peak_acceleration_ratio,
+            ("accelerations", "ddq", "rad/s²")),
+    ];
+    let title = format!("{} — {} — {}", spec.title, sas_mode(spec), verdict(spec, result));
+    panels_png(path, &title, (1400, 1000), &panels)
+}
+
+const RGB_BLACK: plotters::style::RGBColor = plotters::style::RGBColor(40, 40, 40);
+
+fn write_deviation_plot(path: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), String> {
+    let records = &result.records;
+    let (t0, t1) = (records.first().map_or(0.0, |r| r.t), records.last().map_or(1.0, |r| r.t));
+    let theta: Vec<(f64, f64)> = records.iter().map(|r| (r.t, r.out.theta)).collect();
+    let reference: Vec<(f64, f64)> = records.iter().map(|r| (r.t, r.out.reference)).collect();
+    let measured: Vec<(f64, f64)> = records.iter().map(|r| (r.t, r.deviation)).collect();
+    let cap = spec.config.max_deviation;
+    let cap_line = vec![(t0, cap), (t1, cap)];
+    let windows = intervals(records, |r| r.out.reference != 0.0);
+    let peak = theta.iter().chain(&reference).chain(&measured).map(|(_, v)| v.abs()).fold(0.0, f64::max);
+    let top = 1.1 * peak.max(cap);
+    let bottom = theta.iter().map(|(_, v)| *v).fold(0.0, f64::min).min(0.0) * 1.1 - 0.02 * top;
+    let series = vec![
+        Series { label: Some("θ̃ (filter output)".into()), points: &theta, color: PALETTE[0], style: Style::Line(3) },
+        Series { label: Some("θ (reference)".into()), points: &reference, color: PALETTE[1], style: Style::Dashed(2) },
+        Series {
+            label: Some("angle(Rᵀ R_FK(q))".into()),
+            points: &measured,
+            color: PALETTE[2],
+            style: Style::Dotted,
+        },
+        Series { label: Some("max deviation".into()), points: &cap_line, color: RGB_BLACK, style: Style::Dashed(1) },
+    ];
+    let caption = if spec.sas_enabled {
+        format!("orientation deviation, max {:.4} rad (allowed {cap} rad)", result.max_deviation())
+    } else {
+        "SAS off: the orientation is never modified".to_string()
+    };
+    let panel = Panel {
+        caption: Some(caption),
+        x_label: "t [s]".to_string(),
+        y_label: "deviation angle [rad]".to_string(),
+        series,
+        bands: windows.clone(),
+        band_label: (!windows.is_empty()).then(|| "activation window".to_string()),
+        x_range: Some((t0, t1.max(t0 + 1e-9))),
+        y_range: Some((bottom, top)),
+    };
+    let title = format!("{} — {} — {}", spec.title, sas_mode(spec), verdict(spec, result));
+    panels_png(path, &title, (1400, 650), &[panel])
+}
+
+/// Where the outputs go and how to replace a previous run.
+struct OutputTarget {
+    dir: PathBuf,
+    /// The first ancestor that did not exist (removed again if writing fails).
+    created_root: Option<PathBuf>,
+}
+
+/// Checks that `dir` can receive a run: missing, empty, or holding only a previous run's files.
+fn check_output_dir(dir: &Path) -> Result<(), CliError> {
+    if !dir.exists() {
+        return Ok(());
+    }
+    if !dir.is_dir() {
+        return Err(CliError::input(format!("--out: `{}` exists and is not a directory", dir.display())));
+    }
+    let entries = fs::read_dir(dir).map_err(|e| CliError::failure(format!("--out: cannot list `{}`: {e}", dir.display())))?;
+    for entry in entries {
+        let entry = entry.map_err(|e| CliError::failure(format!("--out: cannot list `{}`: {e}", dir.display())))?;
+        let name = entry.file_name();
+        let known = name.to_str().is_some_and(|n| OUTPUT_FILES.contains(&n));
+        if !known || !entry.path().is_file() {
+            return Err(CliError::input(format!(
+                "--out: `{}` already exists and holds `{}`, which is not a wristpass output; refusing to replace it \
+                 (choose another directory or empty it)",
+                dir.display(),
+                name.to_string_lossy()
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn prepare_parent(dir: &Path) -> Result<OutputTarget, CliError> {
+    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let mut created_root = None;
+    if !parent.exists() {
+        let mut root = parent.to_path_buf();
+        while let Some(up) = root.parent().filter(|p| !p.as_os_str().is_empty() && !p.exists()) {
+            root = up.to_path_buf();
+        }
+        fs::create_dir_all(parent)
+            .map_err(|e| CliError::failure(format!("--out: cannot create `{}`: {e}", parent.display())))?;
+        created_root = Some(root);
+    }
+    Ok(OutputTarget { dir: dir.to_path_buf(), created_root })
+}
+
+fn write_all(tmp: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), String> {
+    let name = |f: &str| tmp.join(f);
+    write_csv(&name("joints.csv"), result).map_err(|e| format!("joints.csv: {e}"))?;
+    let json = serde_json::to_string_pretty(&summary(spec, result)).map_err(|e| format!("summary.json: {e}"))?;
+    fs::write(name("summary.json"), json + "\n").map_err(|e| format!("summary.json: {e}"))?;
+    write_joint_plot(&name("joints.png"), spec, result)?;
+    write_deviation_plot(&name("deviation.png"), spec, result)?;
+    Ok(())
+}
+
+/// Writes every output into a temporary directory next to `dir`, then renames it to `dir` (replacing a
+/// previous run's directory). On failure nothing is left behind.
+fn write_outputs(dir: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), CliError> {
+    check_output_dir(dir)?;
+    let target = prepare_parent(dir)?;
+    let cleanup = |target: &OutputTarget| {
+        if let Some(root) = &target.created_root {
+            let _ = fs::remove_dir_all(root);
+        }
+    };
+    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let base = dir.file_name().map_or_else(|| "out".to_string(), |n| n.to_string_lossy().into_owned());
+    let tmp = parent.join(format!(".{base}.wristpass-tmp-{}", std::process::id()));
+    let old = parent.join(format!(".{base}.wristpass-old-{}", std::process::id()));
+    let result = (|| -> Result<(), String> {
+        let _ = fs::remove_dir_all(&tmp);
+        fs::create_dir(&tmp).map_err(|e| format!("cannot create `{}`: {e}", tmp.display()))?;
+        write_all(&tmp, spec, result)?;
+        if target.dir.exists() {
+            fs::rename(&target.dir, &old).map_err(|e| format!("cannot move the previous `{}` aside: {e}", dir.display()))?;
+            if let Err(e) = fs::rename(&tmp, &target.dir) {
+                let _ = fs::rename(&old, &target.dir);
+                return Err(format!("cannot rename `{}` to `{}`: {e}", tmp.display(), dir.display()));
+            }
+            let _ = fs::remove_dir_all(&old);
+        } else {
+            fs::rename(&tmp, &target.dir)
+                .map_err(|e| format!("cannot rename `{}` to `{}`: {e}", tmp.display(), dir.display()))?;
+        }
+        Ok(())
+    })();
+    result.map_err(|e| {
+        let _ = fs::remove_dir_all(&tmp);
+        cleanup(&target);
+        CliError::failure(format!("--out `{}`: {e}", dir.display()))
+    })
+}
+
+fn print_summary(spec: &RunSpec, result: &RunResult, dir: &Path) {
+    println!(
+        "{}: {} on {}, {} ({} segment(s), {:.3} s)",
+        spec.source.name,
+        spec.title,
+        spec.robot_name,
+        sas_mode(spec),
+        spec.segments.len(),
+        spec.program.duration()
+    );
+    for (info, planned) in spec.segments.iter().zip(&result.planned) {
+        let p = &planned.prediction;
+        let (m, reason) = manageability(&p.manageable);
+        let mut line = format!(
+            "  {}: {} {:.4} m, {} {} m/s, {:.3} s",
+            info.path,
+            info.kind.name(),
+            info.length,
+            info.time_law.name(),
+            info.speed,
+            info.duration
+        );
+        if info.peak_speed < info.speed * (1.0 - 1e-9) {
+            line += &format!(" (peak speed lowered to {:.4} m/s)", info.peak_speed);
+        }
+        line += &format!(" — {} singular point(s), min |q5| {:.4} rad", p.detection.len(), p.detection.min_abs_q5);
+        if let Some(plan) = &p.plan {
+            line += &format!(
+                "; θ = {:.4} rad over s ∈ [{:.4}, {:.4}] m",
+                plan.theta, plan.s_activate, plan.s_deactivate
+            );
+        }
+        line += &format!("; {m}");
+        if let Some(reason) = reason {
+            line += &format!(" ({reason})");
+        }
+        line += &format!(" [planning {:.2} ms]", planned.planning_ns as f64 / 1e6);
+        println!("{line}");
+    }
+    let c = &result.checker;
+    println!(
+        "  {} samples at {} s: {} (strict checker: peak |dq|/bound {:.4}, |ddq|/bound {:.4})",
+        result.records.len(),
+        spec.program.sample_time(),
+        verdict(spec, result),
+        c.peak_velocity_ratio,
+        c.peak_acceleration_ratio
+    );
+    println!(
+        "  max deviation {:.6} rad (allowed {}), max position error {:.3e} m",
+        result.max_deviation(),
+        spec.config.max_deviation,
+        result.max_position_error()
+    );
+    if let Some((k, joint, value)) = result.first_limit_violation {
+        println!("  warning: q{joint} = {value:.4} rad leaves its position limits at sample {k}");
+    }
+    println!(
+        "  step time: mean {:.0} ns, max {} ns (informative)",
+        result.step_ns_mean, result.step_ns_max
+    );
+    println!("  wrote {}/{{{}}}", dir.display(), OUTPUT_FILES.join(", "));
+}
+
+/// `wristpass run`.
+pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    let (source, default_out) = match (&args.file, &args.example) {
+        (_, Some(name)) if name == "list" => {
+            for (name, text) in examples::EXAMPLES {
+                let title = text.lines().find_map(|l| l.strip_prefix("title = ")).unwrap_or("").trim_matches('"');
+                println!("{name:<20} {title}");
+            }
+            return Ok(());
+        }
+        (_, Some(name)) => {
+            let text = examples::get(name).ok_or_else(|| {
+                CliError::input(format!("--example: unknown example `{name}` (known: {})", examples::names()))
+            })?;
+            let stem = name.strip_suffix(".toml").unwrap_or(name);
+            let source = Source { name: format!("builtin:{stem}.toml"), text: text.to_string(), dir: None };
+            (source, Some(PathBuf::from("out").join(stem)))
+        }
+        (Some(file), None) => (Source::read(file)?, None),
+        (None, None) => return Err(CliError::input("give a trajectory FILE or --example NAME")),
+    };
+    let out = match (&args.out, default_out) {
+        (Some(out), _) => out.clone(),
+        (None, Some(out)) => out,
+        (None, None) => return Err(CliError::input("--out DIR is required")),
+    };
+    let spec = spec::load(source, Overrides { no_sas: args.no_sas, predictive: args.predictive })?;
+    check_output_dir(&out)?;
+    let result = simulate(&spec)?;
+    write_outputs(&out, &spec, &result)?;
+    if !args.quiet {
+        print_summary(&spec, &result, &out);
+    }
+    if args.require_feasible && !result.feasible() {
+        return Err(CliError { code: EXIT_FAILURE, message: format!("the run is {}", verdict(&spec, &result)) });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_round_trip() {
+        for v in [0.0, 0.1, -1.0 / 3.0, 1e-20, 2.5e-300, 1e20, std::f64::consts::PI, -7.0e-6, 123456.789] {
+            let s = num(v);
+            assert_eq!(s.parse::<f64>().unwrap(), v, "{s}");
+        }
+        assert_eq!(num(0.002), "0.002");
+        assert_eq!(csv_header().len(), 1 + 18 + 8);
+    }
+}

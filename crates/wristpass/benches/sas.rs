@@ -1,0 +1,110 @@
+//! SAS cost: ns per `step` while idle (nominal IK) and during an active transient, and per
+//! `begin_segment` (detector + plan + look-ahead), for the paper SAS and the predictive SAS. The plain
+//! continuity IK is the in-process baseline the README quotes ratios against.
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use nalgebra::Vector3;
+use wristpass::kinematics::{presets, Joints};
+use wristpass::sas::{JointBounds, LookaheadConfig, Sas, SasConfig, SasOutput};
+use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
+
+fn setup() -> (Sas, Segment, Joints, Program<1>) {
+    let robot = presets::comau_smart_six();
+    let q_sing = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0);
+    let (centre, rotation) = robot.forward_matrix(&q_sing);
+    let centre = centre + Vector3::new(0.0, 0.0, 1e-4);
+    let d = Vector3::new(0.0, 1.0, 0.0);
+    let line = Line::new(centre - d * 0.29, centre + d * 0.29).unwrap();
+    let segment = Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap()).unwrap();
+    let (p0, r0) = segment.pose_at_s(0.0);
+    let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap();
+    let sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default()).unwrap();
+    let mut program = Program::<1>::new(0.002).unwrap();
+    program.push(segment).unwrap();
+    (sas, segment, q0, program)
+}
+
+fn bench(c: &mut Criterion) {
+    let (sas0, segment, q0, program) = setup();
+    let mut samples = Vec::new();
+    let mut s = Sample::default();
+    let mut k = 0;
+    while program.sample(k, &mut s) {
+        samples.push(s);
+        k += 1;
+    }
+    // Record which samples are idle and which active in the paper SAS run.
+    let mut sas = sas0;
+    sas.reset(&q0).unwrap();
+    let plan = sas.begin_segment(&segment).unwrap().plan.unwrap();
+    let first_active = samples.iter().position(|x| plan.contains(x.s)).unwrap();
+
+    let robot = *sas0.robot();
+    let mut group = c.benchmark_group("sas");
+    group.bench_function("continuity_ik_baseline", |b| {
+        let mut q = q0;
+        let mut i = 0;
+        b.iter(|| {
+            let x = &samples[i % first_active];
+            i += 1;
+            if let Ok(n) = robot.inverse_near_matrix(&x.position, x.rotation.matrix(), &q) {
+                q = n;
+            }
+            black_box(q)
+        })
+    });
+    group.bench_function("step_idle", |b| {
+        let mut out = SasOutput::default();
+        let mut sas = sas0;
+        sas.reset(&q0).unwrap();
+        sas.begin_segment(&segment).unwrap();
+        let mut i = 0;
+        b.iter(|| {
+            let st = sas.step(black_box(&samples[i % first_active]), &mut out);
+            i += 1;
+            black_box(st)
+        })
+    });
+    group.bench_function("step_active", |b| {
+        // Snapshot at the window start, then step through the transient (restart from the snapshot).
+        let mut sas = sas0;
+        sas.reset(&q0).unwrap();
+        sas.begin_segment(&segment).unwrap();
+        let mut out = SasOutput::default();
+        for x in &samples[..first_active] {
+            sas.step(x, &mut out);
+        }
+        let snapshot = sas;
+        let span = 150;
+        let mut cur = snapshot;
+        let mut i = 0;
+        b.iter(|| {
+            if i == span {
+                cur = snapshot;
+                i = 0;
+            }
+            let st = cur.step(black_box(&samples[first_active + i]), &mut out);
+            i += 1;
+            black_box(st)
+        })
+    });
+    group.bench_function("begin_segment_paper", |b| {
+        b.iter(|| {
+            let mut sas = sas0;
+            sas.reset(&q0).unwrap();
+            black_box(sas.begin_segment(black_box(&segment)).unwrap())
+        })
+    });
+    let predictive = sas0.with_lookahead(LookaheadConfig::predictive()).unwrap();
+    group.bench_function("begin_segment_predictive", |b| {
+        b.iter(|| {
+            let mut sas = predictive;
+            sas.reset(&q0).unwrap();
+            black_box(sas.begin_segment(black_box(&segment)).unwrap())
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,114 @@
+//! `Sas::step` and `Sas::begin_segment` allocate nothing, and `step` reports (never panics on) NaN/inf.
+//! Runs in debug and in release (`.ci/run` runs this file with `--release` too).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use nalgebra::Vector3;
+use wristpass::kinematics::{presets, Joints};
+use wristpass::sas::{JointBounds, LookaheadConfig, Sas, SasConfig, SasOutput, SasStatus};
+use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
+
+fn crossing_segment(offset: f64) -> (Segment, Joints) {
+    let robot = presets::comau_smart_six();
+    let q_sing = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0);
+    let (centre, rotation) = robot.forward_matrix(&q_sing);
+    let centre = centre + Vector3::new(0.0, 0.0, offset);
+    let d = Vector3::new(0.0, 1.0, 0.0);
+    let line = Line::new(centre - d * 0.29, centre + d * 0.29).unwrap();
+    let seg = Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap())
+        .unwrap();
+    (seg, q_sing)
+}
+
+#[test]
+fn step_and_begin_segment_allocate_nothing_over_1e5_samples() {
+    let robot = presets::comau_smart_six();
+    let (segment, q_sing) = crossing_segment(1e-4);
+    let mut program = Program::<1>::new(0.002).unwrap();
+    program.push(segment).unwrap();
+    let (p0, r0) = segment.pose_at_s(0.0);
+    let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap();
+    let mut sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default())
+        .unwrap()
+        .with_lookahead(LookaheadConfig::predictive())
+        .unwrap();
+    let (mut sample, mut out) = (Sample::default(), SasOutput::default());
+    let before = allocations();
+    let mut steps = 0usize;
+    let mut active = 0usize;
+    while steps < 100_000 {
+        sas.reset(&q0).unwrap();
+        sas.begin_segment(&segment).unwrap();
+        let mut k = 0;
+        while program.sample(k, &mut sample) && steps < 100_000 {
+            let status = sas.step(&sample, &mut out);
+            active += usize::from(status == SasStatus::Active);
+            k += 1;
+            steps += 1;
+        }
+    }
+    assert_eq!(allocations() - before, 0, "the SAS allocated");
+    assert!(active > 10_000, "the transient was exercised ({active} active samples)");
+}
+
+#[test]
+fn non_finite_samples_are_reported_not_panicked() {
+    let robot = presets::comau_smart_six();
+    let (segment, q_sing) = crossing_segment(0.0);
+    let mut sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default()).unwrap();
+    let mut out = SasOutput::default();
+    let mut sample = Sample::default();
+    assert_eq!(sas.step(&sample, &mut out), SasStatus::NotReady);
+    let (p0, r0) = segment.pose_at_s(0.0);
+    sas.reset(&robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap()).unwrap();
+    sas.begin_segment(&segment).unwrap();
+    segment.sample_at(0.0, &mut sample);
+    assert_eq!(sas.step(&sample, &mut out), SasStatus::Nominal);
+    let held = out.q;
+    for poison in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let mut bad = sample;
+        bad.position.x = poison;
+        assert_eq!(sas.step(&bad, &mut out), SasStatus::InvalidSample);
+        assert_eq!(out.q, held);
+        let mut bad = sample;
+        bad.angular_acceleration.z = poison;
+        assert_eq!(sas.step(&bad, &mut out), SasStatus::InvalidSample);
+        let mut bad = sample;
+        bad.s = poison;
+        assert_eq!(sas.step(&bad, &mut out), SasStatus::InvalidSample);
+    }
+    // Unreachable sample: a typed IK failure, joints held.
+    let mut far = sample;
+    far.position = Vector3::new(5.0, 0.0, 0.0);
+    assert!(matches!(sas.step(&far, &mut out), SasStatus::IkFailed(_)));
+    assert_eq!(out.q, held);
+    assert!(sas.reset(&Joints::repeat(f64::NAN)).is_err());
+}
