@@ -99,11 +99,11 @@ impl Judge {
         let deviation = rotation_angle_between(&sample.rotation, &r);
         self.max_position_error = self.max_position_error.max(position_error);
         self.max_deviation_seen = self.max_deviation_seen.max(deviation);
-        if !(position_error <= POSITION_KEPT_M) {
+        if position_error.is_nan() || position_error > POSITION_KEPT_M {
             self.fail(k, Failure::Position);
             self.first_path_failure.get_or_insert((k, Failure::Position));
         }
-        if !(deviation <= self.max_deviation + DEVIATION_SLACK_RAD) {
+        if deviation.is_nan() || deviation > self.max_deviation + DEVIATION_SLACK_RAD {
             self.fail(k, Failure::Deviation);
             self.first_path_failure.get_or_insert((k, Failure::Deviation));
         }

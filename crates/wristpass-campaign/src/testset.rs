@@ -315,27 +315,47 @@ impl TestLine {
         format!("d{}-p{}-c{}-l{}", self.offset_mm, self.pose, self.centre, self.direction.index)
     }
 
-    /// The constant-speed segment at `speed` (m/s).
+    /// The constant-speed segment at `speed` (m/s) sampled every `sample_time` (s), truncated to the last
+    /// sample instant: when `2h/speed` is not a whole number of samples (0.58 m at 0.3 m/s is 966.67
+    /// samples) the line ends at `p(v·m·T)`, at most `v·T` (0.8 mm at 0.4 m/s) short of `end`, so that every
+    /// sample is exactly `T` after the previous one as the strict checker's backward differences assume.
     ///
     /// # Errors
-    /// [`TrajectoryError`] for a non-positive speed or a degenerate line.
-    pub fn segment(&self, speed: f64) -> Result<Segment, TrajectoryError> {
-        let line = Line::new(self.start, self.end)?;
+    /// [`TrajectoryError`] for a non-positive speed or sample time, or a degenerate line.
+    pub fn segment(&self, speed: f64, sample_time: f64) -> Result<Segment, TrajectoryError> {
+        if !(speed.is_finite() && speed > 0.0) {
+            return Err(TrajectoryError::NonPositive { field: "speed", value: speed });
+        }
+        if !(sample_time.is_finite() && sample_time > 0.0) {
+            return Err(TrajectoryError::NonPositive { field: "sample_time", value: sample_time });
+        }
+        let full = self.end - self.start;
+        let samples = full.norm() / (speed * sample_time);
+        let whole = (samples + SAMPLE_GRID_SLACK).floor();
+        let end = if samples - whole > SAMPLE_GRID_SLACK && whole >= 1.0 {
+            self.start + full * (whole / samples)
+        } else {
+            self.end
+        };
+        let line = Line::new(self.start, end)?;
         let length = line.length();
         Segment::new(Path::Line(line), Orientation::constant(self.rotation), TimeLaw::constant_speed(length, speed)?)
     }
 
-    /// The one-segment program at `speed` (m/s), sampled every `sample_time` (s).
+    /// The one-segment program of [`TestLine::segment`].
     ///
     /// # Errors
-    /// As [`TestLine::segment`], or a bad sample time.
+    /// As [`TestLine::segment`].
     pub fn program(&self, speed: f64, sample_time: f64) -> Result<(Segment, Program<1>), TrajectoryError> {
-        let segment = self.segment(speed)?;
+        let segment = self.segment(speed, sample_time)?;
         let mut program = Program::<1>::new(sample_time)?;
         program.push(segment)?;
         Ok((segment, program))
     }
 }
+
+/// A duration within this many samples of a whole number of samples is on the sample grid.
+pub const SAMPLE_GRID_SLACK: f64 = 1e-6;
 
 /// Counts of the workspace filter for one offset.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]

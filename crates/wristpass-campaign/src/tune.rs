@@ -60,6 +60,10 @@ pub struct TuneConfig {
     pub activation_max: f64,
     /// Resolution of the d_a bisection (m). Default 1 mm.
     pub activation_tolerance: f64,
+    /// γ of the activation-distance tuning (rad); None: the γ chosen by the static sweep (the protocol's
+    /// literal step 3). Default: the paper's 0.85 (the static sweep prefers π/2, with which the dynamic SAS
+    /// is mostly infeasible).
+    pub activation_gamma: Option<f64>,
     /// Worker threads (0: one per core).
     pub threads: usize,
 }
@@ -83,6 +87,7 @@ impl TuneConfig {
             quantile: 0.91,
             activation_max: 0.29,
             activation_tolerance: 1e-3,
+            activation_gamma: Some(SasConfig::default().gamma),
             threads: 0,
         }
     }
@@ -127,6 +132,9 @@ impl TuneConfig {
         }
         if self.limit_lines == Some(0) {
             return Err("limit_lines: must be >= 1".into());
+        }
+        if let Some(g) = self.activation_gamma.filter(|g| !g.is_finite()) {
+            return Err(format!("activation_gamma: {g} is not finite"));
         }
         self.sas.validate().map_err(|e| format!("SAS settings: {e}"))
     }
@@ -194,8 +202,14 @@ pub struct TuneResult {
     pub mean_theta_bar: Vec<f64>,
     /// Infeasible lines per γ.
     pub infeasible_per_gamma: Vec<usize>,
-    /// The chosen γ.
+    /// The chosen γ (minimum mean θ̄).
     pub gamma: f64,
+    /// γ used for the activation-distance tuning.
+    pub activation_gamma: f64,
+    /// True when too few points (< [`MIN_FIT_POINTS`]) made a fit impossible and the paper's law was kept.
+    pub theta_law_is_paper: bool,
+    /// As `theta_law_is_paper`, for the activation law.
+    pub activation_law_is_paper: bool,
     /// Fitted θ law (eqs. 23–24).
     #[serde(serialize_with = "ser_theta_law")]
     pub theta_law: ThetaLaw,
@@ -238,6 +252,9 @@ fn ser_activation_law<S: serde::Serializer>(a: &ActivationLaw, s: S) -> Result<S
     st.end()
 }
 
+/// Fewest points a fit needs; with fewer the paper's law is kept (and flagged).
+pub const MIN_FIT_POINTS: usize = 5;
+
 struct Crossing {
     line: TestLine,
     singularity: Singularity,
@@ -266,7 +283,7 @@ fn static_feasible(
 
 /// Detection of the first singular point of `line` at `speed`.
 fn crossing(cfg: &TuneConfig, line: &TestLine, speed: f64) -> Option<Singularity> {
-    let segment = line.segment(speed).ok()?;
+    let segment = line.segment(speed, cfg.sas.sample_time).ok()?;
     detector::detect(&cfg.robot, &segment, &line.q_start, &cfg.sas.detector).ok()?.get(0).copied()
 }
 
@@ -368,7 +385,8 @@ fn percent(n: usize, total: usize) -> f64 {
     }
 }
 
-/// The smallest feasible d_a of `line` at `speed` by bisection, with θ from `config`'s θ law and γ.
+/// The smallest feasible d_a of `line` at `speed` by bisection, with θ from `config`'s θ law and γ
+/// (feasibility is assumed monotone in d_a between the bracketing values; it is not always).
 fn activation_min(
     cfg: &TuneConfig,
     sas: &Sas,
@@ -397,10 +415,26 @@ fn activation_min(
         simulate(&mut sim, &program, &mut k, &mut judge, None, true);
         judge.success()
     };
-    if !feasible(cfg.activation_max) {
-        return Some((singularity.q5_slope, paper_plan.theta, None));
+    // Start from the law's own d_a (eq. 25 with the configured coefficients) and decrease it by bisection
+    // until feasibility is lost; when the law's d_a is infeasible, step up (by 5 % of the maximum) to the
+    // first feasible d_a and bisect below it.
+    let start = paper_plan.activation_distance.clamp(cfg.activation_tolerance, cfg.activation_max);
+    let (mut lo, mut hi) = (0.0, start);
+    if !feasible(start) {
+        let step = 0.05 * cfg.activation_max;
+        let mut d = start;
+        loop {
+            lo = d;
+            if d >= cfg.activation_max {
+                return Some((singularity.q5_slope, paper_plan.theta, None));
+            }
+            d = (d + step).min(cfg.activation_max);
+            if feasible(d) {
+                hi = d;
+                break;
+            }
+        }
     }
-    let (mut lo, mut hi) = (0.0, cfg.activation_max);
     while hi - lo > cfg.activation_tolerance {
         let mid = 0.5 * (lo + hi);
         if feasible(mid) {
@@ -486,12 +520,18 @@ pub fn run_tune(cfg: &TuneConfig, robot_name: &str, progress: &dyn Progress) -> 
     let cap = cfg.sas.max_deviation;
     let cloud: Vec<(f64, f64)> =
         swept.iter().filter_map(|(c, tb)| tb[gi].map(|t| (c.singularity.q5_slope, t))).collect();
-    let (a, b) = fit_theta_line(&cloud, cfg.quantile, cap);
-    let c = if b > 1e-9 { ((cap - a) / b).max(1e-6) } else { 1e6 };
-    let mut theta_law = ThetaLaw { a, b, c, theta0: 0.0, reference_speed: v_ref };
     let low_cloud: Vec<(f64, f64)> =
         swept.iter().zip(&low).filter_map(|((c, _), t)| t.map(|t| (c.singularity.q5_slope, t))).collect();
-    theta_law.theta0 = fit_theta0(&low_cloud, &theta_law, cfg.low_speed, cfg.quantile, cap);
+    let theta_law_is_paper = cloud.len() < MIN_FIT_POINTS || low_cloud.len() < MIN_FIT_POINTS;
+    let theta_law = if theta_law_is_paper {
+        ThetaLaw { reference_speed: v_ref, ..ThetaLaw::default() }
+    } else {
+        let (a, b) = fit_theta_line(&cloud, cfg.quantile, cap);
+        let c = if b > 1e-9 { ((cap - a) / b).max(1e-6) } else { 1e6 };
+        let mut law = ThetaLaw { a, b, c, theta0: 0.0, reference_speed: v_ref };
+        law.theta0 = fit_theta0(&low_cloud, &law, cfg.low_speed, cfg.quantile, cap);
+        law
+    };
     let paper_theta = ThetaLaw::default();
     let below_theta = |speed: f64, pts: &[(f64, Option<f64>)]| -> Below {
         let n = pts.len();
@@ -513,7 +553,8 @@ pub fn run_tune(cfg: &TuneConfig, robot_name: &str, progress: &dyn Progress) -> 
     let theta_below = vec![below_theta(v_ref, &ref_pts), below_theta(cfg.low_speed, &low_pts)];
 
     // 4. d_a,min per line and speed, with θ from the fitted law and the chosen γ.
-    let tuned = SasConfig { theta_law, gamma, ..cfg.sas };
+    let activation_gamma = cfg.activation_gamma.unwrap_or(gamma);
+    let tuned = SasConfig { theta_law, gamma: activation_gamma, ..cfg.sas };
     let sas = Sas::new(cfg.robot, cfg.bounds, tuned)
         .and_then(|s| s.with_lookahead(LookaheadConfig { enabled: false, ..LookaheadConfig::default() }))
         .map_err(|e| format!("SAS settings: {e}"))?;
@@ -548,7 +589,13 @@ pub fn run_tune(cfg: &TuneConfig, robot_name: &str, progress: &dyn Progress) -> 
             .filter_map(|p| p.activation_min.map(|d| (p.q5_slope, d)))
             .collect()
     };
-    let (k, d_bar_ref, q_bar) = fit_hyperbola(&at(v_ref), cfg.quantile);
+    let activation_law_is_paper = at(v_ref).len() < MIN_FIT_POINTS;
+    let (k, d_bar_ref, q_bar) = if activation_law_is_paper {
+        let p = ActivationLaw::default();
+        (p.k, p.d_bar(p.reference_speed), p.q_bar)
+    } else {
+        fit_hyperbola(&at(v_ref), cfg.quantile)
+    };
     let mut d_bar_per_speed = Vec::new();
     for &v in &cfg.activation_speeds {
         let mut res: Vec<f64> = at(v).iter().map(|(x, y)| y - k / (x - q_bar)).collect();
@@ -563,8 +610,12 @@ pub fn run_tune(cfg: &TuneConfig, robot_name: &str, progress: &dyn Progress) -> 
         num += (d - d_bar_ref) * u;
         den += u * u;
     }
-    let d1 = if den > 0.0 { num / den } else { 0.0 };
-    let activation_law = ActivationLaw { k, d0: d_bar_ref - d1, d1, q_bar, reference_speed: v_ref };
+    let activation_law = if activation_law_is_paper {
+        ActivationLaw { reference_speed: v_ref, ..ActivationLaw::default() }
+    } else {
+        let d1 = if den > 0.0 { num / den } else { 0.0 };
+        ActivationLaw { k, d0: d_bar_ref - d1, d1, q_bar, reference_speed: v_ref }
+    };
     let paper_activation = ActivationLaw::default();
     let activation_below = cfg
         .activation_speeds
@@ -608,6 +659,9 @@ pub fn run_tune(cfg: &TuneConfig, robot_name: &str, progress: &dyn Progress) -> 
         mean_theta_bar,
         infeasible_per_gamma,
         gamma,
+        activation_gamma,
+        theta_law_is_paper,
+        activation_law_is_paper,
         theta_law,
         activation_law,
         d_bar_per_speed,
@@ -626,7 +680,8 @@ pub fn coefficients_toml(r: &TuneResult) -> String {
     let a = &r.activation_law;
     format!(
         "# Coefficients fitted by `wristpass tune` (evaluation protocol §5.5) for robot {robot}\n\
-         # {lines} crossing lines; gamma = {gamma} rad (minimum mean theta_bar of the sweep)\n\
+         # {lines} crossing lines; gamma = {gamma} rad (minimum mean theta_bar of the sweep); activation tuned at gamma = {ag} rad\n\
+         # theta_law {tl}; activation_law {al}\n\
          # paper: a = 0.0147, b = 0.1033, c = 1.6, theta0 = 0.009; k = 0.1, d0 = -0.027, d1 = 0.147, q_bar = -0.8\n\
          \n\
          [theta_law]\n\
@@ -645,6 +700,9 @@ pub fn coefficients_toml(r: &TuneResult) -> String {
         robot = r.robot,
         lines = r.lines,
         gamma = r.gamma,
+        ag = r.activation_gamma,
+        tl = if r.theta_law_is_paper { "NOT fitted (too few feasible points): the paper's" } else { "fitted" },
+        al = if r.activation_law_is_paper { "NOT fitted (too few feasible points): the paper's" } else { "fitted" },
         ta = t.a,
         tb = t.b,
         tc = t.c,

@@ -51,6 +51,17 @@ fn test_set_matches_the_protocol() {
     assert_eq!(count.per_pose, paper::PROTOTYPE_PER_POSE_D0.to_vec());
     assert_eq!(lines.len(), paper::PROTOTYPE_WORKSPACE_COUNT_D0);
     assert_eq!(count.per_pose[8], 370, "pose 9 keeps the whole star");
+    // Every speed gives samples exactly T apart (0.58 m at 0.3 m/s is truncated to 966 samples).
+    for speed in [0.1, 0.2, 0.3, 0.4] {
+        let (segment, program) = lines[0].program(speed, T).unwrap();
+        let n = program.sample_count();
+        for k in 1..n {
+            let dt = program.sample_instant(k) - program.sample_instant(k - 1);
+            assert!((dt - T).abs() < 1e-12, "speed {speed}: sample {k} is {dt} s after the previous one");
+        }
+        let short = 2.0 * cfg.half_length - segment.path.length();
+        assert!((0.0..=speed * T).contains(&short), "speed {speed}: {short} m shorter");
+    }
 }
 
 /// A line of the test set by pose, offset, centre and direction.

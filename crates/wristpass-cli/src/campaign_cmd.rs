@@ -83,6 +83,11 @@ pub struct TuneArgs {
     /// γ values of the sweep (rad), comma-separated; the one minimising the mean θ̄ is kept.
     #[arg(long, value_name = "LIST", default_value = "0.5,0.85,1.2,1.5707963267948966")]
     pub gammas: String,
+    /// γ of the activation-distance tuning (rad), or `sweep` for the γ chosen by the static sweep (the
+    /// protocol's literal step 3). Default: the paper's 0.85, because the static sweep prefers π/2, with which
+    /// the dynamic SAS is mostly infeasible (docs/campaign.md).
+    #[arg(long = "activation-gamma", value_name = "RAD|sweep", default_value = "0.85")]
+    pub activation_gamma: String,
     /// θ step of the static search (rad).
     #[arg(long = "theta-step", value_name = "RAD", default_value_t = 0.005)]
     pub theta_step: f64,
@@ -361,6 +366,17 @@ pub fn tune(args: &TuneArgs) -> Result<(), String> {
         config.activation_speeds.push(config.reference_speed);
     }
     config.gammas = numbers("--gammas", &args.gammas)?;
+    config.activation_gamma = match args.activation_gamma.trim() {
+        "sweep" => None,
+        text => {
+            let g: f64 =
+                text.parse().map_err(|_| format!("--activation-gamma: `{text}` is neither a number nor `sweep`"))?;
+            if !g.is_finite() {
+                return Err(format!("--activation-gamma: `{text}` must be finite"));
+            }
+            Some(g)
+        }
+    };
     config.theta_step = one("--theta-step", args.theta_step)?;
     config.theta_max = one("--theta-max", args.theta_max)?;
     if config.theta_step > config.theta_max {
@@ -446,7 +462,16 @@ fn print_tune(r: &TuneResult) {
     for ((g, m), n) in r.gammas.iter().zip(&r.mean_theta_bar).zip(&r.infeasible_per_gamma) {
         println!("  gamma = {g:>7.4} rad: mean theta_bar = {m:.4} rad ({n} lines infeasible up to theta_max)");
     }
-    println!("chosen gamma = {:.4} rad (paper: 0.8-0.9)", r.gamma);
+    println!(
+        "chosen gamma = {:.4} rad (paper: 0.8-0.9); activation distances tuned at gamma = {:.4} rad",
+        r.gamma, r.activation_gamma
+    );
+    if r.theta_law_is_paper {
+        println!("WARNING: too few feasible theta_bar points: the theta law was NOT fitted (the paper's is written)");
+    }
+    if r.activation_law_is_paper {
+        println!("WARNING: too few feasible d_a,min points at the reference speed: the activation law was NOT fitted (the paper's is written)");
+    }
     let t = &r.theta_law;
     let a = &r.activation_law;
     println!("\n{:>16} {:>12} {:>12}", "coefficient", "fitted", "paper");

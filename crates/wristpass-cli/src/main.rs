@@ -27,7 +27,7 @@ use crate::error::CliError;
 
 /// Real-time management of wrist singularities (SAS) for 6-axis spherical-wrist robots.
 #[derive(Parser, Debug)]
-#[command(name = "wristpass", version, about, long_about = None, propagate_version = true)]
+#[command(name = "wristpass", version, propagate_version = true)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

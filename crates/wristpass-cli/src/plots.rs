@@ -1,6 +1,6 @@
 //! PNG charts with `plotters` (bitmap backend, DejaVu Sans embedded through `ab_glyph`: no system fonts).
 //!
-//! [`panels_png`] draws one or more stacked panels, each with line / dashed / dotted / point series and
+//! [`panels_png`] draws one or more stacked panels, each with line / dashed / point series and
 //! shaded x intervals; [`scatter_png`] and [`line_chart_png`] are one-panel shortcuts for the campaign's
 //! plots. Every function calls [`register_fonts`] itself.
 
@@ -45,8 +45,6 @@ pub enum Style {
     Line(u32),
     /// Dashed line of this width (px).
     Dashed(u32),
-    /// Dotted line (small dots).
-    Dotted,
     /// Filled circles of this radius (px).
     Points(u32),
 }
@@ -83,6 +81,8 @@ pub struct Panel<'a> {
     pub x_range: Option<(f64, f64)>,
     /// Fixed y range (default: the data's, padded).
     pub y_range: Option<(f64, f64)>,
+    /// Width (px) of a legend column to the right of the plot area; 0: legend inside, upper right.
+    pub legend_width: u32,
 }
 
 fn finite_points<'a>(points: &'a [(f64, f64)]) -> impl Iterator<Item = (f64, f64)> + Clone + 'a {
@@ -128,7 +128,7 @@ where
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     let ((x0, x1), (y0, y1)) = data_ranges(panel);
     let mut builder = ChartBuilder::on(area);
-    builder.margin(12).margin_right(24).x_label_area_size(48).y_label_area_size(78);
+    builder.margin(12).margin_right(24 + panel.legend_width).x_label_area_size(48).y_label_area_size(78);
     if let Some(caption) = &panel.caption {
         builder.caption(caption, (FONT, 18));
     }
@@ -146,18 +146,27 @@ where
         .draw()
         .map_err(err)?;
     let band_color = RGBColor(255, 200, 60);
+    let mut entries: Vec<(&str, Option<Style>, RGBColor)> = Vec::new();
+    if let (Some(label), false) = (&panel.band_label, panel.bands.is_empty()) {
+        entries.push((label.as_str(), None, band_color));
+    }
+    for s in &panel.series {
+        if let Some(label) = &s.label {
+            entries.push((label.as_str(), Some(s.style), s.color));
+        }
+    }
     for (i, &(a, b)) in panel.bands.iter().enumerate() {
         let rect = Rectangle::new([(a, y0), (b, y1)], band_color.mix(0.25).filled());
         let drawn = chart.draw_series(std::iter::once(rect)).map_err(err)?;
         if i == 0 {
             if let Some(label) = &panel.band_label {
-                drawn.label(label.as_str()).legend(move |(x, y)| {
-                    Rectangle::new([(x, y - 6), (x + 22, y + 6)], band_color.mix(0.4).filled())
-                });
+                drawn
+                    .label(label.as_str())
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 22, y + 6)], band_color.mix(0.4).filled()));
             }
         }
     }
-    let mut labelled = panel.bands.first().is_some() && panel.band_label.is_some();
+    let mut labelled = !panel.bands.is_empty() && panel.band_label.is_some();
     for s in &panel.series {
         let color = s.color;
         let points = finite_points(s.points);
@@ -166,7 +175,6 @@ where
             Style::Dashed(width) => {
                 chart.draw_series(DashedLineSeries::new(points, 10, 7, color.stroke_width(width))).map_err(err)?
             }
-            Style::Dotted => chart.draw_series(DashedLineSeries::new(points, 2, 5, color.stroke_width(2))).map_err(err)?,
             Style::Points(r) => {
                 chart.draw_series(points.map(|p| Circle::new(p, r, color.mix(0.8).filled()))).map_err(err)?
             }
@@ -180,13 +188,18 @@ where
                     Style::Dashed(w) => {
                         PathElement::new(vec![(x, y), (x + 8, y)], color.stroke_width(w.max(2))).into_dyn()
                     }
-                    Style::Dotted => PathElement::new(vec![(x, y), (x + 3, y)], color.stroke_width(2)).into_dyn(),
-                    Style::Line(w) => PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(w.max(2))).into_dyn(),
+                    Style::Line(w) => {
+                        PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(w.max(2))).into_dyn()
+                    }
                 }
             });
         }
     }
-    if labelled {
+    if labelled && panel.legend_width > 0 {
+        let (width, _) = area.dim_in_pixel();
+        let x = i32::try_from(width).unwrap_or(0) - i32::try_from(panel.legend_width).unwrap_or(0) - 4;
+        draw_legend(area, &entries, (x, 44), band_color).map_err(err)?;
+    } else if labelled {
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperRight)
@@ -195,6 +208,32 @@ where
             .label_font((FONT, 14))
             .draw()
             .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// A legend column drawn on `area` (outside the plot area) from its top-left corner `(x, y)` (px).
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    entries: &[(&str, Option<Style>, RGBColor)],
+    (x, y): (i32, i32),
+    band_color: RGBColor,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    for (i, (label, style, color)) in entries.iter().enumerate() {
+        let yy = y + 22 * i32::try_from(i).unwrap_or(0);
+        match style {
+            None => area.draw(&Rectangle::new([(x, yy - 6), (x + 24, yy + 6)], band_color.mix(0.4).filled()))?,
+            Some(Style::Line(w)) => {
+                area.draw(&PathElement::new(vec![(x, yy), (x + 24, yy)], color.stroke_width((*w).max(2))))?
+            }
+            Some(Style::Dashed(w)) => {
+                let style = color.stroke_width((*w).max(2));
+                area.draw(&PathElement::new(vec![(x, yy), (x + 9, yy)], style))?;
+                area.draw(&PathElement::new(vec![(x + 15, yy), (x + 24, yy)], style))?;
+            }
+            Some(Style::Points(_)) => area.draw(&Circle::new((x + 12, yy), 4, color.filled()))?,
+        }
+        area.draw(&Text::new(label.to_string(), (x + 32, yy - 8), (FONT, 15).into_font()))?;
     }
     Ok(())
 }
@@ -298,6 +337,9 @@ mod tests {
         for p in [scatter, line, empty] {
             assert!(std::fs::metadata(&p).unwrap().len() > 2000, "{}", p.display());
         }
-        std::fs::remove_dir_all(&dir).unwrap();
+        // Set WRISTPASS_KEEP_TEST_PLOTS to look at them.
+        if std::env::var_os("WRISTPASS_KEEP_TEST_PLOTS").is_none() {
+            std::fs::remove_dir_all(&dir).unwrap();
+        }
     }
 }

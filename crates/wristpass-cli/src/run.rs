@@ -11,7 +11,8 @@ use serde::Serialize;
 use wristpass::kinematics::IkError;
 use wristpass::math::rotation_angle_between;
 use wristpass::sas::{
-    LookaheadConfig, Manageability, Prediction, Sas, SasError, SasOutput, SasStatus, StrictChecker, Unmanageable, Violation,
+    LookaheadConfig, Manageability, Prediction, Sas, SasError, SasOutput, SasStatus, StrictChecker, Unmanageable,
+    Violation,
 };
 use wristpass::tolerances::POSITION_KEPT_M;
 use wristpass::trajectory::Sample;
@@ -69,6 +70,48 @@ pub struct RunResult {
     pub first_limit_violation: Option<(usize, usize, f64)>,
 }
 
+/// Warnings about the run that do not stop it (printed, and listed in `summary.json`).
+pub fn warnings(spec: &RunSpec, result: &RunResult) -> Vec<String> {
+    let mut out = Vec::new();
+    let program = &spec.program;
+    let n = program.sample_count();
+    let ts = program.sample_time();
+    if n >= 1 {
+        let last_t = program.sample_instant(n - 1);
+        let end_speed = program.segments().last().map_or(0.0, |s| s.time_law.end_speed());
+        let left = program.duration() - last_t;
+        if end_speed > 0.0 && left > 1e-9 * ts {
+            out.push(format!(
+                "the program ends at {end_speed} m/s and its duration {:.6} s is not a whole number of samples: the \
+                 last sample is at {last_t:.6} s, so the final {left:.6} s of motion (about {:.6} m) are left to what \
+                 follows. End with a trapezoid / double-S, or make the duration a multiple of sample_time_s",
+                program.duration(),
+                left * end_speed
+            ));
+        }
+    }
+    if let Some((k, joint, value)) = result.first_limit_violation {
+        out.push(format!("q{joint} = {value:.6} rad leaves its position limits at sample {k}"));
+    }
+    for (info, planned) in spec.segments.iter().zip(&result.planned) {
+        if info.peak_speed < info.speed * (1.0 - 1e-9) {
+            out.push(format!(
+                "{}: the segment is too short to reach {} m/s; its peak speed is {:.6} m/s",
+                info.path, info.speed, info.peak_speed
+            ));
+        }
+        if planned.prediction.detection.minima_found > planned.prediction.detection.len() {
+            out.push(format!(
+                "{}: {} singular points found, only the first {} are managed",
+                info.path,
+                planned.prediction.detection.minima_found,
+                planned.prediction.detection.len()
+            ));
+        }
+    }
+    out
+}
+
 impl RunResult {
     /// Samples with an IK failure.
     pub fn ik_failures(&self) -> usize {
@@ -113,10 +156,7 @@ fn segment_error(spec: &RunSpec, index: usize, e: SasError) -> CliError {
         SasError::Detector(d) => spec.source.error(
             &info.to_span,
             &format!("{}.to", info.path),
-            format!(
-                "the path leaves the workspace at s = {:.4} m of {:.4} m: {}",
-                d.s, info.length, d.error
-            ),
+            format!("the path leaves the workspace at s = {:.4} m of {:.4} m: {}", d.s, info.length, d.error),
         ),
         other => CliError::failure(format!("{}: {}: {other}", spec.source.name, info.path)),
     }
@@ -330,6 +370,7 @@ struct SummaryJson {
     max_deviation_rad: f64,
     max_theta_rad: f64,
     max_deviation_allowed_rad: f64,
+    final_deviation_rad: f64,
     max_position_error_m: f64,
     position_kept: bool,
     predicted_manageable: Option<bool>,
@@ -347,6 +388,7 @@ struct SummaryJson {
     joint_velocity_bound: [f64; 6],
     joint_acceleration_bound: [f64; 6],
     segments: Vec<SegmentJson>,
+    warnings: Vec<String>,
 }
 
 fn manageability(m: &Manageability) -> (&'static str, Option<String>) {
@@ -366,7 +408,9 @@ fn manageability(m: &Manageability) -> (&'static str, Option<String>) {
                     }
                 },
                 Unmanageable::Ik(e) => format!("inverse kinematics fails on the modified path: {e}"),
-                Unmanageable::TooManySingularities => "too many singular points (or look-ahead budget exhausted)".into(),
+                Unmanageable::TooManySingularities => {
+                    "too many singular points (or look-ahead budget exhausted)".into()
+                }
             }),
         ),
     }
@@ -455,6 +499,7 @@ fn summary(spec: &RunSpec, result: &RunResult) -> SummaryJson {
         max_deviation_rad: result.max_deviation(),
         max_theta_rad: result.records.iter().map(|r| r.out.theta.abs()).fold(0.0, f64::max),
         max_deviation_allowed_rad: spec.config.max_deviation,
+        final_deviation_rad: result.records.last().map_or(0.0, |r| r.deviation),
         max_position_error_m: max_position_error,
         position_kept: max_position_error <= POSITION_KEPT_M,
         predicted_manageable: result.predicted_manageable(),
@@ -470,17 +515,15 @@ fn summary(spec: &RunSpec, result: &RunResult) -> SummaryJson {
         },
         first_ik_failure,
         joint_limits_respected: result.first_limit_violation.is_none(),
-        first_joint_limit_violation: result.first_limit_violation.map(|(sample, joint, value_rad)| LimitViolationJson {
-            sample,
-            t_s: result.records.get(sample).map_or(f64::NAN, |r| r.t),
-            joint,
-            value_rad,
+        first_joint_limit_violation: result.first_limit_violation.map(|(sample, joint, value_rad)| {
+            LimitViolationJson { sample, t_s: result.records.get(sample).map_or(f64::NAN, |r| r.t), joint, value_rad }
         }),
         step_time_ns: StepTimeJson { mean: result.step_ns_mean, max: result.step_ns_max },
         planning_time_ns: result.planned.iter().map(|p| p.planning_ns).sum(),
         joint_velocity_bound: spec.bounds.velocity_max,
         joint_acceleration_bound: spec.bounds.acceleration_max,
         segments,
+        warnings: warnings(spec, result),
     }
 }
 
@@ -581,95 +624,154 @@ fn intervals(records: &[Record], on: impl Fn(&Record) -> bool) -> Vec<(f64, f64)
     out
 }
 
-/// Bound lines: (points, joint whose colour to use; `None` when all joints share the bound).
-type BoundLines = Vec<(Vec<(f64, f64)>, Option<usize>)>;
+/// Bound lines: (points, joint whose colour to use — `None` when all joints share the bound —, legend label).
+type BoundLines = Vec<(Vec<(f64, f64)>, Option<usize>, Option<String>)>;
 
-/// One panel of `joints.png`: six joint series, their bounds (dashed), the SAS-active intervals shaded.
-fn joint_panel<'a>(
-    data: &'a [Vec<(f64, f64)>],
-    bounds: &'a BoundLines,
-    active: &[(f64, f64)],
-    x_range: (f64, f64),
-    peak_ratio: f64,
-    (name, symbol, unit): (&str, &str, &str),
-) -> Panel<'a> {
-    let peak = data.iter().flatten().map(|(_, v)| v.abs()).filter(|v| v.is_finite()).fold(0.0, f64::max);
-    let bound = bounds.iter().flat_map(|(l, _)| l.iter().map(|(_, v)| v.abs())).fold(0.0, f64::max);
-    let top = 1.12 * peak.max(bound);
-    let mut series = Vec::with_capacity(8);
-    for (j, points) in data.iter().enumerate() {
-        series.push(Series {
-            label: Some(format!("{symbol}{}", j + 1)),
-            points: points.as_slice(),
-            color: PALETTE[j],
-            style: Style::Line(2),
-        });
+/// The y axis of a `joints.png` panel is clipped at this multiple of the largest bound, so that the
+/// bounds stay readable when a run without the SAS exceeds them by orders of magnitude.
+const CLIP_BOUND_MULTIPLE: f64 = 3.0;
+
+/// What one panel of `joints.png` shows.
+struct JointPanel<'a> {
+    /// Per joint (t, value), already clamped to ±`top`.
+    data: Vec<Vec<(f64, f64)>>,
+    bounds: BoundLines,
+    top: f64,
+    caption: String,
+    y_label: &'a str,
+    violation: Vec<(f64, f64)>,
+}
+
+impl<'a> JointPanel<'a> {
+    fn new(
+        raw: Vec<Vec<(f64, f64)>>,
+        (lo, hi): ([f64; 6], [f64; 6]),
+        x_range: (f64, f64),
+        peak_ratio: f64,
+        violation_t: Option<f64>,
+        (name, y_label): (&str, &'a str),
+    ) -> Self {
+        let (t0, t1) = x_range;
+        let uniform = lo.iter().all(|v| *v == lo[0]) && hi.iter().all(|v| *v == hi[0]);
+        let bounds: BoundLines = if uniform {
+            vec![
+                (vec![(t0, hi[0]), (t1, hi[0])], None, Some("bound".to_string())),
+                (vec![(t0, lo[0]), (t1, lo[0])], None, None),
+            ]
+        } else {
+            // One pair of lines per distinct bound, coloured as its first joint, labelled with its joints.
+            let mut lines = BoundLines::new();
+            let mut done = [false; 6];
+            for j in 0..6 {
+                if done[j] {
+                    continue;
+                }
+                let group: Vec<usize> = (j..6).filter(|&k| lo[k] == lo[j] && hi[k] == hi[j]).collect();
+                let names: Vec<String> = group.iter().map(|k| format!("q{}", k + 1)).collect();
+                for &k in &group {
+                    done[k] = true;
+                }
+                lines.push((vec![(t0, hi[j]), (t1, hi[j])], Some(j), Some(format!("bound {}", names.join(", ")))));
+                lines.push((vec![(t0, lo[j]), (t1, lo[j])], Some(j), None));
+            }
+            lines
+        };
+        let peak = raw.iter().flatten().map(|(_, v)| v.abs()).filter(|v| v.is_finite()).fold(0.0, f64::max);
+        let bound = lo.iter().chain(&hi).map(|v| v.abs()).fold(0.0, f64::max);
+        let clipped = peak > CLIP_BOUND_MULTIPLE * bound;
+        let top = if clipped { CLIP_BOUND_MULTIPLE * bound } else { 1.12 * peak.max(bound) };
+        let data = raw.into_iter().map(|d| d.into_iter().map(|(t, v)| (t, v.clamp(-top, top))).collect()).collect();
+        let mut caption = format!("joint {name} (backward differences): peak {peak_ratio:.3}× bound");
+        if clipped {
+            caption += &format!(" — y axis clipped at {CLIP_BOUND_MULTIPLE}× bound");
+        }
+        let violation = violation_t.map_or_else(Vec::new, |t| vec![(t, -top), (t, top)]);
+        Self { data, bounds, top, caption, y_label, violation }
     }
-    for (i, (points, joint)) in bounds.iter().enumerate() {
-        series.push(Series {
-            label: (i == 0).then(|| "bound".to_string()),
-            points: points.as_slice(),
-            color: joint.map_or(RGB_BLACK, |j| PALETTE[j]),
-            style: Style::Dashed(2),
-        });
-    }
-    Panel {
-        caption: Some(format!("joint {name} (backward differences): peak {peak_ratio:.3}× bound")),
-        x_label: "t [s]".to_string(),
-        y_label: format!("{symbol} [{unit}]"),
-        series,
-        bands: active.to_vec(),
-        band_label: (!active.is_empty()).then(|| "SAS active".to_string()),
-        x_range: Some(x_range),
-        y_range: Some((-top, top)),
+
+    fn panel(&self, active: &[(f64, f64)], x_range: (f64, f64)) -> Panel<'_> {
+        let mut series = Vec::with_capacity(16);
+        for (j, points) in self.data.iter().enumerate() {
+            series.push(Series {
+                label: Some(format!("q{}", j + 1)),
+                points: points.as_slice(),
+                color: PALETTE[j],
+                style: Style::Line(2),
+            });
+        }
+        for (points, joint, label) in &self.bounds {
+            series.push(Series {
+                label: label.clone(),
+                points: points.as_slice(),
+                color: joint.map_or(RGB_BLACK, |j| PALETTE[j]),
+                style: Style::Dashed(2),
+            });
+        }
+        if !self.violation.is_empty() {
+            series.push(Series {
+                label: Some("first violation".to_string()),
+                points: &self.violation,
+                color: RGB_RED,
+                style: Style::Dashed(1),
+            });
+        }
+        Panel {
+            caption: Some(self.caption.clone()),
+            x_label: "t [s]".to_string(),
+            y_label: self.y_label.to_string(),
+            series,
+            bands: active.to_vec(),
+            band_label: (!active.is_empty()).then(|| "SAS active".to_string()),
+            x_range: Some(x_range),
+            y_range: Some((-self.top, self.top)),
+            legend_width: 170,
+        }
     }
 }
 
 fn write_joint_plot(path: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), String> {
     let records = &result.records;
     let (t0, t1) = (records.first().map_or(0.0, |r| r.t), records.last().map_or(1.0, |r| r.t));
-    let velocity: Vec<Vec<(f64, f64)>> =
-        (0..6).map(|j| records.iter().map(|r| (r.t, r.out.qd[j])).collect()).collect();
-    let acceleration: Vec<Vec<(f64, f64)>> =
-        (0..6).map(|j| records.iter().map(|r| (r.t, r.out.qdd[j])).collect()).collect();
-    let b = &spec.bounds;
-    let bound_lines = |lo: [f64; 6], hi: [f64; 6]| -> BoundLines {
-        let uniform = lo.iter().all(|v| *v == lo[0]) && hi.iter().all(|v| *v == hi[0]);
-        if uniform {
-            vec![(vec![(t0, hi[0]), (t1, hi[0])], None), (vec![(t0, lo[0]), (t1, lo[0])], None)]
-        } else {
-            (0..6)
-                .flat_map(|j| [(vec![(t0, hi[j]), (t1, hi[j])], Some(j)), (vec![(t0, lo[j]), (t1, lo[j])], Some(j))])
-                .collect()
-        }
-    };
-    let velocity_bounds = bound_lines(b.velocity_min, b.velocity_max);
-    let acceleration_bounds = bound_lines(b.acceleration_min, b.acceleration_max);
-    let active = intervals(records, |r| r.out.active);
     let x_range = (t0, t1.max(t0 + 1e-9));
+    let velocity = (0..6).map(|j| records.iter().map(|r| (r.t, r.out.qd[j])).collect()).collect();
+    let acceleration = (0..6).map(|j| records.iter().map(|r| (r.t, r.out.qdd[j])).collect()).collect();
+    let b = &spec.bounds;
     let c = &result.checker;
-    let panels = [
-        joint_panel(&velocity, &velocity_bounds, &active, x_range, c.peak_velocity_ratio, ("velocities", "dq", "rad/s")),
-        joint_panel(
-            &acceleration,
-            &acceleration_bounds,
-            &active,
-            x_range,
-            c.peak_acceleration_ratio,
-            ("accelerations", "ddq", "rad/s²")),
-    ];
+    let violation_t = |kind: &str| {
+        c.first_violation.as_ref().map(|v| violation_json(spec, result, v)).filter(|v| v.kind == kind).map(|v| v.t_s)
+    };
+    let active = intervals(records, |r| r.out.active);
+    let velocity = JointPanel::new(
+        velocity,
+        (b.velocity_min, b.velocity_max),
+        x_range,
+        c.peak_velocity_ratio,
+        violation_t("velocity"),
+        ("velocities", "dq/dt [rad/s]"),
+    );
+    let acceleration = JointPanel::new(
+        acceleration,
+        (b.acceleration_min, b.acceleration_max),
+        x_range,
+        c.peak_acceleration_ratio,
+        violation_t("acceleration"),
+        ("accelerations", "d²q/dt² [rad/s²]"),
+    );
+    let panels = [velocity.panel(&active, x_range), acceleration.panel(&active, x_range)];
     let title = format!("{} — {} — {}", spec.title, sas_mode(spec), verdict(spec, result));
-    panels_png(path, &title, (1400, 1000), &panels)
+    panels_png(path, &title, (1500, 1000), &panels)
 }
 
 const RGB_BLACK: plotters::style::RGBColor = plotters::style::RGBColor(40, 40, 40);
+const RGB_RED: plotters::style::RGBColor = plotters::style::RGBColor(200, 0, 0);
 
 fn write_deviation_plot(path: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), String> {
     let records = &result.records;
     let (t0, t1) = (records.first().map_or(0.0, |r| r.t), records.last().map_or(1.0, |r| r.t));
     let theta: Vec<(f64, f64)> = records.iter().map(|r| (r.t, r.out.theta)).collect();
     let reference: Vec<(f64, f64)> = records.iter().map(|r| (r.t, r.out.reference)).collect();
-    let measured: Vec<(f64, f64)> = records.iter().map(|r| (r.t, r.deviation)).collect();
+    let stride = (records.len() / 120).max(1);
+    let measured: Vec<(f64, f64)> = records.iter().step_by(stride).map(|r| (r.t, r.deviation)).collect();
     let cap = spec.config.max_deviation;
     let cap_line = vec![(t0, cap), (t1, cap)];
     let windows = intervals(records, |r| r.out.reference != 0.0);
@@ -677,13 +779,18 @@ fn write_deviation_plot(path: &Path, spec: &RunSpec, result: &RunResult) -> Resu
     let top = 1.1 * peak.max(cap);
     let bottom = theta.iter().map(|(_, v)| *v).fold(0.0, f64::min).min(0.0) * 1.1 - 0.02 * top;
     let series = vec![
-        Series { label: Some("θ̃ (filter output)".into()), points: &theta, color: PALETTE[0], style: Style::Line(3) },
+        Series {
+            label: Some("θ~ commanded (filter output)".into()),
+            points: &theta,
+            color: PALETTE[0],
+            style: Style::Line(3),
+        },
         Series { label: Some("θ (reference)".into()), points: &reference, color: PALETTE[1], style: Style::Dashed(2) },
         Series {
-            label: Some("angle(Rᵀ R_FK(q))".into()),
+            label: Some("measured: angle(Rᵀ R_FK(q))".into()),
             points: &measured,
             color: PALETTE[2],
-            style: Style::Dotted,
+            style: Style::Points(3),
         },
         Series { label: Some("max deviation".into()), points: &cap_line, color: RGB_BLACK, style: Style::Dashed(1) },
     ];
@@ -701,9 +808,10 @@ fn write_deviation_plot(path: &Path, spec: &RunSpec, result: &RunResult) -> Resu
         band_label: (!windows.is_empty()).then(|| "activation window".to_string()),
         x_range: Some((t0, t1.max(t0 + 1e-9))),
         y_range: Some((bottom, top)),
+        legend_width: 270,
     };
     let title = format!("{} — {} — {}", spec.title, sas_mode(spec), verdict(spec, result));
-    panels_png(path, &title, (1400, 650), &[panel])
+    panels_png(path, &title, (1500, 650), &[panel])
 }
 
 /// Where the outputs go and how to replace a previous run.
@@ -721,7 +829,8 @@ fn check_output_dir(dir: &Path) -> Result<(), CliError> {
     if !dir.is_dir() {
         return Err(CliError::input(format!("--out: `{}` exists and is not a directory", dir.display())));
     }
-    let entries = fs::read_dir(dir).map_err(|e| CliError::failure(format!("--out: cannot list `{}`: {e}", dir.display())))?;
+    let entries =
+        fs::read_dir(dir).map_err(|e| CliError::failure(format!("--out: cannot list `{}`: {e}", dir.display())))?;
     for entry in entries {
         let entry = entry.map_err(|e| CliError::failure(format!("--out: cannot list `{}`: {e}", dir.display())))?;
         let name = entry.file_name();
@@ -782,7 +891,8 @@ fn write_outputs(dir: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), C
         fs::create_dir(&tmp).map_err(|e| format!("cannot create `{}`: {e}", tmp.display()))?;
         write_all(&tmp, spec, result)?;
         if target.dir.exists() {
-            fs::rename(&target.dir, &old).map_err(|e| format!("cannot move the previous `{}` aside: {e}", dir.display()))?;
+            fs::rename(&target.dir, &old)
+                .map_err(|e| format!("cannot move the previous `{}` aside: {e}", dir.display()))?;
             if let Err(e) = fs::rename(&tmp, &target.dir) {
                 let _ = fs::rename(&old, &target.dir);
                 return Err(format!("cannot rename `{}` to `{}`: {e}", tmp.display(), dir.display()));
@@ -823,15 +933,10 @@ fn print_summary(spec: &RunSpec, result: &RunResult, dir: &Path) {
             info.speed,
             info.duration
         );
-        if info.peak_speed < info.speed * (1.0 - 1e-9) {
-            line += &format!(" (peak speed lowered to {:.4} m/s)", info.peak_speed);
-        }
         line += &format!(" — {} singular point(s), min |q5| {:.4} rad", p.detection.len(), p.detection.min_abs_q5);
         if let Some(plan) = &p.plan {
-            line += &format!(
-                "; θ = {:.4} rad over s ∈ [{:.4}, {:.4}] m",
-                plan.theta, plan.s_activate, plan.s_deactivate
-            );
+            line +=
+                &format!("; θ = {:.4} rad over s ∈ [{:.4}, {:.4}] m", plan.theta, plan.s_activate, plan.s_deactivate);
         }
         line += &format!("; {m}");
         if let Some(reason) = reason {
@@ -855,13 +960,10 @@ fn print_summary(spec: &RunSpec, result: &RunResult, dir: &Path) {
         spec.config.max_deviation,
         result.max_position_error()
     );
-    if let Some((k, joint, value)) = result.first_limit_violation {
-        println!("  warning: q{joint} = {value:.4} rad leaves its position limits at sample {k}");
+    for w in warnings(spec, result) {
+        println!("  warning: {w}");
     }
-    println!(
-        "  step time: mean {:.0} ns, max {} ns (informative)",
-        result.step_ns_mean, result.step_ns_max
-    );
+    println!("  step time: mean {:.0} ns, max {} ns (informative)", result.step_ns_mean, result.step_ns_max);
     println!("  wrote {}/{{{}}}", dir.display(), OUTPUT_FILES.join(", "));
 }
 

@@ -12,7 +12,9 @@ use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
 use toml::Spanned;
-use wristpass::kinematics::{presets, IkError, JointConvention, JointLimits, Joints, Robot, RobotError, RobotParameters};
+use wristpass::kinematics::{
+    presets, IkError, JointConvention, JointLimits, Joints, Robot, RobotError, RobotParameters,
+};
 use wristpass::sas::{ActivationLaw, ConfigError, JointBounds, SasConfig, SasMode, ThetaLaw};
 use wristpass::tolerances::UNIT_QUATERNION_NORM;
 use wristpass::trajectory::{
@@ -24,8 +26,8 @@ use crate::error::CliError;
 /// Most segments in one file (the capacity of the fixed-size [`Program`]).
 pub const MAX_SEGMENTS: usize = 64;
 
-/// Most samples in one run (duration / sample time), to keep memory bounded (~0.5 GB of records).
-pub const MAX_SAMPLES: usize = 5_000_000;
+/// Most samples in one run (duration / sample time): about 0.4 GB of records in memory, 2000 s at 2 ms.
+pub const MAX_SAMPLES: usize = 1_000_000;
 
 /// The fixed-capacity program of a run.
 pub type RunProgram = Program<MAX_SEGMENTS>;
@@ -89,7 +91,9 @@ impl Source {
         let span = e.span();
         let location = self.location(span.as_ref());
         let message = e.message().trim();
-        match span.and_then(|s| self.field_path_at(s.start)) {
+        // A missing field is reported at its table: the key on that line is not the culprit.
+        let path = span.and_then(|s| self.field_path_at(s.start, !message.starts_with("missing field")));
+        match path {
             Some(path) => CliError::input(format!("{location}: `{path}`: {message}")),
             None => CliError::input(format!("{location}: {message}")),
         }
@@ -97,7 +101,7 @@ impl Source {
 
     /// The dotted path of the key at byte `offset`: the last table header before it (`[[segments]]` headers
     /// are counted, giving `segments[N]`) and the key on that line, if any.
-    fn field_path_at(&self, offset: usize) -> Option<String> {
+    fn field_path_at(&self, offset: usize, with_key: bool) -> Option<String> {
         let (line, _) = self.line_col(offset);
         let lines: Vec<&str> = self.text.lines().collect();
         let current = lines.get(line.checked_sub(1)?)?;
@@ -120,7 +124,7 @@ impl Source {
             });
             break;
         }
-        let key = if header_of(current).is_some() {
+        let key = if !with_key || header_of(current).is_some() {
             None
         } else {
             let code = current.split('#').next().unwrap_or("");
@@ -172,7 +176,8 @@ impl<'de> Deserialize<'de> for RobotSpec {
                 Ok(RobotSpec::Preset(v.to_string()))
             }
             fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<RobotSpec, A::Error> {
-                RobotTable::deserialize(de::value::MapAccessDeserializer::new(map)).map(|t| RobotSpec::Table(Box::new(t)))
+                RobotTable::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(|t| RobotSpec::Table(Box::new(t)))
             }
         }
         deserializer.deserialize_any(RobotVisitor)
@@ -506,7 +511,9 @@ impl Builder<'_> {
             return Err(self.err(
                 &v.span(),
                 field,
-                format!("expected a unit quaternion [w, x, y, z] (|norm - 1| <= {UNIT_QUATERNION_NORM:e}), got norm {norm}"),
+                format!(
+                    "expected a unit quaternion [w, x, y, z] (|norm - 1| <= {UNIT_QUATERNION_NORM:e}), got norm {norm}"
+                ),
             ));
         }
         let [w, x, y, z] = q.map(|c| c / norm);
@@ -542,6 +549,17 @@ impl Builder<'_> {
         let initial = self.initial(&file.initial, &robot)?;
         let (config, sas_enabled, predictive, coefficients) = self.sas(file.sas.as_ref(), sample_time, overrides)?;
         let (program, segments) = self.segments(&file.segments, &robot, &initial, sample_time)?;
+        if program.sample_count() > MAX_SAMPLES {
+            let message = format!(
+                "the program lasts {:.3} s, i.e. {} samples; at most {MAX_SAMPLES} are supported",
+                program.duration(),
+                program.sample_count()
+            );
+            return Err(match &file.sample_time_s {
+                Some(t) => self.err(&t.span(), "sample_time_s", message),
+                None => self.err(&file.segments.span(), "segments", message),
+            });
+        }
         let title = match &file.title {
             Some(t) => t.get_ref().clone(),
             None => Path::new(&self.src.name)
@@ -571,7 +589,9 @@ impl Builder<'_> {
         };
         let table = match spec.get_ref() {
             RobotSpec::Preset(name) => {
-                return presets::by_name(name).map(|r| (name.clone(), r)).ok_or_else(|| unknown(&spec.span(), "robot", name))
+                return presets::by_name(name)
+                    .map(|r| (name.clone(), r))
+                    .ok_or_else(|| unknown(&spec.span(), "robot", name))
             }
             RobotSpec::Table(t) => t,
         };
@@ -610,7 +630,11 @@ impl Builder<'_> {
                     }
                 }
                 if table.lower_limits_deg.is_none() || table.upper_limits_deg.is_none() {
-                    let field = if table.lower_limits_deg.is_none() { "robot.lower_limits_deg" } else { "robot.upper_limits_deg" };
+                    let field = if table.lower_limits_deg.is_none() {
+                        "robot.lower_limits_deg"
+                    } else {
+                        "robot.upper_limits_deg"
+                    };
                     return Err(self.err(&spec.span(), field, "missing: a custom robot needs joint limits (degrees)"));
                 }
                 let parameters = RobotParameters {
@@ -711,7 +735,8 @@ impl Builder<'_> {
 
     fn limits(&self, spec: &Spanned<LimitsSpec>) -> Result<JointBounds, CliError> {
         let l = spec.get_ref();
-        let velocity = self.per_joint(&l.joint_velocity, "limits.joint_velocity", "rad/s (a symmetric bound |q̇| <= v)")?;
+        let velocity =
+            self.per_joint(&l.joint_velocity, "limits.joint_velocity", "rad/s (a symmetric bound |q̇| <= v)")?;
         let acceleration =
             self.per_joint(&l.joint_acceleration, "limits.joint_acceleration", "rad/s² (a symmetric bound |q̈| <= a)")?;
         let bounds = JointBounds::per_joint(velocity, acceleration);
@@ -798,7 +823,11 @@ impl Builder<'_> {
             if let Some(d) = &s.max_deviation_rad {
                 let v = self.positive(d, "sas.max_deviation_rad", "rad")?;
                 if v > 1.5 {
-                    return Err(self.err(&d.span(), "sas.max_deviation_rad", format!("must be at most 1.5 rad, got {v}")));
+                    return Err(self.err(
+                        &d.span(),
+                        "sas.max_deviation_rad",
+                        format!("must be at most 1.5 rad, got {v}"),
+                    ));
                 }
                 config.max_deviation = v;
             }
@@ -820,7 +849,8 @@ impl Builder<'_> {
                             self.err(&c.span(), "sas.coefficients", format!("cannot read `{}`: {e}", full.display()))
                         })?;
                         let source = Source { name: full.display().to_string(), text, dir: None };
-                        let table: CoefficientsTable = toml::from_str(&source.text).map_err(|e| source.toml_error(&e))?;
+                        let table: CoefficientsTable =
+                            toml::from_str(&source.text).map_err(|e| source.toml_error(&e))?;
                         let (t, a) = Builder { src: &source }.coefficients(&table, "")?;
                         (t, a, full.display().to_string())
                     }
@@ -931,7 +961,9 @@ impl Builder<'_> {
                         ));
                     };
                     let via = Vector3::from(self.array::<3>(via, &field("via"))?);
-                    Arc::through_points(position, via, to).map(GeoPath::Arc).map_err(|e| self.path_error(s, &path, e))?
+                    Arc::through_points(position, via, to)
+                        .map(GeoPath::Arc)
+                        .map_err(|e| self.path_error(s, &path, e))?
                 }
             };
             let length = geo.length();
@@ -956,7 +988,11 @@ impl Builder<'_> {
                         Err(self.err(
                             &v.span(),
                             &field(name),
-                            format!("only used by time_law = {} (this segment is \"{}\")", names.join(" or "), law_kind.name()),
+                            format!(
+                                "only used by time_law = {} (this segment is \"{}\")",
+                                names.join(" or "),
+                                law_kind.name()
+                            ),
                         ))
                     }
                     _ => Ok(()),
@@ -977,9 +1013,15 @@ impl Builder<'_> {
             };
             let previous_speed = end_speed.unwrap_or(0.0);
             let mismatch = |expected_start: f64| -> CliError {
+                // At constant speed the speed is what to change; otherwise the time law.
+                let (span, name) = if law_kind == TimeLawKind::Constant {
+                    (s.speed.span(), "speed")
+                } else {
+                    (law_span.clone(), "time_law")
+                };
                 self.err(
-                    &law_span,
-                    &field("time_law"),
+                    &span,
+                    &field(name),
                     format!(
                         "time_law = \"{}\" starts at {expected_start} m/s but segments[{}] ends at {previous_speed} m/s \
                          (the path speed must be continuous)",
@@ -988,7 +1030,8 @@ impl Builder<'_> {
                     ),
                 )
             };
-            let continuous = |start: f64| (start - previous_speed).abs() <= JOINT_SPEED_RELATIVE * start.max(previous_speed);
+            let continuous =
+                |start: f64| (start - previous_speed).abs() <= JOINT_SPEED_RELATIVE * start.max(previous_speed);
             let law = match law_kind {
                 TimeLawKind::Constant => {
                     if end_speed.is_some() && !continuous(speed) {
@@ -1019,7 +1062,7 @@ impl Builder<'_> {
                             format!(
                                 "the trapezoid's maximum speed {speed} m/s is below the speed {previous_speed} m/s at which \
                                  segments[{}] ends",
-                                i - 1
+                                i.saturating_sub(1)
                             ),
                         ));
                     }
@@ -1054,20 +1097,13 @@ impl Builder<'_> {
             rotation = segment.orientation.end();
             end_speed = Some(law.end_speed());
         }
-        if program.sample_count() > MAX_SAMPLES {
-            return Err(CliError::input(format!(
-                "{}: `sample_time_s`: the program lasts {:.3} s, i.e. {} samples; at most {MAX_SAMPLES} are supported",
-                self.src.name,
-                program.duration(),
-                program.sample_count()
-            )));
-        }
         Ok((program, infos))
     }
 
     fn path_error(&self, s: &SegmentSpec, path: &str, e: TrajectoryError) -> CliError {
         let (name, span) = match e {
-            TrajectoryError::DegeneratePath { field: "arc.via", .. } | TrajectoryError::NonFinite { field: "arc.via", .. } => {
+            TrajectoryError::DegeneratePath { field: "arc.via", .. }
+            | TrajectoryError::NonFinite { field: "arc.via", .. } => {
                 ("via", s.via.as_ref().map_or_else(|| s.to.span(), Spanned::span))
             }
             _ => ("to", s.to.span()),
@@ -1075,7 +1111,10 @@ impl Builder<'_> {
         let message = match e {
             TrajectoryError::DegeneratePath { reason, .. } => {
                 let what = if name == "via" { "the via point" } else { "the end point" };
-                format!("degenerate {} segment: {what} {reason} (a segment starts where the previous one ends)", s.kind.get_ref().name())
+                format!(
+                    "degenerate {} segment: {what} {reason} (a segment starts where the previous one ends)",
+                    s.kind.get_ref().name()
+                )
             }
             other => other.to_string(),
         };
@@ -1110,11 +1149,13 @@ mod tests {
     #[test]
     fn field_paths_from_positions() {
         let s = source("robot = 1\n[limits]\njoint_velocity = 3\n[[segments]]\nkind = 1\n[[segments]]\nto = [1]\n");
-        let at = |needle: &str| s.field_path_at(s.text.find(needle).unwrap());
+        let at = |needle: &str| s.field_path_at(s.text.find(needle).unwrap(), true);
         assert_eq!(at("1\n[limits]").as_deref(), Some("robot"));
         assert_eq!(at("3").as_deref(), Some("limits.joint_velocity"));
         assert_eq!(at("kind").as_deref(), Some("segments[0].kind"));
         assert_eq!(at("[1]").as_deref(), Some("segments[1].to"));
         assert_eq!(s.line_col(s.text.find("3").unwrap()), (3, 18));
+        assert_eq!(s.field_path_at(s.text.find("kind").unwrap(), false).as_deref(), Some("segments[0]"));
+        assert_eq!(s.field_path_at(0, false), None);
     }
 }

@@ -2,7 +2,9 @@
 //! `begin_segment` (detector + plan + look-ahead), for the paper SAS and the predictive SAS. The plain
 //! continuity IK is the in-process baseline the README quotes ratios against.
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
 use wristpass::kinematics::{presets, Joints};
 use wristpass::sas::{JointBounds, LookaheadConfig, Sas, SasConfig, SasOutput};

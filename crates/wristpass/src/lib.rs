@@ -13,6 +13,8 @@
 //! * [`sas`]: the Singularity Avoidance System of the paper's Fig. 4.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
+// `!(x <= bound)` is deliberate throughout: it is true for NaN, so a NaN counts as a violation.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod kinematics;
 pub mod math;

@@ -79,7 +79,7 @@ pub fn unwrap_near(angle: f64, reference: f64) -> f64 {
     reference + wrap_to_pi(angle - reference)
 }
 
-/// Skew-symmetric matrix [v]× such that [v]× w = v × w.
+/// Skew-symmetric matrix `[v]×` such that `[v]× w = v × w`.
 #[inline]
 pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)

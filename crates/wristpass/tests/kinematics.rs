@@ -37,7 +37,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(400))]
 
     #[test]
-    fn closed_form_fk_matches_dh_product(q in joints(), r in 0usize..6) {
+    fn closed_form_fk_matches_dh_product(q in joints(), r in 0usize..64) {
         let robot = robots()[r % robots().len()];
         let frames = robot.link_frames(&q);
         let (pe, re) = pose_error(&robot.forward(&q), &frames.tcp);
@@ -47,7 +47,7 @@ proptest! {
     }
 
     #[test]
-    fn every_ik_branch_round_trips(mut q in joints(), q5 in q5_special(), r in 0usize..6) {
+    fn every_ik_branch_round_trips(mut q in joints(), q5 in q5_special(), r in 0usize..64) {
         let robot = robots()[r % robots().len()];
         q[4] = q5;
         let pose = robot.forward(&q);
@@ -69,16 +69,27 @@ proptest! {
     }
 
     #[test]
-    fn continuity_returns_nearest_and_keeps_q4_at_singularity(q in joints(), dq in prop::array::uniform6(-0.01f64..0.01), r in 0usize..6) {
+    fn continuity_returns_nearest_and_keeps_q4_at_singularity(q in joints(), dq in prop::array::uniform6(-0.01f64..0.01), r in 0usize..64) {
         let robot = robots()[r % robots().len()];
         let near = q + Joints::from_row_slice(&dq);
         let pose = robot.forward(&q);
         let got = robot.inverse_near(&pose, &near).unwrap();
         let (pe, re) = pose_error(&robot.forward(&got), &pose);
         prop_assert!(pe <= 1e-9 && re <= 1e-9);
-        if q[4].abs() > 1e-3 {
+        // The nearest solution: no other branch (unwrapped near `near`) is nearer than `got`.
+        let mut sols = IkSolutions::new();
+        robot.inverse(&pose, &mut sols).unwrap();
+        let unwrap = |s: &Joints| Joints::from_fn(|i, _| near[i] + wrap_to_pi(s[i] - near[i]));
+        let best = sols.iter().map(|s| (unwrap(s) - near).norm()).fold(f64::INFINITY, f64::min);
+        prop_assert!((got - near).norm() <= best + 1e-9, "got is not the nearest: {} > {best}", (got - near).norm());
+        // The source configuration is the answer when it is clearly the nearest branch.
+        let clearly_nearest = sols.iter().all(|s| {
+            let d = (unwrap(s) - near).norm();
+            (unwrap(s) - q).norm() < 1e-6 || d > (q - near).norm() + 1e-3
+        });
+        if clearly_nearest && q[4].abs() > 1e-3 {
             prop_assert!((got - q).norm() < 1e-7, "got {got:?} q {q:?}");
-        } else {
+        } else if clearly_nearest {
             // Near q5 = 0 only q4 + q6 is well defined.
             prop_assert!((0..3).all(|i| (got[i] - q[i]).abs() < 1e-7));
             prop_assert!((got[3] + got[5] - q[3] - q[5]).abs() < 1e-6);
@@ -94,7 +105,7 @@ proptest! {
     }
 
     #[test]
-    fn jacobian_matches_central_differences(q in joints(), r in 0usize..6) {
+    fn jacobian_matches_central_differences(q in joints(), r in 0usize..64) {
         let robot = robots()[r % robots().len()];
         let j = robot.jacobian(&q);
         let h = 1e-6;
@@ -117,7 +128,7 @@ proptest! {
     }
 
     #[test]
-    fn bias_acceleration_matches_differences(q in joints(), qd in prop::array::uniform6(-2.0f64..2.0), r in 0usize..6) {
+    fn bias_acceleration_matches_differences(q in joints(), qd in prop::array::uniform6(-2.0f64..2.0), r in 0usize..64) {
         let robot = robots()[r % robots().len()];
         let qd = Joints::from_row_slice(&qd);
         let h = 1e-6;
@@ -129,7 +140,7 @@ proptest! {
     }
 
     #[test]
-    fn decoupled_rates_invert_the_jacobian(mut q in joints(), xi in prop::array::uniform6(-1.0f64..1.0), acc in prop::array::uniform6(-1.0f64..1.0), r in 0usize..6) {
+    fn decoupled_rates_invert_the_jacobian(mut q in joints(), xi in prop::array::uniform6(-1.0f64..1.0), acc in prop::array::uniform6(-1.0f64..1.0), r in 0usize..64) {
         let robot = robots()[r % robots().len()];
         if q[4].abs() < 0.05 { q[4] = 0.05_f64.copysign(q[4] + 1e-300); }
         let xi = Vector6::from_row_slice(&xi);

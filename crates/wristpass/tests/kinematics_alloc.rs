@@ -62,8 +62,10 @@ fn allocations_in<R>(f: impl FnOnce() -> R) -> u64 {
 /// Every preset, plus the paper robot with a tool and a rotated, shifted base (non-identity fast paths).
 fn robots() -> Vec<(String, Robot)> {
     let mut v: Vec<(String, Robot)> = presets::PRESETS.iter().map(|p| (p.name.to_string(), (p.build)())).collect();
-    let tool = Isometry3::from_parts(Translation3::new(0.02, -0.01, 0.15), UnitQuaternion::from_euler_angles(0.1, -0.3, 0.7));
-    let base = Isometry3::from_parts(Translation3::new(0.3, -0.2, 0.45), UnitQuaternion::from_euler_angles(0.0, 0.1, 0.4));
+    let tool =
+        Isometry3::from_parts(Translation3::new(0.02, -0.01, 0.15), UnitQuaternion::from_euler_angles(0.1, -0.3, 0.7));
+    let base =
+        Isometry3::from_parts(Translation3::new(0.3, -0.2, 0.45), UnitQuaternion::from_euler_angles(0.0, 0.1, 0.4));
     let comau = presets::comau_smart_six().with_tool(tool).and_then(|r| r.with_base(base));
     v.push(("comau-smart-six + tool + base".to_string(), comau.unwrap()));
     v
@@ -169,7 +171,8 @@ fn differential_kinematics_allocates_nothing() {
                     acc += robot.bias_acceleration(black_box(&q), black_box(&qd))[2];
                     // Singular configurations return errors; both paths must be allocation-free.
                     acc += robot.joint_velocities(black_box(&q), black_box(&twist)).map_or(1.0, |v| v[0]);
-                    acc += robot.joint_accelerations(black_box(&q), &qd, black_box(&acceleration)).map_or(1.0, |v| v[5]);
+                    acc +=
+                        robot.joint_accelerations(black_box(&q), &qd, black_box(&acceleration)).map_or(1.0, |v| v[5]);
                     acc += robot.wrist_axes_in_tool(black_box(&q)).z5.x;
                     acc += robot.angular_manipulability(black_box(&q)).semi_axes[0];
                 }

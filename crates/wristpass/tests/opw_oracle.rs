@@ -79,7 +79,10 @@ impl UrdfChain {
         let mut t = Isometry3::identity();
         for (j, qi) in self.joints.iter().zip(q) {
             let axis = Unit::new_normalize(Vector3::from(j.axis));
-            t = t * Isometry3::from_parts(Translation3::from(Vector3::from(j.xyz)), UnitQuaternion::from_axis_angle(&axis, *qi));
+            t *= Isometry3::from_parts(
+                Translation3::from(Vector3::from(j.xyz)),
+                UnitQuaternion::from_axis_angle(&axis, *qi),
+            );
         }
         let [r, p, y] = self.tool0_rpy;
         t * Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_euler_angles(r, p, y))
@@ -107,11 +110,16 @@ impl MdhModel {
     fn forward(&self, q: &[f64; 6]) -> Isometry3<f64> {
         let mut t = Isometry3::translation(0.0, 0.0, self.base_height_m);
         for ((alpha, a, d, offset), qi) in self.rows.iter().zip(q) {
-            t = t
-                * Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&Vector3::x_axis(), *alpha))
-                * Isometry3::translation(*a, 0.0, 0.0)
-                * Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), qi + offset))
-                * Isometry3::translation(0.0, 0.0, *d);
+            t =
+                t * Isometry3::from_parts(
+                    Translation3::identity(),
+                    UnitQuaternion::from_axis_angle(&Vector3::x_axis(), *alpha),
+                ) * Isometry3::translation(*a, 0.0, 0.0)
+                    * Isometry3::from_parts(
+                        Translation3::identity(),
+                        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), qi + offset),
+                    )
+                    * Isometry3::translation(0.0, 0.0, *d);
         }
         t
     }
@@ -138,17 +146,17 @@ impl SecondSource {
     }
 }
 
-/// How the manufacturer's zero / home pose looks (used by the mapping tests).
+/// Whose joint conventions a preset follows (decides the zero / home pose used by the mapping tests).
 #[derive(Clone, Copy, PartialEq, Debug)]
-enum Home {
-    /// ABB-like: all joints 0 is the upper arm vertical, forearm horizontal; tool0 z forward, x down.
-    AbbZero,
+enum Maker {
+    /// ABB: all joints 0 is the upper arm vertical, forearm horizontal; tool0 z forward, x down.
+    Abb,
     /// KUKA: home A2 = −90°, A3 = +90° is the upper arm vertical, forearm horizontal; tool0 z forward, x down.
-    KukaHome,
+    Kuka,
     /// FANUC (ROS-I joints): all joints 0 is upper arm vertical, forearm horizontal; tool0 z forward, x up.
-    FanucZero,
+    Fanuc,
     /// Stäubli: all joints 0 is the arm straight up; tool0 = base orientation.
-    StaubliZero,
+    Staubli,
 }
 
 /// One preset with its oracles.
@@ -157,7 +165,7 @@ struct Case {
     rs_opw_name: &'static str,
     theirs: Parameters,
     second: SecondSource,
-    home: Home,
+    maker: Maker,
     /// Manufacturer limits (degrees) as written in the preset's source, to check the limit conversion.
     limits_deg: ([f64; 6], [f64; 6]),
 }
@@ -183,7 +191,7 @@ fn cases() -> Vec<Case> {
                 ],
                 tool0_rpy: [0.0, FRAC_PI_2, 0.0],
             }),
-            home: Home::AbbZero,
+            maker: Maker::Abb,
             limits_deg: ([-180.0, -100.0, -60.0, -200.0, -120.0, -400.0], [180.0, 110.0, 65.0, 200.0, 120.0, 400.0]),
         },
         Case {
@@ -202,7 +210,7 @@ fn cases() -> Vec<Case> {
                 ],
                 tool0_rpy: [0.0, FRAC_PI_2, 0.0],
             }),
-            home: Home::AbbZero,
+            maker: Maker::Abb,
             limits_deg: ([-180.0, -90.0, -245.0, -200.0, -115.0, -400.0], [180.0, 120.0, 65.0, 200.0, 115.0, 400.0]),
         },
         Case {
@@ -221,7 +229,7 @@ fn cases() -> Vec<Case> {
                 ],
                 tool0_rpy: [0.0, FRAC_PI_2, 0.0],
             }),
-            home: Home::KukaHome,
+            maker: Maker::Kuka,
             limits_deg: ([-170.0, -190.0, -120.0, -185.0, -120.0, -350.0], [170.0, 45.0, 156.0, 185.0, 120.0, 350.0]),
         },
         Case {
@@ -240,7 +248,7 @@ fn cases() -> Vec<Case> {
                 ],
                 tool0_rpy: [0.0, FRAC_PI_2, 0.0],
             }),
-            home: Home::KukaHome,
+            maker: Maker::Kuka,
             limits_deg: ([-170.0, -190.0, -120.0, -185.0, -120.0, -350.0], [170.0, 45.0, 156.0, 185.0, 120.0, 350.0]),
         },
         Case {
@@ -259,7 +267,7 @@ fn cases() -> Vec<Case> {
                 ],
                 tool0_rpy: [0.0, FRAC_PI_2, 0.0],
             }),
-            home: Home::KukaHome,
+            maker: Maker::Kuka,
             limits_deg: ([-170.0, -185.0, -137.0, -185.0, -120.0, -350.0], [170.0, 65.0, 163.0, 185.0, 120.0, 350.0]),
         },
         Case {
@@ -278,7 +286,7 @@ fn cases() -> Vec<Case> {
                 ],
                 tool0_rpy: [PI, -FRAC_PI_2, 0.0],
             }),
-            home: Home::FanucZero,
+            maker: Maker::Fanuc,
             limits_deg: (
                 deg([-2.967060, -1.745329, -3.228859, -3.490658, -2.443461, -4.712389]),
                 deg([2.967060, 2.792527, 4.766843, 3.490658, 2.443461, 4.712389]),
@@ -302,7 +310,7 @@ fn cases() -> Vec<Case> {
                     (-FRAC_PI_2, 0.0, 0.110, PI),
                 ],
             }),
-            home: Home::StaubliZero,
+            maker: Maker::Staubli,
             limits_deg: ([-180.0, -130.0, -145.0, -270.0, -115.0, -270.0], [180.0, 147.5, 145.0, 270.0, 140.0, 270.0]),
         },
     ]
@@ -313,7 +321,11 @@ fn preset_robot(name: &str) -> Robot {
 }
 
 fn preset_opw(name: &str) -> OpwParameters {
-    presets::PRESETS.iter().find(|p| p.name == name).and_then(|p| p.opw).unwrap_or_else(|| panic!("{name} has no OPW set"))
+    presets::PRESETS
+        .iter()
+        .find(|p| p.name == name)
+        .and_then(|p| p.opw)
+        .unwrap_or_else(|| panic!("{name} has no OPW set"))
 }
 
 fn to_glam(pose: &Isometry3<f64>) -> Pose {
@@ -382,7 +394,15 @@ fn preset_opw_sets_equal_rs_opw_presets() {
     for c in cases() {
         let ours = preset_opw(c.preset);
         let t = &c.theirs;
-        let geometry = [(ours.a1, t.a1), (ours.a2, t.a2), (ours.b, t.b), (ours.c1, t.c1), (ours.c2, t.c2), (ours.c3, t.c3), (ours.c4, t.c4)];
+        let geometry = [
+            (ours.a1, t.a1),
+            (ours.a2, t.a2),
+            (ours.b, t.b),
+            (ours.c1, t.c1),
+            (ours.c2, t.c2),
+            (ours.c3, t.c3),
+            (ours.c4, t.c4),
+        ];
         for (k, (a, b)) in geometry.iter().enumerate() {
             assert_eq!(a, b, "{}: geometry field {k} differs from rs-opw {}", c.preset, c.rs_opw_name);
         }
@@ -405,13 +425,17 @@ fn forward_kinematics_matches_rs_opw() {
             worst = (worst.0.max(pe), worst.1.max(re));
         }
         eprintln!("{}: worst FK difference to rs-opw {:.1e} m, {:.1e} rad", c.preset, worst.0, worst.1);
-        assert!(worst.0 <= FK_POSITION_TOL_M && worst.1 <= FK_ROTATION_TOL_RAD, "{}: worst FK error {worst:?}", c.preset);
+        assert!(
+            worst.0 <= FK_POSITION_TOL_M && worst.1 <= FK_ROTATION_TOL_RAD,
+            "{}: worst FK error {worst:?}",
+            c.preset
+        );
     }
 }
 
 #[test]
 fn forward_kinematics_matches_the_second_source() {
-    let mut rng = Rng(0x5EC0_4D);
+    let mut rng = Rng(0x005E_C04D);
     for c in cases() {
         let robot = preset_robot(c.preset);
         let mut worst = (0.0f64, 0.0f64);
@@ -432,7 +456,7 @@ fn forward_kinematics_matches_the_second_source() {
 
 #[test]
 fn ik_solution_sets_match_rs_opw() {
-    let mut rng = Rng(0x1C_5E7);
+    let mut rng = Rng(0x0001_C5E7);
     for c in cases() {
         let robot = preset_robot(c.preset);
         let conv = robot.parameters().convention;
@@ -442,7 +466,9 @@ fn ik_solution_sets_match_rs_opw() {
         for _ in 0..SAMPLES {
             let q = random_maker_joints(&robot, &mut rng);
             let pose = robot.forward(&table(&robot, &q));
-            robot.inverse(&pose, &mut ours).unwrap_or_else(|e| panic!("{}: our IK failed on an FK pose: {e}", c.preset));
+            robot
+                .inverse(&pose, &mut ours)
+                .unwrap_or_else(|e| panic!("{}: our IK failed on an FK pose: {e}", c.preset));
             if !regular_pose(&robot, &pose, &ours) {
                 continue;
             }
@@ -472,17 +498,25 @@ fn ik_solution_sets_match_rs_opw() {
                 );
             }
             // The generating configuration is among them.
-            assert!(ours_m.iter().any(|o| joint_distance_mod_2pi(o, &q) <= IK_JOINT_TOL_RAD), "{}: source q lost", c.preset);
+            assert!(
+                ours_m.iter().any(|o| joint_distance_mod_2pi(o, &q) <= IK_JOINT_TOL_RAD),
+                "{}: source q lost",
+                c.preset
+            );
         }
         eprintln!("{}: {compared} regular poses of {SAMPLES}, {solutions} IK solutions matched both ways", c.preset);
         assert!(compared >= SAMPLES / 2, "{}: only {compared} of {SAMPLES} poses were regular", c.preset);
-        assert!(solutions >= 4 * compared, "{}: suspiciously few solutions ({solutions} for {compared} poses)", c.preset);
+        assert!(
+            solutions >= 4 * compared,
+            "{}: suspiciously few solutions ({solutions} for {compared} poses)",
+            c.preset
+        );
     }
 }
 
 #[test]
 fn continuity_solver_matches_rs_opw_inverse_continuing() {
-    let mut rng = Rng(0xC0_417);
+    let mut rng = Rng(0x000C_0417);
     for c in cases() {
         let robot = preset_robot(c.preset);
         let conv = robot.parameters().convention;
@@ -497,7 +531,8 @@ fn continuity_solver_matches_rs_opw_inverse_continuing() {
                 continue;
             }
             compared += 1;
-            let prev: [f64; 6] = core::array::from_fn(|i| q[i] + rng.uniform(-CONTINUITY_STEP_RAD, CONTINUITY_STEP_RAD));
+            let prev: [f64; 6] =
+                core::array::from_fn(|i| q[i] + rng.uniform(-CONTINUITY_STEP_RAD, CONTINUITY_STEP_RAD));
             let ours = conv.to_maker(&robot.inverse_near(&pose, &table(&robot, &prev)).unwrap());
             let theirs = theirs.inverse_continuing(&to_glam(&pose), &prev);
             let first = theirs.first().unwrap_or_else(|| panic!("{}: rs-opw found no continuing solution", c.preset));
@@ -569,20 +604,21 @@ fn manufacturer_home_poses_follow_from_the_mapping() {
     for c in cases() {
         let robot = preset_robot(c.preset);
         let o = preset_opw(c.preset);
-        let (q_home, q_table, position, rotation) = match c.home {
-            Home::AbbZero | Home::KukaHome | Home::FanucZero => {
-                let q_home = if c.home == Home::KukaHome { [0.0, -FRAC_PI_2, FRAC_PI_2, 0.0, 0.0, 0.0] } else { [0.0; 6] };
+        let (q_home, q_table, position, rotation) = match c.maker {
+            Maker::Abb | Maker::Kuka | Maker::Fanuc => {
+                let q_home =
+                    if c.maker == Maker::Kuka { [0.0, -FRAC_PI_2, FRAC_PI_2, 0.0, 0.0, 0.0] } else { [0.0; 6] };
                 let position = Vector3::new(o.a1 + o.c3 + o.c4, 0.0, o.c1 + o.c2 - o.a2);
-                let rotation = if c.home == Home::FanucZero {
+                let rotation = if c.maker == Maker::Fanuc {
                     axes([0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0])
                 } else {
                     axes([0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0])
                 };
                 // FANUC's OPW offset π on J6 puts Table-I q6 at −π (tool0 x up instead of down).
-                let q6 = if c.home == Home::FanucZero { -PI } else { 0.0 };
+                let q6 = if c.maker == Maker::Fanuc { -PI } else { 0.0 };
                 (q_home, Joints::new(0.0, -FRAC_PI_2, 0.0, 0.0, 0.0, q6), position, rotation)
             }
-            Home::StaubliZero => (
+            Maker::Staubli => (
                 [0.0; 6],
                 Joints::new(0.0, -FRAC_PI_2, -FRAC_PI_2, 0.0, 0.0, 0.0),
                 Vector3::new(o.a1, 0.0, o.c1 + o.c2 + o.c3 + o.c4),
@@ -594,7 +630,12 @@ fn manufacturer_home_poses_follow_from_the_mapping() {
             assert!(wrap_to_pi(q[i] - q_table[i]).abs() < 1e-15, "{}: home in Table I {q:?}", c.preset);
         }
         let pose = robot.forward(&q);
-        assert!((pose.translation.vector - position).norm() < 1e-12, "{}: home position {:?}", c.preset, pose.translation);
+        assert!(
+            (pose.translation.vector - position).norm() < 1e-12,
+            "{}: home position {:?}",
+            c.preset,
+            pose.translation
+        );
         let re = rotation_angle_between(&pose.rotation.to_rotation_matrix(), &rotation);
         assert!(re < 1e-12, "{}: home orientation off by {re} rad", c.preset);
     }
@@ -605,21 +646,25 @@ fn manufacturer_joint_directions_follow_from_the_mapping() {
     for c in cases() {
         let robot = preset_robot(c.preset);
         let o = preset_opw(c.preset);
-        let home = if c.home == Home::KukaHome { [0.0, -FRAC_PI_2, FRAC_PI_2, 0.0, 0.0, 0.0] } else { [0.0; 6] };
+        let home = if c.maker == Maker::Kuka { [0.0, -FRAC_PI_2, FRAC_PI_2, 0.0, 0.0, 0.0] } else { [0.0; 6] };
         // Axis 1: KUKA's A1 is positive clockwise seen from above (TCP to −y); ABB, FANUC, Stäubli counter-clockwise.
         let mut q = home;
         q[0] = 30f64.to_radians();
         let y = robot.forward(&table(&robot, &q)).translation.y;
-        assert!(if c.home == Home::KukaHome { y < -0.05 } else { y > 0.05 }, "{}: axis-1 direction (y = {y})", c.preset);
-        if c.home == Home::StaubliZero {
+        assert!(if c.maker == Maker::Kuka { y < -0.05 } else { y > 0.05 }, "{}: axis-1 direction (y = {y})", c.preset);
+        if c.maker == Maker::Staubli {
             continue;
         }
         // Tool pointing down: ABB and KUKA axis 5 = +90°, FANUC J5 = −90° (each maker's usual tool-down pose).
         let mut q = home;
-        q[4] = if c.home == Home::FanucZero { -FRAC_PI_2 } else { FRAC_PI_2 };
+        q[4] = if c.maker == Maker::Fanuc { -FRAC_PI_2 } else { FRAC_PI_2 };
         let pose = robot.forward(&table(&robot, &q));
         let approach = pose.rotation * Vector3::z();
-        assert!((approach - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-12, "{}: tool-down approach {approach:?}", c.preset);
+        assert!(
+            (approach - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-12,
+            "{}: tool-down approach {approach:?}",
+            c.preset
+        );
         let want = Vector3::new(o.a1 + o.c3, 0.0, o.c1 + o.c2 - o.a2 - o.c4);
         assert!((pose.translation.vector - want).norm() < 1e-12, "{}: tool-down position", c.preset);
     }
@@ -658,9 +703,9 @@ fn from_opw_rejects_sets_outside_table_one() {
     };
     assert_eq!(presets::from_opw(&tx40, [-180.0; 6], [180.0; 6]).err(), Some(OpwError::LateralOffset { b: 0.035 }));
     let positive = OpwParameters { a2: 0.1, ..presets::ABB_IRB2400_10_OPW };
-    assert_eq!(presets::from_opw(&positive, [-180.0; 6], [180.0; 6]).err(), Some(OpwError::PositiveElbowOffset { a2: 0.1 }));
-    assert!(matches!(
-        presets::from_opw(&presets::ABB_IRB2400_10_OPW, [10.0; 6], [10.0; 6]),
-        Err(OpwError::Robot(_))
-    ));
+    assert_eq!(
+        presets::from_opw(&positive, [-180.0; 6], [180.0; 6]).err(),
+        Some(OpwError::PositiveElbowOffset { a2: 0.1 })
+    );
+    assert!(matches!(presets::from_opw(&presets::ABB_IRB2400_10_OPW, [10.0; 6], [10.0; 6]), Err(OpwError::Robot(_))));
 }

@@ -22,7 +22,7 @@ struct Case {
 }
 
 fn case() -> impl Strategy<Value = Case> {
-    (-1.4f64..0.5, -0.5f64..0.5, -1.0f64..1.0, -1.0f64..1.0, (-1.5f64..1.5, 0.0f64..6.28), (0.0f64..0.01, 0.0f64..6.28), 0.1f64..0.4)
+    (-1.4f64..0.5, -0.5f64..0.5, -1.0f64..1.0, -1.0f64..1.0, (-1.5f64..1.5, 0.0f64..std::f64::consts::TAU), (0.0f64..0.01, 0.0f64..std::f64::consts::TAU), 0.1f64..0.4)
         .prop_map(|(q2, q3, q1, q6, (el, az), (off, off_az), speed)| Case {
             q_pose: Joints::new(q1, q2, q3, 0.0, 0.0, q6),
             direction: Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin()),

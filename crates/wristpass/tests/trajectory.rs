@@ -587,7 +587,7 @@ fn program_samples_every_ts_and_ends_exactly_at_the_end() {
     let expected: f64 = program.segments().iter().map(Segment::duration).sum();
     assert!((total - expected).abs() < 1e-15);
     let m = (total / 0.004).floor() as usize;
-    assert_eq!(program.sample_count(), m + 2, "T is not a multiple of Ts: one extra sample at T");
+    assert_eq!(program.sample_count(), m + 2, "T is not a multiple of Ts and the program ends at rest: one extra sample");
     let mut out = Sample::default();
     let mut sampler = program.sampler();
     let mut k = 0;
@@ -611,7 +611,9 @@ fn program_samples_every_ts_and_ends_exactly_at_the_end() {
     }
     assert_eq!(k, program.sample_count());
     assert_eq!(previous_index, 2);
-    assert_eq!(out.t, total);
+    // The extra sample is on the grid, one period after t_m, and holds the end pose at rest.
+    assert_eq!(out.t, (m + 1) as f64 * 0.004);
+    assert!(out.t > total && out.t - total < 0.004);
     assert!((out.position - v3(0.7, 0.4, 0.5)).norm() < 1e-12);
     assert_eq!((out.speed, out.velocity), (0.0, Vector3::zeros()));
     assert!(!program.sample(k, &mut out));
@@ -638,12 +640,15 @@ fn program_snaps_the_last_sample_when_the_remainder_is_negligible() {
     assert_eq!(program.sample_count(), 1001);
     assert!(program.sample(1000, &mut out));
     assert_eq!((out.t, out.position), (2.0, Vector3::x()));
-    // T = 3.3 Ts: samples at 0, Ts, 2Ts, 3Ts and T.
-    let mut program = Program::<1>::new(2.0 / 3.3).unwrap();
+    // T = 3.3 Ts, ending in motion (constant speed): samples at 0, Ts, 2Ts, 3Ts only — no fake stop.
+    let ts = 2.0 / 3.3;
+    let mut program = Program::<1>::new(ts).unwrap();
     program.push(segment).unwrap();
-    assert_eq!(program.sample_count(), 5);
-    assert!(program.sample(4, &mut out));
-    assert_eq!(out.t, 2.0);
+    assert_eq!(program.sample_count(), 4);
+    assert!(program.sample(3, &mut out));
+    assert_eq!(out.t, 3.0 * ts);
+    assert!((out.speed - 0.5).abs() < 1e-15);
+    assert!(!program.sample(4, &mut out));
 }
 
 #[test]

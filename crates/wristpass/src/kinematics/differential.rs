@@ -138,7 +138,7 @@ impl Robot {
     }
 
     /// Bias acceleration `J̇(q, q̇)·q̇` of the TCP, `[a; α]` at q̈ = 0 (m/s², rad/s²), by the velocity
-    /// recursion: `ẑᵢ' = ωᵢ₋₁ × ẑᵢ`, `ȯᵢ = Σ_{j<i} q̇ⱼ ẑⱼ × (oᵢ − oⱼ)`.
+    /// recursion: `ẑᵢ' = ωᵢ₋₁ × ẑᵢ`, `ȯᵢ = ȯᵢ₋₁ + ωᵢ₋₁ × (oᵢ − oᵢ₋₁)`.
     pub fn bias_acceleration(&self, q: &Joints, qd: &Joints) -> Vector6<f64> {
         let ax = self.axes(q);
         Self::bias_from_axes(&ax, qd)
@@ -153,12 +153,13 @@ impl Robot {
         }
         let mut lin = Vector3::zeros();
         let mut ang = Vector3::zeros();
+        // ȯᵢ = ȯᵢ₋₁ + ωᵢ₋₁ × (oᵢ − oᵢ₋₁): each origin lies on its joint axis, so it moves with both links.
+        let mut odot = Vector3::zeros();
         for i in 0..6 {
-            let zdot = omega.cross(&ax.z[i]);
-            let mut odot = Vector3::zeros();
-            for j in 0..i {
-                odot += ax.z[j].cross(&(ax.o[i] - ax.o[j])) * qd[j];
+            if i > 0 {
+                odot += omega.cross(&(ax.o[i] - ax.o[i - 1]));
             }
+            let zdot = omega.cross(&ax.z[i]);
             lin += (zdot.cross(&(ax.tcp - ax.o[i])) + ax.z[i].cross(&(tcp_vel - odot))) * qd[i];
             ang += zdot * qd[i];
             omega += ax.z[i] * qd[i];

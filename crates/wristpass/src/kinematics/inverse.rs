@@ -104,6 +104,9 @@ struct ArmTarget {
 #[derive(Clone, Copy)]
 struct ArmSolution {
     q: [f64; 3],
+    /// sin q1, cos q1 (unchanged by 2π unwrapping).
+    s1: f64,
+    c1: f64,
     shoulder: i8,
     elbow: i8,
 }
@@ -136,9 +139,11 @@ impl Robot {
         let q1_front = if hypot(wrist.x, wrist.y) <= SHOULDER_AXIS_M { q1_on_axis } else { atan2(wrist.y, wrist.x) };
         let mut n = 0;
         let mut worst = (0.0, 0.0);
-        for (shoulder, q1) in [(1i8, q1_front), (-1i8, q1_front + PI)] {
-            let (s1, c1) = sin_cos(q1);
-            let x = c1 * wrist.x + s1 * wrist.y - p.l1;
+        // q1 + π has (sin, cos) = −(sin, cos) of q1; both elbows share atan2(−z, x) and sin/cos of ±β.
+        let (s1f, c1f) = sin_cos(q1_front);
+        let radial = c1f * wrist.x + s1f * wrist.y;
+        for (shoulder, q1, sign) in [(1i8, q1_front, 1.0), (-1i8, q1_front + PI, -1.0)] {
+            let x = sign * radial - p.l1;
             let z = wrist.z;
             let dist2 = x * x + z * z;
             let d = (dist2 - p.l2 * p.l2 - self.rho * self.rho) / (2.0 * p.l2 * self.rho);
@@ -147,12 +152,13 @@ impl Robot {
                 continue;
             }
             let beta = acos_clamped(d);
+            let (sb, cb) = sin_cos(beta);
+            let towards_wrist = atan2(-z, x);
             for elbow in [1i8, -1i8] {
-                let b = f64::from(elbow) * beta;
-                let (sb, cb) = sin_cos(b);
-                let q3 = b - self.phi;
-                let q2 = atan2(-z, x) - atan2(self.rho * sb, p.l2 + self.rho * cb);
-                out[n] = ArmSolution { q: [q1, q2, q3], shoulder, elbow };
+                let e = f64::from(elbow);
+                let q3 = e * beta - self.phi;
+                let q2 = towards_wrist - atan2(self.rho * sb * e, p.l2 + self.rho * cb);
+                out[n] = ArmSolution { q: [q1, q2, q3], s1: sign * s1f, c1: sign * c1f, shoulder, elbow };
                 n += 1;
                 if beta == 0.0 || beta == PI {
                     break; // both elbows coincide at full stretch / fold
@@ -173,7 +179,7 @@ impl Robot {
         q4_singular: f64,
         out: &mut [(Joints, Branch); 2],
     ) -> usize {
-        let (s1, c1) = sin_cos(arm.q[0]);
+        let (s1, c1) = (arm.s1, arm.c1);
         let (s23, c23) = sin_cos(arm.q[1] + arm.q[2]);
         let r03 = Matrix3::new(c1 * c23, -c1 * s23, -s1, s1 * c23, -s1 * s23, c1, -s23, -c23, 0.0);
         let n06 = r03.transpose() * r06;
@@ -246,12 +252,18 @@ impl Robot {
         out: &mut IkSolutions,
     ) -> Result<(), IkError> {
         out.clear();
+        // The ε_w = −1 candidate is the exact mirror (q4 ± π, −q5, q6 ± π) of the ε_w = +1 candidate visited
+        // just before it (same arm, same FK): it reuses that verification.
+        let mut last = (f64::INFINITY, false);
         self.candidates(position, rotation, 0.0, 0.0, |q, b, target, robot| {
-            let (pe, re) = robot.verify(&q, target);
-            if pe <= IK_VERIFY_POSITION_M && re <= IK_VERIFY_ORIENTATION_RAD {
+            if b.wrist > 0 {
+                let (pe, re) = robot.verify(&q, target);
+                last = (pe, pe <= IK_VERIFY_POSITION_M && re <= IK_VERIFY_ORIENTATION_RAD);
+            }
+            if last.1 {
                 out.push(q, b);
             }
-            pe
+            last.0
         })?
         .map_or(Ok(()), |best| {
             if out.is_empty() {
@@ -279,7 +291,7 @@ impl Robot {
         }
         let target = self.arm_target(position, rotation);
         let wrist = target.flange - target.r06.column(2) * self.p.l5;
-        let mut arms = [ArmSolution { q: [0.0; 3], shoulder: 1, elbow: 1 }; 4];
+        let mut arms = [ArmSolution { q: [0.0; 3], s1: 0.0, c1: 1.0, shoulder: 1, elbow: 1 }; 4];
         let n_arm = self.arm_solutions(&wrist, q1_hint, &mut arms)?;
         let mut best = f64::INFINITY;
         let mut wr = [(Joints::zeros(), Branch::default()); 2];
@@ -310,7 +322,8 @@ impl Robot {
     }
 
     /// As [`Robot::inverse_near`], with the TCP pose as position (m) and rotation matrix. This is the IK
-    /// block of the SAS: no allocation, bounded work (at most eight candidates, one verification).
+    /// block of the SAS: no allocation, bounded work (at most eight candidates; the chosen one's wrist centre is
+    /// verified by forward kinematics).
     ///
     /// # Errors
     /// As [`Robot::inverse_near`].
@@ -328,7 +341,7 @@ impl Robot {
         }
         let target = self.arm_target(position, rotation);
         let wrist = target.flange - target.r06.column(2) * self.p.l5;
-        let mut arms = [ArmSolution { q: [0.0; 3], shoulder: 1, elbow: 1 }; 4];
+        let mut arms = [ArmSolution { q: [0.0; 3], s1: 0.0, c1: 1.0, shoulder: 1, elbow: 1 }; 4];
         let n_arm = self.arm_solutions(&wrist, near[0], &mut arms)?;
         // The arm part of the distance is a lower bound of the whole: visit the arm solutions nearest
         // first and stop as soon as an arm alone is farther than the best full solution.
@@ -364,8 +377,16 @@ impl Robot {
                 }
             }
         }
-        let (pe, re) = self.verify(&best, &target);
-        if !(pe <= IK_VERIFY_POSITION_M && re <= IK_VERIFY_ORIENTATION_RAD) {
+        // Hot path: verify the wrist centre (hence the TCP position, which the SAS must keep to 1e-9 m) by
+        // the arm's forward kinematics; `inverse` verifies position and orientation of every branch.
+        let p = &self.p;
+        let (s1, c1) = sin_cos(best[0]);
+        let (s2, c2) = sin_cos(best[1]);
+        let (s23, c23) = sin_cos(best[1] + best[2]);
+        let radial = p.l1 + p.l2 * c2 + p.l3 * c23 - p.l4 * s23;
+        let fk_wrist = Vector3::new(c1 * radial, s1 * radial, -p.l2 * s2 - p.l3 * s23 - p.l4 * c23);
+        let pe = (fk_wrist - wrist).norm();
+        if !(pe <= IK_VERIFY_POSITION_M) || !best.iter().all(|v| v.is_finite()) {
             return Err(IkError::VerificationFailed { position_error: pe });
         }
         Ok(best)

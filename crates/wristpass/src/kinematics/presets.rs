@@ -124,7 +124,7 @@ pub fn from_opw(opw: &OpwParameters, lower_maker_deg: [f64; 6], upper_maker_deg:
     Robot::new(RobotParameters {
         l1: opw.a1,
         l2: opw.c2,
-        l3: -opw.a2,
+        l3: 0.0 - opw.a2, // not `-a2`: a2 = 0 must give L3 = +0, not −0
         l4: opw.c3,
         l5: opw.c4,
         limits: JointLimits { lower, upper },

@@ -46,6 +46,7 @@ fn solve(robot_axes: &crate::kinematics::Axes, rhs: &Vector6<f64>, singular: &mu
 
 /// Builds the affine model at configuration `q` for the nominal twist `[v; ω]`, acceleration `[a; α]`,
 /// base-frame axis `axis_world` and current θ̃̇ (spec §4.6).
+#[allow(clippy::too_many_arguments)]
 pub fn joint_rate_model(
     robot: &Robot,
     q: &Joints,

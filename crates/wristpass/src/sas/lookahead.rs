@@ -67,7 +67,9 @@ impl LookaheadConfig {
     /// [`ConfigError`] naming the first bad field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         for v in self.theta_scales.iter().chain(self.distance_scales.iter()) {
-            if !v.is_nan() && !(v.is_finite() && *v > 0.0) {
+            let unused = v.is_nan();
+            let valid = v.is_finite() && *v > 0.0;
+            if !(unused || valid) {
                 return Err(ConfigError::OutOfRange {
                     field: "lookahead.scales",
                     value: *v,

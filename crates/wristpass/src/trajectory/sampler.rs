@@ -133,11 +133,17 @@ impl Segment {
 
 /// A fixed-capacity program of up to `N` segments run one after the other (no allocation).
 ///
-/// Sampling: sample `k` is at `t_k = k·Ts` for `k = 0..=m`, `m = ⌊T/Ts⌋`, and one more sample is added at
-/// exactly `t = T` when `T − m·Ts` exceeds [`SAMPLE_SNAP_RELATIVE`](super::SAMPLE_SNAP_RELATIVE)`·Ts`;
-/// otherwise sample `m` itself is moved to `T`. So the first sample is the start and the last is exactly
-/// the end of the program. A sample whose time lies in `[start_j, start_j + T_j)` belongs to segment `j`
-/// (the last segment also owns its end instant) and is evaluated at local time `t − start_j`.
+/// Sampling: every sample lies on the controller's grid, `t_k = k·Ts`, for `k = 0..=m`, `m = ⌊T/Ts⌋`
+/// (when `T − m·Ts` is within [`SAMPLE_SNAP_RELATIVE`](super::SAMPLE_SNAP_RELATIVE)`·Ts`, sample `m` is
+/// evaluated at exactly `T`). When the remainder is larger:
+/// * a program that ends **at rest** gets one more sample at `t = (m + 1)·Ts`, holding the end pose, so the
+///   last sample is the end of the program and the robot is at rest there;
+/// * a program that ends **in motion** (e.g. a constant-speed segment entered and left at speed) stops at
+///   `t_m`: holding the end pose for a shortened period would be a fake stop that the backward differences
+///   of a drive see as a deceleration spike. The last `< Ts` of motion belongs to whatever follows.
+///
+/// A sample whose time lies in `[start_j, start_j + T_j)` belongs to segment `j` (the last segment also owns
+/// its end instant) and is evaluated at local time `t − start_j`.
 #[derive(Clone, Debug)]
 pub struct Program<const N: usize> {
     segments: [Segment; N],
@@ -215,11 +221,18 @@ impl<const N: usize> Program<N> {
         let whole = math::floor(ratio);
         // `as` saturates: an absurdly small Ts gives usize::MAX samples, not a panic.
         let m = whole as usize;
-        if ratio - whole > SAMPLE_SNAP_RELATIVE {
+        let ends_at_rest = self.segments().last().is_some_and(|s| s.time_law.end_speed() == 0.0);
+        if ratio - whole > SAMPLE_SNAP_RELATIVE && ends_at_rest {
             m.saturating_add(2)
         } else {
             m.saturating_add(1)
         }
+    }
+
+    /// True when the last sample is evaluated at exactly `T` (the remainder `T − m·Ts` is negligible).
+    fn last_sample_snapped(&self) -> bool {
+        let ratio = self.duration / self.sample_time;
+        ratio - math::floor(ratio) <= SAMPLE_SNAP_RELATIVE
     }
 
     /// The segments pushed so far.
@@ -247,9 +260,10 @@ impl<const N: usize> Program<N> {
         self.sample_count
     }
 
-    /// Program time (s) of sample `k` (meaningful for `k < sample_count()`).
+    /// Program time (s) of sample `k` (meaningful for `k < sample_count()`): `k·Ts`, except a snapped last
+    /// sample, which is at exactly `T`.
     pub fn sample_instant(&self, k: usize) -> f64 {
-        if k.saturating_add(1) >= self.sample_count {
+        if k.saturating_add(1) >= self.sample_count && self.last_sample_snapped() {
             self.duration
         } else {
             k as f64 * self.sample_time
@@ -263,7 +277,11 @@ impl<const N: usize> Program<N> {
         if k >= self.sample_count {
             return false;
         }
-        self.sample_at_time(self.sample_instant(k), out)
+        let t = self.sample_instant(k);
+        // The extra sample of a program ending at rest lies past T and holds the end pose.
+        let ok = self.sample_at_time(t, out);
+        out.t = t;
+        ok
     }
 
     /// Writes the sample at program time `t` (s, clamped to `[0, T]`) into `out`; returns `false` (leaving

@@ -1,0 +1,195 @@
+//! `wristpass robots`, `fk` and `ik`: JSON forms, round trips and every class of bad argument.
+
+mod common;
+
+use common::{assert_input_error, json, numbers, stdout, wristpass};
+
+const FIG10_Q: &str = "0,-0.7853981633974483,0,0,0,0";
+
+fn joints_arg(q: &[f64]) -> String {
+    q.iter().map(|v| format!("{v:e}")).collect::<Vec<_>>().join(",")
+}
+
+#[test]
+fn fk_json_has_exactly_the_documented_form() {
+    let o = wristpass(["fk", "--robot", "comau-smart-six", "--joints", FIG10_Q, "--json"]);
+    let text = stdout(&o);
+    assert!(text.starts_with("{\"position\":["), "{text}");
+    let (p, r, q) =
+        (text.find("\"position\"").unwrap(), text.find("\"rotation\"").unwrap(), text.find("\"quaternion\"").unwrap());
+    assert!(p < r && r < q, "key order: {text}");
+    let v = json(&o);
+    assert_eq!(v.as_object().unwrap().len(), 3);
+    let position = numbers(&v["position"]);
+    let expected = [1.1838396115694156, 0.0, -0.015605846660787182];
+    for (a, b) in position.iter().zip(expected) {
+        assert!((a - b).abs() < 1e-12, "{position:?}");
+    }
+    let rotation: Vec<Vec<f64>> = v["rotation"].as_array().unwrap().iter().map(numbers).collect();
+    assert_eq!(rotation.len(), 3);
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let expected = [[h, 0.0, h], [0.0, -1.0, 0.0], [h, 0.0, -h]];
+    for (row, e) in rotation.iter().zip(expected) {
+        assert_eq!(row.len(), 3);
+        for (a, b) in row.iter().zip(e) {
+            assert!((a - b).abs() < 1e-12, "{rotation:?}");
+        }
+    }
+    let quaternion = numbers(&v["quaternion"]);
+    assert_eq!(quaternion.len(), 4);
+    assert!((quaternion.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-12);
+    assert!(quaternion[0] >= 0.0);
+    // Full precision: the printed numbers round-trip (shortest representation).
+    assert!(text.contains("1.1838396115694156"), "{text}");
+}
+
+#[test]
+fn fk_human_output_is_readable() {
+    let o = wristpass(["fk", "--robot", "comau-smart-six", "--joints", FIG10_Q]);
+    assert!(o.status.success());
+    let text = stdout(&o);
+    for needle in ["position", "rotation", "quaternion", "1.183839612"] {
+        assert!(text.contains(needle), "{text}");
+    }
+}
+
+#[test]
+fn fk_degrees_and_maker_convention() {
+    let rad = json(&wristpass(["fk", "--robot", "comau-smart-six", "--joints", "0.1,-0.5,0.2,0.3,-0.4,0.5", "--json"]));
+    let deg_q: Vec<f64> = [0.1f64, -0.5, 0.2, 0.3, -0.4, 0.5].iter().map(|v| v.to_degrees()).collect();
+    let deg =
+        json(&wristpass(["fk", "--robot", "comau-smart-six", "--joints", &joints_arg(&deg_q), "--deg", "--json"]));
+    for (a, b) in numbers(&rad["position"]).iter().zip(numbers(&deg["position"])) {
+        assert!((a - b).abs() < 1e-12);
+    }
+    // Comau convention (preset docs): q2 = q2_maker − π/2, q3 = −q3_maker − π/2.
+    let table = [0.1, -0.5, 0.2, 0.3, -0.4, 0.5];
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let maker = [table[0], table[1] + half_pi, -(table[2] + half_pi), table[3], table[4], table[5]];
+    let m =
+        json(&wristpass(["fk", "--robot", "comau-smart-six", "--joints", &joints_arg(&maker), "--maker", "--json"]));
+    for (a, b) in numbers(&rad["position"]).iter().zip(numbers(&m["position"])) {
+        assert!((a - b).abs() < 1e-12, "maker convention");
+    }
+}
+
+#[test]
+fn ik_round_trips_fk_for_every_preset() {
+    let robots = json(&wristpass(["robots", "--json"]));
+    let configurations =
+        [[0.3, -1.2, 0.4, 0.5, 0.6, -0.2], [-0.7, -0.4, -0.3, -1.0, 1.1, 2.0], [1.2, -1.6, 0.1, 0.2, -0.9, 0.4]];
+    for robot in robots["robots"].as_array().unwrap() {
+        let name = robot["name"].as_str().unwrap();
+        for q in configurations {
+            let fk = json(&wristpass(["fk", "--robot", name, "--joints", &joints_arg(&q), "--json"]));
+            let p = joints_arg(&numbers(&fk["position"]));
+            let quat = joints_arg(&numbers(&fk["quaternion"]));
+            let near = joints_arg(&q);
+            let ik = json(&wristpass([
+                "ik",
+                "--robot",
+                name,
+                "--position",
+                &p,
+                "--quaternion",
+                &quat,
+                "--near",
+                &near,
+                "--json",
+            ]));
+            assert_eq!(ik.as_object().unwrap().len(), 1);
+            let solutions: Vec<Vec<f64>> = ik["solutions"].as_array().unwrap().iter().map(numbers).collect();
+            assert!(!solutions.is_empty() && solutions.len() <= 8, "{name}: {} solutions", solutions.len());
+            for (a, b) in solutions[0].iter().zip(q) {
+                assert!((a - b).abs() < 1e-8, "{name}: nearest {:?} vs {q:?}", solutions[0]);
+            }
+            let plain = json(&wristpass(["ik", "--robot", name, "--position", &p, "--quaternion", &quat, "--json"]));
+            assert_eq!(
+                plain["solutions"].as_array().unwrap().len(),
+                solutions.len(),
+                "{name}: --near reorders, never adds"
+            );
+            for s in &solutions {
+                let back = json(&wristpass(["fk", "--robot", name, "--joints", &joints_arg(s), "--json"]));
+                for (a, b) in numbers(&back["position"]).iter().zip(numbers(&fk["position"])) {
+                    assert!((a - b).abs() < 1e-8, "{name}: solution {s:?} does not reproduce the position");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn ik_within_limits_filters() {
+    let fk = json(&wristpass(["fk", "--robot", "comau-smart-six", "--joints", "0.3,-1.2,0.4,0.5,0.6,-0.2", "--json"]));
+    let (p, q) = (joints_arg(&numbers(&fk["position"])), joints_arg(&numbers(&fk["quaternion"])));
+    let all = json(&wristpass(["ik", "--robot", "comau-smart-six", "--position", &p, "--quaternion", &q, "--json"]));
+    let kept = json(&wristpass([
+        "ik",
+        "--robot",
+        "comau-smart-six",
+        "--position",
+        &p,
+        "--quaternion",
+        &q,
+        "--within-limits",
+        "--json",
+    ]));
+    let (n_all, n_kept) = (all["solutions"].as_array().unwrap().len(), kept["solutions"].as_array().unwrap().len());
+    assert!(n_kept >= 1 && n_kept <= n_all);
+}
+
+#[test]
+fn robots_json_lists_every_preset_with_parameters() {
+    let v = json(&wristpass(["robots", "--json"]));
+    let robots = v["robots"].as_array().unwrap();
+    assert!(robots.len() >= 8);
+    let comau = robots.iter().find(|r| r["name"] == "comau-smart-six").expect("comau preset");
+    assert_eq!(comau["l1"].as_f64(), Some(0.15));
+    assert_eq!(comau["l4"].as_f64(), Some(0.64707));
+    let upper = numbers(&comau["limits"]["upper"]);
+    assert_eq!(upper.len(), 6);
+    assert!((upper[0] - 170f64.to_radians()).abs() < 1e-12, "limits in rad");
+    for r in robots {
+        for key in ["name", "model", "l1", "l2", "l3", "l4", "l5", "base", "limits", "source", "status"] {
+            assert!(!r[key].is_null(), "{key} missing in {r}");
+        }
+        assert_eq!(numbers(&r["base"]["position"]).len(), 3);
+        assert_eq!(numbers(&r["base"]["quaternion"]).len(), 4);
+    }
+    let human = stdout(&wristpass(["robots"]));
+    assert!(human.contains("comau-smart-six") && human.contains("170.0") && human.contains("source"), "{human}");
+}
+
+#[test]
+fn bad_arguments_exit_2_with_one_line_naming_them() {
+    let fk = |robot: &str, joints: &str| wristpass(["fk", "--robot", robot, "--joints", joints, "--json"]);
+    assert_input_error(&fk("no-such-robot", FIG10_Q), &["--robot", "no-such-robot", "comau-smart-six"]);
+    assert_input_error(&fk("comau-smart-six", "1,2,3"), &["--joints", "1,2,3", "expected 6"]);
+    assert_input_error(&fk("comau-smart-six", "1,2,3,4,5,6,7"), &["--joints", "got 7"]);
+    assert_input_error(&fk("comau-smart-six", "0,0,nan,0,0,0"), &["--joints", "nan", "finite"]);
+    assert_input_error(&fk("comau-smart-six", "0,0,0,inf,0,0"), &["--joints", "inf"]);
+    assert_input_error(&fk("comau-smart-six", "0,0,0,zero,0,0"), &["--joints", "zero", "not a number"]);
+    assert_input_error(&fk("comau-smart-six", ""), &["--joints", "got 0"]);
+    let ik = |position: &str, quaternion: &str, near: Option<&str>| {
+        let mut args = vec!["ik", "--robot", "comau-smart-six", "--position", position, "--quaternion", quaternion];
+        if let Some(n) = near {
+            args.extend(["--near", n]);
+        }
+        args.push("--json");
+        wristpass(args)
+    };
+    assert_input_error(&ik("1.0,0.0", "1,0,0,0", None), &["--position", "1.0,0.0", "expected 3"]);
+    assert_input_error(&ik("1.0,0.0,-inf", "1,0,0,0", None), &["--position", "-inf"]);
+    assert_input_error(&ik("1.0,0.0,0.0", "1,1,0,0", None), &["--quaternion", "1,1,0,0", "unit"]);
+    assert_input_error(&ik("1.0,0.0,0.0", "1,0,0", None), &["--quaternion", "expected 4"]);
+    assert_input_error(&ik("1.0,0.0,0.0", "NaN,0,0,0", None), &["--quaternion", "NaN"]);
+    assert_input_error(&ik("5.0,0.0,0.0", "1,0,0,0", None), &["--position", "5.0,0.0,0.0", "reach"]);
+    assert_input_error(&ik("1.0,0.0,0.0", "0,1,0,0", Some("0,0,0")), &["--near", "expected 6"]);
+    // Negative first values are accepted without `=`.
+    let o = ik("-1.0,0.2,0.1", "0,1,0,0", Some("-3,0,0,0,0,0"));
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    // clap's own usage errors exit with 2 as well.
+    assert_eq!(wristpass(["fk", "--joints", FIG10_Q]).status.code(), Some(2));
+    assert_eq!(wristpass(["no-such-command"]).status.code(), Some(2));
+}
