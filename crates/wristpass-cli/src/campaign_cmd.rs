@@ -47,9 +47,11 @@ pub struct CampaignArgs {
     /// Run at most N lines per offset (deterministic stride subsample over all poses).
     #[arg(long = "limit-lines", value_name = "N")]
     pub limit_lines: Option<usize>,
-    /// Skip the paper SAS's look-ahead (no prediction columns; about 40 % faster).
-    #[arg(long = "no-prediction")]
-    pub no_prediction: bool,
+    /// Also run the paper SAS's look-ahead (`begin_segment`'s prediction: the predicted_manageable column and
+    /// the false positives / negatives of the paper SAS). Off by default: it simulates the segment a second
+    /// time (about +65 % run time). The predictive method always predicts.
+    #[arg(long)]
+    pub prediction: bool,
     /// Half-length h of every line (m).
     #[arg(long = "half-length", value_name = "M", default_value_t = 0.29)]
     pub half_length: f64,
@@ -270,7 +272,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
         return Err(format!("--gamma: {} must be finite", args.gamma));
     }
     config.runner.sas.gamma = args.gamma;
-    config.runner.paper_lookahead.enabled = !args.no_prediction;
+    config.runner.paper_lookahead.enabled = args.prediction;
     if args.ceiling {
         config.runner.ceiling = Some(CeilingConfig::default());
     }
@@ -323,7 +325,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
     let extra = json!({
         "methods": methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
         "ceiling": args.ceiling,
-        "prediction": !args.no_prediction,
+        "prediction": args.prediction,
         "speeds": config.speeds,
         "offsets_mm": config.offsets_mm,
         "poses": if config.poses.is_empty() { (1..=config.testset.pose_count()).collect() } else { config.poses.clone() },

@@ -66,6 +66,8 @@ struct Panel<'a> {
     series: Vec<Series<'a>>,
     x_range: Option<(f64, f64)>,
     y_range: Option<(f64, f64)>,
+    /// Legend in the lower left corner instead of the upper right.
+    legend_lower_left: bool,
 }
 
 fn finite(points: &[(f64, f64)]) -> impl Iterator<Item = (f64, f64)> + Clone + '_ {
@@ -146,7 +148,11 @@ where
     if labelled {
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(if panel.legend_lower_left {
+                SeriesLabelPosition::LowerLeft
+            } else {
+                SeriesLabelPosition::UpperRight
+            })
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(160, 160, 160))
             .label_font((FONT, 14))
@@ -219,6 +225,7 @@ pub fn rates_png(path: &Path, cells: &[Cell]) -> Result<(), String> {
         y_label: "success rate (%)".into(),
         series,
         y_range: Some((0.0, 105.0)),
+        legend_lower_left: true,
         ..Panel::default()
     };
     panels_png(path, "Table II: success rate vs speed (ours solid, paper NTP dashed)", (1100, 750), &[panel])
@@ -288,6 +295,7 @@ pub fn peak_ratios_png(path: &Path, records: &[&Record]) -> Result<(), String> {
         ],
         x_range: Some((lo, hi)),
         y_range: Some((lo, hi)),
+        legend_lower_left: false,
     };
     panels_png(path, "Peak joint-rate ratios (strict checker)", (1100, 1300), &[top, bottom])
 }

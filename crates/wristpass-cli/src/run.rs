@@ -191,8 +191,13 @@ pub fn simulate(spec: &RunSpec) -> Result<RunResult, CliError> {
         while planned.len() <= sample.segment_index {
             let index = planned.len();
             let Some(segment) = program.segments().get(index) else { break };
+            // The first sample of this segment lies `offset` after its start on the program's grid.
+            let seg_start = program.segment_start_time(index).unwrap_or(0.0);
+            let ts = program.sample_time();
+            let offset = ((seg_start / ts).ceil() * ts - seg_start).clamp(0.0, ts * (1.0 - 1e-12));
+            let offset = if offset < 1e-9 * ts { 0.0 } else { offset };
             let start = Instant::now();
-            let prediction = sas.begin_segment(segment).map_err(|e| segment_error(spec, index, e))?;
+            let prediction = sas.begin_segment_at(segment, offset).map_err(|e| segment_error(spec, index, e))?;
             planned.push(Planned { prediction, planning_ns: start.elapsed().as_nanos() });
         }
         let start = Instant::now();

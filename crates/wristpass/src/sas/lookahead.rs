@@ -46,10 +46,10 @@ impl Default for LookaheadConfig {
         Self {
             enabled: true,
             predictive: false,
-            gammas: [0.85, -0.85, 0.5, -0.5, 1.2, -1.2],
+            gammas: [0.85, -0.85, 0.5, -0.5, f64::NAN, f64::NAN],
             theta_scales: [0.6, 1.0, 1.6, 2.5],
             distance_scales: [0.7, 1.0, 1.8],
-            max_samples: 40_000,
+            max_samples: 12_000,
             try_nominal: true,
         }
     }
@@ -130,6 +130,15 @@ enum Stop {
     End,
 }
 
+/// Why a simulation stopped short of a verdict, or its verdict.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum SimError {
+    /// The run is not feasible.
+    Fails(Unmanageable),
+    /// The sample budget ran out (no verdict).
+    Budget,
+}
+
 fn to_unmanageable(v: Option<Violation>) -> Unmanageable {
     match v {
         Some(v @ Violation::Velocity { .. }) => Unmanageable::Velocity(v),
@@ -138,15 +147,38 @@ fn to_unmanageable(v: Option<Violation>) -> Unmanageable {
     }
 }
 
+/// The samples the controller will feed for one segment: the [`Program`] grid when the segment starts on
+/// the grid (`offset = 0`), else `t = offset + k·T` for `t ≤` the segment's duration.
+struct Samples {
+    program: Program<1>,
+    offset: f64,
+}
+
+impl Samples {
+    fn sample(&self, k: usize, out: &mut Sample) -> bool {
+        if self.offset == 0.0 {
+            return self.program.sample(k, out);
+        }
+        let t = self.offset + k as f64 * self.program.sample_time();
+        match self.program.segments().first() {
+            Some(segment) if t <= segment.duration() => {
+                segment.sample_at(t, out);
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
 /// Simulates `sas` from sample `k` of `program`.
 fn simulate(
     sas: &mut Sas,
-    program: &Program<1>,
+    program: &Samples,
     k: &mut usize,
     checker: &mut StrictChecker,
     stop: Stop,
     budget: &mut usize,
-) -> Result<(), Unmanageable> {
+) -> Result<(), SimError> {
     let mut sample = Sample::default();
     let mut out = SasOutput::default();
     let mut settled_for = 0usize;
@@ -157,32 +189,45 @@ fn simulate(
             _ => {}
         }
         if *budget == 0 {
-            return Err(Unmanageable::TooManySingularities);
+            return Err(SimError::Budget);
         }
         *budget -= 1;
         *k += 1;
         let status = sas.step(&sample, &mut out);
         match status {
-            SasStatus::IkFailed(e) => return Err(Unmanageable::Ik(e)),
-            SasStatus::InvalidSample | SasStatus::NotReady => return Err(Unmanageable::TooManySingularities),
+            SasStatus::IkFailed(e) => return Err(SimError::Fails(Unmanageable::Ik(e))),
+            SasStatus::InvalidSample | SasStatus::NotReady => return Err(SimError::Budget),
             _ => {}
         }
         let done_with_plans = status == SasStatus::Nominal
             && sas.plans[sas.current_plan..].iter().flatten().all(|p| sample.s > p.s_deactivate);
         settled_for = if done_with_plans { settled_for + 1 } else { 0 };
         if !checker.push(&out.q) && !matches!(stop, Stop::EndRecording) {
-            return Err(to_unmanageable(checker.first_violation));
+            return Err(SimError::Fails(to_unmanageable(checker.first_violation)));
         }
     }
     if checker.feasible() {
         Ok(())
     } else {
-        Err(to_unmanageable(checker.first_violation))
+        Err(SimError::Fails(to_unmanageable(checker.first_violation)))
+    }
+}
+
+/// The verdict of a finished search: a failure, or "not checked" when the budget ran out first.
+fn verdict(e: SimError) -> Manageability {
+    match e {
+        SimError::Fails(u) => Manageability::Unmanageable(u),
+        SimError::Budget => Manageability::NotChecked,
     }
 }
 
 /// Runs the look-ahead for `sas` (whose plans are the paper's) and commits to a choice.
-pub(crate) fn choose(sas: &mut Sas, segment: &Segment, detection: &Detection) -> (Manageability, LookaheadReport) {
+pub(crate) fn choose(
+    sas: &mut Sas,
+    segment: &Segment,
+    first_sample_offset: f64,
+    detection: &Detection,
+) -> (Manageability, LookaheadReport) {
     let la = sas.lookahead;
     let mut report = LookaheadReport::default();
     if !la.enabled {
@@ -195,6 +240,7 @@ pub(crate) fn choose(sas: &mut Sas, segment: &Segment, detection: &Detection) ->
     if program.push(*segment).is_err() {
         return (Manageability::NotChecked, report);
     }
+    let program = Samples { program, offset: first_sample_offset };
     let (q_last, q_before, history) = sas.history();
     let checker0 =
         StrictChecker::new(sas.bounds, sas.config.sample_time).with_history(q_last, q_before, history.min(2));
@@ -242,8 +288,9 @@ pub(crate) fn choose(sas: &mut Sas, segment: &Segment, detection: &Detection) ->
     let mut checker = checker0;
     if let Err(e) = simulate(&mut prefix, &program, &mut k0, &mut checker, Stop::AtS(earliest), &mut budget) {
         report.samples_simulated = la.max_samples - budget;
+        report.budget_exhausted = e == SimError::Budget;
         sas.set_plans(paper_plans);
-        return (Manageability::Unmanageable(e), report);
+        return (verdict(e), report);
     }
     let prefix_checker = checker;
 
@@ -267,9 +314,10 @@ pub(crate) fn choose(sas: &mut Sas, segment: &Segment, detection: &Detection) ->
         report.candidates_tried = usize::from(first.is_some());
         report.samples_simulated = la.max_samples - budget;
         commit(sas, paper_plans, None, &ch, &mut report);
+        report.budget_exhausted = result == Err(SimError::Budget);
         return match result {
             Ok(()) => (Manageability::Manageable, report),
-            Err(e) => (Manageability::Unmanageable(e), report),
+            Err(e) => (verdict(e), report),
         };
     }
 
@@ -339,5 +387,9 @@ pub(crate) fn choose(sas: &mut Sas, segment: &Segment, detection: &Detection) ->
         return (Manageability::Manageable, report);
     }
     sas.set_plans(paper_plans);
-    (Manageability::Unmanageable(first_failure.unwrap_or(Unmanageable::TooManySingularities)), report)
+    if report.budget_exhausted || budget == 0 {
+        report.budget_exhausted = true;
+        return (Manageability::NotChecked, report);
+    }
+    (first_failure.map_or(Manageability::NotChecked, verdict), report)
 }

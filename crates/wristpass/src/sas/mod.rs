@@ -191,7 +191,7 @@ pub enum Manageability {
     Manageable,
     /// The look-ahead found no feasible run (the reason of the best candidate).
     Unmanageable(Unmanageable),
-    /// Not checked (look-ahead disabled, or bypass mode).
+    /// Not checked: look-ahead disabled, bypass mode, or the look-ahead's sample budget ran out first.
     NotChecked,
 }
 
@@ -374,6 +374,24 @@ impl Sas {
     /// [`SasError::NotReady`] before [`Sas::reset`]; [`SasError::Detector`] if the nominal path leaves the
     /// workspace.
     pub fn begin_segment(&mut self, segment: &Segment) -> Result<Prediction, SasError> {
+        self.begin_segment_at(segment, 0.0)
+    }
+
+    /// As [`Sas::begin_segment`], for a segment whose first sample comes `first_sample_offset` seconds
+    /// (in [0, T)) after its start, as happens to the later segments of a program sampled on one global
+    /// grid ([`crate::trajectory::Program`]). The look-ahead then simulates the samples at
+    /// `first_sample_offset + k·T`.
+    ///
+    /// # Errors
+    /// As [`Sas::begin_segment`]; [`SasError::Config`] for an offset outside [0, T).
+    pub fn begin_segment_at(&mut self, segment: &Segment, first_sample_offset: f64) -> Result<Prediction, SasError> {
+        if !(first_sample_offset >= 0.0 && first_sample_offset < self.config.sample_time) {
+            return Err(SasError::Config(ConfigError::OutOfRange {
+                field: "first_sample_offset",
+                value: first_sample_offset,
+                expected: "in [0, sample_time) s",
+            }));
+        }
         if !self.ready {
             return Err(SasError::NotReady);
         }
@@ -390,7 +408,7 @@ impl Sas {
             });
         }
         self.plans = plan_all(&self.robot, segment, &detection, &self.config, self.config.gamma, 1.0, 1.0, true);
-        let (manageable, report) = lookahead::choose(self, segment, &detection);
+        let (manageable, report) = lookahead::choose(self, segment, first_sample_offset, &detection);
         if detection.minima_found > MAX_SINGULARITIES {
             return Ok(Prediction {
                 detection,

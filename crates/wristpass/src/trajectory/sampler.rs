@@ -217,22 +217,31 @@ impl<const N: usize> Program<N> {
         if self.len == 0 {
             return 0;
         }
-        let ratio = self.duration / self.sample_time;
-        let whole = math::floor(ratio);
-        // `as` saturates: an absurdly small Ts gives usize::MAX samples, not a panic.
-        let m = whole as usize;
+        let (m, snapped) = self.grid();
         let ends_at_rest = self.segments().last().is_some_and(|s| s.time_law.end_speed() == 0.0);
-        if ratio - whole > SAMPLE_SNAP_RELATIVE && ends_at_rest {
+        if !snapped && ends_at_rest {
             m.saturating_add(2)
         } else {
             m.saturating_add(1)
         }
     }
 
+    /// `(m, snapped)`: the last grid index `m` with `m·Ts ≤ T`, and whether `T` is a whole number of periods
+    /// up to [`SAMPLE_SNAP_RELATIVE`] (on either side, so that rounding of `T/Ts` does not lose a period).
+    fn grid(&self) -> (usize, bool) {
+        let ratio = self.duration / self.sample_time;
+        let nearest = math::round(ratio);
+        // `as` saturates: an absurdly small Ts gives usize::MAX samples, not a panic.
+        if math::abs(ratio - nearest) <= SAMPLE_SNAP_RELATIVE {
+            (nearest as usize, true)
+        } else {
+            (math::floor(ratio) as usize, false)
+        }
+    }
+
     /// True when the last sample is evaluated at exactly `T` (the remainder `T − m·Ts` is negligible).
     fn last_sample_snapped(&self) -> bool {
-        let ratio = self.duration / self.sample_time;
-        ratio - math::floor(ratio) <= SAMPLE_SNAP_RELATIVE
+        self.grid().1
     }
 
     /// The segments pushed so far.
