@@ -28,6 +28,11 @@ impl Progress for NoProgress {
     fn finish(&self) {}
 }
 
+/// Slowest speed accepted (m/s): below it a 0.58 m line has millions of samples.
+pub const MIN_SPEED: f64 = 1e-3;
+/// Fastest speed accepted (m/s).
+pub const MAX_SPEED: f64 = 5.0;
+
 /// What to run.
 #[derive(Clone, Debug)]
 pub struct CampaignConfig {
@@ -70,8 +75,8 @@ impl CampaignConfig {
         if self.speeds.is_empty() {
             return Err("speeds: at least one speed is needed".into());
         }
-        if let Some(v) = self.speeds.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
-            return Err(format!("speeds: {v} is not a speed > 0 m/s"));
+        if let Some(v) = self.speeds.iter().find(|v| !(v.is_finite() && (MIN_SPEED..=MAX_SPEED).contains(*v))) {
+            return Err(format!("speeds: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s"));
         }
         if self.offsets_mm.is_empty() {
             return Err("offsets_mm: at least one offset is needed".into());

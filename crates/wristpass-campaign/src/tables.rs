@@ -25,7 +25,7 @@ pub mod paper {
         [96.2, 94.7, 92.7, 90.7],
         [96.8, 95.3, 94.0, 91.9],
     ];
-    /// The paper's Table II, simulation, OTP (= the paper's ref. [30]), success rate in percent.
+    /// The paper's Table II, simulation, OTP (= the paper's ref. \[30\]), success rate in percent.
     pub const TABLE2_OTP_PERCENT: [[f64; 4]; 5] = [
         [96.2, 90.3, 84.5, 76.2],
         [72.7, 68.4, 66.0, 63.1],

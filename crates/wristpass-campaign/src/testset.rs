@@ -15,7 +15,7 @@ pub struct TestSetConfig {
     pub q2_deg: Vec<f64>,
     /// q3 values of the singular poses (deg), the slow index. Protocol: −30, 0, 30.
     pub q3_deg: Vec<f64>,
-    /// q1, q4, q6 of every pose (deg) [A2]. Protocol: 0, 0, 0.
+    /// q1, q4, q6 of every pose (deg) (spec assumption A2). Protocol: 0, 0, 0.
     pub q1_q4_q6_deg: [f64; 3],
     /// Star elevations (deg). Protocol: −90:20:90 (10 values).
     pub elevations_deg: Vec<f64>,
@@ -201,7 +201,7 @@ pub enum Outside {
     Limits,
 }
 
-/// The workspace filter (§5.2, [A14]): the nominal IK exists at every one of `config.workspace_samples`
+/// The workspace filter (§5.2, spec assumption A14): the nominal IK exists at every one of `config.workspace_samples`
 /// equally spaced samples and q1–q3 and |q5| stay within the robot's limits. The IK follows
 /// `config.branch_rule`; `branch` is the singular pose's arm branch, `q_near` its joints.
 ///

@@ -9,7 +9,7 @@
 //! * activation law: `d_a = d̄ + k/(x − q̄)`, τ-quantile fit at the reference speed (for fixed k, q̄ the best
 //!   d̄ is the τ-quantile of the residuals; (k, q̄) on a grid). The split d̄(v) = d0 + d1·v/v_ref with
 //!   d0 + d1 = d̄(v_ref): the per-speed τ-quantile d̄(v) (k, q̄ fixed), then least squares for d1 under the
-//!   constraint. (Maximising the count of points below the curves over all speeds, the protocol's words,
+//!   constraint, with d1 capped so that d̄(v) ≥ 0 at every tuned speed (positive windows). (Maximising the count of points below the curves over all speeds, the protocol's words,
 //!   is degenerate — it always prefers d1 → 0, the longest windows at low speed — so the counts are
 //!   reported instead.)
 
@@ -22,7 +22,7 @@ use wristpass::sas::detector::{self, Singularity};
 use wristpass::sas::orientation_modifier::{plan, rotation_axis};
 use wristpass::sas::{ActivationLaw, JointBounds, LookaheadConfig, Sas, SasConfig, ThetaLaw};
 
-use crate::campaign::{build_lines, pool, CampaignConfig, Progress};
+use crate::campaign::{build_lines, pool, CampaignConfig, Progress, MAX_SPEED, MIN_SPEED};
 use crate::judge::Judge;
 use crate::run::{simulate, static_run, RunnerConfig};
 use crate::testset::{subsample, TestLine, TestSetConfig};
@@ -105,14 +105,27 @@ impl TuneConfig {
                 Err(format!("{name}: must be > 0, got {v}"))
             }
         };
-        pos("reference_speed", self.reference_speed)?;
-        pos("low_speed", self.low_speed)?;
+        let speed = |name: &str, v: f64| {
+            if v.is_finite() && (MIN_SPEED..=MAX_SPEED).contains(&v) {
+                Ok(())
+            } else {
+                Err(format!("{name}: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s"))
+            }
+        };
+        speed("reference_speed", self.reference_speed)?;
+        speed("low_speed", self.low_speed)?;
         pos("theta_step", self.theta_step)?;
+        if self.theta_step < 1e-4 {
+            return Err(format!("theta_step: {} rad is below the smallest step 1e-4 rad", self.theta_step));
+        }
+        if self.activation_tolerance < 1e-5 {
+            return Err(format!("activation_tolerance: {} m is below 1e-5 m", self.activation_tolerance));
+        }
         pos("theta_max", self.theta_max)?;
         pos("activation_max", self.activation_max)?;
         pos("activation_tolerance", self.activation_tolerance)?;
         for v in &self.activation_speeds {
-            pos("activation_speeds", *v)?;
+            speed("activation_speeds", *v)?;
         }
         if self.gammas.is_empty() {
             return Err("gammas: at least one value is needed".into());
@@ -181,10 +194,14 @@ pub struct Below {
     pub points: usize,
     /// Infeasible points (counted as above).
     pub infeasible: usize,
-    /// Percentage below the fitted curve.
+    /// Percentage of all points below the fitted curve (infeasible points count as above).
     pub fitted_percent: f64,
-    /// Percentage below the paper's curve.
+    /// Percentage of all points below the paper's curve.
     pub paper_percent: f64,
+    /// Percentage of the feasible points below the fitted curve.
+    pub fitted_percent_of_feasible: f64,
+    /// Percentage of the feasible points below the paper's curve.
+    pub paper_percent_of_feasible: f64,
 }
 
 /// The tuning's result.
@@ -539,12 +556,15 @@ pub fn run_tune(cfg: &TuneConfig, robot_name: &str, progress: &dyn Progress) -> 
         let count = |law: &ThetaLaw| {
             pts.iter().filter(|(x, t)| t.is_some_and(|t| t <= law.theta(*x, speed).min(cap) + 1e-12)).count()
         };
+        let (fitted, theirs) = (count(&theta_law), count(&paper_theta));
         Below {
             speed,
             points: n - infeasible,
             infeasible,
-            fitted_percent: percent(count(&theta_law), n),
-            paper_percent: percent(count(&paper_theta), n),
+            fitted_percent: percent(fitted, n),
+            paper_percent: percent(theirs, n),
+            fitted_percent_of_feasible: percent(fitted, n - infeasible),
+            paper_percent_of_feasible: percent(theirs, n - infeasible),
         }
     };
     let ref_pts: Vec<(f64, Option<f64>)> = swept.iter().map(|(c, tb)| (c.singularity.q5_slope, tb[gi])).collect();
@@ -613,7 +633,12 @@ pub fn run_tune(cfg: &TuneConfig, robot_name: &str, progress: &dyn Progress) -> 
     let activation_law = if activation_law_is_paper {
         ActivationLaw { reference_speed: v_ref, ..ActivationLaw::default() }
     } else {
-        let d1 = if den > 0.0 { num / den } else { 0.0 };
+        let mut d1 = if den > 0.0 { num / den } else { 0.0 };
+        // d̄(v) ≥ 0 at every tuned speed, so that the windows stay positive for large |q5′|.
+        let v_min = cfg.activation_speeds.iter().copied().fold(v_ref, f64::min);
+        if d_bar_ref > 0.0 && v_min < v_ref {
+            d1 = d1.min(d_bar_ref / (1.0 - v_min / v_ref));
+        }
         ActivationLaw { k, d0: d_bar_ref - d1, d1, q_bar, reference_speed: v_ref }
     };
     let paper_activation = ActivationLaw::default();
@@ -629,12 +654,15 @@ pub fn run_tune(cfg: &TuneConfig, robot_name: &str, progress: &dyn Progress) -> 
                     .filter(|p| p.activation_min.is_some_and(|d| d <= law.activation_distance(p.q5_slope, v) + 1e-12))
                     .count()
             };
+            let (fitted, theirs) = (count(&activation_law), count(&paper_activation));
             Below {
                 speed: v,
                 points: n - infeasible,
                 infeasible,
-                fitted_percent: percent(count(&activation_law), n),
-                paper_percent: percent(count(&paper_activation), n),
+                fitted_percent: percent(fitted, n),
+                paper_percent: percent(theirs, n),
+                fitted_percent_of_feasible: percent(fitted, n - infeasible),
+                paper_percent_of_feasible: percent(theirs, n - infeasible),
             }
         })
         .collect();

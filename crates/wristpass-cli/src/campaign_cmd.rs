@@ -9,7 +9,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use wristpass::kinematics::{presets, Robot};
-use wristpass_campaign::campaign::{run_campaign, CampaignConfig, Progress};
+use wristpass_campaign::campaign::{run_campaign, CampaignConfig, Progress, MAX_SPEED, MIN_SPEED};
 use wristpass_campaign::run::{CeilingConfig, Method, Record};
 use wristpass_campaign::tables::{self, paper};
 use wristpass_campaign::tune::{coefficients_toml, run_tune, TuneConfig, TuneResult};
@@ -257,6 +257,9 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
     }
     let mut config = CampaignConfig::paper(robot, methods.clone());
     config.speeds = positive("--speeds", &args.speeds)?;
+    if let Some(v) = config.speeds.iter().find(|v| !(MIN_SPEED..=MAX_SPEED).contains(*v)) {
+        return Err(format!("--speeds: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s"));
+    }
     config.offsets_mm = numbers("--offsets-mm", &args.offsets_mm)?;
     if let Some(d) = config.offsets_mm.iter().find(|d| **d < 0.0 || **d > 1000.0) {
         return Err(format!("--offsets-mm: {d} must lie in [0, 1000] mm"));
@@ -361,9 +364,19 @@ pub fn tune(args: &TuneArgs) -> Result<(), String> {
             Err(format!("{flag}: {v} must be > 0"))
         }
     };
-    config.reference_speed = one("--speed", args.speed)?;
-    config.low_speed = one("--low-speed", args.low_speed)?;
-    config.activation_speeds = positive("--activation-speeds", &args.activation_speeds)?;
+    let speed = |flag: &str, v: f64| -> Result<f64, String> {
+        if v.is_finite() && (MIN_SPEED..=MAX_SPEED).contains(&v) {
+            Ok(v)
+        } else {
+            Err(format!("{flag}: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s"))
+        }
+    };
+    config.reference_speed = speed("--speed", args.speed)?;
+    config.low_speed = speed("--low-speed", args.low_speed)?;
+    config.activation_speeds = Vec::new();
+    for v in positive("--activation-speeds", &args.activation_speeds)? {
+        config.activation_speeds.push(speed("--activation-speeds", v)?);
+    }
     if !config.activation_speeds.iter().any(|v| (v - config.reference_speed).abs() < 1e-12) {
         config.activation_speeds.push(config.reference_speed);
     }
@@ -380,6 +393,9 @@ pub fn tune(args: &TuneArgs) -> Result<(), String> {
         }
     };
     config.theta_step = one("--theta-step", args.theta_step)?;
+    if config.theta_step < 1e-4 {
+        return Err(format!("--theta-step: {} rad is below the smallest step 1e-4 rad", config.theta_step));
+    }
     config.theta_max = one("--theta-max", args.theta_max)?;
     if config.theta_step > config.theta_max {
         return Err(format!("--theta-step: {} exceeds --theta-max {}", config.theta_step, config.theta_max));
@@ -492,16 +508,82 @@ fn print_tune(r: &TuneResult) {
     println!("\nFig. 7: theta_bar points below the line (paper: 91.0 % at 0.4 m/s, 96.8 % at 0.1 m/s):");
     for b in &r.theta_below {
         println!(
-            "  {} m/s: fitted {:.1} %, paper's line {:.1} % ({} points, {} infeasible up to theta_max)",
-            b.speed, b.fitted_percent, b.paper_percent, b.points, b.infeasible
+            "  {} m/s: fitted {:.1} %, paper's line {:.1} % of all; {:.1} % / {:.1} % of the {} feasible ({} infeasible up to theta_max)",
+            b.speed, b.fitted_percent, b.paper_percent, b.fitted_percent_of_feasible, b.paper_percent_of_feasible, b.points, b.infeasible
         );
     }
     println!("Fig. 8: d_a,min points below the activation curve:");
     for b in &r.activation_below {
         println!(
-            "  {} m/s: fitted {:.1} %, paper's curve {:.1} % ({} points, {} infeasible even at d_a = max)",
-            b.speed, b.fitted_percent, b.paper_percent, b.points, b.infeasible
+            "  {} m/s: fitted {:.1} %, paper's curve {:.1} % of all; {:.1} % / {:.1} % of the {} feasible ({} infeasible at any d_a)",
+            b.speed, b.fitted_percent, b.paper_percent, b.fitted_percent_of_feasible, b.paper_percent_of_feasible, b.points, b.infeasible
         );
     }
     println!("tuning took {:.1} s", r.seconds);
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[derive(Parser)]
+    struct Campaign {
+        #[command(flatten)]
+        args: CampaignArgs,
+    }
+
+    #[derive(Parser)]
+    struct Tune {
+        #[command(flatten)]
+        args: TuneArgs,
+    }
+
+    #[test]
+    fn lists_are_parsed_and_bad_values_named() {
+        assert_eq!(numbers("--speeds", "0.1, 0.4").unwrap(), vec![0.1, 0.4]);
+        for bad in ["", "0.1,,0.2", "x", "inf", "nan"] {
+            assert!(numbers("--speeds", bad).unwrap_err().starts_with("--speeds: "), "{bad}");
+        }
+        assert!(positive("--speeds", "0.1,0").unwrap_err().contains("must be > 0"));
+        assert_eq!(pose_list("--poses", Some("9, 1,9"), 12).unwrap(), vec![9, 1]);
+        assert!(pose_list("--poses", Some("13"), 12).unwrap_err().contains("13"));
+        assert!(robot("--robot", "nope").unwrap_err().contains("comau-smart-six"));
+        assert!(threads("--threads", Some(0)).is_err());
+    }
+
+    #[test]
+    fn a_tiny_campaign_writes_its_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("c");
+        let out_s = out.to_str().unwrap();
+        let argv = ["x", "--out", out_s, "--poses", "9", "--offsets-mm", "0", "--speeds", "0.4", "--limit-lines", "3"];
+        let c =
+            Campaign::try_parse_from(argv.iter().chain(&["--methods", "paper,bypass", "-q", "--prediction"])).unwrap();
+        campaign(&c.args).unwrap();
+        for f in ["records.csv", "table2.json", "timing.json", "baselines.md", "rates.png", "peak_ratios.png"] {
+            assert!(out.join(f).exists(), "{f}");
+        }
+        let json: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(out.join("table2.json")).unwrap()).unwrap();
+        let cell = &json["cells"][0];
+        assert_eq!(
+            (cell["offset_mm"].as_f64(), cell["speed"].as_f64(), cell["total"].as_u64()),
+            (Some(0.0), Some(0.4), Some(3))
+        );
+        assert!(cell["rate"].is_number() && cell["successes"].is_u64() && cell["bypass"]["total"] == 3);
+        let bad = Campaign::try_parse_from(["x", "--out", out_s, "--speeds", "0.4,fast"]).unwrap();
+        assert!(campaign(&bad.args).unwrap_err().starts_with("--speeds"));
+    }
+
+    #[test]
+    fn bad_tune_flags_are_rejected() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("t");
+        for (flag, value) in [("--quantile", "1.5"), ("--gammas", "a"), ("--activation-gamma", "x"), ("--speed", "0")] {
+            let t = Tune::try_parse_from(["x", "--out", out.to_str().unwrap(), flag, value]).unwrap();
+            assert!(tune(&t.args).unwrap_err().starts_with(flag), "{flag}");
+        }
+    }
 }

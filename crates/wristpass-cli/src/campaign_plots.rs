@@ -398,8 +398,8 @@ pub fn fig8_png(path: &Path, r: &TuneResult) -> Result<(), String> {
         let b = r.activation_below.iter().find(|b| b.speed == *v);
         let label = b.map_or(format!("{v} m/s"), |b| {
             format!(
-                "{v} m/s ({} pts, {:.0} % below fit, {:.0} % below paper)",
-                b.points, b.fitted_percent, b.paper_percent
+                "{v} m/s ({} feasible, {} not; {:.0} % / {:.0} % of feasible below fit / paper)",
+                b.points, b.infeasible, b.fitted_percent_of_feasible, b.paper_percent_of_feasible
             )
         });
         data.push((label, pts, i, Style::Points(2)));

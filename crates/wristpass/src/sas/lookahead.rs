@@ -46,10 +46,10 @@ impl Default for LookaheadConfig {
         Self {
             enabled: true,
             predictive: false,
-            gammas: [0.85, -0.85, 0.5, -0.5, f64::NAN, f64::NAN],
+            gammas: [0.85, -0.85, 0.5, -0.5, 1.3, -1.3],
             theta_scales: [0.6, 1.0, 1.6, 2.5],
             distance_scales: [0.7, 1.0, 1.8],
-            max_samples: 12_000,
+            max_samples: 16_000,
             try_nominal: true,
         }
     }
@@ -353,33 +353,47 @@ pub(crate) fn choose(
         first_failure = result.err();
     }
 
-    // 3. Candidates in (θ, d_a) order; stop at the first feasible one (it is the best of the rest).
-    for (cand, theta, distance) in &candidates[..n] {
-        if let Some(b) = best {
-            if (*theta, *distance) >= b {
+    // 3. Candidates in (θ, d_a) order. When the paper's plan failed, a larger θ is the likely rescue: the
+    //    candidates with θ at least the paper's go first (their first feasible one is the best of them), then
+    //    the smaller ones, any feasible one of which is better still. When the paper's plan passed, only
+    //    smaller-θ candidates can improve on it.
+    let paper_key = paper_plans[0].map_or((0.0, 0.0), |p| (p.theta, p.activation_distance));
+    let paper_failed = best.is_none();
+    for phase in 0..2 {
+        for (cand, theta, distance) in &candidates[..n] {
+            let small = (*theta, *distance) < paper_key;
+            if paper_failed && small == (phase == 0) {
+                continue;
+            }
+            if !paper_failed && phase == 1 {
                 break;
             }
-        }
-        if budget == 0 {
-            report.budget_exhausted = true;
-            break;
-        }
-        let plans = super::plan_all(
-            &sas.robot,
-            segment,
-            detection,
-            &sas.config,
-            cand.gamma,
-            cand.theta_scale,
-            cand.distance_scale,
-            false,
-        );
-        report.candidates_tried += 1;
-        let (result, ch) = run(plans, stop, &mut budget);
-        if result.is_ok() {
-            commit(sas, plans, Some(*cand), &ch, &mut report);
-            best = Some((*theta, *distance));
-            break;
+            if let Some(b) = best {
+                if (*theta, *distance) >= b {
+                    break;
+                }
+            }
+            if budget == 0 {
+                report.budget_exhausted = true;
+                break;
+            }
+            let plans = super::plan_all(
+                &sas.robot,
+                segment,
+                detection,
+                &sas.config,
+                cand.gamma,
+                cand.theta_scale,
+                cand.distance_scale,
+                false,
+            );
+            report.candidates_tried += 1;
+            let (result, ch) = run(plans, stop, &mut budget);
+            if result.is_ok() {
+                commit(sas, plans, Some(*cand), &ch, &mut report);
+                best = Some((*theta, *distance));
+                break;
+            }
         }
     }
     report.samples_simulated = la.max_samples - budget;
