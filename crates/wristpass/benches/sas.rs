@@ -17,7 +17,9 @@ fn setup() -> (Sas, Segment, Joints, Program<1>) {
     let centre = centre + Vector3::new(0.0, 0.0, 1e-4);
     let d = Vector3::new(0.0, 1.0, 0.0);
     let line = Line::new(centre - d * 0.29, centre + d * 0.29).unwrap();
-    let segment = Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap()).unwrap();
+    let segment =
+        Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap())
+            .unwrap();
     let (p0, r0) = segment.pose_at_s(0.0);
     let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap();
     let sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default()).unwrap();

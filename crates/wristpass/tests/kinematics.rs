@@ -9,11 +9,10 @@ use wristpass::math::{rotation_angle_between, wrap_to_pi};
 
 fn robots() -> Vec<Robot> {
     let comau = presets::comau_smart_six();
-    let tool = Isometry3::from_parts(
-        Translation3::new(0.02, -0.01, 0.15),
-        UnitQuaternion::from_euler_angles(0.1, -0.3, 0.7),
-    );
-    let base = Isometry3::from_parts(Translation3::new(0.3, -0.2, 0.45), UnitQuaternion::from_euler_angles(0.0, 0.0, 0.4));
+    let tool =
+        Isometry3::from_parts(Translation3::new(0.02, -0.01, 0.15), UnitQuaternion::from_euler_angles(0.1, -0.3, 0.7));
+    let base =
+        Isometry3::from_parts(Translation3::new(0.3, -0.2, 0.45), UnitQuaternion::from_euler_angles(0.0, 0.0, 0.4));
     let mut v: Vec<Robot> = presets::PRESETS.iter().map(|p| (p.build)()).collect();
     v.push(comau.with_tool(tool).unwrap().with_base(base).unwrap());
     v
@@ -196,7 +195,11 @@ fn wrist_centre_on_shoulder_axis_has_a_defined_value() {
     let (mut a, mut b) = (0.0f64, 1.5f64);
     for _ in 0..200 {
         let m = 0.5 * (a + b);
-        if f(a) * f(m) <= 0.0 { b = m } else { a = m }
+        if f(a) * f(m) <= 0.0 {
+            b = m
+        } else {
+            a = m
+        }
     }
     let q = Joints::new(0.4, 0.5 * (a + b), 0.0, 0.3, 0.8, 0.1);
     let pose = robot.forward(&q);
@@ -210,16 +213,31 @@ fn wrist_centre_on_shoulder_axis_has_a_defined_value() {
 #[test]
 fn validation_names_the_field() {
     let p = *presets::comau_smart_six().parameters();
-    assert_eq!(Robot::new(RobotParameters { l2: 0.0, ..p }), Err(RobotError::NonPositiveLength { field: "l2", value: 0.0 }));
-    assert!(matches!(Robot::new(RobotParameters { l4: f64::NAN, ..p }), Err(RobotError::NonFinite { field: "l4", .. })));
-    assert_eq!(Robot::new(RobotParameters { l3: -0.1, ..p }), Err(RobotError::NegativeLength { field: "l3", value: -0.1 }));
+    assert_eq!(
+        Robot::new(RobotParameters { l2: 0.0, ..p }),
+        Err(RobotError::NonPositiveLength { field: "l2", value: 0.0 })
+    );
+    assert!(matches!(
+        Robot::new(RobotParameters { l4: f64::NAN, ..p }),
+        Err(RobotError::NonFinite { field: "l4", .. })
+    ));
+    assert_eq!(
+        Robot::new(RobotParameters { l3: -0.1, ..p }),
+        Err(RobotError::NegativeLength { field: "l3", value: -0.1 })
+    );
     let mut limits = p.limits;
     limits.lower[2] = 1.0;
     limits.upper[2] = 0.5;
-    assert_eq!(Robot::new(RobotParameters { limits, ..p }), Err(RobotError::InconsistentLimits { joint: 3, lower: 1.0, upper: 0.5 }));
+    assert_eq!(
+        Robot::new(RobotParameters { limits, ..p }),
+        Err(RobotError::InconsistentLimits { joint: 3, lower: 1.0, upper: 0.5 })
+    );
     let mut limits = p.limits;
     limits.upper[5] = f64::INFINITY;
-    assert!(matches!(Robot::new(RobotParameters { limits, ..p }), Err(RobotError::NonFinite { field: "limits.upper[6]", .. })));
+    assert!(matches!(
+        Robot::new(RobotParameters { limits, ..p }),
+        Err(RobotError::NonFinite { field: "limits.upper[6]", .. })
+    ));
     let msg = format!("{}", RobotError::NonPositiveLength { field: "l2", value: 0.0 });
     assert!(msg.contains("l2") && msg.contains('0'));
     let q = Joints::new(3.1, 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -234,7 +252,11 @@ fn comau_convention_matches_the_spec() {
     // Comau q2 = 0, q3 = −90° is the upper arm vertical and the forearm horizontal: Table-I q2 = −π/2, q3 = 0.
     let q = c.to_table(&Joints::new(0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0));
     assert_relative_eq!(q, Joints::new(0.0, -core::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0, 0.0), epsilon = 1e-15);
-    assert_relative_eq!(c.to_maker(&q), Joints::new(0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0), epsilon = 1e-15);
+    assert_relative_eq!(
+        c.to_maker(&q),
+        Joints::new(0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0),
+        epsilon = 1e-15
+    );
     // Wrist centre at that pose: (L1 + L4, 0, L2 + L3).
     let w = robot.wrist_center(&q);
     assert_relative_eq!(w.coords, Vector3::new(0.150 + 0.64707, 0.0, 0.590 + 0.130), epsilon = 1e-12);

@@ -43,8 +43,9 @@ fn crossing_segment(offset: f64) -> (Segment, Joints) {
     let centre = centre + Vector3::new(0.0, 0.0, offset);
     let d = Vector3::new(0.0, 1.0, 0.0);
     let line = Line::new(centre - d * 0.29, centre + d * 0.29).unwrap();
-    let seg = Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap())
-        .unwrap();
+    let seg =
+        Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap())
+            .unwrap();
     (seg, q_sing)
 }
 

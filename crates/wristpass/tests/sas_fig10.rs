@@ -23,7 +23,9 @@ fn fig10_segment(direction: Vector3<f64>, offset: Vector3<f64>) -> (Segment, Joi
     let centre = centre + offset;
     let d = direction.normalize();
     let line = Line::new(centre - d * 0.29, centre + d * 0.29).unwrap();
-    let segment = Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap()).unwrap();
+    let segment =
+        Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap())
+            .unwrap();
     (segment, q_sing)
 }
 
@@ -45,7 +47,10 @@ fn run(direction: Vector3<f64>, offset: Vector3<f64>, mode: SasMode) -> Run {
     let mut sampler = program.sampler();
     while sampler.next_sample(&mut sample) {
         let status = sas.step(&sample, &mut out);
-        assert!(!matches!(status, SasStatus::IkFailed(_) | SasStatus::InvalidSample | SasStatus::NotReady), "{status:?}");
+        assert!(
+            !matches!(status, SasStatus::IkFailed(_) | SasStatus::InvalidSample | SasStatus::NotReady),
+            "{status:?}"
+        );
         checker.push(&out.q);
         let (p, r) = robot.forward_matrix(&out.q);
         max_position_error = max_position_error.max((p - sample.position).norm());
@@ -113,4 +118,3 @@ fn exact_crossing_is_feasible_with_the_sas() {
     let with = run(Vector3::new(0.0, 1.0, 0.0), Vector3::zeros(), SasMode::Paper);
     check_sas_run(&with);
 }
-

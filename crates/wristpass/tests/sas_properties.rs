@@ -6,7 +6,9 @@ use nalgebra::Vector3;
 use proptest::prelude::*;
 use wristpass::kinematics::{presets, Joints};
 use wristpass::math::rotation_angle_between;
-use wristpass::sas::{JointBounds, LookaheadConfig, Manageability, Sas, SasConfig, SasOutput, SasStatus, StrictChecker};
+use wristpass::sas::{
+    JointBounds, LookaheadConfig, Manageability, Sas, SasConfig, SasOutput, SasStatus, StrictChecker,
+};
 use wristpass::tolerances::POSITION_KEPT_M;
 use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
 
@@ -22,7 +24,15 @@ struct Case {
 }
 
 fn case() -> impl Strategy<Value = Case> {
-    (-1.4f64..0.5, -0.5f64..0.5, -1.0f64..1.0, -1.0f64..1.0, (-1.5f64..1.5, 0.0f64..std::f64::consts::TAU), (0.0f64..0.01, 0.0f64..std::f64::consts::TAU), 0.1f64..0.4)
+    (
+        -1.4f64..0.5,
+        -0.5f64..0.5,
+        -1.0f64..1.0,
+        -1.0f64..1.0,
+        (-1.5f64..1.5, 0.0f64..std::f64::consts::TAU),
+        (0.0f64..0.01, 0.0f64..std::f64::consts::TAU),
+        0.1f64..0.4,
+    )
         .prop_map(|(q2, q3, q1, q6, (el, az), (off, off_az), speed)| Case {
             q_pose: Joints::new(q1, q2, q3, 0.0, 0.0, q6),
             direction: Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin()),
@@ -36,7 +46,9 @@ fn run_case(c: &Case, predictive: bool) -> Option<(bool, Manageability)> {
     let (centre, rotation) = robot.forward_matrix(&c.q_pose);
     let centre = centre + c.offset;
     let line = Line::new(centre - c.direction * 0.2, centre + c.direction * 0.2).ok()?;
-    let segment = Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.4, c.speed).ok()?).ok()?;
+    let segment =
+        Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.4, c.speed).ok()?)
+            .ok()?;
     let bounds = JointBounds::symmetric(10.0, 25.0);
     let mut sas = Sas::new(robot, bounds, SasConfig::default()).unwrap();
     if predictive {
@@ -102,7 +114,9 @@ fn far_from_singularities_the_sas_stays_off() {
     let (centre, rotation) = robot.forward_matrix(&q);
     let line = Line::new(centre, centre + Vector3::new(0.1, 0.05, -0.05)).unwrap();
     let len = line.length();
-    let segment = Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::trapezoid(len, 0.3, 1.0).unwrap()).unwrap();
+    let segment =
+        Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::trapezoid(len, 0.3, 1.0).unwrap())
+            .unwrap();
     let mut sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default()).unwrap();
     sas.reset(&q).unwrap();
     let prediction = sas.begin_segment(&segment).unwrap();

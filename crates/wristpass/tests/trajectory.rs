@@ -587,7 +587,11 @@ fn program_samples_every_ts_and_ends_exactly_at_the_end() {
     let expected: f64 = program.segments().iter().map(Segment::duration).sum();
     assert!((total - expected).abs() < 1e-15);
     let m = (total / 0.004).floor() as usize;
-    assert_eq!(program.sample_count(), m + 2, "T is not a multiple of Ts and the program ends at rest: one extra sample");
+    assert_eq!(
+        program.sample_count(),
+        m + 2,
+        "T is not a multiple of Ts and the program ends at rest: one extra sample"
+    );
     let mut out = Sample::default();
     let mut sampler = program.sampler();
     let mut k = 0;
