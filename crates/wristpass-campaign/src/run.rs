@@ -492,8 +492,8 @@ impl Runner {
         r
     }
 
-    /// The ceiling search (issue #7): success if the paper SAS succeeds or any grid point (γ, θ factor,
-    /// d_a factor) does, via [`Sas::override_plan`] on the first singular point. The nominal prefix up to
+    /// The ceiling search (issue #7): success if the paper SAS succeeds, or no modification (θ = 0) does, or
+    /// any grid point (γ, θ factor, d_a factor) does, via [`Sas::override_plan`] on the first singular point. The nominal prefix up to
     /// the earliest window start is simulated once and shared; each candidate stops at its first failure.
     pub fn ceiling(
         &self,
@@ -543,6 +543,20 @@ impl Runner {
         let mut k = 0;
         simulate(&mut sas, program, &mut k, &mut judge, Some(earliest), true);
         if !judge.success() {
+            return r;
+        }
+        // No modification at all (θ = 0) belongs to the family too: it is where the predictive SAS starts.
+        r.lookahead_candidates += 1;
+        let mut sim = sas;
+        sim.clear_plans();
+        let (mut jj, mut kk) = (judge, k);
+        simulate(&mut sim, program, &mut kk, &mut jj, None, true);
+        r.lookahead_samples += kk - k;
+        if jj.success() {
+            fill_judge(&mut r, &jj);
+            r.chosen_gamma = Some(0.0);
+            r.chosen_theta_scale = Some(0.0);
+            r.chosen_distance_scale = Some(0.0);
             return r;
         }
         for (cand, p) in &plans {

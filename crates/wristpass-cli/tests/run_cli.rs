@@ -65,7 +65,11 @@ fn check_outputs(dir: &Path) -> serde_json::Value {
     let last: Vec<&str> = rows.last().unwrap().split(',').collect();
     assert_eq!(last.len(), header.len());
     let t_end: f64 = last[0].parse().unwrap();
-    assert!((t_end - summary["duration_s"].as_f64().unwrap()).abs() < 1e-12);
+    // Samples lie on the controller's grid: the last one is within one period of the end (after it for a
+    // program ending at rest, which holds the end pose; not after it for one ending in motion).
+    let duration = summary["duration_s"].as_f64().unwrap();
+    let ts = summary["sample_time_s"].as_f64().unwrap_or(0.002);
+    assert!((t_end - duration).abs() < ts * (1.0 + 1e-9), "last sample at {t_end} s, end at {duration} s");
     for value in &last[..expected.len() - 1] {
         if *value != last[expected.len() - 1] {
             let _: f64 = value.parse().unwrap_or_else(|_| panic!("not a number: {value}"));

@@ -21,3 +21,9 @@ pub mod math;
 pub mod sas;
 pub mod tolerances;
 pub mod trajectory;
+
+/// The README's code, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
+

@@ -426,14 +426,23 @@ impl Sas {
     }
 
     /// Replaces the plan of singular point `index` (0-based, in path order) after [`Sas::begin_segment`],
-    /// e.g. for the tuning procedure (constant θ, shorter d_a). The prediction of `begin_segment` no longer
-    /// applies. Returns false (and changes nothing) if `index` is out of range.
+    /// e.g. for the tuning procedure (constant θ, shorter d_a) or an offline search. It may be called at
+    /// any sample: the new window is read from the next `step` on, and a transient already under way keeps
+    /// its axis until θ̃ is back at 0. The prediction of `begin_segment` no longer applies. Returns false
+    /// (and changes nothing) if `index` is out of range.
     pub fn override_plan(&mut self, index: usize, plan: ActivationPlan) -> bool {
         if index >= MAX_SINGULARITIES || (index > 0 && self.plans[index - 1].is_none()) {
             return false;
         }
         self.plans[index] = Some(plan);
         true
+    }
+
+    /// Drops every plan: the orientation is not modified for the rest of the segment (a transient under way
+    /// still returns to θ̃ = 0). The prediction of `begin_segment` no longer applies.
+    pub fn clear_plans(&mut self) {
+        self.plans = [None; MAX_SINGULARITIES];
+        self.current_plan = 0;
     }
 
     /// The current plans, in path order.

@@ -84,8 +84,9 @@ pub fn plan(
 ) -> ActivationPlan {
     let theta =
         (config.theta_law.theta(singularity.q5_slope, singularity.speed) * theta_scale).min(config.max_deviation);
+    // Eq. 25 can go negative for coefficient sets with d̄ < 0 at low speed: no window then, not an inverted one.
     let activation_distance =
-        config.activation_law.activation_distance(singularity.q5_slope, singularity.speed) * distance_scale;
+        (config.activation_law.activation_distance(singularity.q5_slope, singularity.speed) * distance_scale).max(0.0);
     let start = singularity.s_star - activation_distance;
     ActivationPlan {
         axis_tool: rotation_axis(robot, singularity, gamma),
