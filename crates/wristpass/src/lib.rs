@@ -26,4 +26,3 @@ pub mod trajectory;
 #[cfg(doctest)]
 #[doc = include_str!("../../../README.md")]
 pub struct ReadmeDoctests;
-
