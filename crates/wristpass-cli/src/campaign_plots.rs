@@ -1,180 +1,14 @@
-//! The campaign's and the tuning's PNG plots, drawn with `plotters` (bitmap backend, DejaVu Sans from the
-//! `dejavu` crate registered under its own family name, so that it does not depend on system fonts nor on
-//! the rest of the CLI's plotting helpers).
+//! The campaign's and the tuning's PNG plots, drawn with the CLI's plotting helpers ([`crate::plots`]:
+//! plotters' bitmap backend, DejaVu Sans from the `dejavu` crate, no system fonts).
 
 use std::path::Path;
-use std::sync::Once;
 
-use plotters::prelude::*;
-use plotters::style::{register_font, FontStyle};
 use wristpass::sas::{ActivationLaw, ThetaLaw};
 use wristpass_campaign::run::Record;
 use wristpass_campaign::tables::{paper, Cell};
 use wristpass_campaign::tune::TuneResult;
 
-/// Font family of these charts.
-const FONT: &str = "wristpass-campaign-sans";
-
-fn register_fonts() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        // Valid TrueType bytes shipped by `dejavu`; a failure only means missing labels, never a crash.
-        let _ = register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
-        let _ = register_font(FONT, FontStyle::Bold, dejavu::sans::bold());
-    });
-}
-
-/// Okabe–Ito colour-blind-friendly palette, then grey and black.
-const PALETTE: [RGBColor; 8] = [
-    RGBColor(0, 114, 178),
-    RGBColor(213, 94, 0),
-    RGBColor(0, 158, 115),
-    RGBColor(204, 121, 167),
-    RGBColor(230, 159, 0),
-    RGBColor(86, 180, 233),
-    RGBColor(120, 120, 120),
-    RGBColor(0, 0, 0),
-];
-
-/// How a series is drawn.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Style {
-    /// Solid line of this width (px).
-    Line(u32),
-    /// Dashed line of this width (px).
-    Dashed(u32),
-    /// Dotted line.
-    Dotted,
-    /// Filled circles of this radius (px).
-    Points(u32),
-}
-
-/// One data series.
-struct Series<'a> {
-    label: Option<String>,
-    points: &'a [(f64, f64)],
-    color: RGBColor,
-    style: Style,
-}
-
-/// One chart panel.
-#[derive(Default)]
-struct Panel<'a> {
-    caption: Option<String>,
-    x_label: String,
-    y_label: String,
-    series: Vec<Series<'a>>,
-    x_range: Option<(f64, f64)>,
-    y_range: Option<(f64, f64)>,
-    /// Legend in the lower left corner instead of the upper right.
-    legend_lower_left: bool,
-}
-
-fn finite(points: &[(f64, f64)]) -> impl Iterator<Item = (f64, f64)> + Clone + '_ {
-    points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite())
-}
-
-fn span(lo: f64, hi: f64) -> (f64, f64) {
-    if !(lo.is_finite() && hi.is_finite()) || lo > hi {
-        return (0.0, 1.0);
-    }
-    if hi - lo < 1e-12 {
-        return (lo - 0.5, hi + 0.5);
-    }
-    let pad = 0.05 * (hi - lo);
-    (lo - pad, hi + pad)
-}
-
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, panel: &Panel) -> Result<(), String>
-where
-    DB::ErrorType: 'static,
-{
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-    for s in &panel.series {
-        for (x, y) in finite(s.points) {
-            (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
-        }
-    }
-    let (x0, x1) = panel.x_range.unwrap_or_else(|| span(x0, x1));
-    let (y0, y1) = panel.y_range.unwrap_or_else(|| span(y0, y1));
-    let mut builder = ChartBuilder::on(area);
-    builder.margin(12).margin_right(24).x_label_area_size(48).y_label_area_size(78);
-    if let Some(caption) = &panel.caption {
-        builder.caption(caption, (FONT, 18));
-    }
-    let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(panel.x_label.as_str())
-        .y_desc(panel.y_label.as_str())
-        .axis_desc_style((FONT, 16))
-        .label_style((FONT, 14))
-        .light_line_style(RGBColor(235, 235, 235))
-        .bold_line_style(RGBColor(215, 215, 215))
-        .draw()
-        .map_err(err)?;
-    let mut labelled = false;
-    for s in &panel.series {
-        let color = s.color;
-        let pts = finite(s.points);
-        let drawn = match s.style {
-            Style::Line(w) => chart.draw_series(LineSeries::new(pts, color.stroke_width(w))).map_err(err)?,
-            Style::Dashed(w) => {
-                chart.draw_series(DashedLineSeries::new(pts, 10, 7, color.stroke_width(w))).map_err(err)?
-            }
-            Style::Dotted => chart.draw_series(DashedLineSeries::new(pts, 2, 5, color.stroke_width(2))).map_err(err)?,
-            Style::Points(r) => {
-                chart.draw_series(pts.map(|p| Circle::new(p, r, color.mix(0.8).filled()))).map_err(err)?
-            }
-        };
-        if let Some(label) = &s.label {
-            labelled = true;
-            let style = s.style;
-            drawn.label(label.as_str()).legend(move |(x, y)| -> DynElement<'static, DB, (i32, i32)> {
-                match style {
-                    Style::Points(_) => Circle::new((x + 11, y), 4, color.filled()).into_dyn(),
-                    Style::Dashed(w) => {
-                        PathElement::new(vec![(x, y), (x + 8, y)], color.stroke_width(w.max(2))).into_dyn()
-                    }
-                    Style::Dotted => PathElement::new(vec![(x, y), (x + 3, y)], color.stroke_width(2)).into_dyn(),
-                    Style::Line(w) => {
-                        PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(w.max(2))).into_dyn()
-                    }
-                }
-            });
-        }
-    }
-    if labelled {
-        chart
-            .configure_series_labels()
-            .position(if panel.legend_lower_left {
-                SeriesLabelPosition::LowerLeft
-            } else {
-                SeriesLabelPosition::UpperRight
-            })
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(err)?;
-    }
-    Ok(())
-}
-
-/// Draws `panels` stacked vertically under `title` into the PNG `path`.
-fn panels_png(path: &Path, title: &str, size: (u32, u32), panels: &[Panel]) -> Result<(), String> {
-    register_fonts();
-    let fail = |e: String| format!("cannot draw `{}`: {e}", path.display());
-    let root = BitMapBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
-    let root = root.titled(title, (FONT, 22)).map_err(|e| fail(e.to_string()))?;
-    let areas = root.split_evenly((panels.len().max(1), 1));
-    for (area, panel) in areas.iter().zip(panels) {
-        draw_panel(area, panel).map_err(fail)?;
-    }
-    root.present().map_err(|e| fail(e.to_string()))
-}
+use crate::plots::{panels_png, Panel, Series, Style, PALETTE};
 
 /// A series to draw: legend, points, palette index, style.
 type Drawn = (String, Vec<(f64, f64)>, usize, Style);
@@ -295,7 +129,7 @@ pub fn peak_ratios_png(path: &Path, records: &[&Record]) -> Result<(), String> {
         ],
         x_range: Some((lo, hi)),
         y_range: Some((lo, hi)),
-        legend_lower_left: false,
+        ..Panel::default()
     };
     panels_png(path, "Peak joint-rate ratios (strict checker)", (1100, 1300), &[top, bottom])
 }

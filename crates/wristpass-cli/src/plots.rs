@@ -1,8 +1,8 @@
 //! PNG charts with `plotters` (bitmap backend, DejaVu Sans embedded through `ab_glyph`: no system fonts).
 //!
-//! [`panels_png`] draws one or more stacked panels, each with line / dashed / point series and
-//! shaded x intervals; [`scatter_png`] and [`line_chart_png`] are one-panel shortcuts for the campaign's
-//! plots. Every function calls [`register_fonts`] itself.
+//! [`panels_png`] draws one or more stacked panels, each with line / dashed / dotted / point series and
+//! shaded x intervals; `run` and the campaign's plots (`campaign_plots.rs`) both use it. It calls
+//! [`register_fonts`] itself.
 
 use std::path::Path;
 use std::sync::Once;
@@ -45,6 +45,8 @@ pub enum Style {
     Line(u32),
     /// Dashed line of this width (px).
     Dashed(u32),
+    /// Dotted line.
+    Dotted,
     /// Filled circles of this radius (px).
     Points(u32),
 }
@@ -81,8 +83,10 @@ pub struct Panel<'a> {
     pub x_range: Option<(f64, f64)>,
     /// Fixed y range (default: the data's, padded).
     pub y_range: Option<(f64, f64)>,
-    /// Width (px) of a legend column to the right of the plot area; 0: legend inside, upper right.
+    /// Width (px) of a legend column to the right of the plot area; 0: legend inside the plot area.
     pub legend_width: u32,
+    /// With the legend inside: lower left instead of upper right.
+    pub legend_lower_left: bool,
 }
 
 fn finite_points<'a>(points: &'a [(f64, f64)]) -> impl Iterator<Item = (f64, f64)> + Clone + 'a {
@@ -175,6 +179,9 @@ where
             Style::Dashed(width) => {
                 chart.draw_series(DashedLineSeries::new(points, 10, 7, color.stroke_width(width))).map_err(err)?
             }
+            Style::Dotted => {
+                chart.draw_series(DashedLineSeries::new(points, 2, 5, color.stroke_width(2))).map_err(err)?
+            }
             Style::Points(r) => {
                 chart.draw_series(points.map(|p| Circle::new(p, r, color.mix(0.8).filled()))).map_err(err)?
             }
@@ -188,6 +195,7 @@ where
                     Style::Dashed(w) => {
                         PathElement::new(vec![(x, y), (x + 8, y)], color.stroke_width(w.max(2))).into_dyn()
                     }
+                    Style::Dotted => PathElement::new(vec![(x, y), (x + 3, y)], color.stroke_width(2)).into_dyn(),
                     Style::Line(w) => {
                         PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(w.max(2))).into_dyn()
                     }
@@ -202,7 +210,11 @@ where
     } else if labelled {
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(if panel.legend_lower_left {
+                SeriesLabelPosition::LowerLeft
+            } else {
+                SeriesLabelPosition::UpperRight
+            })
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(160, 160, 160))
             .label_font((FONT, 14))
@@ -231,6 +243,12 @@ fn draw_legend<DB: DrawingBackend>(
                 area.draw(&PathElement::new(vec![(x, yy), (x + 9, yy)], style))?;
                 area.draw(&PathElement::new(vec![(x + 15, yy), (x + 24, yy)], style))?;
             }
+            Some(Style::Dotted) => {
+                let style = color.stroke_width(2);
+                for dx in [0, 7, 14, 21] {
+                    area.draw(&PathElement::new(vec![(x + dx, yy), (x + dx + 3, yy)], style))?;
+                }
+            }
             Some(Style::Points(_)) => area.draw(&Circle::new((x + 12, yy), 4, color.filled()))?,
         }
         area.draw(&Text::new(label.to_string(), (x + 32, yy - 8), (FONT, 15).into_font()))?;
@@ -257,67 +275,6 @@ pub fn panels_png(path: impl AsRef<Path>, title: &str, size: (u32, u32), panels:
     Ok(())
 }
 
-/// A scatter plot: `series` as points (one colour each, in legend order), then `lines` as solid lines
-/// (e.g. fits or bounds), into the 1000 × 700 PNG `path`.
-///
-/// # Errors
-/// A message naming `path` when drawing or writing fails.
-#[allow(dead_code)] // The campaign's plots (campaign_plots.rs) use it.
-pub fn scatter_png(
-    path: impl AsRef<Path>,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[(&str, &[(f64, f64)])],
-    lines: &[(&str, &[(f64, f64)])],
-) -> Result<(), String> {
-    let mut all = Vec::with_capacity(series.len() + lines.len());
-    for (i, (label, points)) in series.iter().enumerate() {
-        all.push(Series {
-            label: (!label.is_empty()).then(|| label.to_string()),
-            points,
-            color: PALETTE[i % PALETTE.len()],
-            style: Style::Points(3),
-        });
-    }
-    for (i, (label, points)) in lines.iter().enumerate() {
-        all.push(Series {
-            label: (!label.is_empty()).then(|| label.to_string()),
-            points,
-            color: PALETTE[(series.len() + i) % PALETTE.len()],
-            style: Style::Line(2),
-        });
-    }
-    let panel = Panel { x_label: x_label.to_string(), y_label: y_label.to_string(), series: all, ..Panel::default() };
-    panels_png(path, title, (1000, 700), &[panel])
-}
-
-/// A line chart of `lines` (one colour each, in legend order) into the 1000 × 700 PNG `path`.
-///
-/// # Errors
-/// A message naming `path` when drawing or writing fails.
-#[allow(dead_code)] // The campaign's plots (campaign_plots.rs) use it.
-pub fn line_chart_png(
-    path: impl AsRef<Path>,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    lines: &[(&str, &[(f64, f64)])],
-) -> Result<(), String> {
-    let series = lines
-        .iter()
-        .enumerate()
-        .map(|(i, (label, points))| Series {
-            label: (!label.is_empty()).then(|| label.to_string()),
-            points,
-            color: PALETTE[i % PALETTE.len()],
-            style: Style::Line(2),
-        })
-        .collect();
-    let panel = Panel { x_label: x_label.to_string(), y_label: y_label.to_string(), series, ..Panel::default() };
-    panels_png(path, title, (1000, 700), &[panel])
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -328,12 +285,19 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let a: Vec<(f64, f64)> = (0..50).map(|i| (i as f64, (i as f64 * 0.2).sin())).collect();
         let b: Vec<(f64, f64)> = vec![(0.0, 0.0), (49.0, 1.0), (f64::NAN, 2.0)];
+        let series = |style| vec![Series { label: Some("a".into()), points: &a, color: PALETTE[0], style }];
         let scatter = dir.join("scatter.png");
-        scatter_png(&scatter, "scatter θ", "x [m]", "y [rad]", &[("a", &a)], &[("fit", &b)]).unwrap();
+        let mut fit = series(Style::Points(3));
+        fit.push(Series { label: Some("fit".into()), points: &b, color: PALETTE[1], style: Style::Line(2) });
+        let panel = Panel { x_label: "x [m]".into(), y_label: "y [rad]".into(), series: fit, ..Panel::default() };
+        panels_png(&scatter, "scatter θ", (1000, 700), &[panel]).unwrap();
         let line = dir.join("line.png");
-        line_chart_png(&line, "line", "x", "y", &[("a", &a), ("", &b)]).unwrap();
+        let mut lines = series(Style::Dotted);
+        lines.push(Series { label: None, points: &b, color: PALETTE[2], style: Style::Dashed(1) });
+        let panel = Panel { series: lines, legend_lower_left: true, ..Panel::default() };
+        panels_png(&line, "line", (1000, 700), &[panel]).unwrap();
         let empty = dir.join("empty.png");
-        line_chart_png(&empty, "empty", "x", "y", &[]).unwrap();
+        panels_png(&empty, "empty", (1000, 700), &[Panel::default()]).unwrap();
         for p in [scatter, line, empty] {
             assert!(std::fs::metadata(&p).unwrap().len() > 2000, "{}", p.display());
         }

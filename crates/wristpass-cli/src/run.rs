@@ -730,6 +730,7 @@ impl<'a> JointPanel<'a> {
             x_range: Some(x_range),
             y_range: Some((-self.top, self.top)),
             legend_width: 170,
+            legend_lower_left: false,
         }
     }
 }
@@ -814,6 +815,7 @@ fn write_deviation_plot(path: &Path, spec: &RunSpec, result: &RunResult) -> Resu
         x_range: Some((t0, t1.max(t0 + 1e-9))),
         y_range: Some((bottom, top)),
         legend_width: 270,
+        legend_lower_left: false,
     };
     let title = format!("{} — {} — {}", spec.title, sas_mode(spec), verdict(spec, result));
     panels_png(path, &title, (1500, 650), &[panel])
