@@ -70,7 +70,6 @@ pub use lookahead::{LookaheadConfig, LookaheadReport};
 pub use orientation_modifier::ActivationPlan;
 
 use crate::kinematics::{IkError, Joints, Robot};
-use crate::math::axis_angle;
 use crate::trajectory::{Sample, Segment};
 
 /// Plans every singular point of `detection` (first one with the given γ and scales, the others with the
@@ -593,11 +592,7 @@ impl Sas {
     }
 
     fn modified_rotation(&self, rotation: &Matrix3<f64>, theta: f64) -> Matrix3<f64> {
-        if theta == 0.0 {
-            *rotation
-        } else {
-            rotation * axis_angle(&self.axis_tool, theta).matrix()
-        }
+        synthesizer::modified_rotation(rotation, &self.axis_tool, theta)
     }
 
     fn ik_at(&self, sample: &Sample, rotation: &Matrix3<f64>, theta: f64) -> Result<Joints, IkError> {
