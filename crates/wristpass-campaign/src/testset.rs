@@ -6,7 +6,7 @@ use nalgebra::{Rotation3, Vector3};
 use serde::Serialize;
 use wristpass::kinematics::{Branch, IkSolutions, Joints, Robot};
 use wristpass::math::unwrap_near;
-use wristpass::trajectory::{Line, Orientation, Path, Program, Segment, TimeLaw, TrajectoryError};
+use wristpass::trajectory::{Arc, Line, Orientation, Path, Program, Segment, TimeLaw, TrajectoryError};
 
 /// Parameters of the test set. `Default` is the protocol (§5.1–5.3).
 #[derive(Clone, Debug, PartialEq)]
@@ -29,6 +29,11 @@ pub struct TestSetConfig {
     pub sample_time: f64,
     /// How the workspace filter follows the arm's IK branch. Default: [`BranchRule::FixedFromPose`].
     pub branch_rule: BranchRule,
+    /// `None` (the protocol): straight lines. `Some(R)`: the **arc test set** (issue #7), a circular arc of
+    /// radius R (m) and length 2h for every star direction, through the same star centre with the same
+    /// tangent d̂ there; it bends towards n̂ = unit(d̂ × ẑ) (unit(d̂ × x̂) for near-vertical d̂), so its
+    /// plane contains d̂ and n̂ and the singular point is at its middle.
+    pub arc_radius: Option<f64>,
 }
 
 /// How the workspace filter picks the nominal IK solution along a line.
@@ -56,6 +61,7 @@ impl Default for TestSetConfig {
             workspace_samples: 61,
             sample_time: 0.002,
             branch_rule: BranchRule::FixedFromPose,
+            arc_radius: None,
         }
     }
 }
@@ -82,6 +88,12 @@ impl TestSetConfig {
         }
         if self.elevations_deg.is_empty() || self.azimuths_deg.is_empty() {
             return Err("elevations_deg / azimuths_deg: at least one value each is needed".into());
+        }
+        if let Some(r) = self.arc_radius {
+            // The arc spans 2h/R rad: keep it below a half circle so that its three points define it well.
+            if !(r.is_finite() && r * std::f64::consts::PI > 2.0 * self.half_length) {
+                return Err(format!("arc_radius: must be finite and > 2·half_length/π m, got {r}"));
+            }
         }
         if !(self.half_length.is_finite() && self.half_length > 0.0) {
             return Err(format!("half_length: must be > 0 m, got {}", self.half_length));
@@ -219,12 +231,28 @@ pub fn workspace_filter(
     branch: Branch,
     q_near: &Joints,
 ) -> Result<Joints, Outside> {
+    workspace_filter_along(robot, config, |u| start + (end - start) * u, rotation, branch, q_near)
+}
+
+/// [`workspace_filter`] along any path `point(u)`, u ∈ [0, 1] (u = 0: the start).
+///
+/// # Errors
+/// [`Outside`] when the path leaves the workspace.
+pub fn workspace_filter_along(
+    robot: &Robot,
+    config: &TestSetConfig,
+    path: impl Fn(f64) -> Vector3<f64>,
+    rotation: &Rotation3<f64>,
+    branch: Branch,
+    q_near: &Joints,
+) -> Result<Joints, Outside> {
+    let start = &path(0.0);
     let limits = robot.limits();
     let q5_bound = (-limits.lower[4]).min(limits.upper[4]);
     let within =
         |q: &Joints| (0..3).all(|i| q[i] >= limits.lower[i] && q[i] <= limits.upper[i]) && q[4].abs() <= q5_bound;
     let n = config.workspace_samples - 1;
-    let point = |i: usize| start + (end - start) * (i as f64 / n as f64);
+    let point = |i: usize| path(i as f64 / n as f64);
     match config.branch_rule {
         BranchRule::FixedFromPose => {
             let mut q_start = None;
@@ -299,8 +327,10 @@ pub struct TestLine {
     pub centre: usize,
     /// Start point p_c − h·d̂ (m).
     pub start: Vector3<f64>,
-    /// End point p_c + h·d̂ (m).
+    /// End point p_c + h·d̂ (m), or the arc's end.
     pub end: Vector3<f64>,
+    /// `None`: a straight line. `Some(p_c)`: a circular arc from `start` through this point to `end`.
+    pub via: Option<Vector3<f64>>,
     /// Constant orientation R0.
     pub rotation: Rotation3<f64>,
     /// Initial joints: IK of the start pose near the singular pose's joints.
@@ -329,17 +359,25 @@ impl TestLine {
         if !(sample_time.is_finite() && sample_time > 0.0) {
             return Err(TrajectoryError::NonPositive { field: "sample_time", value: sample_time });
         }
-        let full = self.end - self.start;
-        let samples = full.norm() / (speed * sample_time);
-        let whole = (samples + SAMPLE_GRID_SLACK).floor();
-        let end = if samples - whole > SAMPLE_GRID_SLACK && whole >= 1.0 {
-            self.start + full * (whole / samples)
-        } else {
-            self.end
+        let path = match self.via {
+            None => Path::Line(Line::new(self.start, self.end)?),
+            Some(via) => Path::Arc(Arc::through_points(self.start, via, self.end)?),
         };
-        let line = Line::new(self.start, end)?;
-        let length = line.length();
-        Segment::new(Path::Line(line), Orientation::constant(self.rotation), TimeLaw::constant_speed(length, speed)?)
+        let samples = path.length() / (speed * sample_time);
+        let whole = (samples + SAMPLE_GRID_SLACK).floor();
+        let path = if samples - whole > SAMPLE_GRID_SLACK && whole >= 1.0 {
+            let keep = whole / samples;
+            match path {
+                Path::Line(_) => Path::Line(Line::new(self.start, self.start + (self.end - self.start) * keep)?),
+                Path::Arc(arc) => {
+                    Path::Arc(Arc::from_center(arc.center(), arc.axis(), arc.start(), arc.angle() * keep)?)
+                }
+            }
+        } else {
+            path
+        };
+        let length = path.length();
+        Segment::new(path, Orientation::constant(self.rotation), TimeLaw::constant_speed(length, speed)?)
     }
 
     /// The one-segment program of [`TestLine::segment`].
@@ -351,6 +389,24 @@ impl TestLine {
         let mut program = Program::<1>::new(sample_time)?;
         program.push(segment)?;
         Ok((segment, program))
+    }
+}
+
+/// The arc of the arc test set ([`TestSetConfig::arc_radius`]) as a function of u ∈ [0, 1]: radius
+/// `radius`, length `2·half_length`, through `centre` at u = 1/2 with tangent `d` there, bending towards
+/// n̂ = unit(d × ẑ) (unit(d × x̂) when d is within 25° of vertical).
+pub fn arc_through(
+    centre: &Vector3<f64>,
+    d: &Vector3<f64>,
+    radius: f64,
+    half_length: f64,
+) -> impl Fn(f64) -> Vector3<f64> {
+    let other = if d.z.abs() > 0.9 { Vector3::x() } else { Vector3::z() };
+    let n = d.cross(&other).normalize();
+    let (c, d, phi0) = (centre + n * radius, *d, half_length / radius);
+    move |u: f64| {
+        let phi = phi0 * (2.0 * u - 1.0);
+        c - n * (radius * phi.cos()) + d * (radius * phi.sin())
     }
 }
 
@@ -394,8 +450,23 @@ pub fn lines_for_offset(
             for dir in &dirs {
                 count.candidates += 1;
                 let d = dir.unit();
-                let (start, end) = (centre - d * h, centre + d * h);
-                match workspace_filter(robot, config, &start, &end, &pose.rotation, branch, &pose.q) {
+                let (start, end, via, filtered) = match config.arc_radius {
+                    None => {
+                        let (start, end) = (centre - d * h, centre + d * h);
+                        (
+                            start,
+                            end,
+                            None,
+                            workspace_filter(robot, config, &start, &end, &pose.rotation, branch, &pose.q),
+                        )
+                    }
+                    Some(radius) => {
+                        let arc = arc_through(centre, &d, radius, h);
+                        let filtered = workspace_filter_along(robot, config, &arc, &pose.rotation, branch, &pose.q);
+                        (arc(0.0), arc(1.0), Some(*centre), filtered)
+                    }
+                };
+                match filtered {
                     Ok(q_start) => {
                         inside += 1;
                         lines.push(TestLine {
@@ -405,6 +476,7 @@ pub fn lines_for_offset(
                             centre: centre_index,
                             start,
                             end,
+                            via,
                             rotation: pose.rotation,
                             q_start,
                             q_pose: pose.q,

@@ -5,7 +5,7 @@
 use nalgebra::{Rotation3, Vector3};
 use wristpass::kinematics::{presets, Joints, Robot};
 use wristpass::sas::JointBounds;
-use wristpass::trajectory::Sample;
+use wristpass::trajectory::{Path, Sample};
 use wristpass_campaign::campaign::{run_campaign, CampaignConfig, NoProgress};
 use wristpass_campaign::judge::{Failure, Judge};
 use wristpass_campaign::run::{Method, Runner, RunnerConfig, Trajectory};
@@ -75,7 +75,18 @@ fn line(pose: usize, offset_mm: f64, centre: usize, elevation_deg: f64, azimuth_
     let branch = wristpass_campaign::testset::branch_of(&robot, &p.q);
     let q_start =
         workspace_filter(&robot, &cfg, &start, &end, &p.rotation, branch, &p.q).expect("inside the workspace");
-    TestLine { pose, direction: dir, offset_mm, centre, start, end, rotation: p.rotation, q_start, q_pose: p.q }
+    TestLine {
+        pose,
+        direction: dir,
+        offset_mm,
+        centre,
+        start,
+        end,
+        via: None,
+        rotation: p.rotation,
+        q_start,
+        q_pose: p.q,
+    }
 }
 
 #[test]
@@ -104,6 +115,7 @@ fn bypass_fails_near_the_singularity_and_a_slow_line_far_from_it_passes() {
         centre: 0,
         start: p - d * 0.05,
         end: p + d * 0.05,
+        via: None,
         rotation: r,
         q_start: robot.inverse_near_matrix(&(p - d * 0.05), r.matrix(), &q).unwrap(),
         q_pose: q,
@@ -222,4 +234,25 @@ fn bad_settings_are_rejected_with_the_field_named() {
     cfg.poses = vec![13];
     assert!(run_campaign(&cfg, &NoProgress).unwrap_err().starts_with("poses"));
     assert!(Method::parse("nope").unwrap_err().contains("nope"));
+}
+
+#[test]
+fn the_arc_test_set_bends_through_the_star_centres() {
+    let robot = robot();
+    let cfg = TestSetConfig { arc_radius: Some(0.5), ..TestSetConfig::default() };
+    let (lines, count) = lines_for_offset(&robot, &cfg, &[9], 0.0);
+    assert_eq!(count.candidates, 370);
+    assert!(count.inside > 300, "pose 9 keeps most arcs: {}", count.inside);
+    for line in lines.iter().step_by(37) {
+        let centre = line.via.expect("an arc");
+        let segment = line.segment(0.4, cfg.sample_time).unwrap();
+        let Path::Arc(arc) = segment.path else { panic!("not an arc") };
+        assert!((arc.radius() - 0.5).abs() < 1e-9);
+        // 2h = 0.58 m is 725 samples at 0.4 m/s: the arc is not truncated, and its middle is the centre.
+        assert!((segment.path.length() - 0.58).abs() < 1e-9);
+        assert!((segment.path.point(0.29).position - centre).norm() < 1e-9);
+        assert!((segment.path.point(0.29).tangent - line.direction.unit()).norm() < 1e-9);
+    }
+    let bad = TestSetConfig { arc_radius: Some(0.1), ..TestSetConfig::default() };
+    assert!(bad.validate().unwrap_err().contains("arc_radius"));
 }

@@ -55,6 +55,10 @@ pub struct CampaignArgs {
     /// Half-length h of every line (m).
     #[arg(long = "half-length", value_name = "M", default_value_t = 0.29)]
     pub half_length: f64,
+    /// The arc test set (issue #7): circular arcs of this radius (m) through the same star centres, with
+    /// the star directions as tangents, instead of straight lines (docs/campaign.md).
+    #[arg(long = "arc-radius", value_name = "M")]
+    pub arc_radius: Option<f64>,
     /// γ of the SAS (rad): the ellipsoid axis turned by γ about the tool z axis.
     #[arg(long, value_name = "RAD", default_value_t = 0.85)]
     pub gamma: f64,
@@ -265,6 +269,8 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
         return Err(format!("--offsets-mm: {d} must lie in [0, 1000] mm"));
     }
     config.testset.half_length = half_length("--half-length", args.half_length)?;
+    config.testset.arc_radius = args.arc_radius;
+    config.testset.validate().map_err(|e| format!("--arc-radius / --half-length: {e}"))?;
     config.poses = pose_list("--poses", args.poses.as_deref(), config.testset.pose_count())?;
     config.threads = threads("--threads", args.threads)?;
     config.limit_lines = match args.limit_lines {
@@ -336,6 +342,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
         "lines_run": result.lines_run,
         "trajectories": t.trajectories,
         "half_length": config.testset.half_length,
+        "arc_radius": config.testset.arc_radius,
         "gamma": config.runner.sas.gamma,
     });
     write_json(&args.out.join("table2.json"), &tables::table2_json(&cells, &result.workspace, &args.robot, extra))?;
