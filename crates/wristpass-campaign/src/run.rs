@@ -2,7 +2,11 @@
 //!
 //! Methods:
 //! * `paper`: the paper's SAS, [`SasConfig::default`] (its look-ahead gives the prediction);
-//! * `predictive`: the SAS with [`LookaheadConfig::predictive`];
+//! * `predictive`: the SAS with [`LookaheadConfig::predictive`], look-ahead run to the end at
+//!   `begin_segment`;
+//! * `predictive-spread`: the same search spread over the control cycles
+//!   ([`Sas::begin_segment_deferred`]), at most [`RunnerConfig::spread_samples_per_cycle`] simulated samples
+//!   per cycle: what a controller gets when its cycle cannot hold the whole search;
 //! * `bypass`: [`SasMode::Bypass`], plain IK with continuity;
 //! * `dls`: damped least squares ([`crate::dls`]);
 //! * `static`: the paper's static constant-θ run, R̃ = R·Rot(ᵀk̂, θ) on the whole segment, θ from eq. 24,
@@ -34,6 +38,8 @@ pub enum Method {
     Paper,
     /// The predictive SAS (look-ahead over a candidate set).
     Predictive,
+    /// The predictive SAS with its look-ahead spread over the control cycles.
+    PredictiveSpread,
     /// Plain IK with continuity.
     Bypass,
     /// Damped least squares CLIK.
@@ -44,13 +50,15 @@ pub enum Method {
 
 impl Method {
     /// Every method, in record order.
-    pub const ALL: [Method; 5] = [Method::Paper, Method::Predictive, Method::Bypass, Method::Dls, Method::Static];
+    pub const ALL: [Method; 6] =
+        [Method::Paper, Method::Predictive, Method::PredictiveSpread, Method::Bypass, Method::Dls, Method::Static];
 
     /// Name used on the command line and in the records.
     pub fn name(self) -> &'static str {
         match self {
             Self::Paper => "paper",
             Self::Predictive => "predictive",
+            Self::PredictiveSpread => "predictive-spread",
             Self::Bypass => "bypass",
             Self::Dls => "dls",
             Self::Static => "static",
@@ -62,11 +70,11 @@ impl Method {
     /// # Errors
     /// A message listing the valid names.
     pub fn parse(name: &str) -> Result<Self, String> {
-        Self::ALL
-            .iter()
-            .copied()
-            .find(|m| m.name() == name.trim())
-            .ok_or_else(|| format!("unknown method `{name}` (expected one of paper, predictive, bypass, dls, static)"))
+        Self::ALL.iter().copied().find(|m| m.name() == name.trim()).ok_or_else(|| {
+            format!(
+                "unknown method `{name}` (expected one of paper, predictive, predictive-spread, bypass, dls, static)"
+            )
+        })
     }
 }
 
@@ -79,6 +87,11 @@ pub struct CeilingConfig {
     pub theta_scales: Vec<f64>,
     /// Factors on d_a of eq. 25. Default 0.5, 0.9, …, 2.5.
     pub distance_scales: Vec<f64>,
+    /// When no grid point passes: the predictive look-ahead run offline with this much more effort
+    /// (sample budget, pattern-search runs and levels). Its run sequence extends the real-time one's, so
+    /// the ceiling is never below the predictive SAS on the same trajectory.
+    #[serde(skip)]
+    pub search: LookaheadConfig,
 }
 
 impl Default for CeilingConfig {
@@ -88,9 +101,19 @@ impl Default for CeilingConfig {
             gammas: (0..24).map(|i| -pi + f64::from(i + 1) * 2.0 * pi / 24.0).collect(),
             theta_scales: (0..10).map(|i| 0.3 * f64::from(i + 1)).collect(),
             distance_scales: (0..6).map(|i| 0.5 + 0.4 * f64::from(i)).collect(),
+            search: LookaheadConfig {
+                max_samples: 4_000_000,
+                refine_runs: 1000,
+                refine_levels: 6,
+                ..LookaheadConfig::predictive()
+            },
         }
     }
 }
+
+/// Default share of the look-ahead per 2 ms cycle for `predictive-spread` (simulated samples): about
+/// 0.5 ms of the cycle on the development machine (`cargo bench -p wristpass-campaign`).
+pub const DEFAULT_SPREAD_SAMPLES_PER_CYCLE: usize = 500;
 
 /// Everything the runner needs.
 #[derive(Clone, Debug)]
@@ -103,8 +126,10 @@ pub struct RunnerConfig {
     pub sas: SasConfig,
     /// Look-ahead of the `paper` method (default: enabled, not predictive — it only predicts).
     pub paper_lookahead: LookaheadConfig,
-    /// Look-ahead of the `predictive` method.
+    /// Look-ahead of the `predictive` and `predictive-spread` methods.
     pub predictive_lookahead: LookaheadConfig,
+    /// `predictive-spread`: most simulated samples per control cycle. Default 500.
+    pub spread_samples_per_cycle: usize,
     /// DLS baseline settings.
     pub dls: DlsConfig,
     /// Methods to run, in record order.
@@ -122,6 +147,7 @@ impl RunnerConfig {
             sas: SasConfig::default(),
             paper_lookahead: LookaheadConfig::default(),
             predictive_lookahead: LookaheadConfig::predictive(),
+            spread_samples_per_cycle: DEFAULT_SPREAD_SAMPLES_PER_CYCLE,
             dls: DlsConfig::default(),
             methods,
             ceiling: None,
@@ -189,6 +215,10 @@ pub struct Record {
     pub lookahead_candidates: usize,
     /// Look-ahead: samples simulated.
     pub lookahead_samples: usize,
+    /// Look-ahead: control cycles it took (1: all at `begin_segment`; 0: it did not run).
+    pub lookahead_cycles: usize,
+    /// Look-ahead: candidates skipped because their window had opened before the search reached them.
+    pub lookahead_expired: usize,
     /// Chosen candidate γ (predictive, ceiling).
     pub chosen_gamma: Option<f64>,
     /// Chosen candidate θ factor.
@@ -248,11 +278,28 @@ fn empty_record(t: &Trajectory, method: &'static str) -> Record {
         singularities: 0,
         lookahead_candidates: 0,
         lookahead_samples: 0,
+        lookahead_cycles: 0,
+        lookahead_expired: 0,
         chosen_gamma: None,
         chosen_theta_scale: None,
         chosen_distance_scale: None,
         samples: 0,
     }
+}
+
+/// The judged outcome of another record of the same trajectory.
+fn copy_outcome(r: &mut Record, from: &Record) {
+    r.success = from.success;
+    r.failure = from.failure;
+    r.failure_sample = from.failure_sample;
+    r.bounds_respected = from.bounds_respected;
+    r.path_kept = from.path_kept;
+    r.path_within_1mm = from.path_within_1mm;
+    r.peak_velocity_ratio = from.peak_velocity_ratio;
+    r.peak_acceleration_ratio = from.peak_acceleration_ratio;
+    r.max_deviation = from.max_deviation;
+    r.max_position_error = from.max_position_error;
+    r.samples = from.samples;
 }
 
 fn fill_judge(r: &mut Record, judge: &Judge) {
@@ -285,6 +332,8 @@ fn fill_prediction(r: &mut Record, p: &Prediction) {
     };
     r.lookahead_candidates = p.lookahead.candidates_tried;
     r.lookahead_samples = p.lookahead.samples_simulated;
+    r.lookahead_cycles = p.lookahead.cycles;
+    r.lookahead_expired = p.lookahead.expired;
     if let Some(c) = p.lookahead.chosen {
         r.chosen_gamma = Some(c.gamma);
         r.chosen_theta_scale = Some(c.theta_scale);
@@ -302,6 +351,19 @@ pub fn simulate(
     stop_at_s: Option<f64>,
     early_exit: bool,
 ) {
+    simulate_with(sas, program, k, judge, stop_at_s, early_exit, |_| {});
+}
+
+/// As [`simulate`], calling `after_step` after every step (the rest of the control cycle).
+pub fn simulate_with(
+    sas: &mut Sas,
+    program: &Program<1>,
+    k: &mut usize,
+    judge: &mut Judge,
+    stop_at_s: Option<f64>,
+    early_exit: bool,
+    mut after_step: impl FnMut(&mut Sas),
+) {
     let (mut sample, mut out) = (Sample::default(), SasOutput::default());
     while program.sample(*k, &mut sample) {
         if stop_at_s.is_some_and(|s| sample.s >= s) {
@@ -318,6 +380,7 @@ pub fn simulate(
         if !judge.push(&sample, &out.q) && early_exit {
             return;
         }
+        after_step(sas);
     }
 }
 
@@ -330,6 +393,8 @@ pub struct Runner {
     bypass: Sas,
     /// The paper SAS without look-ahead (the ceiling search and tuning start from it).
     plain: Sas,
+    /// The ceiling's offline look-ahead (when a ceiling is configured).
+    ceiling_search: Option<Sas>,
 }
 
 impl Runner {
@@ -348,7 +413,11 @@ impl Runner {
         let predictive = build(config.sas, config.predictive_lookahead)?;
         let bypass = build(SasConfig { mode: SasMode::Bypass, ..config.sas }, LookaheadConfig::default())?;
         let plain = build(config.sas, LookaheadConfig { enabled: false, ..LookaheadConfig::default() })?;
-        Ok(Self { config, paper, predictive, bypass, plain })
+        let ceiling_search = match &config.ceiling {
+            Some(grid) => Some(build(config.sas, grid.search)?),
+            None => None,
+        };
+        Ok(Self { config, paper, predictive, bypass, plain, ceiling_search })
     }
 
     /// The settings.
@@ -382,7 +451,9 @@ impl Runner {
         for &m in &self.config.methods {
             let r = match m {
                 Method::Paper => self.run_sas(&self.paper, trajectory, &segment, &program, m),
-                Method::Predictive => self.run_sas(&self.predictive, trajectory, &segment, &program, m),
+                Method::Predictive | Method::PredictiveSpread => {
+                    self.run_sas(&self.predictive, trajectory, &segment, &program, m)
+                }
                 Method::Bypass => self.run_sas(&self.bypass, trajectory, &segment, &program, m),
                 Method::Dls => self.run_dls(trajectory, &program),
                 Method::Static => self.run_static(trajectory, &segment, &program),
@@ -418,16 +489,35 @@ impl Runner {
             r.failure = Some(Failure::Ik);
             return r;
         }
-        match sas.begin_segment(segment) {
-            Ok(prediction) => fill_prediction(&mut r, &prediction),
-            Err(_) => {
+        let mut k = 0;
+        if method == Method::PredictiveSpread {
+            let Ok((mut prediction, mut search)) = sas.begin_segment_deferred(segment, 0.0) else {
                 r.failure = Some(Failure::Ik);
                 r.failure_sample = Some(0);
                 return r;
+            };
+            let per_cycle = self.config.spread_samples_per_cycle;
+            // The planning cycle (before the first sample) gets its share too.
+            search.advance(&mut sas, per_cycle);
+            simulate_with(&mut sas, program, &mut k, &mut judge, None, false, |sas| {
+                search.advance(sas, per_cycle);
+            });
+            // Not over by the end of the segment: no prediction.
+            prediction.manageable = search.outcome().unwrap_or(Manageability::NotChecked);
+            prediction.lookahead = *search.report();
+            prediction.plan = sas.current_plans()[0];
+            fill_prediction(&mut r, &prediction);
+        } else {
+            match sas.begin_segment(segment) {
+                Ok(prediction) => fill_prediction(&mut r, &prediction),
+                Err(_) => {
+                    r.failure = Some(Failure::Ik);
+                    r.failure_sample = Some(0);
+                    return r;
+                }
             }
+            simulate(&mut sas, program, &mut k, &mut judge, None, false);
         }
-        let mut k = 0;
-        simulate(&mut sas, program, &mut k, &mut judge, None, false);
         fill_judge(&mut r, &judge);
         r
     }
@@ -511,15 +601,7 @@ impl Runner {
         r.min_abs_q5 = paper.min_abs_q5;
         r.singularities = paper.singularities;
         if paper.success {
-            r.success = true;
-            r.bounds_respected = true;
-            r.path_kept = true;
-            r.path_within_1mm = true;
-            r.peak_velocity_ratio = paper.peak_velocity_ratio;
-            r.peak_acceleration_ratio = paper.peak_acceleration_ratio;
-            r.max_deviation = paper.max_deviation;
-            r.max_position_error = paper.max_position_error;
-            r.samples = paper.samples;
+            copy_outcome(&mut r, paper);
             return r;
         }
         r.failure = paper.failure;
@@ -575,6 +657,20 @@ impl Runner {
                 r.theta = Some(p.theta);
                 r.activation_distance = Some(p.activation_distance);
                 return r;
+            }
+        }
+        // Last, the long offline search (list and pattern search) over the same family.
+        if let Some(template) = &self.ceiling_search {
+            let searched = self.run_sas(template, t, segment, program, Method::Predictive);
+            r.lookahead_candidates += searched.lookahead_candidates;
+            r.lookahead_samples += searched.lookahead_samples;
+            if searched.success {
+                copy_outcome(&mut r, &searched);
+                r.chosen_gamma = searched.chosen_gamma;
+                r.chosen_theta_scale = searched.chosen_theta_scale;
+                r.chosen_distance_scale = searched.chosen_distance_scale;
+                r.theta = searched.theta;
+                r.activation_distance = searched.activation_distance;
             }
         }
         r

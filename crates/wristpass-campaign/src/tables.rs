@@ -264,7 +264,9 @@ pub fn table2_text(cells: &[Cell]) -> String {
     let mut methods: Vec<&str> = Vec::new();
     for c in cells {
         for (m, _) in &c.methods {
-            if !methods.contains(&m.as_str()) && matches!(m.as_str(), "paper" | "predictive" | "ceiling") {
+            if !methods.contains(&m.as_str())
+                && matches!(m.as_str(), "paper" | "predictive" | "predictive-spread" | "ceiling")
+            {
                 methods.push(m);
             }
         }

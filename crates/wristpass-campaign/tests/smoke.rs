@@ -8,7 +8,7 @@ use wristpass::sas::JointBounds;
 use wristpass::trajectory::{Path, Sample};
 use wristpass_campaign::campaign::{run_campaign, CampaignConfig, NoProgress};
 use wristpass_campaign::judge::{Failure, Judge};
-use wristpass_campaign::run::{Method, Runner, RunnerConfig, Trajectory};
+use wristpass_campaign::run::{CeilingConfig, Method, Runner, RunnerConfig, Trajectory};
 use wristpass_campaign::tables::{self, paper};
 use wristpass_campaign::testset::{
     centres, directions, lines_for_offset, singular_poses, workspace_filter, Direction, TestLine, TestSetConfig,
@@ -255,4 +255,34 @@ fn the_arc_test_set_bends_through_the_star_centres() {
     }
     let bad = TestSetConfig { arc_radius: Some(0.1), ..TestSetConfig::default() };
     assert!(bad.validate().unwrap_err().contains("arc_radius"));
+}
+
+/// The pattern search of the predictive look-ahead rescues a line that no candidate of the list manages
+/// (pose 12, 1 mm off, centre 0, direction 235, at 0.4 m/s: found by the campaign), and the ceiling's
+/// longer offline search is at least as good.
+#[test]
+fn the_pattern_search_rescues_a_line_the_candidate_list_does_not() {
+    let robot = robot();
+    let cfg = TestSetConfig::default();
+    let direction = directions(&cfg)[235];
+    let test_line = line(12, 1.0, 0, direction.elevation_deg, direction.azimuth_deg);
+    let trajectory = Trajectory { line: test_line, speed: 0.4 };
+    let run = |refine_runs: usize, ceiling: bool| {
+        let mut config = RunnerConfig::paper(robot, vec![Method::Predictive]);
+        config.predictive_lookahead.refine_runs = refine_runs;
+        if ceiling {
+            config.ceiling = Some(CeilingConfig::default());
+        }
+        Runner::new(config).unwrap().run(&trajectory)
+    };
+    let list_only = &run(0, false)[0];
+    assert!(!list_only.success, "the list alone already manages it: {list_only:?}");
+    assert_eq!(list_only.predicted_manageable, Some(false));
+    let records = run(48, true);
+    let (refined, ceiling) = (&records[0], &records[1]);
+    assert!(refined.success && refined.predicted_manageable == Some(true), "{refined:?}");
+    assert!(refined.lookahead_candidates > list_only.lookahead_candidates);
+    assert!(refined.max_deviation <= 0.18 + 1e-12 && refined.max_position_error <= 1e-9);
+    assert_eq!(ceiling.method, "ceiling");
+    assert!(ceiling.success, "{ceiling:?}");
 }

@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use wristpass::kinematics::{presets, Robot};
 use wristpass_campaign::campaign::{run_campaign, CampaignConfig, Progress, MAX_SPEED, MIN_SPEED};
-use wristpass_campaign::run::{CeilingConfig, Method, Record};
+use wristpass_campaign::run::{CeilingConfig, Method, Record, DEFAULT_SPREAD_SAMPLES_PER_CYCLE};
 use wristpass_campaign::tables::{self, paper};
 use wristpass_campaign::tune::{coefficients_toml, run_tune, TuneConfig, TuneResult};
 
@@ -37,9 +37,18 @@ pub struct CampaignArgs {
     /// Worker threads (default: one per core). Results do not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// Methods: paper (always run), predictive, bypass, dls, static; comma-separated.
+    /// Methods: paper (always run), predictive, predictive-spread, bypass, dls, static; comma-separated.
+    /// `predictive-spread` is the predictive SAS with its look-ahead spread over the control cycles
+    /// (`--samples-per-cycle`).
     #[arg(long, value_name = "LIST", default_value = "paper")]
     pub methods: String,
+    /// `predictive`, `predictive-spread`: the look-ahead's total sample budget (default: the library's,
+    /// `LookaheadConfig::predictive().max_samples`).
+    #[arg(long = "lookahead-samples", value_name = "N")]
+    pub lookahead_samples: Option<usize>,
+    /// `predictive-spread`: most look-ahead samples simulated per 2 ms control cycle.
+    #[arg(long = "samples-per-cycle", value_name = "N", default_value_t = DEFAULT_SPREAD_SAMPLES_PER_CYCLE)]
+    pub samples_per_cycle: usize,
     /// Also run the offline ceiling search (γ × θ × d_a grid) on every trajectory the paper SAS fails. Slow:
     /// combine with --limit-lines.
     #[arg(long)]
@@ -282,6 +291,15 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
     }
     config.runner.sas.gamma = args.gamma;
     config.runner.paper_lookahead.enabled = args.prediction;
+    if args.samples_per_cycle == 0 {
+        return Err("--samples-per-cycle: 0 would never finish the look-ahead (expected >= 1)".into());
+    }
+    config.runner.spread_samples_per_cycle = args.samples_per_cycle;
+    match args.lookahead_samples {
+        Some(0) => return Err("--lookahead-samples: 0 would check nothing (expected >= 1)".into()),
+        Some(n) => config.runner.predictive_lookahead.max_samples = n,
+        None => {}
+    }
     if args.ceiling {
         config.runner.ceiling = Some(CeilingConfig::default());
     }

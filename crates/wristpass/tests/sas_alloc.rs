@@ -81,6 +81,37 @@ fn step_and_begin_segment_allocate_nothing_over_1e5_samples() {
 }
 
 #[test]
+fn spread_lookahead_allocates_nothing() {
+    let robot = presets::comau_smart_six();
+    let (segment, q_sing) = crossing_segment(2e-3);
+    let mut program = Program::<1>::new(0.002).unwrap();
+    program.push(segment).unwrap();
+    let (p0, r0) = segment.pose_at_s(0.0);
+    let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap();
+    let mut sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default())
+        .unwrap()
+        .with_lookahead(LookaheadConfig::predictive())
+        .unwrap();
+    let (mut sample, mut out) = (Sample::default(), SasOutput::default());
+    let before = allocations();
+    let mut cycles = 0usize;
+    for _ in 0..20 {
+        sas.reset(&q0).unwrap();
+        let (_, mut search) = sas.begin_segment_deferred(&segment, 0.0).unwrap();
+        search.advance(&mut sas, 50);
+        let mut k = 0;
+        while program.sample(k, &mut sample) {
+            sas.step(&sample, &mut out);
+            search.advance(&mut sas, 50);
+            k += 1;
+        }
+        cycles += search.report().cycles;
+    }
+    assert_eq!(allocations() - before, 0, "the spread look-ahead allocated");
+    assert!(cycles > 20 * 5, "the search was spread ({cycles} cycles)");
+}
+
+#[test]
 fn non_finite_samples_are_reported_not_panicked() {
     let robot = presets::comau_smart_six();
     let (segment, q_sing) = crossing_segment(0.0);

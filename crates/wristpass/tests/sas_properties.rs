@@ -7,7 +7,8 @@ use proptest::prelude::*;
 use wristpass::kinematics::{presets, Joints};
 use wristpass::math::rotation_angle_between;
 use wristpass::sas::{
-    JointBounds, LookaheadConfig, Manageability, Sas, SasConfig, SasOutput, SasStatus, StrictChecker,
+    ActivationPlan, JointBounds, LookaheadConfig, Manageability, Sas, SasConfig, SasOutput, SasStatus, StrictChecker,
+    MAX_SINGULARITIES,
 };
 use wristpass::tolerances::POSITION_KEPT_M;
 use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
@@ -41,7 +42,18 @@ fn case() -> impl Strategy<Value = Case> {
         })
 }
 
-fn run_case(c: &Case, predictive: bool) -> Option<(bool, Manageability)> {
+/// How the look-ahead runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Mode {
+    /// The paper's SAS, look-ahead at `begin_segment`.
+    Paper,
+    /// The predictive SAS, look-ahead at `begin_segment`.
+    Predictive,
+    /// The predictive SAS, look-ahead spread over the cycles, at most this many samples per cycle.
+    Spread(usize),
+}
+
+fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
     let robot = presets::comau_smart_six();
     let (centre, rotation) = robot.forward_matrix(&c.q_pose);
     let centre = centre + c.offset;
@@ -51,15 +63,42 @@ fn run_case(c: &Case, predictive: bool) -> Option<(bool, Manageability)> {
             .ok()?;
     let bounds = JointBounds::symmetric(10.0, 25.0);
     let mut sas = Sas::new(robot, bounds, SasConfig::default()).unwrap();
-    if predictive {
+    if mode != Mode::Paper {
         sas = sas.with_lookahead(LookaheadConfig::predictive()).unwrap();
     }
     let (p0, r0) = segment.pose_at_s(0.0);
     let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &c.q_pose).ok()?;
     sas.reset(&q0).unwrap();
-    let prediction = sas.begin_segment(&segment).ok()?;
-    let max_theta = sas.current_plans().iter().flatten().map(|p| p.theta).fold(0.0, f64::max);
-    assert!(max_theta <= 0.18);
+    let (mut manageable, mut search) = match mode {
+        Mode::Spread(_) => {
+            let (prediction, search) = sas.begin_segment_deferred(&segment, 0.0).ok()?;
+            (prediction.manageable, Some(search))
+        }
+        _ => (sas.begin_segment(&segment).ok()?.manageable, None),
+    };
+    let paper_plans = sas.current_plans();
+    // One slice of the spread search after the sample at `s_now`: bounded work, the verdict once over, and
+    // a switch away from the paper's plan only while neither window has been reached.
+    let mut advance = |sas: &mut Sas, s_now: f64| {
+        if let (Some(search), Mode::Spread(slice)) = (search.as_mut(), mode) {
+            let before = search.report().samples_simulated;
+            let plans_before = sas.current_plans();
+            if let Some(m) = search.advance(sas, slice) {
+                manageable = m;
+            }
+            assert!(search.report().samples_simulated - before <= slice, "a slice exceeded its share");
+            let plans = sas.current_plans();
+            if plans != plans_before {
+                let start =
+                    |p: &[Option<ActivationPlan>; MAX_SINGULARITIES]| p[0].map_or(f64::INFINITY, |p| p.s_activate);
+                assert!(s_now < start(&plans) && s_now < start(&paper_plans), "switched inside a window");
+            }
+        }
+    };
+    advance(&mut sas, f64::NEG_INFINITY);
+    // θ of every plan the SAS has followed (a spread search may commit a new one on the way).
+    let plans_theta = |sas: &Sas| sas.current_plans().iter().flatten().map(|p| p.theta).fold(0.0, f64::max);
+    let mut max_theta = plans_theta(&sas);
     let mut program = Program::<1>::new(0.002).unwrap();
     program.push(segment).unwrap();
     let (mut sample, mut out) = (Sample::default(), SasOutput::default());
@@ -73,6 +112,9 @@ fn run_case(c: &Case, predictive: bool) -> Option<(bool, Manageability)> {
             return None; // the path left the workspace: nothing to check
         }
         checker.push(&out.q);
+        advance(&mut sas, sample.s);
+        max_theta = max_theta.max(plans_theta(&sas));
+        assert!(max_theta <= 0.18, "θ {max_theta} above the maximum deviation");
         let (p, r) = robot.forward_matrix(&out.q);
         assert!((p - sample.position).norm() <= POSITION_KEPT_M, "position not kept at k = {k}");
         let dev = rotation_angle_between(&sample.rotation, &r);
@@ -86,7 +128,20 @@ fn run_case(c: &Case, predictive: bool) -> Option<(bool, Manageability)> {
             nominal = out.q;
         }
     }
-    Some((checker.feasible(), prediction.manageable))
+    Some((checker.feasible(), manageable))
+}
+
+/// The prediction never lies either way: manageable ⇒ the run passed the strict checker, unmanageable ⇒
+/// it failed.
+fn check_prediction(feasible: bool, manageable: Manageability) -> Result<(), TestCaseError> {
+    match manageable {
+        Manageability::Manageable | Manageability::NoSingularity => {
+            prop_assert!(feasible, "predicted manageable, then infeasible")
+        }
+        Manageability::Unmanageable(u) => prop_assert!(!feasible, "predicted unmanageable ({u:?}), then feasible"),
+        Manageability::NotChecked => {}
+    }
+    Ok(())
 }
 
 proptest! {
@@ -94,15 +149,22 @@ proptest! {
 
     #[test]
     fn path_kept_deviation_bounded_nominal_when_idle(c in case()) {
-        let _ = run_case(&c, false);
+        if let Some((feasible, manageable)) = run_case(&c, Mode::Paper) {
+            check_prediction(feasible, manageable)?;
+        }
     }
 
     #[test]
     fn predictive_prediction_never_lies(c in case()) {
-        if let Some((feasible, manageable)) = run_case(&c, true) {
-            if matches!(manageable, Manageability::Manageable | Manageability::NoSingularity) {
-                prop_assert!(feasible, "predicted manageable, then infeasible");
-            }
+        if let Some((feasible, manageable)) = run_case(&c, Mode::Predictive) {
+            check_prediction(feasible, manageable)?;
+        }
+    }
+
+    #[test]
+    fn spread_lookahead_is_bounded_per_cycle_and_never_lies(c in case(), slice in 20usize..800) {
+        if let Some((feasible, manageable)) = run_case(&c, Mode::Spread(slice)) {
+            check_prediction(feasible, manageable)?;
         }
     }
 }
@@ -134,4 +196,80 @@ fn far_from_singularities_the_sas_stays_off() {
         assert_eq!(out.q, nominal);
         assert_eq!(out.theta, 0.0);
     }
+}
+
+/// A line 2 mm from the singular pose of the Fig. 10 test, at `speed`.
+fn near_miss_segment(speed: f64) -> (Segment, Joints) {
+    let robot = presets::comau_smart_six();
+    let q_sing = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0);
+    let (centre, rotation) = robot.forward_matrix(&q_sing);
+    let centre = centre + Vector3::new(0.0, 0.0, 0.002);
+    let d = Vector3::new(0.3, 1.0, 0.2).normalize();
+    let line = Line::new(centre - d * 0.29, centre + d * 0.29).unwrap();
+    let segment = Segment::new(
+        Path::Line(line),
+        Orientation::constant(rotation),
+        TimeLaw::constant_speed(line.length(), speed).unwrap(),
+    )
+    .unwrap();
+    let (p0, r0) = segment.pose_at_s(0.0);
+    (segment, robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap())
+}
+
+fn predictive_sas() -> Sas {
+    Sas::new(presets::comau_smart_six(), JointBounds::symmetric(10.0, 25.0), SasConfig::default())
+        .unwrap()
+        .with_lookahead(LookaheadConfig::predictive())
+        .unwrap()
+}
+
+#[test]
+fn deferred_search_run_at_once_is_begin_segment() {
+    for speed in [0.1, 0.25, 0.4] {
+        let (segment, q0) = near_miss_segment(speed);
+        let mut blocking = predictive_sas();
+        blocking.reset(&q0).unwrap();
+        let prediction = blocking.begin_segment(&segment).unwrap();
+        let mut deferred = predictive_sas();
+        deferred.reset(&q0).unwrap();
+        let (_, mut search) = deferred.begin_segment_deferred(&segment, 0.0).unwrap();
+        let verdict = search.advance(&mut deferred, usize::MAX);
+        assert_eq!(verdict, Some(prediction.manageable), "v = {speed}");
+        assert_eq!(*search.report(), prediction.lookahead, "v = {speed}");
+        assert_eq!(deferred.current_plans(), blocking.current_plans(), "v = {speed}");
+        assert_eq!(search.report().cycles, 1);
+    }
+}
+
+#[test]
+fn spread_search_with_enough_lead_time_commits_the_blocking_choice() {
+    // At 0.1 m/s the window opens about 2 s into the segment: 100 samples per cycle are plenty.
+    let (segment, q0) = near_miss_segment(0.1);
+    let mut blocking = predictive_sas();
+    blocking.reset(&q0).unwrap();
+    let prediction = blocking.begin_segment(&segment).unwrap();
+    assert!(prediction.plan.is_some() && prediction.lookahead.samples_simulated > 1000);
+
+    let mut sas = predictive_sas();
+    sas.reset(&q0).unwrap();
+    let (early, mut search) = sas.begin_segment_deferred(&segment, 0.0).unwrap();
+    assert_eq!(early.manageable, Manageability::NotChecked);
+    let mut program = Program::<1>::new(0.002).unwrap();
+    program.push(segment).unwrap();
+    let (mut sample, mut out) = (Sample::default(), SasOutput::default());
+    let (mut k, mut verdict, mut decided_at) = (0, None, None);
+    while program.sample(k, &mut sample) {
+        sas.step(&sample, &mut out);
+        k += 1;
+        if verdict.is_none() {
+            verdict = search.advance(&mut sas, 100);
+            decided_at = verdict.map(|_| sample.s);
+        }
+    }
+    assert_eq!(verdict, Some(prediction.manageable));
+    assert_eq!(sas.current_plans(), blocking.current_plans());
+    assert_eq!(search.report().expired, 0);
+    assert!(search.report().cycles > 10, "spread over {} cycles", search.report().cycles);
+    let window = blocking.current_plans()[0].map_or(f64::INFINITY, |p| p.s_activate);
+    assert!(decided_at.unwrap() < window, "decided at s = {decided_at:?}, window at {window}");
 }

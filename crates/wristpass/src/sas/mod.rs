@@ -66,7 +66,7 @@ pub use config::{
 };
 pub use detector::{Detection, DetectorError, Singularity, MAX_SINGULARITIES};
 pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};
-pub use lookahead::{LookaheadConfig, LookaheadReport};
+pub use lookahead::{Candidate, LookaheadConfig, LookaheadReport, LookaheadSearch};
 pub use orientation_modifier::ActivationPlan;
 
 use crate::kinematics::{IkError, Joints, Robot};
@@ -273,6 +273,9 @@ pub struct Sas {
     axis_tool: Unit<Vector3<f64>>,
     /// θ of the transient under way: θ̃ is kept in [−θ, θ] (the deviation bound comes first).
     theta_cap: f64,
+    /// s of the last valid sample stepped since `begin_segment` (−∞ before the first one): tells a
+    /// deferred look-ahead which windows have been reached.
+    last_s: f64,
 }
 
 impl Sas {
@@ -305,6 +308,7 @@ impl Sas {
             current_plan: 0,
             axis_tool: Vector3::x_axis(),
             theta_cap: 0.0,
+            last_s: f64::NEG_INFINITY,
         })
     }
 
@@ -356,6 +360,7 @@ impl Sas {
         self.ready = true;
         self.plans = [None; MAX_SINGULARITIES];
         self.current_plan = 0;
+        self.last_s = f64::NEG_INFINITY;
         self.filter.reset(0.0, 0.0);
         Ok(())
     }
@@ -384,6 +389,27 @@ impl Sas {
     /// # Errors
     /// As [`Sas::begin_segment`]; [`SasError::Config`] for an offset outside [0, T).
     pub fn begin_segment_at(&mut self, segment: &Segment, first_sample_offset: f64) -> Result<Prediction, SasError> {
+        let (mut prediction, mut search) = self.begin_segment_deferred(segment, first_sample_offset)?;
+        // The total budget (`LookaheadConfig::max_samples`) bounds the search: it ends within this call.
+        prediction.manageable = search.advance(self, usize::MAX).unwrap_or(Manageability::NotChecked);
+        prediction.lookahead = *search.report();
+        prediction.plan = self.plans[0];
+        Ok(prediction)
+    }
+
+    /// Planning time without the look-ahead's cost: detects and plans as [`Sas::begin_segment_at`] and
+    /// installs the paper's plan, but returns the look-ahead as a [`LookaheadSearch`] for the caller to run
+    /// in slices, one per control cycle ([`LookaheadSearch::advance`]), so that no cycle exceeds its share.
+    /// The returned prediction says [`Manageability::NotChecked`] (or the detector's verdict) until the
+    /// search returns its own.
+    ///
+    /// # Errors
+    /// As [`Sas::begin_segment_at`].
+    pub fn begin_segment_deferred(
+        &mut self,
+        segment: &Segment,
+        first_sample_offset: f64,
+    ) -> Result<(Prediction, LookaheadSearch), SasError> {
         if !(first_sample_offset >= 0.0 && first_sample_offset < self.config.sample_time) {
             return Err(SasError::Config(ConfigError::OutOfRange {
                 field: "first_sample_offset",
@@ -398,30 +424,22 @@ impl Sas {
             detector::detect(&self.robot, segment, &self.q_last, &self.config.detector).map_err(SasError::Detector)?;
         self.plans = [None; MAX_SINGULARITIES];
         self.current_plan = 0;
+        self.last_s = f64::NEG_INFINITY;
+        if self.config.mode != SasMode::Bypass {
+            self.plans = plan_all(&self.robot, segment, &detection, &self.config, self.config.gamma, 1.0, 1.0, true);
+        }
+        let mut search = LookaheadSearch::new(self, segment, first_sample_offset, &detection);
         if self.config.mode == SasMode::Bypass {
-            return Ok(Prediction {
-                detection,
-                plan: None,
-                manageable: Manageability::NotChecked,
-                lookahead: LookaheadReport::default(),
-            });
+            search.disable();
         }
-        self.plans = plan_all(&self.robot, segment, &detection, &self.config, self.config.gamma, 1.0, 1.0, true);
-        let (manageable, report) = lookahead::choose(self, segment, first_sample_offset, &detection);
-        if detection.minima_found > MAX_SINGULARITIES {
-            return Ok(Prediction {
-                detection,
-                plan: self.plans[0],
-                manageable: Manageability::Unmanageable(Unmanageable::TooManySingularities),
-                lookahead: report,
-            });
-        }
-        let manageable = if detection.is_empty() && matches!(manageable, Manageability::Manageable) {
-            Manageability::NoSingularity
+        let manageable = if detection.minima_found > MAX_SINGULARITIES {
+            Manageability::Unmanageable(Unmanageable::TooManySingularities)
         } else {
-            manageable
+            Manageability::NotChecked
         };
-        Ok(Prediction { detection, plan: self.plans[0], manageable, lookahead: report })
+        let prediction =
+            Prediction { detection, plan: self.plans[0], manageable, lookahead: LookaheadReport::default() };
+        Ok((prediction, search))
     }
 
     /// Replaces the plan of singular point `index` (0-based, in path order) after [`Sas::begin_segment`],
@@ -477,6 +495,7 @@ impl Sas {
             self.hold(out);
             return SasStatus::InvalidSample;
         }
+        self.last_s = sample.s;
         let rotation = *sample.rotation.matrix();
         let mut reference = 0.0;
         if self.config.mode != SasMode::Bypass {
