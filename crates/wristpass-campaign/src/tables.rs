@@ -271,14 +271,26 @@ pub fn table2_text(cells: &[Cell]) -> String {
             }
         }
     }
+    // Methods whose prediction was recorded: their false positives / negatives get a column each.
+    let predicting: Vec<&str> =
+        methods.iter().copied().filter(|m| cells.iter().any(|c| c.get(m).is_some_and(|x| x.predicted > 0))).collect();
     let mut s = String::new();
     let _ =
         writeln!(s, "Table II (success rate, %): ours vs the paper's published NTP (its SAS) and OTP (its ref. [30])");
+    if !predicting.is_empty() {
+        let _ = writeln!(
+            s,
+            "FP/FN <method>: predicted manageable then failed / predicted unmanageable then succeeded (counts)"
+        );
+    }
     let mut header = format!("{:>6} {:>6} {:>13}", "d(mm)", "v(m/s)", "ok/total");
     for m in &methods {
         let _ = write!(header, " {:>10}", m);
     }
     let _ = write!(header, " {:>9} {:>9}", "paperNTP", "paperOTP");
+    for m in &predicting {
+        let _ = write!(header, " {:>10}", format!("FP/FN {m}"));
+    }
     let _ = writeln!(s, "{header}");
     for c in cells {
         let p = c.get("paper");
@@ -291,6 +303,10 @@ pub fn table2_text(cells: &[Cell]) -> String {
         let (ntp, otp) = paper::table2(c.offset_mm, c.speed)
             .map_or(("-".to_string(), "-".to_string()), |(n, o)| (format!("{n:.1}"), format!("{o:.1}")));
         let _ = write!(line, " {:>9} {:>9}", ntp, otp);
+        for m in &predicting {
+            let v = c.get(m).map_or(String::from("-"), |x| format!("{}/{}", x.false_positives, x.false_negatives));
+            let _ = write!(line, " {:>w$}", v, w = 10.max(6 + m.len()));
+        }
         let _ = writeln!(s, "{line}");
     }
     s

@@ -222,6 +222,10 @@ fn records_do_not_depend_on_the_thread_count() {
     let rate = c0["successes"].as_f64().unwrap() / 12.0;
     assert!((c0["rate"].as_f64().unwrap() - rate).abs() < 1e-15);
     assert!(c0["bypass"]["total"] == 12 && c0["paper_ntp_percent"] == 92.3);
+    // The paper SAS predicted (its look-ahead is on here): the text table reports its prediction errors.
+    let text = tables::table2_text(&cells);
+    assert!(text.contains("FP/FN paper"), "{text}");
+    assert_eq!(text.lines().filter(|l| l.trim_end().ends_with(" 0/0")).count(), 2, "{text}");
     assert_eq!(json["workspace_count"], 730);
 }
 

@@ -67,6 +67,10 @@ pub struct RunArgs {
     /// Use the predictive look-ahead (candidate corrections), overriding `[sas] predictive`.
     #[arg(long)]
     pub predictive: bool,
+    /// Spread each segment's look-ahead over the control cycles, at most N simulated samples per cycle
+    /// (`Sas::begin_segment_deferred`), as a controller with a short cycle would; default: all at once.
+    #[arg(long = "samples-per-cycle", value_name = "N")]
+    pub samples_per_cycle: Option<usize>,
     /// Exit with code 1 (after writing every output) when the run is not feasible.
     #[arg(long)]
     pub require_feasible: bool,

@@ -11,8 +11,8 @@ use serde::Serialize;
 use wristpass::kinematics::IkError;
 use wristpass::math::rotation_angle_between;
 use wristpass::sas::{
-    LookaheadConfig, Manageability, Prediction, Sas, SasError, SasOutput, SasStatus, StrictChecker, Unmanageable,
-    Violation,
+    LookaheadConfig, LookaheadSearch, Manageability, Prediction, Sas, SasError, SasOutput, SasStatus, StrictChecker,
+    Unmanageable, Violation,
 };
 use wristpass::tolerances::POSITION_KEPT_M;
 use wristpass::trajectory::Sample;
@@ -49,8 +49,11 @@ pub struct Record {
 pub struct Planned {
     /// What `begin_segment` predicted.
     pub prediction: Prediction,
-    /// Time spent in `begin_segment` (ns).
+    /// Time spent in `begin_segment` (ns); with a spread look-ahead, `begin_segment_deferred` and the
+    /// planning cycle's slice.
     pub planning_ns: u128,
+    /// Spread look-ahead: the longest slice after a step (ns; 0 when the look-ahead ran at once).
+    pub slice_max_ns: u128,
 }
 
 /// Everything a run produced, before writing.
@@ -162,12 +165,15 @@ fn segment_error(spec: &RunSpec, index: usize, e: SasError) -> CliError {
     }
 }
 
-/// Runs the SAS over the whole program of `spec`.
+/// Runs the SAS over the whole program of `spec`. With `spread = Some(n)` each segment's look-ahead is
+/// spread over the control cycles (`Sas::begin_segment_deferred`), at most `n` simulated samples per
+/// cycle, the first slice in the planning cycle; a search still running when the next segment starts is
+/// dropped (its prediction stays "not checked").
 ///
 /// # Errors
 /// An input error naming the segment when a segment's nominal path leaves the workspace; a failure for
 /// an invalid SAS configuration (validated earlier, so unexpected).
-pub fn simulate(spec: &RunSpec) -> Result<RunResult, CliError> {
+pub fn simulate(spec: &RunSpec, spread: Option<usize>) -> Result<RunResult, CliError> {
     let config_error = |e: SasError| CliError::input(format!("{}: `sas`: {e}", spec.source.name));
     let mut sas = Sas::new(spec.robot, spec.bounds, spec.config).map_err(config_error)?;
     if spec.predictive {
@@ -182,6 +188,8 @@ pub fn simulate(spec: &RunSpec) -> Result<RunResult, CliError> {
     let (mut sample, mut out) = (Sample::default(), SasOutput::default());
     let (mut step_ns_total, mut step_ns_max) = (0u128, 0u128);
     let mut first_limit_violation = None;
+    // The spread look-ahead under way: (segment index, search).
+    let mut search: Option<(usize, LookaheadSearch)> = None;
     for k in 0..count {
         if !program.sample(k, &mut sample) {
             break;
@@ -197,14 +205,45 @@ pub fn simulate(spec: &RunSpec) -> Result<RunResult, CliError> {
             let offset = ((seg_start / ts).ceil() * ts - seg_start).clamp(0.0, ts * (1.0 - 1e-12));
             let offset = if offset < 1e-9 * ts { 0.0 } else { offset };
             let start = Instant::now();
-            let prediction = sas.begin_segment_at(segment, offset).map_err(|e| segment_error(spec, index, e))?;
-            planned.push(Planned { prediction, planning_ns: start.elapsed().as_nanos() });
+            let prediction = match spread {
+                None => sas.begin_segment_at(segment, offset).map_err(|e| segment_error(spec, index, e))?,
+                Some(per_cycle) => {
+                    let (mut prediction, mut deferred) =
+                        sas.begin_segment_deferred(segment, offset).map_err(|e| segment_error(spec, index, e))?;
+                    if let Some(m) = deferred.advance(&mut sas, per_cycle) {
+                        prediction.manageable = m;
+                        prediction.plan = sas.current_plans()[0];
+                        search = None;
+                    } else {
+                        search = Some((index, deferred.clone()));
+                    }
+                    prediction.lookahead = *deferred.report();
+                    prediction
+                }
+            };
+            planned.push(Planned { prediction, planning_ns: start.elapsed().as_nanos(), slice_max_ns: 0 });
         }
         let start = Instant::now();
         let status = sas.step(&sample, &mut out);
         let ns = start.elapsed().as_nanos();
         step_ns_total += ns;
         step_ns_max = step_ns_max.max(ns);
+        if let (Some((index, deferred)), Some(per_cycle)) = (search.as_mut(), spread) {
+            let start = Instant::now();
+            let verdict = deferred.advance(&mut sas, per_cycle);
+            let ns = start.elapsed().as_nanos();
+            if let Some(p) = planned.get_mut(*index) {
+                p.slice_max_ns = p.slice_max_ns.max(ns);
+                p.prediction.lookahead = *deferred.report();
+                if let Some(m) = verdict {
+                    p.prediction.manageable = m;
+                    p.prediction.plan = sas.current_plans()[0];
+                }
+            }
+            if verdict.is_some() {
+                search = None;
+            }
+        }
         checker.push(&out.q);
         let (p, r) = spec.robot.forward_matrix(&out.q);
         if first_limit_violation.is_none() {
@@ -306,6 +345,12 @@ struct LookaheadJson {
     budget_exhausted: bool,
     peak_velocity_ratio: f64,
     peak_acceleration_ratio: f64,
+    /// Control cycles the look-ahead took (1: at once, in `begin_segment`).
+    cycles: usize,
+    /// Spread look-ahead: candidates skipped because their window had opened.
+    expired: usize,
+    /// Spread look-ahead: the longest slice after a step (ns).
+    slice_max_ns: u128,
 }
 
 #[derive(Serialize)]
@@ -480,6 +525,9 @@ fn summary(spec: &RunSpec, result: &RunResult) -> SummaryJson {
                         budget_exhausted: l.budget_exhausted,
                         peak_velocity_ratio: l.peak_velocity_ratio,
                         peak_acceleration_ratio: l.peak_acceleration_ratio,
+                        cycles: l.cycles,
+                        expired: l.expired,
+                        slice_max_ns: planned.slice_max_ns,
                     },
                 },
             }
@@ -949,7 +997,15 @@ fn print_summary(spec: &RunSpec, result: &RunResult, dir: &Path) {
         if let Some(reason) = reason {
             line += &format!(" ({reason})");
         }
-        line += &format!(" [planning {:.2} ms]", planned.planning_ns as f64 / 1e6);
+        line += &format!(" [planning {:.2} ms", planned.planning_ns as f64 / 1e6);
+        let cycles = planned.prediction.lookahead.cycles;
+        if cycles > 1 {
+            line += &format!(
+                "; look-ahead over {cycles} cycles, longest slice {:.2} ms",
+                planned.slice_max_ns as f64 / 1e6
+            );
+        }
+        line += "]";
         println!("{line}");
     }
     let c = &result.checker;
@@ -1002,7 +1058,13 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     };
     let spec = spec::load(source, Overrides { no_sas: args.no_sas, predictive: args.predictive })?;
     check_output_dir(&out)?;
-    let result = simulate(&spec)?;
+    let spread = match args.samples_per_cycle {
+        Some(0) => {
+            return Err(CliError::input("--samples-per-cycle: 0 would never finish the look-ahead (expected >= 1)"))
+        }
+        other => other,
+    };
+    let result = simulate(&spec, spread)?;
     write_outputs(&out, &spec, &result)?;
     if !args.quiet {
         print_summary(&spec, &result, &out);

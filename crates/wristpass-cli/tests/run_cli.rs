@@ -137,6 +137,21 @@ fn fig10_is_feasible_with_the_sas_and_infeasible_without() {
     assert_eq!(p["predictive"], true);
     assert_eq!(p["feasible"], true);
     assert!(p["segments"][0]["prediction"]["lookahead"]["candidates_tried"].as_u64().unwrap() >= 1);
+    assert_eq!(p["segments"][0]["prediction"]["lookahead"]["cycles"], 1);
+
+    // The same look-ahead spread over the control cycles, 200 simulated samples per cycle.
+    let spread = tmp.path().join("spread");
+    let args = ["run", "examples/fig10.toml", "--out", spread.to_str().unwrap(), "--predictive"];
+    let q = run_ok(&[&args[..], &["--samples-per-cycle", "200"]].concat());
+    assert_eq!(q["feasible"], true);
+    assert_eq!(q["predicted_manageable"], true);
+    let lookahead = &q["segments"][0]["prediction"]["lookahead"];
+    assert!(lookahead["cycles"].as_u64().unwrap() > 1, "{lookahead}");
+    let per_cycle = lookahead["samples_simulated"].as_u64().unwrap() / lookahead["cycles"].as_u64().unwrap();
+    assert!(per_cycle <= 200, "{lookahead}");
+    let bad = wristpass([&args[..], &["--samples-per-cycle", "0"]].concat());
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr(&bad).contains("--samples-per-cycle: 0"), "{}", stderr(&bad));
 }
 
 #[test]

@@ -1,15 +1,21 @@
 //! Look-ahead at planning time (beyond the paper): run the real per-sample SAS over the segment on a copy,
-//! judge it with the strict checker, and — in predictive mode — try a bounded set of candidate corrections
+//! judge it with the strict checker, and — in predictive mode — try a bounded list of candidate corrections
 //! (no correction, the paper's plan, γ and its sign, θ and d_a scaled) and commit to the feasible one with
-//! the smallest deviation (ties: the shortest window). `Manageable` is only ever said of a run that passed
+//! the smallest deviation (ties: the shortest window); when none of the list is feasible, a short pattern
+//! search around the candidate that survived longest. `Manageable` is only ever said of a run that passed
 //! the checker.
+//!
+//! The search is a resumable object, [`LookaheadSearch`]: [`Sas::begin_segment`] runs it to the end at
+//! once, [`Sas::begin_segment_deferred`] hands it to the caller to be run in slices, one per control cycle.
 //!
 //! Cost control (all bounded, no allocation):
 //! * the nominal prefix up to the earliest window is simulated once and shared by every candidate;
-//! * in predictive mode the nominal run (θ = 0) goes to the end once and records its last violation; a
-//!   candidate run stops as soon as its transient is over and it is past that sample, because from there on
-//!   its joint differences are the nominal ones (the other wrist branch has the same |differences|);
-//! * a sample budget caps the total.
+//! * in predictive mode the nominal run (θ = 0) goes to the end once, records its last violation and
+//!   leaves a snapshot before each distinct window start, from which the later runs start;
+//! * a candidate run stops as soon as its transient is over and it is past the nominal's last violation,
+//!   because from there on its joint differences are the nominal ones (the other wrist branch has the same
+//!   |differences|);
+//! * a sample budget caps the total, and a per-call share caps each slice.
 
 use super::checker::{StrictChecker, Violation};
 use super::config::ConfigError;
@@ -563,7 +569,7 @@ impl LookaheadSearch {
             return self.outcome;
         }
         let Some(samples) = self.samples.as_ref() else {
-            return self.finish(sas);
+            return self.finish();
         };
         let samples = samples.clone();
         let mut slice = max_samples;
@@ -599,7 +605,7 @@ impl LookaheadSearch {
         }
         self.report.samples_simulated += budget_before - self.budget;
         if self.phase == Phase::Done && !self.running {
-            return self.finish(sas);
+            return self.finish();
         }
         None
     }
@@ -673,8 +679,11 @@ impl LookaheadSearch {
         self.report.chosen = run.candidate;
         self.report.peak_velocity_ratio = run.checker.peak_velocity_ratio;
         self.report.peak_acceleration_ratio = run.checker.peak_acceleration_ratio;
-        sas.set_plans(run.plans);
-        self.installed = run.plans;
+        // The plans the SAS already follows may be under way: leave them (and their index) alone.
+        if run.plans != self.installed {
+            sas.set_plans(run.plans);
+            self.installed = run.plans;
+        }
         self.best = Some(run.key);
     }
 
@@ -879,11 +888,10 @@ impl LookaheadSearch {
         }
     }
 
-    /// Ends the search: the verdict (committed plans are already in `sas`).
-    fn finish(&mut self, sas: &mut Sas) -> Option<Manageability> {
+    /// Ends the search: the verdict (committed plans are already in the SAS).
+    fn finish(&mut self) -> Option<Manageability> {
         self.phase = Phase::Done;
         self.running = false;
-        let _ = sas;
         let mut verdict = if self.best.is_some() {
             Manageability::Manageable
         } else if self.report.budget_exhausted {
