@@ -49,18 +49,25 @@ fn crossing_segment(offset: f64) -> (Segment, Joints) {
     (seg, q_sing)
 }
 
-#[test]
-fn step_and_begin_segment_allocate_nothing_over_1e5_samples() {
+/// The crossing segment at `offset`, its program, the start joints and a predictive SAS, all built before
+/// the allocation count starts (construction is not the real-time path).
+fn predictive_setup(offset: f64) -> (Segment, Program<1>, Joints, Sas) {
     let robot = presets::comau_smart_six();
-    let (segment, q_sing) = crossing_segment(1e-4);
+    let (segment, q_sing) = crossing_segment(offset);
     let mut program = Program::<1>::new(0.002).unwrap();
     program.push(segment).unwrap();
     let (p0, r0) = segment.pose_at_s(0.0);
     let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap();
-    let mut sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default())
+    let sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default())
         .unwrap()
         .with_lookahead(LookaheadConfig::predictive())
         .unwrap();
+    (segment, program, q0, sas)
+}
+
+#[test]
+fn step_and_begin_segment_allocate_nothing_over_1e5_samples() {
+    let (segment, program, q0, mut sas) = predictive_setup(1e-4);
     let (mut sample, mut out) = (Sample::default(), SasOutput::default());
     let before = allocations();
     let mut steps = 0usize;
@@ -82,16 +89,7 @@ fn step_and_begin_segment_allocate_nothing_over_1e5_samples() {
 
 #[test]
 fn spread_lookahead_allocates_nothing() {
-    let robot = presets::comau_smart_six();
-    let (segment, q_sing) = crossing_segment(2e-3);
-    let mut program = Program::<1>::new(0.002).unwrap();
-    program.push(segment).unwrap();
-    let (p0, r0) = segment.pose_at_s(0.0);
-    let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap();
-    let mut sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default())
-        .unwrap()
-        .with_lookahead(LookaheadConfig::predictive())
-        .unwrap();
+    let (segment, program, q0, mut sas) = predictive_setup(2e-3);
     let (mut sample, mut out) = (Sample::default(), SasOutput::default());
     let before = allocations();
     let mut cycles = 0usize;

@@ -780,6 +780,21 @@ impl LookaheadSearch {
         }
     }
 
+    /// Every singular point planned with `candidate` for the first one.
+    fn plans_for(&self, candidate: &Candidate) -> Plans {
+        let (robot, config) = &self.robot_config;
+        super::plan_all(
+            robot,
+            &self.segment,
+            &self.detection,
+            config,
+            candidate.gamma,
+            candidate.theta_scale,
+            candidate.distance_scale,
+            false,
+        )
+    }
+
     /// Starts the next candidate worth a run, or ends the search.
     ///
     /// When the paper's plan failed, a larger θ is the likely rescue: pass 0 takes the candidates with
@@ -812,17 +827,7 @@ impl LookaheadSearch {
                 self.phase = Phase::Candidates { pass: pass + 1, index: 0 };
                 continue;
             }
-            let (robot, config) = &self.robot_config;
-            let plans = super::plan_all(
-                robot,
-                &self.segment,
-                &self.detection,
-                config,
-                cand.gamma,
-                cand.theta_scale,
-                cand.distance_scale,
-                false,
-            );
+            let plans = self.plans_for(&cand);
             if !self.committable(sas, &plans) {
                 self.report.expired += 1;
                 self.phase = Phase::Candidates { pass, index: index + 1 };
@@ -865,17 +870,7 @@ impl LookaheadSearch {
                 4 => c.distance_scale *= factor,
                 _ => c.distance_scale /= factor,
             }
-            let (robot, config) = &self.robot_config;
-            let plans = super::plan_all(
-                robot,
-                &self.segment,
-                &self.detection,
-                config,
-                c.gamma,
-                c.theta_scale,
-                c.distance_scale,
-                false,
-            );
+            let plans = self.plans_for(&c);
             let same_as_centre = self.run.candidate == Some(centre) && plans == self.run.plans;
             if same_as_centre || !self.committable(sas, &plans) {
                 self.phase = Phase::Refine { level, neighbour: neighbour + 1 };
