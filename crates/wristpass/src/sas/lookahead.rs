@@ -407,7 +407,6 @@ pub struct LookaheadSearch {
     paper_plans: Plans,
     candidates: [(Candidate, f64, f64); MAX_CANDIDATES],
     candidate_count: usize,
-    robot_config: (crate::kinematics::Robot, super::config::SasConfig),
     segment: Segment,
     predictive: bool,
     phase: Phase,
@@ -424,7 +423,8 @@ pub struct LookaheadSearch {
     best: Option<(f64, f64)>,
     /// The paper's plan failed (set once its run is over).
     paper_failed: bool,
-    paper_result: Option<Result<(), SimError>>,
+    /// The paper's plan has been judged.
+    paper_done: bool,
     /// The no-modification run went to the end: its last violation bounds the later runs.
     nominal_done: bool,
     nominal_last_violation: Option<usize>,
@@ -530,7 +530,6 @@ impl LookaheadSearch {
             paper_plans,
             candidates,
             candidate_count: n,
-            robot_config: (sas.robot, sas.config),
             segment: *segment,
             predictive,
             phase: if enabled { Phase::Prefix } else { Phase::Done },
@@ -548,7 +547,7 @@ impl LookaheadSearch {
             installed: paper_plans,
             best: None,
             paper_failed: false,
-            paper_result: None,
+            paper_done: false,
             nominal_done: false,
             nominal_last_violation: None,
             first_failure: None,
@@ -640,7 +639,7 @@ impl LookaheadSearch {
             Phase::Prefix | Phase::Paper | Phase::Done => {}
             Phase::Nominal | Phase::Candidates { .. } | Phase::Refine { .. } => {
                 self.running = false;
-                self.phase = if self.paper_result.is_some() { Phase::Done } else { Phase::Paper };
+                self.phase = if self.paper_done { Phase::Done } else { Phase::Paper };
             }
         }
     }
@@ -740,7 +739,7 @@ impl LookaheadSearch {
                 self.phase = Phase::Paper;
             }
             Phase::Paper => {
-                self.paper_result = Some(result);
+                self.paper_done = true;
                 self.paper_failed = result.is_err();
                 if result.is_ok() {
                     self.commit(sas);
@@ -782,12 +781,13 @@ impl LookaheadSearch {
 
     /// Every singular point planned with `candidate` for the first one.
     fn plans_for(&self, candidate: &Candidate) -> Plans {
-        let (robot, config) = &self.robot_config;
+        // The prefix is a copy of the SAS: its robot and settings.
+        let sas = &self.prefix.sas;
         super::plan_all(
-            robot,
+            &sas.robot,
             &self.segment,
             &self.detection,
-            config,
+            &sas.config,
             candidate.gamma,
             candidate.theta_scale,
             candidate.distance_scale,
