@@ -142,3 +142,10 @@ fn non_finite_samples_are_reported_not_panicked() {
     assert_eq!(out.q, held);
     assert!(sas.reset(&Joints::repeat(f64::NAN)).is_err());
 }
+
+#[test]
+fn the_search_object_stays_within_32_kib() {
+    // docs/sas.md tells controllers how much memory a deferred look-ahead takes.
+    let size = std::mem::size_of::<wristpass::sas::LookaheadSearch>();
+    assert!(size <= 32 * 1024, "LookaheadSearch is {size} bytes");
+}
