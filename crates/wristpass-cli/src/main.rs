@@ -90,7 +90,18 @@ fn dispatch(cli: &Cli) -> Result<(), CliError> {
     }
 }
 
+/// Rust ignores SIGPIPE, so printing into a closed pipe (`wristpass robots | head -1`) would panic. Unix
+/// tools end quietly there instead: restore the default disposition.
+fn restore_default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called first in `main`, before any other thread exists; SIG_DFL is a valid disposition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    restore_default_sigpipe();
     let cli = Cli::parse();
     match dispatch(&cli) {
         Ok(()) => ExitCode::SUCCESS,

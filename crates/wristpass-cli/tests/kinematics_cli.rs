@@ -193,3 +193,25 @@ fn bad_arguments_exit_2_with_one_line_naming_them() {
     assert_eq!(wristpass(["fk", "--joints", FIG10_Q]).status.code(), Some(2));
     assert_eq!(wristpass(["no-such-command"]).status.code(), Some(2));
 }
+
+/// `wristpass robots | head -1`: the reader goes away; the tool must end quietly, not panic.
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    use std::io::Read;
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_wristpass"))
+        .args(["robots"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run wristpass");
+    // Close the read end before the tool writes (it still has to start up).
+    drop(child.stdout.take());
+    let mut err = String::new();
+    child.stderr.take().expect("stderr").read_to_string(&mut err).expect("read stderr");
+    let status = child.wait().expect("wait");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(status.success() || status.signal() == Some(13), "{status:?}: {err}");
+}
