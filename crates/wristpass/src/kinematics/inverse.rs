@@ -255,7 +255,7 @@ impl Robot {
         // The ε_w = −1 candidate is the exact mirror (q4 ± π, −q5, q6 ± π) of the ε_w = +1 candidate visited
         // just before it (same arm, same FK): it reuses that verification.
         let mut last = (f64::INFINITY, false);
-        self.candidates(position, rotation, 0.0, 0.0, |q, b, target, robot| {
+        let best = self.candidates(position, rotation, |q, b, target, robot| {
             if b.wrist > 0 {
                 let (pe, re) = robot.verify(&q, target);
                 last = (pe, pe <= IK_VERIFY_POSITION_M && re <= IK_VERIFY_ORIENTATION_RAD);
@@ -264,25 +264,17 @@ impl Robot {
                 out.push(q, b);
             }
             last.0
-        })?
-        .map_or(Ok(()), |best| {
-            if out.is_empty() {
-                Err(IkError::VerificationFailed { position_error: best })
-            } else {
-                Ok(())
-            }
-        })
+        })?;
+        if out.is_empty() {
+            Err(IkError::VerificationFailed { position_error: best })
+        } else {
+            Ok(())
+        }
     }
 
-    /// Runs `visit` on every candidate; returns the smallest value `visit` returned.
-    fn candidates<F>(
-        &self,
-        position: &Vector3<f64>,
-        rotation: &Matrix3<f64>,
-        q1_hint: f64,
-        q4_hint: f64,
-        mut visit: F,
-    ) -> Result<Option<f64>, IkError>
+    /// Runs `visit` on every candidate; returns the smallest value `visit` returned. Without previous
+    /// joints, a degenerate q1 (wrist centre on the shoulder axis) or q4 (q5 = 0) is given the value 0.
+    fn candidates<F>(&self, position: &Vector3<f64>, rotation: &Matrix3<f64>, mut visit: F) -> Result<f64, IkError>
     where
         F: FnMut(Joints, Branch, &ArmTarget, &Robot) -> f64,
     {
@@ -292,11 +284,11 @@ impl Robot {
         let target = self.arm_target(position, rotation);
         let wrist = target.flange - target.r06.column(2) * self.p.l5;
         let mut arms = [ArmSolution { q: [0.0; 3], s1: 0.0, c1: 1.0, shoulder: 1, elbow: 1 }; 4];
-        let n_arm = self.arm_solutions(&wrist, q1_hint, &mut arms)?;
+        let n_arm = self.arm_solutions(&wrist, 0.0, &mut arms)?;
         let mut best = f64::INFINITY;
         let mut wr = [(Joints::zeros(), Branch::default()); 2];
         for arm in &arms[..n_arm] {
-            let n_wr = Self::wrist_solutions(arm, &target.r06, q4_hint, &mut wr);
+            let n_wr = Self::wrist_solutions(arm, &target.r06, 0.0, &mut wr);
             for (q, b) in &wr[..n_wr] {
                 let v = visit(*q, *b, &target, self);
                 if v < best {
@@ -304,7 +296,7 @@ impl Robot {
                 }
             }
         }
-        Ok(Some(best))
+        Ok(best)
     }
 
     /// The IK solution nearest to the previous joints `near` (continuity solver, spec §2.3 step 8).
