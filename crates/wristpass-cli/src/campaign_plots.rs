@@ -3,6 +3,8 @@
 
 use std::path::Path;
 
+use plotters::style::RGBColor;
+
 use wristpass::sas::{ActivationLaw, ThetaLaw};
 use wristpass_campaign::run::Record;
 use wristpass_campaign::tables::{paper, Cell};
@@ -138,6 +140,23 @@ fn curve(xmax: f64, f: impl Fn(f64) -> f64) -> Vec<(f64, f64)> {
     (0..=200).map(|i| xmax * f64::from(i) / 200.0).map(|x| (x, f(x))).collect()
 }
 
+/// One Fig. 7 panel: θ̄ per line, our fitted line and the paper's, for equation `eq`.
+fn theta_panel(caption: String, cloud: &Cloud, color: RGBColor, eq: u8, xmax: f64) -> Panel<'_> {
+    let (points, fitted, paper) = cloud;
+    Panel {
+        caption: Some(caption),
+        x_label: "|dq5/ds| at s* (rad/m)".into(),
+        y_label: "theta_bar (rad)".into(),
+        series: vec![
+            Series { label: Some("theta_bar per line".into()), points, color, style: Style::Points(2) },
+            Series { label: Some(format!("fitted ({eq})")), points: fitted, color: PALETTE[1], style: Style::Line(2) },
+            Series { label: Some(format!("paper ({eq})")), points: paper, color: PALETTE[7], style: Style::Dashed(2) },
+        ],
+        x_range: Some((0.0, xmax)),
+        ..Panel::default()
+    }
+}
+
 /// Fig. 7: θ̄ vs |q5′(s*)| at the reference speed (top) and at the low speed (bottom), with the fitted and
 /// the paper's lines (eqs. 23–24).
 ///
@@ -152,57 +171,34 @@ pub fn fig7_png(path: &Path, r: &TuneResult, low_speed: f64, cap: f64) -> Result
     let xmax = high.iter().chain(&low).map(|p| p.0).fold(2.0, f64::max);
     let ours = r.theta_law;
     let theirs = ThetaLaw::default();
-    let panel = |points: &[(f64, f64)], speed: f64| -> Cloud {
+    let cloud = |points: &[(f64, f64)], speed: f64| -> Cloud {
         (
             points.to_vec(),
             curve(xmax, |x| ours.theta(x, speed).min(cap)),
             curve(xmax, |x| theirs.theta(x, speed).min(cap)),
         )
     };
-    let (p1, f1, t1) = panel(&high, v_ref);
-    let (p2, f2, t2) = panel(&low, low_speed);
+    let high_cloud = cloud(&high, v_ref);
+    let low_cloud = cloud(&low, low_speed);
     let below = |i: usize| r.theta_below.get(i).map_or((0.0, 0.0), |b| (b.fitted_percent, b.paper_percent));
     let (b1, b2) = (below(0), below(1));
-    let top = Panel {
-        caption: Some(format!(
+    let top = theta_panel(
+        format!(
             "{v_ref} m/s, gamma = {:.3} rad: {:.1} % below fitted, {:.1} % below paper (paper: 91.0 %)",
             r.gamma, b1.0, b1.1
-        )),
-        x_label: "|dq5/ds| at s* (rad/m)".into(),
-        y_label: "theta_bar (rad)".into(),
-        series: vec![
-            Series {
-                label: Some("theta_bar per line".into()),
-                points: &p1,
-                color: PALETTE[0],
-                style: Style::Points(2),
-            },
-            Series { label: Some("fitted (23)".into()), points: &f1, color: PALETTE[1], style: Style::Line(2) },
-            Series { label: Some("paper (23)".into()), points: &t1, color: PALETTE[7], style: Style::Dashed(2) },
-        ],
-        x_range: Some((0.0, xmax)),
-        ..Panel::default()
-    };
-    let bottom = Panel {
-        caption: Some(format!(
-            "{low_speed} m/s: {:.1} % below fitted (24), {:.1} % below paper (paper: 96.8 %)",
-            b2.0, b2.1
-        )),
-        x_label: "|dq5/ds| at s* (rad/m)".into(),
-        y_label: "theta_bar (rad)".into(),
-        series: vec![
-            Series {
-                label: Some("theta_bar per line".into()),
-                points: &p2,
-                color: PALETTE[2],
-                style: Style::Points(2),
-            },
-            Series { label: Some("fitted (24)".into()), points: &f2, color: PALETTE[1], style: Style::Line(2) },
-            Series { label: Some("paper (24)".into()), points: &t2, color: PALETTE[7], style: Style::Dashed(2) },
-        ],
-        x_range: Some((0.0, xmax)),
-        ..Panel::default()
-    };
+        ),
+        &high_cloud,
+        PALETTE[0],
+        23,
+        xmax,
+    );
+    let bottom = theta_panel(
+        format!("{low_speed} m/s: {:.1} % below fitted (24), {:.1} % below paper (paper: 96.8 %)", b2.0, b2.1),
+        &low_cloud,
+        PALETTE[2],
+        24,
+        xmax,
+    );
     panels_png(path, &format!("Fig. 7 ({}): static constant-theta tuning", r.robot), (1100, 1300), &[top, bottom])
 }
 
