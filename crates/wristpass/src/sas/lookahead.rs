@@ -567,10 +567,10 @@ impl LookaheadSearch {
         if self.outcome.is_some() {
             return self.outcome;
         }
-        let Some(samples) = self.samples.as_ref() else {
+        // Taken out for the call (the loop below borrows `self` mutably), put back at its end.
+        let Some(samples) = self.samples.take() else {
             return self.finish();
         };
-        let samples = samples.clone();
         let mut slice = max_samples;
         let budget_before = self.budget;
         self.report.cycles += 1;
@@ -602,6 +602,7 @@ impl LookaheadSearch {
                 }
             }
         }
+        self.samples = Some(samples);
         self.report.samples_simulated += budget_before - self.budget;
         if self.phase == Phase::Done && !self.running {
             return self.finish();
