@@ -1,1 +1,0 @@
-//! PLACEHOLDER (shadow copy only).
