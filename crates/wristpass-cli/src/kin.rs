@@ -342,6 +342,9 @@ fn ik_error(error: IkError, args: &IkArgs) -> CliError {
         IkError::Unreachable { .. } => {
             CliError::input(format!("--position: `{}` is out of reach of {}: {error}", args.position, args.robot))
         }
+        IkError::HintOutOfRange { .. } => {
+            CliError::input(format!("--near: `{}`: {error}", args.near.as_deref().unwrap_or("")))
+        }
         _ => CliError::input(format!(
             "--position/--quaternion: no inverse kinematics for `{}` / `{}`: {error}",
             args.position, args.quaternion

@@ -215,3 +215,20 @@ fn a_closed_pipe_ends_the_output_quietly() {
     assert!(!err.contains("panicked"), "{err}");
     assert!(status.success() || status.signal() == Some(13), "{status:?}: {err}");
 }
+
+/// Issue #11: a huge `--near` used to exit 0 with a solution 7.4 mm off (0.19 m with 1e17), and blamed
+/// `--position/--quaternion` at 1e9. Now it is an input error naming `--near` and the joint.
+#[test]
+fn huge_near_hint_is_an_input_error_naming_near() {
+    let pose = ["--robot", "comau-smart-six", "--position", "1.18,-0.29,-0.0155", "--quaternion"];
+    let quat = "0,0.9238795325112867,0,0.3826834323650897";
+    for (near, joint) in
+        [("0,-0.785,0,0,1e15,0", "joint 5"), ("0,-0.785,0,0,1e17,0", "joint 5"), ("1e9,0,0,0,0,0", "joint 1")]
+    {
+        let o = wristpass(["ik"].into_iter().chain(pose).chain([quat, "--near", near, "--json"]));
+        assert_input_error(&o, &["--near", joint]);
+    }
+    // A sane hint on the same pose still solves it, and the solution reproduces the pose.
+    let o = wristpass(["ik"].into_iter().chain(pose).chain([quat, "--near", "0,-0.785,0,0,0.1,0", "--json"]));
+    assert!(o.status.success(), "{}", common::stderr(&o));
+}

@@ -25,6 +25,19 @@ pub const UNIT_QUATERNION_NORM: f64 = 1e-6;
 /// Validation: a rotation matrix given by a user must satisfy ‖RᵀR − I‖ ≤ this.
 pub const ORTHONORMAL: f64 = 1e-6;
 
+/// IK: the requested rotation R must satisfy ‖RᵀR − I‖_F ≤ this, or the IK refuses it
+/// ([`crate::kinematics::IkError::NotARotation`]). The solution's rotation is the orthonormal one nearest
+/// to the atan2 results, so a non-orthonormal R would move the TCP by about (L5 + tool length)·‖RᵀR − I‖:
+/// at 1e-10 that stays far below [`POSITION_KEPT_M`]. Rotations built from unit quaternions or products
+/// of rotations are orthonormal to about 1e-15.
+pub const IK_ROTATION_ORTHONORMAL: f64 = 1e-10;
+
+/// IK: the largest |previous joint| (rad) accepted as a continuity hint. The solution is unwrapped by
+/// multiples of 2π to the hint, so its rounding grows with the hint's magnitude (1e3 rad: about 1e-13 rad);
+/// larger hints are refused ([`crate::kinematics::IkError::HintOutOfRange`]). 1e3 rad is about 160 turns,
+/// far beyond any real joint's range.
+pub const IK_HINT_MAX_RAD: f64 = 1e3;
+
 /// Strict feasibility checker (evaluation protocol §5.4): a joint rate or acceleration is within its bound
 /// when `|value| ≤ bound · (1 + STRICT_BOUND_RATIO)`; this is floating-point noise only.
 pub const STRICT_BOUND_RATIO: f64 = 1e-9;

@@ -263,3 +263,40 @@ fn comau_convention_matches_the_spec() {
     let floor = presets::comau_smart_six_on_floor();
     assert_relative_eq!(floor.wrist_center(&q).z, 0.590 + 0.130 + 0.450, epsilon = 1e-12);
 }
+
+/// Issue #11: a non-orthonormal rotation used to give `Ok` with the TCP 0.095 m off (`Matrix3::zeros()`).
+#[test]
+fn non_orthonormal_rotation_is_refused_by_every_ik() {
+    use nalgebra::Matrix3;
+    let robot = presets::comau_smart_six();
+    let q = Joints::new(0.1, -0.8, 0.2, 0.3, 0.6, -0.4);
+    let (p, r) = robot.forward_matrix(&q);
+    let r = *r.matrix();
+    let mut sols = IkSolutions::new();
+    for bad in [Matrix3::zeros(), r * 1.001, r + Matrix3::from_element(1e-6), Matrix3::identity() * 2.0] {
+        assert!(matches!(robot.inverse_near_matrix(&p, &bad, &q), Err(IkError::NotARotation { .. })), "{bad}");
+        assert!(matches!(robot.inverse_matrix(&p, &bad, &mut sols), Err(IkError::NotARotation { .. })), "{bad}");
+    }
+    // Rounding-level errors (a quaternion's matrix) are accepted.
+    let q_rot = UnitQuaternion::from_matrix(&r);
+    assert!(robot.inverse_near_matrix(&p, q_rot.to_rotation_matrix().matrix(), &q).is_ok());
+}
+
+/// Issue #11: `--near 0,-0.785,0,0,1e15,0` used to give a solution 7.4 mm off; huge hints are refused, naming
+/// the joint, and hints within the bound still give an exact solution.
+#[test]
+fn huge_continuity_hints_are_refused_and_bounded_ones_stay_exact() {
+    let robot = presets::comau_smart_six();
+    let q = Joints::new(0.0, -0.785, 0.0, 0.0, 0.3, 0.0);
+    let pose = robot.forward(&q);
+    for (joint, value) in [(5usize, 1e15), (1, -1e9), (6, 1e17), (4, wristpass::tolerances::IK_HINT_MAX_RAD * 1.01)] {
+        let mut near = q;
+        near[joint - 1] = value;
+        assert_eq!(robot.inverse_near(&pose, &near), Err(IkError::HintOutOfRange { joint, value }));
+    }
+    let mut near = q;
+    near[4] = wristpass::tolerances::IK_HINT_MAX_RAD;
+    let sol = robot.inverse_near(&pose, &near).unwrap();
+    let (pe, re) = pose_error(&robot.forward(&sol), &pose);
+    assert!(pe < 1e-9 && re < 1e-9, "{pe} {re}");
+}

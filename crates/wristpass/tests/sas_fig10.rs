@@ -118,3 +118,39 @@ fn exact_crossing_is_feasible_with_the_sas() {
     let with = run(Vector3::new(0.0, 1.0, 0.0), Vector3::zeros(), SasMode::Paper);
     check_sas_run(&with);
 }
+
+/// Issue #11: a sample whose R is not orthonormal used to give `Nominal` with the tool out of place. Now the
+/// step refuses it with a typed status and holds the previous joints, idle or during a transient.
+#[test]
+fn non_orthonormal_sample_is_a_typed_failure_never_nominal() {
+    use nalgebra::{Matrix3, Rotation3};
+    let robot = presets::comau_smart_six();
+    let (segment, q_sing) = fig10_segment(Vector3::y(), Vector3::zeros());
+    let mut sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default()).unwrap();
+    let (p0, r0) = segment.pose_at_s(0.0);
+    sas.reset(&robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap()).unwrap();
+    let plan = sas.begin_segment(&segment).unwrap().plan.unwrap();
+    let mut program = Program::<1>::new(0.002).unwrap();
+    program.push(segment).unwrap();
+    let (mut sample, mut out) = (Sample::default(), SasOutput::default());
+    let mut sampler = program.sampler();
+    let (mut idle_checked, mut active_checked) = (false, false);
+    while sampler.next_sample(&mut sample) {
+        let inside = plan.contains(sample.s);
+        if (!inside && !idle_checked) || (inside && !active_checked) {
+            let held = *sas.joints();
+            let mut bad = sample;
+            bad.rotation = Rotation3::from_matrix_unchecked(Matrix3::zeros());
+            let status = sas.step(&bad, &mut out);
+            assert!(
+                matches!(status, SasStatus::IkFailed(wristpass::kinematics::IkError::NotARotation { .. })),
+                "{status:?}"
+            );
+            assert_eq!(out.q, held);
+            idle_checked |= !inside;
+            active_checked |= inside;
+        }
+        let _ = sas.step(&sample, &mut out);
+    }
+    assert!(idle_checked && active_checked);
+}

@@ -80,6 +80,19 @@ impl std::error::Error for RobotError {}
 pub enum IkError {
     /// The requested pose contains NaN or infinite values.
     NonFinitePose,
+    /// The requested rotation matrix is not orthonormal: ‖RᵀR − I‖_F exceeds
+    /// [`crate::tolerances::IK_ROTATION_ORTHONORMAL`].
+    NotARotation {
+        /// ‖RᵀR − I‖_F (dimensionless).
+        error: f64,
+    },
+    /// A continuity hint (previous joints) is beyond [`crate::tolerances::IK_HINT_MAX_RAD`] in magnitude.
+    HintOutOfRange {
+        /// Joint number, 1..=6.
+        joint: usize,
+        /// The hint given (rad).
+        value: f64,
+    },
     /// The wrist centre is out of reach of the arm: `reach_cosine` is the cosine of the elbow angle that
     /// the pose would need (|D| > 1, dimensionless), `wrist_distance` the distance from joint 2 (m).
     Unreachable {
@@ -110,6 +123,14 @@ impl fmt::Display for IkError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
             Self::NonFinitePose => write!(f, "the pose contains NaN or infinite values"),
+            Self::NotARotation { error } => {
+                write!(f, "the rotation is not orthonormal (‖RᵀR − I‖ = {error:e})")
+            }
+            Self::HintOutOfRange { joint, value } => write!(
+                f,
+                "the previous value of joint {joint} ({value:e} rad) is beyond ±{:e} rad and cannot guide the IK",
+                crate::tolerances::IK_HINT_MAX_RAD
+            ),
             Self::Unreachable { reach_cosine, wrist_distance } => write!(
                 f,
                 "pose unreachable: the wrist centre is {wrist_distance:.6} m from the shoulder, elbow cosine {reach_cosine:.6} is outside [-1, 1]"

@@ -5,8 +5,39 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Vector3};
 use super::{IkError, Joints, Robot};
 use crate::math::{abs, acos_clamped, atan2, hypot, sin_cos, unwrap_near, wrap_to_pi, PI};
 use crate::tolerances::{
-    IK_VERIFY_ORIENTATION_RAD, IK_VERIFY_POSITION_M, REACH_COSINE_SLACK, SHOULDER_AXIS_M, WRIST_SINGULAR_SIN_Q5,
+    IK_HINT_MAX_RAD, IK_ROTATION_ORTHONORMAL, IK_VERIFY_ORIENTATION_RAD, IK_VERIFY_POSITION_M, REACH_COSINE_SLACK,
+    SHOULDER_AXIS_M, WRIST_SINGULAR_SIN_Q5,
 };
+
+/// The checks every IK entry point makes on the requested pose: finite, and R orthonormal
+/// ([`IK_ROTATION_ORTHONORMAL`]). A non-orthonormal R has no exact solution: refusing it keeps "Ok" true.
+fn validate_pose(position: &Vector3<f64>, rotation: &Matrix3<f64>) -> Result<(), IkError> {
+    if !(position.iter().all(|v| v.is_finite()) && rotation.iter().all(|v| v.is_finite())) {
+        return Err(IkError::NonFinitePose);
+    }
+    // ‖RᵀR − I‖_F² from the six distinct entries of the symmetric RᵀR.
+    let c = |i: usize, j: usize| rotation.column(i).dot(&rotation.column(j));
+    let (d0, d1, d2) = (c(0, 0) - 1.0, c(1, 1) - 1.0, c(2, 2) - 1.0);
+    let (o01, o02, o12) = (c(0, 1), c(0, 2), c(1, 2));
+    let err2 = d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * (o01 * o01 + o02 * o02 + o12 * o12);
+    if !(err2 <= IK_ROTATION_ORTHONORMAL * IK_ROTATION_ORTHONORMAL) {
+        return Err(IkError::NotARotation { error: crate::math::sqrt(err2) });
+    }
+    Ok(())
+}
+
+/// A continuity hint must be finite and within ±[`IK_HINT_MAX_RAD`], where 2π unwrapping stays exact.
+fn validate_hint(near: &Joints) -> Result<(), IkError> {
+    for (i, v) in near.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(IkError::NonFinitePose);
+        }
+        if !(abs(*v) <= IK_HINT_MAX_RAD) {
+            return Err(IkError::HintOutOfRange { joint: i + 1, value: *v });
+        }
+    }
+    Ok(())
+}
 
 /// Branch flags of one IK solution (each +1 or −1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -235,7 +266,8 @@ impl Robot {
     /// axis q1 = 0; at q5 = 0 (|sin q5| ≤ [`WRIST_SINGULAR_SIN_Q5`]) q4 = 0 and q6 carries q4 + q6.
     ///
     /// # Errors
-    /// [`IkError::NonFinitePose`], [`IkError::Unreachable`], or [`IkError::VerificationFailed`].
+    /// [`IkError::NonFinitePose`], [`IkError::NotARotation`], [`IkError::Unreachable`], or
+    /// [`IkError::VerificationFailed`].
     pub fn inverse(&self, pose: &Isometry3<f64>, out: &mut IkSolutions) -> Result<(), IkError> {
         let r = pose.rotation.to_rotation_matrix();
         self.inverse_matrix(&pose.translation.vector, r.matrix(), out)
@@ -278,9 +310,7 @@ impl Robot {
     where
         F: FnMut(Joints, Branch, &ArmTarget, &Robot) -> f64,
     {
-        if !(position.iter().all(|v| v.is_finite()) && rotation.iter().all(|v| v.is_finite())) {
-            return Err(IkError::NonFinitePose);
-        }
+        validate_pose(position, rotation)?;
         let target = self.arm_target(position, rotation);
         let wrist = target.flange - target.r06.column(2) * self.p.l5;
         let mut arms = [ArmSolution { q: [0.0; 3], s1: 0.0, c1: 1.0, shoulder: 1, elbow: 1 }; 4];
@@ -306,8 +336,8 @@ impl Robot {
     /// On the shoulder axis q1 keeps its previous value. Joint limits are not applied.
     ///
     /// # Errors
-    /// [`IkError::NonFinitePose`] (also for non-finite `near`), [`IkError::Unreachable`], or
-    /// [`IkError::VerificationFailed`].
+    /// [`IkError::NonFinitePose`] (also for non-finite `near`), [`IkError::NotARotation`],
+    /// [`IkError::HintOutOfRange`], [`IkError::Unreachable`], or [`IkError::VerificationFailed`].
     pub fn inverse_near(&self, pose: &Isometry3<f64>, near: &Joints) -> Result<Joints, IkError> {
         let r = pose.rotation.to_rotation_matrix();
         self.inverse_near_matrix(&pose.translation.vector, r.matrix(), near)
@@ -325,12 +355,8 @@ impl Robot {
         rotation: &Matrix3<f64>,
         near: &Joints,
     ) -> Result<Joints, IkError> {
-        if !near.iter().all(|v| v.is_finite()) {
-            return Err(IkError::NonFinitePose);
-        }
-        if !(position.iter().all(|v| v.is_finite()) && rotation.iter().all(|v| v.is_finite())) {
-            return Err(IkError::NonFinitePose);
-        }
+        validate_hint(near)?;
+        validate_pose(position, rotation)?;
         let target = self.arm_target(position, rotation);
         let wrist = target.flange - target.r06.column(2) * self.p.l5;
         let mut arms = [ArmSolution { q: [0.0; 3], s1: 0.0, c1: 1.0, shoulder: 1, elbow: 1 }; 4];
