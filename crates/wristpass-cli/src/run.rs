@@ -11,11 +11,10 @@ use serde::Serialize;
 use wristpass::kinematics::IkError;
 use wristpass::math::rotation_angle_between;
 use wristpass::sas::{
-    LookaheadConfig, LookaheadSearch, Manageability, Prediction, Sas, SasError, SasOutput, SasStatus, StrictChecker,
-    Unmanageable, Violation,
+    Manageability, Prediction, SasError, SasMode, SasOutput, SasStatus, StrictChecker, Unmanageable, Violation,
 };
 use wristpass::tolerances::POSITION_KEPT_M;
-use wristpass::trajectory::Sample;
+use wristpass::{Controller, ControllerConfig, ControllerError, ControllerOutput, InitialState, Mode, Status};
 
 use crate::error::{CliError, EXIT_FAILURE};
 use crate::plots::{panels_png, Panel, Series, Style, PALETTE};
@@ -47,12 +46,13 @@ pub struct Record {
 /// One segment's planning result.
 #[derive(Clone, Copy, Debug)]
 pub struct Planned {
-    /// What `begin_segment` predicted.
+    /// The controller's prediction for the segment, as it stood at the end of the run.
     pub prediction: Prediction,
-    /// Time spent in `begin_segment` (ns); with a spread look-ahead, `begin_segment_deferred` and the
-    /// planning cycle's slice.
+    /// Time of the controller call that started the segment (ns): `Controller::new` for the first segment,
+    /// else the `update` of its first sample (planning, the look-ahead's shares and that sample's step).
     pub planning_ns: u128,
-    /// Spread look-ahead: the longest slice after a step (ns; 0 when the look-ahead ran at once).
+    /// Spread look-ahead: the longest `update` while the segment's search was under way (ns; the step plus
+    /// the slice; 0 when the look-ahead ran at once).
     pub slice_max_ns: u128,
 }
 
@@ -65,9 +65,10 @@ pub struct RunResult {
     pub planned: Vec<Planned>,
     /// The strict checker after the last sample.
     pub checker: StrictChecker,
-    /// Mean time of `Sas::step` (ns).
+    /// Mean time of the `Controller::update` calls that started no segment (ns): the step, plus the
+    /// look-ahead's slice when it is spread.
     pub step_ns_mean: f64,
-    /// Longest `Sas::step` (ns).
+    /// Longest of those calls (ns).
     pub step_ns_max: u128,
     /// First sample whose joints are outside the robot's position limits: (k, joint 1..=6, value rad).
     pub first_limit_violation: Option<(usize, usize, f64)>,
@@ -165,104 +166,111 @@ fn segment_error(spec: &RunSpec, index: usize, e: SasError) -> CliError {
     }
 }
 
-/// Runs the SAS over the whole program of `spec`. With `spread = Some(n)` each segment's look-ahead is
-/// spread over the control cycles (`Sas::begin_segment_deferred`), at most `n` simulated samples per
-/// cycle, the first slice in the planning cycle; a search still running when the next segment starts is
-/// dropped (its prediction stays "not checked").
+/// The controller settings of `spec`: its SAS settings and mode, the look-ahead spread at most `spread`
+/// simulated samples per cycle (`None`: all at planning).
+pub fn controller_config(spec: &RunSpec, spread: Option<usize>) -> ControllerConfig {
+    let mode = if spec.config.mode == SasMode::Bypass {
+        Mode::Bypass
+    } else if spec.predictive {
+        Mode::Predictive
+    } else {
+        Mode::Paper
+    };
+    ControllerConfig { samples_per_cycle: spread, sas: spec.config, ..ControllerConfig::new(mode) }
+}
+
+/// Runs the SAS over the whole program of `spec` through the [`Controller`], one `update` per sample. With
+/// `spread = Some(n)` each segment's look-ahead is spread over the control cycles, at most `n` simulated
+/// samples per cycle; a search still running when the next segment starts is dropped (its prediction stays
+/// "not checked").
 ///
 /// # Errors
 /// An input error naming the segment when a segment's nominal path leaves the workspace; a failure for
 /// an invalid SAS configuration (validated earlier, so unexpected).
 pub fn simulate(spec: &RunSpec, spread: Option<usize>) -> Result<RunResult, CliError> {
-    let config_error = |e: SasError| CliError::input(format!("{}: `sas`: {e}", spec.source.name));
-    let mut sas = Sas::new(spec.robot, spec.bounds, spec.config).map_err(config_error)?;
-    if spec.predictive {
-        sas = sas.with_lookahead(LookaheadConfig::predictive()).map_err(config_error)?;
-    }
-    sas.reset(&spec.initial).map_err(config_error)?;
-    let program = &spec.program;
-    let count = program.sample_count();
+    let start = Instant::now();
+    let built = Controller::new(
+        spec.robot,
+        spec.bounds,
+        controller_config(spec, spread),
+        (*spec.program).clone(),
+        InitialState::Joints(spec.initial),
+    );
+    let mut controller = Box::new(built.map_err(|e| controller_error(spec, e))?);
+    let first_planning_ns = start.elapsed().as_nanos();
+    let count = spec.program.sample_count();
     let mut records = Vec::with_capacity(count);
-    let mut planned: Vec<Planned> = Vec::with_capacity(spec.segments.len());
-    let mut checker = StrictChecker::new(spec.bounds, program.sample_time());
-    let (mut sample, mut out) = (Sample::default(), SasOutput::default());
-    let (mut step_ns_total, mut step_ns_max) = (0u128, 0u128);
+    let mut planning_ns = vec![0u128; spec.program.segments().len()];
+    planning_ns[0] = first_planning_ns;
+    let mut slice_max_ns = vec![0u128; planning_ns.len()];
+    let mut checker = StrictChecker::new(spec.bounds, spec.program.sample_time());
+    let mut out = ControllerOutput::default();
+    let (mut cycle_ns_total, mut cycle_ns_max, mut cycles) = (0u128, 0u128, 0usize);
     let mut first_limit_violation = None;
-    // The spread look-ahead under way: (segment index, search).
-    let mut search: Option<(usize, LookaheadSearch)> = None;
-    for k in 0..count {
-        if !program.sample(k, &mut sample) {
-            break;
-        }
-        // Plan every segment up to this sample's (a segment shorter than a sample period is planned and
-        // skipped).
-        while planned.len() <= sample.segment_index {
-            let index = planned.len();
-            let Some(segment) = program.segments().get(index) else { break };
-            // The first sample of this segment lies `offset` after its start on the program's grid.
-            let seg_start = program.segment_start_time(index).unwrap_or(0.0);
-            let ts = program.sample_time();
-            let offset = ((seg_start / ts).ceil() * ts - seg_start).clamp(0.0, ts * (1.0 - 1e-12));
-            let offset = if offset < 1e-9 * ts { 0.0 } else { offset };
-            let start = Instant::now();
-            let prediction = match spread {
-                None => sas.begin_segment_at(segment, offset).map_err(|e| segment_error(spec, index, e))?,
-                Some(per_cycle) => {
-                    let (mut prediction, mut deferred) =
-                        sas.begin_segment_deferred(segment, offset).map_err(|e| segment_error(spec, index, e))?;
-                    if let Some(m) = deferred.advance(&mut sas, per_cycle) {
-                        prediction.manageable = m;
-                        prediction.plan = sas.current_plans()[0];
-                        search = None;
-                    } else {
-                        search = Some((index, deferred.clone()));
-                    }
-                    prediction.lookahead = *deferred.report();
-                    prediction
-                }
-            };
-            planned.push(Planned { prediction, planning_ns: start.elapsed().as_nanos(), slice_max_ns: 0 });
-        }
+    loop {
+        // The segment whose spread look-ahead runs in this cycle, if any.
+        let searching = controller.lookahead_segment();
         let start = Instant::now();
-        let status = sas.step(&sample, &mut out);
+        let result = controller.update(&mut out);
         let ns = start.elapsed().as_nanos();
-        step_ns_total += ns;
-        step_ns_max = step_ns_max.max(ns);
-        if let (Some((index, deferred)), Some(per_cycle)) = (search.as_mut(), spread) {
-            let start = Instant::now();
-            let verdict = deferred.advance(&mut sas, per_cycle);
-            let ns = start.elapsed().as_nanos();
-            if let Some(p) = planned.get_mut(*index) {
-                p.slice_max_ns = p.slice_max_ns.max(ns);
-                p.prediction.lookahead = *deferred.report();
-                if let Some(m) = verdict {
-                    p.prediction.manageable = m;
-                    p.prediction.plan = sas.current_plans()[0];
-                }
+        let status = match result {
+            Ok(Status::Finished) => break,
+            Ok(Status::Nominal) => SasStatus::Nominal,
+            Ok(Status::Active) => SasStatus::Active,
+            Ok(Status::BoundsInfeasible) => SasStatus::BoundsInfeasible,
+            Err(ControllerError::IkFailed { error, .. }) => SasStatus::IkFailed(error),
+            Err(ControllerError::InvalidSample { .. }) => SasStatus::InvalidSample,
+            Err(e) => return Err(controller_error(spec, e)),
+        };
+        if out.started_segment {
+            if let Some(p) = planning_ns.get_mut(out.sample.segment_index) {
+                *p = ns;
             }
-            if verdict.is_some() {
-                search = None;
+        } else {
+            cycle_ns_total += ns;
+            cycle_ns_max = cycle_ns_max.max(ns);
+            cycles += 1;
+            if let Some(slice) = searching.and_then(|i| slice_max_ns.get_mut(i)) {
+                *slice = (*slice).max(ns);
             }
         }
-        checker.push(&out.q);
-        let (p, r) = spec.robot.forward_matrix(&out.q);
+        let sample = &out.sample;
+        let q = out.command.q;
+        checker.push(&q);
+        let (p, r) = spec.robot.forward_matrix(&q);
         if first_limit_violation.is_none() {
-            if let Err(IkError::OutOfLimits { joint, value, .. }) = spec.robot.limits().check(&out.q) {
-                first_limit_violation = Some((k, joint, value));
+            if let Err(IkError::OutOfLimits { joint, value, .. }) = spec.robot.limits().check(&q) {
+                first_limit_violation = Some((out.k, joint, value));
             }
         }
         records.push(Record {
             t: sample.t,
             segment: sample.segment_index,
             s: sample.s,
-            out,
+            out: out.command,
             deviation: rotation_angle_between(&sample.rotation, &r),
             position_error: (p - sample.position).norm(),
             status,
         });
     }
-    let step_ns_mean = if records.is_empty() { 0.0 } else { step_ns_total as f64 / records.len() as f64 };
-    Ok(RunResult { records, planned, checker, step_ns_mean, step_ns_max, first_limit_violation })
+    let planned = (0..planning_ns.len())
+        .filter_map(|i| {
+            controller.prediction(i).map(|prediction| Planned {
+                prediction: *prediction,
+                planning_ns: planning_ns[i],
+                slice_max_ns: slice_max_ns[i],
+            })
+        })
+        .collect();
+    let step_ns_mean = if cycles == 0 { 0.0 } else { cycle_ns_total as f64 / cycles as f64 };
+    Ok(RunResult { records, planned, checker, step_ns_mean, step_ns_max: cycle_ns_max, first_limit_violation })
+}
+
+fn controller_error(spec: &RunSpec, e: ControllerError) -> CliError {
+    match e {
+        ControllerError::Segment { index, error } => segment_error(spec, index, error),
+        other => CliError::input(format!("{}: `sas`: {other}", spec.source.name)),
+    }
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -431,9 +439,9 @@ struct SummaryJson {
     first_ik_failure: Option<String>,
     joint_limits_respected: bool,
     first_joint_limit_violation: Option<LimitViolationJson>,
-    /// Time of one `Sas::step` call (ns), informative only (not a benchmark).
+    /// Time of one `Controller::update` that started no segment (ns), informative only (not a benchmark).
     step_time_ns: StepTimeJson,
-    /// Time of all `Sas::begin_segment` calls (ns).
+    /// Time of all the controller calls that started a segment (ns).
     planning_time_ns: u128,
     joint_velocity_bound: [f64; 6],
     joint_acceleration_bound: [f64; 6],

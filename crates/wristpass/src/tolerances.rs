@@ -34,3 +34,15 @@ pub const POSITION_KEPT_M: f64 = 1e-9;
 
 /// Pseudo-inverse / near-singular guard on a 3×3 determinant (m³ for the arm, dimensionless for the wrist).
 pub const SINGULAR_DETERMINANT: f64 = 1e-12;
+
+/// Controller: a segment whose first sample lies less than this fraction of the sample time after the
+/// segment's start counts as starting on the grid (offset 0), so that rounding of the start time does not
+/// turn the look-ahead's grid sampling into an offset one (dimensionless).
+pub const GRID_OFFSET_SNAP_RELATIVE: f64 = 1e-9;
+
+/// Controller: the initial joints must put the tool on the program's start position within this (m); a
+/// larger gap would be a jump at the first sample.
+pub const INITIAL_POSE_POSITION_M: f64 = 1e-6;
+
+/// Controller: the initial joints must give the program's start orientation within this angle (rad).
+pub const INITIAL_POSE_ORIENTATION_RAD: f64 = 1e-6;

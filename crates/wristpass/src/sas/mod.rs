@@ -737,7 +737,7 @@ impl Sas {
         self.history = self.history.saturating_add(1);
     }
 
-    fn hold(&mut self, out: &mut SasOutput) {
+    pub(crate) fn hold(&mut self, out: &mut SasOutput) {
         let q = self.q_last;
         self.commit(q, out);
     }

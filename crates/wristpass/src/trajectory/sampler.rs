@@ -8,6 +8,7 @@ use super::{
     JOINT_SPEED_RELATIVE, LENGTH_AGREEMENT_RELATIVE, SAMPLE_SNAP_RELATIVE,
 };
 use crate::math;
+use crate::tolerances::GRID_OFFSET_SNAP_RELATIVE;
 
 /// One trajectory sample, base frame, SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -262,6 +263,28 @@ impl<const N: usize> Program<N> {
     /// Program time (s) at which segment `index` starts, `None` past the last segment.
     pub fn segment_start_time(&self, index: usize) -> Option<f64> {
         self.starts.get(..self.len).and_then(|starts| starts.get(index)).copied()
+    }
+
+    /// Time (s) from the start of segment `index` to its first sample on the program's grid, in `[0, Ts)`:
+    /// the look-ahead of a later segment must simulate the samples the controller will feed it. 0 when the
+    /// first sample lies within [`GRID_OFFSET_SNAP_RELATIVE`]`·Ts` of the start. `None` past the last
+    /// segment.
+    pub fn first_sample_offset(&self, index: usize) -> Option<f64> {
+        let start = self.segment_start_time(index)?;
+        let ts = self.sample_time;
+        // The first k with k·Ts ≥ start: sample k belongs to the last segment starting at or before k·Ts
+        // (`sample_at_time`); the steps correct the rounding of start / Ts.
+        let mut k = math::floor(start / ts);
+        for _ in 0..3 {
+            if k * ts < start {
+                k += 1.0;
+            }
+        }
+        if k >= 1.0 && (k - 1.0) * ts >= start {
+            k -= 1.0;
+        }
+        let offset = k * ts - start;
+        Some(if offset < GRID_OFFSET_SNAP_RELATIVE * ts { 0.0 } else { offset.min(ts * (1.0 - f64::EPSILON)) })
     }
 
     /// Number of samples (0 for an empty program); see the type documentation.

@@ -1,0 +1,338 @@
+//! The controller (`wristpass::Controller`): the same commands as the low-level protocol it replaces
+//! (reset, `begin_segment_at` / `begin_segment_deferred` with the grid offset, `step`, `advance`), its
+//! predictions, the end of the program, the validation at construction, and no allocation per cycle.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use nalgebra::Vector3;
+use wristpass::kinematics::{presets, Joints, Robot};
+use wristpass::sas::{
+    JointBounds, LookaheadConfig, LookaheadSearch, Manageability, Prediction, Sas, SasConfig, SasOutput, SasStatus,
+};
+use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
+use wristpass::{Controller, ControllerConfig, ControllerError, ControllerOutput, InitialState, Mode, Status};
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
+
+const BOUNDS: (f64, f64) = (10.0, 25.0);
+
+fn bounds() -> JointBounds {
+    JointBounds::symmetric(BOUNDS.0, BOUNDS.1)
+}
+
+fn q_sing() -> Joints {
+    Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0)
+}
+
+/// Two segments at `speed`: a line through the wrist singularity (offset `offset` m above it), then a
+/// line at right angles. 0.29 m at 0.4 m/s is 362.5 periods: the second segment starts between samples.
+fn two_segments(speed: f64, offset: f64) -> (Robot, Program<2>) {
+    let robot = presets::comau_smart_six();
+    let (centre, rotation) = robot.forward_matrix(&q_sing());
+    let centre = centre + Vector3::new(0.0, 0.0, offset);
+    let d = Vector3::new(0.0, 1.0, 0.0);
+    let (a, b) = (centre - d * 0.29, centre);
+    let c = b + Vector3::new(-0.1, 0.0, 0.0);
+    let first =
+        Segment::new(Path::Line(Line::new(a, b).unwrap()), Orientation::constant(rotation), law(0.29, speed)).unwrap();
+    let second =
+        Segment::new(Path::Line(Line::new(b, c).unwrap()), Orientation::constant(rotation), law(0.1, speed)).unwrap();
+    let mut program = Program::<2>::new(0.002).unwrap();
+    program.push(first).unwrap();
+    program.push(second).unwrap();
+    (robot, program)
+}
+
+fn law(length: f64, speed: f64) -> TimeLaw {
+    TimeLaw::constant_speed(length, speed).unwrap()
+}
+
+fn start_joints(robot: &Robot, program: &Program<2>) -> Joints {
+    let mut s = Sample::default();
+    assert!(program.sample(0, &mut s));
+    robot.inverse_near_matrix(&s.position, s.rotation.matrix(), &q_sing()).unwrap()
+}
+
+fn config(mode: Mode, samples_per_cycle: Option<usize>) -> ControllerConfig {
+    ControllerConfig { samples_per_cycle, ..ControllerConfig::new(mode) }
+}
+
+/// The protocol every front end wrote by hand before the controller, kept here as the reference: plan each
+/// segment at its first sample with the offset of the old CLI (`ceil(start / T)·T − start`, snapped to 0
+/// below 1e-9·T), step, and advance a spread search after each step.
+fn reference_run(
+    robot: Robot,
+    program: &Program<2>,
+    mode: Mode,
+    spread: Option<usize>,
+) -> (Vec<(SasStatus, SasOutput)>, Vec<Prediction>) {
+    let c = config(mode, spread);
+    let mut sas =
+        Sas::new(robot, bounds(), c.effective_sas()).unwrap().with_lookahead(c.effective_lookahead()).unwrap();
+    sas.reset(&start_joints(&robot, program)).unwrap();
+    let ts = program.sample_time();
+    let mut predictions: Vec<Prediction> = Vec::new();
+    let mut search: Option<(usize, LookaheadSearch)> = None;
+    let (mut sample, mut out) = (Sample::default(), SasOutput::default());
+    let mut trace = Vec::new();
+    let mut k = 0;
+    while program.sample(k, &mut sample) {
+        k += 1;
+        while predictions.len() <= sample.segment_index {
+            let index = predictions.len();
+            let segment = program.segments()[index];
+            let start = program.segment_start_time(index).unwrap();
+            let offset = ((start / ts).ceil() * ts - start).clamp(0.0, ts * (1.0 - 1e-12));
+            let offset = if offset < 1e-9 * ts { 0.0 } else { offset };
+            let prediction = match spread {
+                None => sas.begin_segment_at(&segment, offset).unwrap(),
+                Some(n) => {
+                    let (mut prediction, mut deferred) = sas.begin_segment_deferred(&segment, offset).unwrap();
+                    search = None;
+                    match deferred.advance(&mut sas, n) {
+                        Some(m) => prediction.manageable = m,
+                        None => search = Some((index, deferred.clone())),
+                    }
+                    prediction.plan = sas.current_plans()[0];
+                    prediction.lookahead = *deferred.report();
+                    prediction
+                }
+            };
+            predictions.push(prediction);
+        }
+        let status = sas.step(&sample, &mut out);
+        trace.push((status, out));
+        if let (Some((index, deferred)), Some(n)) = (search.as_mut(), spread) {
+            let verdict = deferred.advance(&mut sas, n);
+            let p = &mut predictions[*index];
+            p.lookahead = *deferred.report();
+            p.plan = sas.current_plans()[0];
+            if let Some(m) = verdict {
+                p.manageable = m;
+                search = None;
+            }
+        }
+    }
+    (trace, predictions)
+}
+
+fn controller_run(
+    robot: Robot,
+    program: &Program<2>,
+    mode: Mode,
+    spread: Option<usize>,
+) -> (Vec<(SasStatus, SasOutput)>, Vec<Prediction>) {
+    let q0 = start_joints(&robot, program);
+    let mut controller =
+        Controller::new(robot, bounds(), config(mode, spread), program.clone(), InitialState::Joints(q0)).unwrap();
+    let mut out = ControllerOutput::default();
+    let mut trace = Vec::new();
+    loop {
+        let status = match controller.update(&mut out) {
+            Ok(Status::Finished) => break,
+            Ok(Status::Nominal) => SasStatus::Nominal,
+            Ok(Status::Active) => SasStatus::Active,
+            Ok(Status::BoundsInfeasible) => SasStatus::BoundsInfeasible,
+            Err(ControllerError::IkFailed { error, .. }) => SasStatus::IkFailed(error),
+            Err(e) => panic!("{e}"),
+        };
+        assert_eq!(out.k + 1, controller.sample_index());
+        trace.push((status, out.command));
+    }
+    let predictions = (0..2).map(|i| *controller.prediction(i).unwrap()).collect();
+    (trace, predictions)
+}
+
+#[test]
+fn the_controller_commands_what_the_low_level_protocol_commands() {
+    for (speed, offset) in [(0.4, 1e-4), (0.25, 0.0), (0.1, 2e-3)] {
+        let (robot, program) = two_segments(speed, offset);
+        assert!(program.first_sample_offset(1).unwrap() > 0.0 || speed != 0.4);
+        for (mode, spread) in [
+            (Mode::Paper, None),
+            (Mode::Predictive, None),
+            (Mode::Predictive, Some(100)),
+            (Mode::Predictive, Some(5000)),
+            (Mode::Paper, Some(50)),
+            (Mode::Bypass, None),
+        ] {
+            let (want, want_pred) = reference_run(robot, &program, mode, spread);
+            let (got, got_pred) = controller_run(robot, &program, mode, spread);
+            let case = format!("v = {speed}, offset = {offset}, {mode:?}, spread {spread:?}");
+            assert_eq!(got.len(), want.len(), "{case}");
+            for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert_eq!(g, w, "{case}: sample {k}");
+            }
+            assert_eq!(got_pred, want_pred, "{case}");
+        }
+    }
+}
+
+#[test]
+fn a_spread_lookahead_ends_with_the_verdict_of_the_blocking_one() {
+    // At 0.1 m/s the first window opens about 2 s in: 200 samples per cycle finish the search before it.
+    let (robot, program) = two_segments(0.1, 1e-4);
+    let (_, blocking) = controller_run(robot, &program, Mode::Predictive, None);
+    let (_, spread) = controller_run(robot, &program, Mode::Predictive, Some(200));
+    assert_ne!(blocking[0].manageable, Manageability::NotChecked);
+    assert_eq!(spread[0].manageable, blocking[0].manageable);
+    assert_eq!(spread[0].plan, blocking[0].plan);
+    assert!(spread[0].lookahead.cycles > 10, "{} cycles", spread[0].lookahead.cycles);
+    assert_eq!(blocking[0].lookahead.cycles, 1);
+}
+
+#[test]
+fn after_the_last_sample_the_controller_holds_the_final_joints() {
+    let (robot, program) = two_segments(0.4, 1e-4);
+    let q0 = start_joints(&robot, &program);
+    let mut c =
+        Controller::new(robot, bounds(), ControllerConfig::default(), program.clone(), InitialState::Joints(q0))
+            .unwrap();
+    let mut out = ControllerOutput::default();
+    let mut cycles = 0;
+    while c.update(&mut out).unwrap() != Status::Finished {
+        cycles += 1;
+    }
+    assert_eq!(cycles, program.sample_count());
+    assert!(c.is_finished());
+    let last = out.command.q;
+    for _ in 0..3 {
+        assert_eq!(c.update(&mut out).unwrap(), Status::Finished);
+        assert_eq!(out.command.q, last);
+        assert_eq!(out.command.qd, Joints::zeros());
+    }
+    // Two holds in a row: the second backward difference is zero too.
+    assert_eq!(out.command.qdd, Joints::zeros());
+}
+
+#[test]
+fn the_start_pose_with_a_configuration_hint_gives_the_same_run_as_its_joints() {
+    let (robot, program) = two_segments(0.4, 1e-4);
+    let q0 = start_joints(&robot, &program);
+    let run = |initial| {
+        let mut c = Controller::new(robot, bounds(), ControllerConfig::default(), program.clone(), initial).unwrap();
+        let mut out = ControllerOutput::default();
+        let mut qs = Vec::new();
+        while c.update(&mut out).unwrap() != Status::Finished {
+            qs.push(out.command.q);
+        }
+        qs
+    };
+    assert_eq!(run(InitialState::AtStartNear(q_sing())), run(InitialState::Joints(q0)));
+}
+
+#[test]
+fn bad_settings_and_initial_states_are_named_errors() {
+    let (robot, program) = two_segments(0.4, 1e-4);
+    let q0 = start_joints(&robot, &program);
+    let new = |config: ControllerConfig, program: Program<2>, initial| {
+        Controller::new(robot, bounds(), config, program, initial).map(|_| ())
+    };
+    let ok = ControllerConfig::default();
+    assert_eq!(new(ok, program.clone(), InitialState::Joints(q0)), Ok(()));
+    assert_eq!(
+        new(ok, Program::<2>::new(0.002).unwrap(), InitialState::Joints(q0)),
+        Err(ControllerError::EmptyProgram)
+    );
+    let slow = ControllerConfig { sas: SasConfig { sample_time: 0.004, ..SasConfig::default() }, ..ok };
+    assert_eq!(
+        new(slow, program.clone(), InitialState::Joints(q0)),
+        Err(ControllerError::SampleTimeMismatch { program: 0.002, sas: 0.004 })
+    );
+    let zero_share = ControllerConfig { samples_per_cycle: Some(0), ..ok };
+    let e = new(zero_share, program.clone(), InitialState::Joints(q0)).unwrap_err();
+    assert!(e.to_string().contains("samples_per_cycle"), "{e}");
+    let bad_lookahead = ControllerConfig { lookahead: LookaheadConfig { max_samples: 0, ..ok.lookahead }, ..ok };
+    let e = new(bad_lookahead, program.clone(), InitialState::Joints(q0)).unwrap_err();
+    assert!(e.to_string().contains("lookahead.max_samples"), "{e}");
+    let mut nan = q0;
+    nan[3] = f64::NAN;
+    assert_eq!(new(ok, program.clone(), InitialState::Joints(nan)), Err(ControllerError::NonFiniteInitialJoints));
+    assert_eq!(new(ok, program.clone(), InitialState::AtStartNear(nan)), Err(ControllerError::NonFiniteInitialJoints));
+    let mut moved = q0;
+    moved[0] += 1e-3;
+    match new(ok, program.clone(), InitialState::Joints(moved)) {
+        Err(ControllerError::InitialPoseMismatch { position_gap, .. }) => assert!(position_gap > 1e-4),
+        other => panic!("{other:?}"),
+    }
+    let bad_bounds = JointBounds::symmetric(-1.0, 25.0);
+    assert!(matches!(
+        Controller::new(robot, bad_bounds, ok, program.clone(), InitialState::Joints(q0)),
+        Err(ControllerError::Config(_))
+    ));
+}
+
+#[test]
+fn a_segment_out_of_reach_stops_the_controller_with_its_index() {
+    let robot = presets::comau_smart_six();
+    let (centre, rotation) = robot.forward_matrix(&q_sing());
+    // The second segment runs 5 m away: out of reach.
+    let b = centre + Vector3::new(0.0, 0.1, 0.0);
+    let c = b + Vector3::new(5.0, 0.0, 0.0);
+    let mut program = Program::<2>::new(0.002).unwrap();
+    let first = Segment::new(Path::Line(Line::new(centre, b).unwrap()), Orientation::constant(rotation), law(0.1, 0.4));
+    let second = Segment::new(Path::Line(Line::new(b, c).unwrap()), Orientation::constant(rotation), law(5.0, 0.4));
+    program.push(first.unwrap()).unwrap();
+    program.push(second.unwrap()).unwrap();
+    let mut controller =
+        Controller::new(robot, bounds(), ControllerConfig::default(), program, InitialState::AtStartNear(q_sing()))
+            .unwrap();
+    let mut out = ControllerOutput::default();
+    let error = loop {
+        match controller.update(&mut out) {
+            Ok(Status::Finished) => panic!("the program cannot finish"),
+            Ok(_) => {}
+            Err(e) => break e,
+        }
+    };
+    assert!(matches!(error, ControllerError::Segment { index: 1, .. }), "{error}");
+    let held = out.command.q;
+    assert_eq!(controller.update(&mut out), Err(error));
+    assert_eq!(out.command.q, held);
+}
+
+#[test]
+fn update_allocates_nothing() {
+    for (mode, spread) in [(Mode::Paper, None), (Mode::Predictive, Some(300)), (Mode::Bypass, None)] {
+        let (robot, program) = two_segments(0.4, 1e-4);
+        let q0 = start_joints(&robot, &program);
+        let mut controller =
+            Controller::new(robot, bounds(), config(mode, spread), program, InitialState::Joints(q0)).unwrap();
+        let mut out = ControllerOutput::default();
+        let before = allocations();
+        let mut cycles = 0usize;
+        // Through both segments (the second is planned inside `update`) and past the end.
+        while cycles < 2000 {
+            let _ = controller.update(&mut out);
+            cycles += 1;
+        }
+        assert_eq!(allocations(), before, "{mode:?}");
+        assert!(controller.is_finished());
+    }
+}
