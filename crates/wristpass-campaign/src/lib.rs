@@ -3,6 +3,8 @@ pub mod campaign;
 pub mod dls;
 pub mod judge;
 pub mod run;
+#[cfg(test)]
+mod run_reference;
 pub mod tables;
 pub mod testset;
 pub mod tune;

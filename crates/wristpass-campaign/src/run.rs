@@ -5,9 +5,9 @@
 //! * `predictive`: the SAS with [`LookaheadConfig::predictive`], look-ahead run to the end at
 //!   `begin_segment`;
 //! * `predictive-spread`: the same search spread over the control cycles
-//!   ([`Sas::begin_segment_deferred`]), at most [`RunnerConfig::spread_samples_per_cycle`] simulated samples
+//!   ([`ControllerConfig::samples_per_cycle`]), at most [`RunnerConfig::spread_samples_per_cycle`] simulated samples
 //!   per cycle: what a controller gets when its cycle cannot hold the whole search;
-//! * `bypass`: [`SasMode::Bypass`], plain IK with continuity;
+//! * `bypass`: [`Mode::Bypass`], plain IK with continuity;
 //! * `dls`: damped least squares ([`crate::dls`]);
 //! * `static`: the paper's static constant-θ run, R̃ = R·Rot(ᵀk̂, θ) on the whole segment, θ from eq. 24,
 //!   ᵀk̂ from [`rotation_axis`] at the detector's singularity, no filter;
@@ -21,10 +21,10 @@ use wristpass::math::axis_angle;
 use wristpass::sas::detector::{self, Singularity};
 use wristpass::sas::orientation_modifier::{plan, rotation_axis};
 use wristpass::sas::{
-    ActivationPlan, JointBounds, LookaheadConfig, Manageability, Prediction, Sas, SasConfig, SasMode, SasOutput,
-    SasStatus,
+    ActivationPlan, JointBounds, LookaheadConfig, Manageability, Prediction, Sas, SasConfig, SasOutput, SasStatus,
 };
 use wristpass::trajectory::{Program, Sample, Segment};
+use wristpass::{Controller, ControllerConfig, ControllerError, ControllerOutput, InitialState, Mode, Status};
 
 use crate::dls::{self, DlsConfig};
 use crate::judge::{Failure, Judge};
@@ -248,7 +248,7 @@ impl Trajectory {
     }
 }
 
-fn empty_record(t: &Trajectory, method: &'static str) -> Record {
+pub(crate) fn empty_record(t: &Trajectory, method: &'static str) -> Record {
     Record {
         id: t.id(),
         method,
@@ -302,7 +302,7 @@ fn copy_outcome(r: &mut Record, from: &Record) {
     r.samples = from.samples;
 }
 
-fn fill_judge(r: &mut Record, judge: &Judge) {
+pub(crate) fn fill_judge(r: &mut Record, judge: &Judge) {
     r.success = judge.success();
     r.failure = judge.first_failure.map(|(_, f)| f);
     r.failure_sample = judge.first_failure.map(|(k, _)| k);
@@ -317,7 +317,7 @@ fn fill_judge(r: &mut Record, judge: &Judge) {
     r.samples = judge.samples();
 }
 
-fn fill_prediction(r: &mut Record, p: &Prediction) {
+pub(crate) fn fill_prediction(r: &mut Record, p: &Prediction) {
     let first = p.detection.get(0);
     r.singularities = p.detection.minima_found;
     r.min_abs_q5 = Some(p.detection.min_abs_q5);
@@ -384,40 +384,45 @@ pub fn simulate_with(
     }
 }
 
-/// The runner: a template SAS per SAS method, built once.
+/// The runner: the controller settings of each SAS method, validated once.
 #[derive(Clone, Debug)]
 pub struct Runner {
     config: RunnerConfig,
-    paper: Sas,
-    predictive: Sas,
-    bypass: Sas,
+    paper: ControllerConfig,
+    predictive: ControllerConfig,
+    predictive_spread: ControllerConfig,
+    bypass: ControllerConfig,
     /// The paper SAS without look-ahead (the ceiling search and tuning start from it).
     plain: Sas,
     /// The ceiling's offline look-ahead (when a ceiling is configured).
-    ceiling_search: Option<Sas>,
+    ceiling_search: Option<ControllerConfig>,
 }
 
 impl Runner {
-    /// Builds the template SAS objects.
+    /// Validates the settings of every method.
     ///
     /// # Errors
     /// A message naming the bad setting.
     pub fn new(config: RunnerConfig) -> Result<Self, String> {
         config.dls.validate()?;
-        let build = |sas: SasConfig, la: LookaheadConfig| -> Result<Sas, String> {
-            Sas::new(config.robot, config.bounds, sas)
-                .and_then(|s| s.with_lookahead(la))
-                .map_err(|e| format!("SAS settings: {e}"))
+        let build = |mode: Mode, lookahead: LookaheadConfig, samples_per_cycle: Option<usize>| {
+            let c = ControllerConfig { mode, samples_per_cycle, sas: config.sas, lookahead };
+            c.validate().map(|()| c).map_err(|e| format!("SAS settings: {e}"))
         };
-        let paper = build(config.sas, config.paper_lookahead)?;
-        let predictive = build(config.sas, config.predictive_lookahead)?;
-        let bypass = build(SasConfig { mode: SasMode::Bypass, ..config.sas }, LookaheadConfig::default())?;
-        let plain = build(config.sas, LookaheadConfig { enabled: false, ..LookaheadConfig::default() })?;
+        config.bounds.validate().map_err(|e| format!("SAS settings: {e}"))?;
+        let paper = build(Mode::Paper, config.paper_lookahead, None)?;
+        let predictive = build(Mode::Predictive, config.predictive_lookahead, None)?;
+        let predictive_spread =
+            build(Mode::Predictive, config.predictive_lookahead, Some(config.spread_samples_per_cycle))?;
+        let bypass = build(Mode::Bypass, LookaheadConfig::default(), None)?;
+        let plain = Sas::new(config.robot, config.bounds, config.sas)
+            .and_then(|s| s.with_lookahead(LookaheadConfig { enabled: false, ..LookaheadConfig::default() }))
+            .map_err(|e| format!("SAS settings: {e}"))?;
         let ceiling_search = match &config.ceiling {
-            Some(grid) => Some(build(config.sas, grid.search)?),
+            Some(grid) => Some(build(Mode::Predictive, grid.search, None)?),
             None => None,
         };
-        Ok(Self { config, paper, predictive, bypass, plain, ceiling_search })
+        Ok(Self { config, paper, predictive, predictive_spread, bypass, plain, ceiling_search })
     }
 
     /// The settings.
@@ -430,7 +435,7 @@ impl Runner {
         &self.plain
     }
 
-    fn new_judge(&self) -> Judge {
+    pub(crate) fn new_judge(&self) -> Judge {
         Judge::new(self.config.robot, self.config.bounds, self.config.sas.sample_time, self.config.sas.max_deviation)
     }
 
@@ -450,11 +455,10 @@ impl Runner {
         let mut paper_record = None;
         for &m in &self.config.methods {
             let r = match m {
-                Method::Paper => self.run_sas(&self.paper, trajectory, &segment, &program, m),
-                Method::Predictive | Method::PredictiveSpread => {
-                    self.run_sas(&self.predictive, trajectory, &segment, &program, m)
-                }
-                Method::Bypass => self.run_sas(&self.bypass, trajectory, &segment, &program, m),
+                Method::Paper => self.run_sas(&self.paper, trajectory, &program, m),
+                Method::Predictive => self.run_sas(&self.predictive, trajectory, &program, m),
+                Method::PredictiveSpread => self.run_sas(&self.predictive_spread, trajectory, &program, m),
+                Method::Bypass => self.run_sas(&self.bypass, trajectory, &program, m),
                 Method::Dls => self.run_dls(trajectory, &program),
                 Method::Static => self.run_static(trajectory, &segment, &program),
             };
@@ -466,57 +470,57 @@ impl Runner {
         if let Some(grid) = &self.config.ceiling {
             let paper = match paper_record {
                 Some(r) => r,
-                None => self.run_sas(&self.paper, trajectory, &segment, &program, Method::Paper),
+                None => self.run_sas(&self.paper, trajectory, &program, Method::Paper),
             };
             records.push(self.ceiling(trajectory, &segment, &program, grid, &paper));
         }
         records
     }
 
-    /// Runs one SAS method (full run, no early exit, so that the peaks cover the whole trajectory).
+    /// Runs one SAS method through the [`Controller`] (full run, no early exit, so that the peaks cover
+    /// the whole trajectory); `controller` gives the mode, the look-ahead and its share per cycle. The
+    /// prediction is the controller's at the end of the run (a spread search not over by then: not
+    /// checked).
     pub fn run_sas(
         &self,
-        template: &Sas,
+        controller: &ControllerConfig,
         t: &Trajectory,
-        segment: &Segment,
         program: &Program<1>,
         method: Method,
     ) -> Record {
         let mut r = empty_record(t, method.name());
-        let mut sas = *template;
-        let mut judge = self.new_judge();
-        if sas.reset(&t.line.q_start).is_err() {
-            r.failure = Some(Failure::Ik);
-            return r;
-        }
-        let mut k = 0;
-        if method == Method::PredictiveSpread {
-            let Ok((mut prediction, mut search)) = sas.begin_segment_deferred(segment, 0.0) else {
+        let built = Controller::new(
+            self.config.robot,
+            self.config.bounds,
+            *controller,
+            program.clone(),
+            InitialState::Joints(t.line.q_start),
+        );
+        let mut controller = match built {
+            Ok(c) => c,
+            Err(e) => {
                 r.failure = Some(Failure::Ik);
-                r.failure_sample = Some(0);
+                // A segment that cannot be started fails at its first sample; bad initial joints before.
+                r.failure_sample = matches!(e, ControllerError::Segment { .. }).then_some(0);
                 return r;
-            };
-            let per_cycle = self.config.spread_samples_per_cycle;
-            // The planning cycle (before the first sample) gets its share too.
-            search.advance(&mut sas, per_cycle);
-            simulate_with(&mut sas, program, &mut k, &mut judge, None, false, |sas| {
-                search.advance(sas, per_cycle);
-            });
-            // Not over by the end of the segment: no prediction.
-            prediction.manageable = search.outcome().unwrap_or(Manageability::NotChecked);
-            prediction.lookahead = *search.report();
-            prediction.plan = sas.current_plans()[0];
-            fill_prediction(&mut r, &prediction);
-        } else {
-            match sas.begin_segment(segment) {
-                Ok(prediction) => fill_prediction(&mut r, &prediction),
+            }
+        };
+        let mut judge = self.new_judge();
+        let mut out = ControllerOutput::default();
+        loop {
+            match controller.update(&mut out) {
+                Ok(Status::Finished) => break,
+                Ok(Status::Nominal | Status::Active | Status::BoundsInfeasible) => {
+                    judge.push(&out.sample, &out.command.q);
+                }
                 Err(_) => {
-                    r.failure = Some(Failure::Ik);
-                    r.failure_sample = Some(0);
-                    return r;
+                    judge.ik_failed();
+                    break;
                 }
             }
-            simulate(&mut sas, program, &mut k, &mut judge, None, false);
+        }
+        if let Some(prediction) = controller.prediction(0) {
+            fill_prediction(&mut r, prediction);
         }
         fill_judge(&mut r, &judge);
         r
@@ -661,7 +665,7 @@ impl Runner {
         }
         // Last, the long offline search (list and pattern search) over the same family.
         if let Some(template) = &self.ceiling_search {
-            let searched = self.run_sas(template, t, segment, program, Method::Predictive);
+            let searched = self.run_sas(template, t, program, Method::Predictive);
             r.lookahead_candidates += searched.lookahead_candidates;
             r.lookahead_samples += searched.lookahead_samples;
             if searched.success {
