@@ -1,14 +1,19 @@
 //! SAS cost: ns per `step` while idle (nominal IK) and during an active transient, and per
 //! `begin_segment` (detector + plan + look-ahead), for the paper SAS and the predictive SAS. The plain
 //! continuity IK is the in-process baseline the README quotes ratios against.
+//!
+//! The controller (what front ends call): one whole program through `Controller::update` against the same
+//! program sampled and stepped through `Sas::step` on a planned SAS (per-sample throughput, so the ratio is the controller's
+//! overhead per cycle), and `Controller::new` (validation and planning of the first segment).
 
 use std::hint::black_box;
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use nalgebra::Vector3;
 use wristpass::kinematics::{presets, Joints};
 use wristpass::sas::{JointBounds, LookaheadConfig, Sas, SasConfig, SasOutput};
 use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
+use wristpass::{Controller, ControllerConfig, ControllerOutput, InitialState, Mode, Status};
 
 fn setup() -> (Sas, Segment, Joints, Program<1>) {
     let robot = presets::comau_smart_six();
@@ -107,6 +112,54 @@ fn bench(c: &mut Criterion) {
             black_box(sas.begin_segment(black_box(&segment)).unwrap())
         })
     });
+    group.finish();
+
+    let mut group = c.benchmark_group("controller");
+    group.throughput(Throughput::Elements(samples.len() as u64));
+    let bounds = *sas0.bounds();
+    let controller = |mode: Mode| {
+        let config = ControllerConfig::new(mode);
+        Controller::new(robot, bounds, config, program.clone(), InitialState::Joints(q0)).unwrap()
+    };
+    group.bench_function("program_through_sas_step", |b| {
+        let mut planned = sas0;
+        planned.reset(&q0).unwrap();
+        planned.begin_segment(&segment).unwrap();
+        let (mut out, mut x) = (SasOutput::default(), Sample::default());
+        b.iter_batched(
+            || planned,
+            |mut sas| {
+                // Sampled on the fly, as the controller does.
+                let mut k = 0;
+                while program.sample(k, &mut x) {
+                    black_box(sas.step(black_box(&x), &mut out));
+                    k += 1;
+                }
+                sas
+            },
+            BatchSize::SmallInput,
+        )
+    });
+    let fresh = controller(Mode::Paper);
+    group.bench_function("program_through_controller_update", |b| {
+        let mut out = ControllerOutput::default();
+        b.iter_batched(
+            || fresh.clone(),
+            |mut c| {
+                while !matches!(c.update(&mut out), Ok(Status::Finished) | Err(_)) {
+                    black_box(&out);
+                }
+                c
+            },
+            BatchSize::SmallInput,
+        )
+    });
+    group.finish();
+
+    let mut group = c.benchmark_group("controller_new");
+    for mode in [Mode::Paper, Mode::Predictive] {
+        group.bench_function(format!("{mode:?}"), |b| b.iter(|| black_box(controller(black_box(mode)))));
+    }
     group.finish();
 }
 
