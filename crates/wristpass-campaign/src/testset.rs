@@ -1,4 +1,4 @@
-//! The paper's Section IV test set (evaluation protocol §5.1–5.3): singular poses, the 370-line star, the
+//! The paper's Section IV test set (`docs/campaign.md`, test set): singular poses, the 370-line star, the
 //! offset centres, the workspace filter and the trajectories. Every choice is a field of [`TestSetConfig`]
 //! with the protocol's value as default.
 
@@ -8,14 +8,14 @@ use wristpass::kinematics::{Branch, IkSolutions, Joints, Robot};
 use wristpass::math::unwrap_near;
 use wristpass::trajectory::{Arc, Line, Orientation, Path, Program, Segment, TimeLaw, TrajectoryError};
 
-/// Parameters of the test set. `Default` is the protocol (§5.1–5.3).
+/// Parameters of the test set. `Default` is the protocol of `docs/campaign.md` (test set).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TestSetConfig {
     /// q2 values of the singular poses (deg), the fast index of the numbering. Protocol: −90, −45, 0, 30.
     pub q2_deg: Vec<f64>,
     /// q3 values of the singular poses (deg), the slow index. Protocol: −30, 0, 30.
     pub q3_deg: Vec<f64>,
-    /// q1, q4, q6 of every pose (deg) (spec assumption A2). Protocol: 0, 0, 0.
+    /// q1, q4, q6 of every pose (deg) (`docs/sas.md`, A2). Protocol: 0, 0, 0.
     pub q1_q4_q6_deg: [f64; 3],
     /// Star elevations (deg). Protocol: −90:20:90 (10 values).
     pub elevations_deg: Vec<f64>,
@@ -39,8 +39,8 @@ pub struct TestSetConfig {
 /// How the workspace filter picks the nominal IK solution along a line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
 pub enum BranchRule {
-    /// Shoulder and elbow branches fixed to the singular pose's for the whole line (spec §2.3 step 8),
-    /// principal joint values. Reproduces the spec prototype's 3108 lines and per-pose counts exactly.
+    /// Shoulder and elbow branches fixed to the singular pose's for the whole line (`docs/kinematics.md`, continuity),
+    /// principal joint values. Gives the 3108 lines and per-pose counts of `docs/campaign.md` (workspace filter).
     #[default]
     FixedFromPose,
     /// Branch-continuous IK (nearest solution to the previous sample, unwrapped), starting from the
@@ -118,7 +118,7 @@ impl TestSetConfig {
     }
 }
 
-/// One singular test pose (§5.1).
+/// One singular test pose (`docs/campaign.md`, singular poses).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SingularPose {
     /// 1-based index: `idx = n_q2·j + i + 1` (q2 fastest; protocol: `4·j + i + 1`).
@@ -158,7 +158,7 @@ pub fn singular_poses(robot: &Robot, config: &TestSetConfig) -> Vec<SingularPose
     poses
 }
 
-/// One star direction (§5.2).
+/// One star direction (`docs/campaign.md`, star of 370 lines).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Direction {
     /// 0-based index `j·n_az + i` (elevation-major, azimuth fastest).
@@ -189,9 +189,9 @@ pub fn directions(config: &TestSetConfig) -> Vec<Direction> {
     out
 }
 
-/// Star centres at distance `offset` (m) from the singular point of `pose` (§5.3): the singular point
-/// itself for `offset == 0`, otherwise `p_s + d·n̂1`, `p_s − d·n̂1`, `p_s + d·n̂2`, `p_s − d·n̂2` (centre
-/// indices 0..3).
+/// Star centres at distance `offset` (m) from the singular point of `pose` (`docs/campaign.md`, offset stars): the
+/// singular point itself for `offset == 0`, otherwise `p_s + d·n̂1`, `p_s − d·n̂1`, `p_s + d·n̂2`, `p_s − d·n̂2`
+/// (centre indices 0..3).
 pub fn centres(pose: &SingularPose, offset: f64) -> Vec<Vector3<f64>> {
     if offset == 0.0 {
         return vec![pose.centre];
@@ -213,9 +213,9 @@ pub enum Outside {
     Limits,
 }
 
-/// The workspace filter (§5.2, spec assumption A14): the nominal IK exists at every one of `config.workspace_samples`
-/// equally spaced samples and q1–q3 and |q5| stay within the robot's limits. The IK follows
-/// `config.branch_rule`; `branch` is the singular pose's arm branch, `q_near` its joints.
+/// The workspace filter (`docs/campaign.md`, workspace filter; `docs/sas.md`, A14): the nominal IK exists at every one
+/// of `config.workspace_samples` equally spaced samples and q1–q3 and |q5| stay within the robot's limits. The IK
+/// follows `config.branch_rule`; `branch` is the singular pose's arm branch, `q_near` its joints.
 ///
 /// Returns the initial joints: among the start pose's IK solutions on the followed branch, the one nearest
 /// to `q_near` (each joint unwrapped next to `q_near`).

@@ -1,4 +1,4 @@
-//! Tests of the nonlinear second-order filter (spec §4.5): statuses, bounds, exact time-optimal arrival.
+//! Tests of the nonlinear second-order filter (`docs/filter.md`): statuses, bounds, exact time-optimal arrival.
 
 use proptest::prelude::*;
 use wristpass::sas::filter::{
@@ -290,7 +290,7 @@ fn paper_step_exact_arrival_and_return_to_zero() {
             // 2·√(r/U) = 0.16971 s = 84.85 samples; the discrete optimum is 85.
             assert_eq!(trace.arrival, Some(85));
             assert_eq!(discrete_min_steps(-0.18, 0.0, -25.0, 25.0, 0.0, 200), Some(85));
-            // Step back to 0: θ̃ returns exactly to 0.0 (R̃ = R exactly, spec §4.7).
+            // Step back to 0: θ̃ returns exactly to 0.0 (R̃ = R exactly, docs/sas.md, orientation synthesizer).
             let trace = hold_reference(&mut f, 0.0, &bounds, 300);
             assert_exact_arrival(&trace, 0.18);
             assert_eq!(trace.arrival, Some(85));
@@ -615,7 +615,7 @@ proptest! {
         let strict = discrete_min_steps(-r, 0.0, a_lo, a_hi, -1e-9, budget).unwrap_or(usize::MAX);
         prop_assert!(loose <= arrival && arrival <= strict, "{} not in [{}, {}]", arrival, loose, strict);
 
-        // With the spec's backward difference the trajectory is the same whenever the first sample of the
+        // With the published backward difference the trajectory is the same whenever the first sample of the
         // ṙ = 0 law already saturates (every step but the tiniest).
         let first_saturates = {
             let f = filter(FilterLaw::Asymmetric, ReferenceDerivative::Zero);

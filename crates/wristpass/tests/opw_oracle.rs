@@ -598,8 +598,8 @@ fn mapping_formula_of_the_module_docs() {
 
 #[test]
 fn manufacturer_home_poses_follow_from_the_mapping() {
-    // Hand-derived from the OPW picture (spec robots.md): at the manufacturer's zero/home the upper arm is
-    // vertical and the forearm horizontal and forward (Table I q = [0, −π/2, 0, 0, 0, 0]), except Stäubli,
+    // Hand-derived from the OPW picture (docs/robots.md, OPW → Table I mapping): at the manufacturer's zero/home the
+    // upper arm is vertical and the forearm horizontal and forward (Table I q = [0, −π/2, 0, 0, 0, 0]), except Stäubli,
     // whose zero is the arm straight up (Table I q = [0, −π/2, −π/2, 0, 0, 0]).
     for c in cases() {
         let robot = preset_robot(c.preset);

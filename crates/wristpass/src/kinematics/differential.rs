@@ -1,5 +1,5 @@
 //! Differential kinematics: analytic geometric Jacobian, bias acceleration `J̇q̇`, decoupled joint-rate
-//! solves and the wrist manipulability ellipsoid (spec §4.2, §4.6).
+//! solves and the wrist manipulability ellipsoid (`docs/kinematics.md`, differential kinematics).
 
 use core::fmt;
 
@@ -48,7 +48,8 @@ pub(crate) struct Axes {
     pub wrist: Vector3<f64>,
 }
 
-/// The wrist axes in the TCP frame: ᵀẑ4, ᵀẑ5, ᵀẑ6 (columns of the angular wrist Jacobian, spec §4.2).
+/// The wrist axes in the TCP frame: ᵀẑ4, ᵀẑ5, ᵀẑ6 (columns of the angular wrist Jacobian;
+/// `docs/kinematics.md`, wrist axes in the tool frame).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WristAxes {
     /// ᵀẑ4 (frame 6 coordinates: `[s5c6, −s5s6, c5]`), expressed in the TCP frame.
@@ -67,7 +68,8 @@ pub struct AngularEllipsoid {
     pub axes: [Unit<Vector3<f64>>; 3],
     /// Semi-axis lengths (rad/s per unit joint-rate norm), descending.
     pub semi_axes: [f64; 3],
-    /// Major axis of the ellipse restricted to the tool xy-plane, = ᵀẑ5 (spec §4.2 step 3).
+    /// Major axis of the ellipse restricted to the tool xy-plane, = ᵀẑ5 (`docs/kinematics.md`, wrist
+    /// manipulability ellipsoid).
     pub xy_major_axis: Unit<Vector3<f64>>,
 }
 
@@ -167,8 +169,8 @@ impl Robot {
         Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
     }
 
-    /// Solves `J(q)·x = rhs` by the spherical-wrist decoupling (spec §4.6): the arm block from the
-    /// wrist-centre motion, then the wrist block.
+    /// Solves `J(q)·x = rhs` by the spherical-wrist decoupling (`docs/kinematics.md`, decoupled solve): the arm block
+    /// from the wrist-centre motion, then the wrist block.
     pub(crate) fn solve_decoupled(ax: &Axes, rhs: &Vector6<f64>) -> Result<Vector6<f64>, DifferentialError> {
         let v = Vector3::new(rhs[0], rhs[1], rhs[2]);
         let w = Vector3::new(rhs[3], rhs[4], rhs[5]);
@@ -227,7 +229,7 @@ impl Robot {
         abs(crate::math::sin(q[4]))
     }
 
-    /// ᵀẑ4, ᵀẑ5, ᵀẑ6 in the TCP frame (spec §2.2).
+    /// ᵀẑ4, ᵀẑ5, ᵀẑ6 in the TCP frame (`docs/kinematics.md`, wrist axes in the tool frame).
     pub fn wrist_axes_in_tool(&self, q: &Joints) -> WristAxes {
         let (s5, c5) = sin_cos(q[4]);
         let (s6, c6) = sin_cos(q[5]);
@@ -239,7 +241,8 @@ impl Robot {
         }
     }
 
-    /// Principal axes of the wrist's angular manipulability ellipsoid in the TCP frame (spec §4.2).
+    /// Principal axes of the wrist's angular manipulability ellipsoid in the TCP frame (`docs/kinematics.md`,
+    /// wrist manipulability ellipsoid).
     pub fn angular_manipulability(&self, q: &Joints) -> AngularEllipsoid {
         let w = self.wrist_axes_in_tool(q);
         let jw = Matrix3::from_columns(&[w.z4, w.z5, w.z6]);

@@ -96,7 +96,7 @@ pub enum IkError {
     /// The wrist centre is out of reach of the arm: `reach_cosine` is the cosine of the elbow angle that
     /// the pose would need (|D| > 1, dimensionless), `wrist_distance` the distance from joint 2 (m).
     Unreachable {
-        /// D of the spec §2.3 step 4; out of [−1, 1].
+        /// D of `docs/kinematics.md`, IK step 4; out of [−1, 1].
         reach_cosine: f64,
         /// Distance of the wrist centre from the shoulder (joint 2) axis point in the arm plane (m).
         wrist_distance: f64,

@@ -1,4 +1,4 @@
-//! Forward kinematics in closed form (spec §2.2).
+//! Forward kinematics in closed form (`docs/kinematics.md`, forward kinematics; paper eq. 5).
 
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
@@ -27,7 +27,7 @@ pub(crate) struct ArmPose {
     pub flange: Vector3<f64>,
 }
 
-/// Ry(a) Rz(b) Ry(c) · Rx(−π/2) = ³R₆ (spec §2.2).
+/// Ry(a) Rz(b) Ry(c) · Rx(−π/2) = ³R₆ (`docs/kinematics.md`, wrist rotation).
 #[inline]
 fn wrist_rotation(q4: f64, q5: f64, q6: f64) -> Matrix3<f64> {
     let (sa, ca) = sin_cos(q4);

@@ -148,12 +148,14 @@ pub const COMAU_SMART_SIX_SHOULDER_HEIGHT_M: f64 = 0.450;
 ///
 /// * Lengths L1 = 0.150, L2 = 0.590, L3 = 0.130, L4 = 0.64707, L5 = 0.095 m: dqrobotics/cpp
 ///   `src/robots/ComauSmartSixRobot.cpp`, dqrobotics/matlab `DQ_COMAU.m`, gvcf20/comau-smartsix, and
-///   miguellrodrigues/robotic_tools agree (spec §1.1). Status: consistent across four public models; not
-///   checked against a Comau datasheet.
-/// * Limits, Table-I convention (spec §2.4, from lar-lab-unibo/lar_comau, hardware values):
+///   miguellrodrigues/robotic_tools agree (`docs/kinematics.md`, Table-I model). Status: consistent across
+///   four public models; not checked against a Comau datasheet.
+/// * Limits, Table-I convention (`docs/kinematics.md`, joint conventions and limits; from
+///   lar-lab-unibo/lar_comau, hardware values):
 ///   q1 ±170°, q2 −175°…65°, q3 −90°…80°, q4 ±210°, q5 ±130°, q6 ±2700°. The signs of q4–q6 relative to
 ///   Comau's are unverified.
-/// * Joint convention (spec §2.4): q2 = q2_Comau − π/2, q3 = −q3_Comau − π/2, others identical.
+/// * Joint convention (`docs/kinematics.md`, Comau Smart SiX): q2 = q2_Comau − π/2, q3 = −q3_Comau − π/2,
+///   others identical.
 /// * Use [`comau_smart_six_on_floor`] for a base frame on the floor (0.450 m below the shoulder).
 pub fn comau_smart_six() -> Robot {
     Robot::new(RobotParameters {
@@ -424,7 +426,7 @@ pub const PRESETS: &[Preset] = &[
     Preset {
         name: "comau-smart-six",
         model: "Comau Smart SiX 6-1.4 (paper robot, Table I base frame at shoulder height)",
-        source: "dqrobotics ComauSmartSixRobot.cpp / DQ_COMAU.m, gvcf20/comau-smartsix; limits lar-lab-unibo/lar_comau (spec §1.1, §2.4)",
+        source: "dqrobotics ComauSmartSixRobot.cpp / DQ_COMAU.m, gvcf20/comau-smartsix; limits lar-lab-unibo/lar_comau (docs/kinematics.md)",
         status: "four public models agree; not checked against a Comau datasheet; q4-q6 limit signs unverified",
         opw: None,
         build: comau_smart_six,

@@ -1,10 +1,11 @@
-//! Nonlinear second-order filter of the SAS (paper Fig. 4, block "Nonlinear filter"; spec §4.5).
+//! Nonlinear second-order filter of the SAS (paper Fig. 4, block "Nonlinear filter"; `docs/filter.md`).
 //!
 //! The filter turns the rotation-angle reference `r` (rad) into a smooth angle `θ̃ = x` whose rate
 //! `θ̃̇ = ẋ` (rad/s) and acceleration `θ̃̈ = u` (rad/s²) respect the bounds produced by the equivalent bound
-//! evaluator (spec §4.6), which may be asymmetric, change at every sample and even be empty.
+//! evaluator (`docs/sas.md`, equivalent bound evaluator), which may be asymmetric, change at every sample
+//! and even be empty.
 //!
-//! # Model (spec §4.5.1)
+//! # Model (`docs/filter.md`, model)
 //!
 //! A discrete double integrator with a zero-order hold on the acceleration, sample time `T`:
 //!
@@ -13,12 +14,13 @@
 //! x_{k+1} = x_k + T·ẋ_k + T²·u_k/2
 //! ```
 //!
-//! The reference is `r_k`; its rate is the backward difference `ṙ_k = (r_k − r_{k−1})/T` (spec §4.5.1) or,
-//! with [`ReferenceDerivative::Zero`], `ṙ_k = 0` (spec A8). The error is `e = x − r`, `ė = ẋ − ṙ`.
+//! The reference is `r_k`; its rate is the backward difference `ṙ_k = (r_k − r_{k−1})/T` (as in the
+//! published filter) or, with [`ReferenceDerivative::Zero`], `ṙ_k = 0` (`docs/sas.md`, A8). The error is
+//! `e = x − r`, `ė = ẋ − ṙ`.
 //!
-//! # Control law (spec §4.5.2, made exact; see `docs/filter.md`)
+//! # Control law (the naive asymmetric law of `docs/filter.md`, made exact)
 //!
-//! 1. `ζ = e + T·ė/2` (this is `T²·ζ` of the spec, in rad). If `ζ > 0` the filter must move down and brakes
+//! 1. `ζ = e + T·ė/2` (this is `T²·ζ` of the naive law, in rad). If `ζ > 0` the filter must move down and brakes
 //!    with `U_b = a⁺`; otherwise it moves up and brakes with `U_b = −a⁻`. `U_b` is guarded to at least
 //!    [`MIN_BRAKING_ACCELERATION`]. (A rounding margin of a few ulps, [`BRAKING_MARGIN_ULPS`], is left
 //!    out of the formulas below.)
@@ -26,15 +28,15 @@
 //!    `n = c/(T²U_b)` and `k = ⌈(√(1 + 8n) − 1)/2⌉` (the `m` of Zanasi et al.), the largest speed towards
 //!    the target at the next sample from which full braking with `U_b` still ends *exactly* at rest on
 //!    the target is `s⁺ = c/(T·k) + T·U_b·(k − 1)/2` (`s⁺ = 2c/T` when `c = 0`).
-//! 3. The proposed acceleration is `(s⁺ − s)/T` towards the target. This equals `−U_b·σ` of the spec
-//!    (identically, for every `σ`); the difference from §4.5.2 is that it is saturated at the *true*
+//! 3. The proposed acceleration is `(s⁺ − s)/T` towards the target. This equals `−U_b·σ` of the published
+//!    law (identically, for every `σ`); the difference from the naive law is that it is saturated at the *true*
 //!    bounds `[a⁻, a⁺]` and not at `±U_b`, which is what keeps arrival exact when `|a⁻| ≠ a⁺`.
 //! 4. Projection with acceleration priority: `u = clamp(clamp(u, (v⁻ − ẋ)/T, (v⁺ − ẋ)/T), a⁻, a⁺)`.
-//!    When the two intervals intersect this is the clamp into the intersection (spec §4.5.2 step 5);
+//!    When the two intervals intersect this is the clamp into the intersection (step 5 of the naive law);
 //!    otherwise it is the acceleration bound that drives `ẋ` towards `[v⁻, v⁺]` fastest.
 //! 5. Arrival snap: when the integrated state lies within a few ulps of rest on the predicted reference,
 //!    it is set exactly there, so that the filter sits *exactly* at rest (`θ̃ ≡ 0` far from the SAS window,
-//!    spec §4.7) and `u = 0` exactly afterwards.
+//!    `docs/sas.md`, orientation synthesizer) and `u = 0` exactly afterwards.
 //!
 //! The law is the discrete time-optimal one: from rest (and from any moving state) it reaches a constant
 //! reference in the minimum number of samples of any ZOH acceleration sequence in `[a⁻, a⁺]`, with exact
@@ -67,7 +69,8 @@ use core::fmt;
 
 use crate::math;
 
-/// Guard on the braking capacity `U_b` (rad/s²) that normalises the switching curve (spec §4.5.2 step 2).
+/// Guard on the braking capacity `U_b` (rad/s²) that normalises the switching curve (`docs/filter.md`,
+/// naive law step 2).
 ///
 /// When the bound on the braking side is zero or has the wrong sign (the acceleration interval does not
 /// contain 0), braking is impossible; the guard keeps the arithmetic finite and makes the law brake as hard
@@ -95,7 +98,7 @@ pub const BRAKING_MARGIN_ULPS: f64 = 8.0;
 const REACH_ULPS: f64 = 4.0;
 
 /// Bounds for one sample, all in SI: velocities in rad/s (constrain `ẋ_{k+1}`), accelerations in rad/s²
-/// (constrain `u_k`), spec §4.6 "Timing".
+/// (constrain `u_k`), `docs/sas.md`, equivalent bound evaluator, "Timing".
 ///
 /// `velocity_min ≤ velocity_max` and `acceleration_min ≤ acceleration_max` are **not** required: the
 /// equivalent bound evaluator may produce empty intervals, and the filter then uses a defined fallback
@@ -156,8 +159,8 @@ pub enum FilterStatus {
     /// minimises the larger of the two one-sided violations).
     VelocityIntervalEmpty,
     /// `a⁻ > a⁺`: `u = (a⁻ + a⁺)/2`, the value minimising the larger of the two one-sided violations.
-    /// The velocity bounds are ignored. (The per-joint minimax fallback of spec §4.5.2 step 7 belongs to the
-    /// bound evaluator.)
+    /// The velocity bounds are ignored. (The per-joint least-violating acceleration belongs to the SAS:
+    /// `docs/sas.md`, least-violating acceleration.)
     AccelerationIntervalEmpty,
     /// A NaN/±∞ reference or bound (or a reference rate or error that overflows): `u = 0`. Through
     /// [`SecondOrderFilter::step`] the state is then held in the sense of the ZOH integrator with zero
@@ -179,27 +182,27 @@ pub struct FilterState {
 /// Which control law shapes the acceleration inside the bounds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum FilterLaw {
-    /// Asymmetric, time-varying law of spec §4.5.2 (with the exactness fix described in the module docs):
+    /// Asymmetric, time-varying law (`docs/filter.md`; the naive law with the exactness fix of the module docs):
     /// uses `[a⁻, a⁺]` and `[v⁻, v⁺]` as they are.
     #[default]
     Asymmetric,
-    /// The conservative symmetric filter of spec §4.5.1 run on the largest symmetric sub-box,
-    /// `U = max(min(a⁺, −a⁻), 0)` and `ẋ_M = max(min(v⁺, −v⁻), 0)`. The true bounds are still enforced
-    /// afterwards with the same projection and statuses as [`FilterLaw::Asymmetric`]; with symmetric bounds
-    /// the two laws coincide.
+    /// The conservative published symmetric filter (`docs/filter.md`, symmetric law) run on the largest
+    /// symmetric sub-box, `U = max(min(a⁺, −a⁻), 0)` and `ẋ_M = max(min(v⁺, −v⁻), 0)`. The true bounds are
+    /// still enforced afterwards with the same projection and statuses as [`FilterLaw::Asymmetric`]; with
+    /// symmetric bounds the two laws coincide.
     Symmetric,
 }
 
 /// How the reference rate `ṙ_k` is obtained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum ReferenceDerivative {
-    /// `ṙ_k = (r_k − r_{k−1})/T` (spec §4.5.1). Exact for ramps; at a step of size `Δr` it produces one
+    /// `ṙ_k = (r_k − r_{k−1})/T` (as in the published filter). Exact for ramps; at a step of size `Δr` it produces one
     /// sample with `ṙ = Δr/T`, which makes the first sample more aggressive. This only matters for steps
     /// smaller than about `T²·A²/(2B)` (`A` the accelerating, `B` the braking bound), which can then
     /// overshoot slightly before arriving exactly.
     #[default]
     BackwardDifference,
-    /// `ṙ_k = 0`: the reference is treated as piecewise constant (spec A8, `r = θ·1[s_a ≤ s ≤ s_d]`).
+    /// `ṙ_k = 0`: the reference is treated as piecewise constant (`docs/sas.md`, A8: `r = θ·1[s_a ≤ s ≤ s_d]`).
     /// Time-optimal for steps of any size; ramps are followed with a lag of one sample.
     Zero,
 }
@@ -234,7 +237,8 @@ impl fmt::Display for FilterError {
 
 impl core::error::Error for FilterError {}
 
-/// The nonlinear second-order filter (spec §4.5; paper Fig. 4; Zanasi et al. 2000 generalised as in the paper's ref. \[32\]).
+/// The nonlinear second-order filter (paper Fig. 4; Zanasi et al. 2000 generalised as in the paper's ref. \[32\];
+/// `docs/filter.md`).
 ///
 /// Fixed size, no allocation, no panics, `O(1)` work per sample (one `sqrt` and one `floor`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -367,7 +371,7 @@ impl SecondOrderFilter {
         project(proposal, xd, t, bounds)
     }
 
-    /// Applies the acceleration `u` (rad/s²) for one sample (exact ZOH double integrator, spec §4.5.1) and
+    /// Applies the acceleration `u` (rad/s²) for one sample (exact ZOH double integrator, `docs/filter.md`, model) and
     /// records `reference` (rad) as the previous reference. A non-finite `acceleration` is taken as 0; a
     /// non-finite `reference` is not recorded.
     ///
@@ -417,7 +421,7 @@ fn clamp(value: f64, lo: f64, hi: f64) -> f64 {
 }
 
 /// Discrete time-optimal acceleration (rad/s²) for the error `e` (rad), `ė` (rad/s) with braking bounds
-/// `a_lo < 0 < a_hi` (guarded), before the projection onto the bounds (spec §4.5.2 steps 1–4).
+/// `a_lo < 0 < a_hi` (guarded), before the projection onto the bounds (`docs/filter.md`, greedy law).
 /// `scale` (rad) is the magnitude of the positions involved, which sets the rounding margin.
 #[inline]
 fn time_optimal(error: f64, error_rate: f64, t: f64, a_lo: f64, a_hi: f64, scale: f64) -> f64 {
@@ -460,7 +464,8 @@ fn towards(distance: f64, speed: f64, t: f64, braking: f64, scale: f64) -> f64 {
     (next_speed - speed) / t
 }
 
-/// Projection onto the bounds with acceleration priority and the status (spec §4.5.2 step 5).
+/// Projection onto the bounds with acceleration priority and the status (`docs/filter.md`, projection onto
+/// the bounds).
 #[inline]
 fn project(proposal: f64, velocity: f64, t: f64, bounds: &FilterBounds) -> (f64, FilterStatus) {
     let FilterBounds { velocity_min: v_lo, velocity_max: v_hi, acceleration_min: a_lo, acceleration_max: a_hi } =

@@ -1,5 +1,5 @@
-//! Orientation synthesizer (paper Fig. 4; spec §4.7): R̃ = R·Rot(ᵀk̂, θ̃), ω̃ = ω + θ̃̇ k₀,
-//! α̃ = α + θ̃̈ k₀ + θ̃̇ (ω × k₀), with k₀ = R ᵀk̂ the axis in the base frame.
+//! Orientation synthesizer (paper Fig. 4; `docs/sas.md`, orientation synthesizer): R̃ = R·Rot(ᵀk̂, θ̃),
+//! ω̃ = ω + θ̃̇ k₀, α̃ = α + θ̃̈ k₀ + θ̃̇ (ω × k₀), with k₀ = R ᵀk̂ the axis in the base frame.
 
 use nalgebra::{Matrix3, Unit, Vector3};
 
