@@ -1,7 +1,8 @@
 //! The success criterion of the evaluation protocol §5.4, applied sample by sample to a commanded joint
 //! sequence: the strict joint-bound checker (backward differences, ratio ≤ 1 + 1e-9), the position kept
 //! (‖p_FK(q_k) − p_k‖ ≤ [`POSITION_KEPT_M`]) and the orientation deviation within the maximum
-//! (angle(R_kᵀ R_FK(q_k)) ≤ max + [`DEVIATION_SLACK_RAD`]), and the IK existing everywhere.
+//! (angle(R_kᵀ R_FK(q_k)) ≤ max + [`DEVIATION_SLACK_RAD`]), the IK existing everywhere, and every joint
+//! inside its position limits (`docs/sas.md`, joint position limits).
 
 use serde::Serialize;
 use wristpass::kinematics::{Joints, Robot};
@@ -17,7 +18,7 @@ pub const DEVIATION_SLACK_RAD: f64 = 1e-12;
 pub const LOOSE_POSITION_M: f64 = 1e-3;
 
 /// Why a trajectory failed (the first failure in time; within one sample in this order: ik, position,
-/// deviation, velocity, acceleration).
+/// deviation, limits, velocity, acceleration).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Failure {
@@ -31,6 +32,8 @@ pub enum Failure {
     Velocity,
     /// A joint acceleration bound was exceeded (second backward difference).
     Acceleration,
+    /// A joint left its position limits (or the SAS held the joints there).
+    Limits,
 }
 
 impl Failure {
@@ -42,6 +45,7 @@ impl Failure {
             Self::Deviation => "deviation",
             Self::Velocity => "velocity",
             Self::Acceleration => "acceleration",
+            Self::Limits => "limits",
         }
     }
 }
@@ -73,7 +77,7 @@ impl Judge {
     pub fn new(robot: Robot, bounds: JointBounds, sample_time: f64, max_deviation: f64) -> Self {
         Self {
             robot,
-            checker: StrictChecker::new(bounds, sample_time),
+            checker: StrictChecker::new(&robot, bounds, sample_time),
             max_deviation,
             max_position_error: 0.0,
             max_deviation_seen: 0.0,
@@ -114,6 +118,7 @@ impl Judge {
                 let f = match v {
                     Violation::Velocity { .. } => Failure::Velocity,
                     Violation::Acceleration { .. } => Failure::Acceleration,
+                    Violation::Position { .. } => Failure::Limits,
                 };
                 self.fail(k, f);
                 self.first_bound_violation = Some((k, f));
@@ -126,6 +131,13 @@ impl Judge {
     pub fn ik_failed(&mut self) {
         let k = self.samples;
         self.fail(k, Failure::Ik);
+    }
+
+    /// Records, at the next sample, that the SAS held the joints at a position limit.
+    pub fn out_of_limits(&mut self) {
+        let k = self.samples;
+        self.fail(k, Failure::Limits);
+        self.first_bound_violation.get_or_insert((k, Failure::Limits));
     }
 
     /// Samples judged.

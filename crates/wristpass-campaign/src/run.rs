@@ -375,6 +375,10 @@ pub fn simulate_with(
                 judge.ik_failed();
                 return;
             }
+            SasStatus::OutOfLimits { .. } => {
+                judge.out_of_limits();
+                return;
+            }
             SasStatus::Nominal | SasStatus::Active | SasStatus::BoundsInfeasible => {}
         }
         if !judge.push(&sample, &out.q) && early_exit {
@@ -499,7 +503,8 @@ impl Runner {
         let mut controller = match built {
             Ok(c) => c,
             Err(e) => {
-                r.failure = Some(Failure::Ik);
+                r.failure =
+                    Some(if matches!(e, ControllerError::InitialOutOfLimits(_)) { Failure::Limits } else { Failure::Ik });
                 // A segment that cannot be started fails at its first sample; bad initial joints before.
                 r.failure_sample = matches!(e, ControllerError::Segment { .. }).then_some(0);
                 return r;
@@ -512,6 +517,10 @@ impl Runner {
                 Ok(Status::Finished) => break,
                 Ok(Status::Nominal | Status::Active | Status::BoundsInfeasible) => {
                     judge.push(&out.sample, &out.command.q);
+                }
+                Err(ControllerError::OutOfLimits { .. }) => {
+                    judge.out_of_limits();
+                    break;
                 }
                 Err(_) => {
                     judge.ik_failed();

@@ -125,7 +125,9 @@ impl RunResult {
     /// Strict checker passed and every sample was tracked.
     pub fn feasible(&self) -> bool {
         self.checker.feasible()
-            && self.records.iter().all(|r| !matches!(r.status, SasStatus::IkFailed(_) | SasStatus::InvalidSample))
+            && self.records.iter().all(|r| {
+                !matches!(r.status, SasStatus::IkFailed(_) | SasStatus::InvalidSample | SasStatus::OutOfLimits { .. })
+            })
     }
 
     /// Largest FK deviation angle (rad).
@@ -203,7 +205,7 @@ pub fn simulate(spec: &RunSpec, spread: Option<usize>) -> Result<RunResult, CliE
     let mut planning_ns = vec![0u128; spec.program.segments().len()];
     planning_ns[0] = first_planning_ns;
     let mut slice_max_ns = vec![0u128; planning_ns.len()];
-    let mut checker = StrictChecker::new(spec.bounds, spec.program.sample_time());
+    let mut checker = StrictChecker::new(&spec.robot, spec.bounds, spec.program.sample_time());
     let mut out = ControllerOutput::default();
     let (mut cycle_ns_total, mut cycle_ns_max, mut cycles) = (0u128, 0u128, 0usize);
     let mut first_limit_violation = None;
@@ -220,6 +222,11 @@ pub fn simulate(spec: &RunSpec, spread: Option<usize>) -> Result<RunResult, CliE
             Ok(Status::BoundsInfeasible) => SasStatus::BoundsInfeasible,
             Err(ControllerError::IkFailed { error, .. }) => SasStatus::IkFailed(error),
             Err(ControllerError::InvalidSample { .. }) => SasStatus::InvalidSample,
+            Err(ControllerError::OutOfLimits { joint, value, lower, upper, .. }) => {
+                // Held at the limit: the joint value that was not commanded is the violation.
+                first_limit_violation.get_or_insert((out.k, joint, value));
+                SasStatus::OutOfLimits { joint, value, lower, upper }
+            }
             Err(e) => return Err(controller_error(spec, e)),
         };
         if out.started_segment {
@@ -285,12 +292,13 @@ fn status_name(status: &SasStatus) -> &'static str {
         SasStatus::IkFailed(_) => "ik-failed",
         SasStatus::InvalidSample => "invalid-sample",
         SasStatus::NotReady => "not-ready",
+        SasStatus::OutOfLimits { .. } => "out-of-limits",
     }
 }
 
 #[derive(Serialize)]
 struct ViolationJson {
-    /// `"velocity"` or `"acceleration"`.
+    /// `"velocity"`, `"acceleration"` or `"position"` (then `bound` is the limit passed, rad).
     kind: &'static str,
     sample: usize,
     t_s: f64,
@@ -304,17 +312,22 @@ fn violation_json(spec: &RunSpec, result: &RunResult, v: &Violation) -> Violatio
     let (kind, k, joint, value) = match *v {
         Violation::Velocity { k, joint, value } => ("velocity", k, joint, value),
         Violation::Acceleration { k, joint, value } => ("acceleration", k, joint, value),
+        Violation::Position { k, joint, value } => ("position", k, joint, value),
     };
     let i = joint.saturating_sub(1).min(5);
     let b = &spec.bounds;
     let bound = match (kind, value >= 0.0) {
         ("velocity", true) => b.velocity_max[i],
         ("velocity", false) => -b.velocity_min[i],
+        ("position", true) => spec.robot.limits().upper[i],
+        ("position", false) => spec.robot.limits().lower[i],
         (_, true) => b.acceleration_max[i],
         (_, false) => -b.acceleration_min[i],
     };
     let t_s = result.records.get(k).map_or(f64::NAN, |r| r.t);
-    ViolationJson { kind, sample: k, t_s, joint, value, bound, ratio: value.abs() / bound }
+    // A limit and the value past it have the same sign.
+    let ratio = if kind == "position" { value / bound } else { value.abs() / bound };
+    ViolationJson { kind, sample: k, t_s, joint, value, bound, ratio }
 }
 
 #[derive(Serialize)]
@@ -402,6 +415,7 @@ struct StatusCountsJson {
     bounds_infeasible: usize,
     ik_failed: usize,
     invalid_sample: usize,
+    out_of_limits: usize,
 }
 
 #[derive(Serialize)]
@@ -464,7 +478,14 @@ fn manageability(m: &Manageability) -> (&'static str, Option<String>) {
                     Violation::Acceleration { k, joint, value } => {
                         format!("joint {joint} acceleration {value:.4} rad/s² out of bounds at segment sample {k}")
                     }
+                    Violation::Position { k, joint, value } => {
+                        format!("joint {joint} position {value:.4} rad out of its limits at segment sample {k}")
+                    }
                 },
+                Unmanageable::Position(Violation::Position { k, joint, value }) => {
+                    format!("joint {joint} position {value:.4} rad out of its limits at segment sample {k}")
+                }
+                Unmanageable::Position(v) => format!("joint position limit: {v:?}"),
                 Unmanageable::Ik(e) => format!("inverse kinematics fails on the modified path: {e}"),
                 Unmanageable::TooManySingularities => {
                     "too many singular points (or look-ahead budget exhausted)".into()
@@ -573,6 +594,7 @@ fn summary(spec: &RunSpec, result: &RunResult) -> SummaryJson {
             bounds_infeasible: count("bounds-infeasible"),
             ik_failed: count("ik-failed"),
             invalid_sample: count("invalid-sample"),
+            out_of_limits: count("out-of-limits"),
         },
         first_ik_failure,
         joint_limits_respected: result.first_limit_violation.is_none(),

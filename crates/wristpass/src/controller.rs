@@ -168,6 +168,8 @@ pub enum ControllerError {
     },
     /// No inverse kinematics for the program's start pose near the configuration hint.
     InitialIk(IkError),
+    /// The initial joints are outside the robot's position limits ([`IkError::OutOfLimits`]).
+    InitialOutOfLimits(IkError),
     /// Segment `index` cannot be started (e.g. its nominal path leaves the workspace). The controller
     /// stops: every later call returns this error and holds the joints.
     Segment {
@@ -183,6 +185,21 @@ pub enum ControllerError {
         k: usize,
         /// Why.
         error: IkError,
+    },
+    /// At sample `k` a joint would leave its position limits: the previous (in-limit) joints are held,
+    /// as a real controller stops at a limit rather than drive through it. The next call goes on with
+    /// the next sample; the run as planned is not feasible.
+    OutOfLimits {
+        /// Program sample index.
+        k: usize,
+        /// Joint, 1..=6.
+        joint: usize,
+        /// The joint value that was not commanded (rad).
+        value: f64,
+        /// Its lower limit (rad).
+        lower: f64,
+        /// Its upper limit (rad).
+        upper: f64,
     },
     /// Sample `k` contains NaN or infinite values: the previous joints are held.
     InvalidSample {
@@ -207,8 +224,16 @@ impl fmt::Display for ControllerError {
                  {INITIAL_POSE_ORIENTATION_RAD:e} rad)"
             ),
             Self::InitialIk(e) => write!(f, "no inverse kinematics for the program's start pose: {e}"),
+            Self::InitialOutOfLimits(e) => write!(f, "the initial joints are outside the limits: {e}"),
             Self::Segment { index, error } => write!(f, "segment {index}: {error}"),
             Self::IkFailed { k, error } => write!(f, "sample {k}: inverse kinematics failed: {error}"),
+            Self::OutOfLimits { k, joint, value, lower, upper } => write!(
+                f,
+                "sample {k}: joint {joint} would reach {:.4}°, outside its limits [{:.4}°, {:.4}°]; held",
+                value.to_degrees(),
+                lower.to_degrees(),
+                upper.to_degrees()
+            ),
             Self::InvalidSample { k } => write!(f, "sample {k} contains NaN or infinite values"),
         }
     }
@@ -317,6 +342,7 @@ impl<const N: usize> Controller<N> {
                     .map_err(ControllerError::InitialIk)?
             }
         };
+        robot.limits().check(&q0).map_err(ControllerError::InitialOutOfLimits)?;
         let mut sas = Sas::new(robot, bounds, config.effective_sas())
             .and_then(|s| s.with_lookahead(config.effective_lookahead()))
             .map_err(sas_config_error)?;
@@ -341,7 +367,8 @@ impl<const N: usize> Controller<N> {
     /// segment(s) whose first sample this is.
     ///
     /// # Errors
-    /// [`ControllerError::IkFailed`] / [`ControllerError::InvalidSample`]: the joints are held and the
+    /// [`ControllerError::IkFailed`] / [`ControllerError::OutOfLimits`] / [`ControllerError::InvalidSample`]:
+    /// the joints are held and the
     /// next call goes on; a spread look-ahead under way is dropped (the real run left the simulated one),
     /// its prediction keeps what it had. [`ControllerError::Segment`]: the controller stops.
     pub fn update(&mut self, out: &mut ControllerOutput) -> Result<Status, ControllerError> {
@@ -370,6 +397,9 @@ impl<const N: usize> Controller<N> {
             SasStatus::Active => Ok(Status::Active),
             SasStatus::BoundsInfeasible => Ok(Status::BoundsInfeasible),
             SasStatus::IkFailed(error) => Err(ControllerError::IkFailed { k, error }),
+            SasStatus::OutOfLimits { joint, value, lower, upper } => {
+                Err(ControllerError::OutOfLimits { k, joint, value, lower, upper })
+            }
             // `NotReady` cannot happen (reset at construction); reported as what it would mean.
             SasStatus::InvalidSample | SasStatus::NotReady => Err(ControllerError::InvalidSample { k }),
         };

@@ -40,7 +40,7 @@ fn run(direction: Vector3<f64>, offset: Vector3<f64>, mode: SasMode) -> Run {
     let prediction = sas.begin_segment(&segment).unwrap();
     let mut program = Program::<1>::new(0.002).unwrap();
     program.push(segment).unwrap();
-    let mut checker = StrictChecker::new(bounds, 0.002);
+    let mut checker = StrictChecker::new(&robot, bounds, 0.002);
     let (mut sample, mut out) = (Sample::default(), SasOutput::default());
     let mut outputs = Vec::new();
     let (mut max_position_error, mut max_deviation) = (0.0f64, 0.0f64);

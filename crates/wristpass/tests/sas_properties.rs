@@ -102,7 +102,7 @@ fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
     let mut program = Program::<1>::new(0.002).unwrap();
     program.push(segment).unwrap();
     let (mut sample, mut out) = (Sample::default(), SasOutput::default());
-    let mut checker = StrictChecker::new(bounds, 0.002);
+    let mut checker = StrictChecker::new(&robot, bounds, 0.002);
     let mut nominal = q0;
     let mut k = 0;
     while program.sample(k, &mut sample) {
@@ -110,6 +110,9 @@ fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
         let status = sas.step(&sample, &mut out);
         if matches!(status, SasStatus::IkFailed(_)) {
             return None; // the path left the workspace: nothing to check
+        }
+        if matches!(status, SasStatus::OutOfLimits { .. }) {
+            return Some((false, manageable)); // held at a position limit: not feasible
         }
         checker.push(&out.q);
         advance(&mut sas, sample.s);

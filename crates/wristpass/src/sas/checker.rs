@@ -1,9 +1,10 @@
 //! The strict feasibility checker of the evaluation protocol §5.4, as a streaming, allocation-free
 //! object: backward differences of the commanded joint positions, no tolerance beyond floating-point
-//! noise ([`STRICT_BOUND_RATIO`]).
+//! noise ([`STRICT_BOUND_RATIO`]), and every commanded position inside the robot's joint position limits
+//! (a real controller faults at a limit; `docs/sas.md`, joint position limits).
 
 use super::config::JointBounds;
-use crate::kinematics::Joints;
+use crate::kinematics::{JointLimits, Joints, Robot};
 use crate::tolerances::STRICT_BOUND_RATIO;
 
 /// The first violation found, if any.
@@ -27,12 +28,31 @@ pub enum Violation {
         /// Second backward difference (rad/s²).
         value: f64,
     },
+    /// qᵢ outside its position limits `[lower, upper]` at sample `k`.
+    Position {
+        /// Sample index.
+        k: usize,
+        /// Joint, 1..=6.
+        joint: usize,
+        /// The commanded position (rad).
+        value: f64,
+    },
+}
+
+impl Violation {
+    /// The sample index of the violation.
+    pub fn k(&self) -> usize {
+        match *self {
+            Self::Velocity { k, .. } | Self::Acceleration { k, .. } | Self::Position { k, .. } => k,
+        }
+    }
 }
 
 /// Streaming strict checker: push every commanded q_k in order.
 #[derive(Clone, Copy, Debug)]
 pub struct StrictChecker {
     bounds: JointBounds,
+    limits: JointLimits,
     sample_time: f64,
     q1: Joints,
     q2: Joints,
@@ -48,10 +68,17 @@ pub struct StrictChecker {
 }
 
 impl StrictChecker {
-    /// A checker for `bounds` at sample time `sample_time` (s).
-    pub fn new(bounds: JointBounds, sample_time: f64) -> Self {
+    /// A checker for `bounds` at sample time `sample_time` (s), with the position limits of `robot`.
+    pub fn new(robot: &Robot, bounds: JointBounds, sample_time: f64) -> Self {
+        Self::with_limits(*robot.limits(), bounds, sample_time)
+    }
+
+    /// A checker for `bounds` at sample time `sample_time` (s) and position limits `limits`
+    /// ([`JointLimits::unlimited`] checks no position).
+    pub fn with_limits(limits: JointLimits, bounds: JointBounds, sample_time: f64) -> Self {
         Self {
             bounds,
+            limits,
             sample_time,
             q1: Joints::zeros(),
             q2: Joints::zeros(),
@@ -84,6 +111,14 @@ impl StrictChecker {
     pub fn push(&mut self, q: &Joints) -> bool {
         let k = self.count;
         let t = self.sample_time;
+        for i in 0..6 {
+            if !(q[i] >= self.limits.lower[i] && q[i] <= self.limits.upper[i]) {
+                self.last_violation_k = Some(k);
+                if self.first_violation.is_none() {
+                    self.first_violation = Some(Violation::Position { k, joint: i + 1, value: q[i] });
+                }
+            }
+        }
         if k >= 1 {
             for i in 0..6 {
                 let v = (q[i] - self.q1[i]) / t;

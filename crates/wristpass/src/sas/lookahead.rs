@@ -14,7 +14,8 @@
 //!   leaves a snapshot before each distinct window start, from which the later runs start;
 //! * a candidate run stops as soon as its transient is over and it is past the nominal's last violation,
 //!   because from there on its joint differences are the nominal ones (the other wrist branch has the same
-//!   |differences|);
+//!   |differences|) — provided its joints cannot reach a position limit in what is left: each joint moves
+//!   at most the nominal run's remaining travel Σ|Δqᵢ|, else the run goes on to the end;
 //! * a sample budget caps the total, and a per-call share caps each slice.
 
 use super::checker::{StrictChecker, Violation};
@@ -170,6 +171,7 @@ enum SimError {
 fn to_unmanageable(v: Option<Violation>) -> Unmanageable {
     match v {
         Some(v @ Violation::Velocity { .. }) => Unmanageable::Velocity(v),
+        Some(v @ Violation::Position { .. }) => Unmanageable::Position(v),
         Some(v) => Unmanageable::Acceleration(v),
         None => Unmanageable::TooManySingularities,
     }
@@ -210,6 +212,13 @@ struct Run {
     plans: Plans,
     candidate: Option<Candidate>,
     key: (f64, f64),
+    /// Σ|Δqᵢ| over the samples stepped so far (rad per joint).
+    travel: [f64; 6],
+    /// For a run that may stop when settled: the most each joint can still move after settling (the
+    /// nominal run's travel from this run's start to the end). `None`: unknown, run to the end.
+    remaining: Option<[f64; 6]>,
+    /// The run stepped every sample of the segment.
+    reached_end: bool,
 }
 
 type Plans = [Option<ActivationPlan>; MAX_SINGULARITIES];
@@ -240,7 +249,11 @@ impl Run {
             match self.stop {
                 Stop::AtS(s) if sample.s >= s => return Progress::Finished(Ok(())),
                 Stop::SettledAfter(last) if self.settled_for >= 2 && last.is_none_or(|l| self.checker.count() > l) => {
-                    return Progress::Finished(Ok(()))
+                    if self.clear_of_limits() {
+                        return Progress::Finished(Ok(()));
+                    }
+                    // The rest could reach a position limit: judge it to the end.
+                    self.stop = Stop::End;
                 }
                 _ => {}
             }
@@ -254,23 +267,48 @@ impl Run {
             *slice -= 1;
             self.k += 1;
             let sas = &mut self.sas;
+            let q_before = *sas.joints();
             let status = sas.step(&sample, &mut out);
             match status {
                 SasStatus::IkFailed(e) => return Progress::Finished(Err(SimError::Fails(Unmanageable::Ik(e)))),
+                SasStatus::OutOfLimits { joint, value, .. } => {
+                    let v = Violation::Position { k: self.checker.count(), joint, value };
+                    return Progress::Finished(Err(SimError::Fails(Unmanageable::Position(v))));
+                }
                 SasStatus::InvalidSample | SasStatus::NotReady => return Progress::Finished(Err(SimError::Budget)),
                 _ => {}
             }
             let done_with_plans = status == SasStatus::Nominal
                 && sas.plans[sas.current_plan..].iter().flatten().all(|p| sample.s > p.s_deactivate);
             self.settled_for = if done_with_plans { self.settled_for + 1 } else { 0 };
+            for (travel, (q, q0)) in self.travel.iter_mut().zip(out.q.iter().zip(q_before.iter())) {
+                *travel += crate::math::abs(q - q0);
+            }
             if !self.checker.push(&out.q) && !matches!(self.stop, Stop::EndRecording) {
                 return Progress::Finished(Err(SimError::Fails(to_unmanageable(self.checker.first_violation))));
             }
         }
+        self.reached_end = true;
         Progress::Finished(if self.checker.feasible() {
             Ok(())
         } else {
             Err(SimError::Fails(to_unmanageable(self.checker.first_violation)))
+        })
+    }
+}
+
+impl Run {
+    /// Can the joints, from here, move by the remaining travel without leaving the position limits?
+    fn clear_of_limits(&self) -> bool {
+        let Some(remaining) = self.remaining else {
+            return false;
+        };
+        let limits = self.sas.robot.limits();
+        let q = self.sas.joints();
+        // A relative slack for the rounding of the travel sums.
+        (0..6).all(|i| {
+            let reach = remaining[i] * (1.0 + 1e-9) + 1e-12;
+            q[i] - reach >= limits.lower[i] && q[i] + reach <= limits.upper[i]
         })
     }
 }
@@ -428,6 +466,9 @@ pub struct LookaheadSearch {
     /// The no-modification run went to the end: its last violation bounds the later runs.
     nominal_done: bool,
     nominal_last_violation: Option<usize>,
+    /// The no-modification run's travel Σ|Δqᵢ| to the end, if it got there (it stops where a joint would
+    /// leave its limits).
+    nominal_travel: Option<[f64; 6]>,
     first_failure: Option<SimError>,
     /// The failed candidate that survived longest (most samples before its violation), if any.
     furthest: Option<(Candidate, usize)>,
@@ -455,7 +496,7 @@ impl LookaheadSearch {
             .map(|program| Samples { program, offset: first_sample_offset });
         let (q_last, q_before, history) = sas.history();
         let checker =
-            StrictChecker::new(sas.bounds, sas.config.sample_time).with_history(q_last, q_before, history.min(2));
+            StrictChecker::new(&sas.robot, sas.bounds, sas.config.sample_time).with_history(q_last, q_before, history.min(2));
 
         // Candidate list, ordered by (θ, window) so that the first feasible one is the best.
         let mut candidates = [(Candidate::default(), f64::INFINITY, f64::INFINITY); MAX_CANDIDATES];
@@ -521,6 +562,9 @@ impl LookaheadSearch {
             plans: [None; MAX_SINGULARITIES],
             candidate: None,
             key: (0.0, 0.0),
+            travel: [0.0; 6],
+            remaining: None,
+            reached_end: false,
         };
         let enabled = la.enabled && samples.is_some();
         Self {
@@ -550,6 +594,7 @@ impl LookaheadSearch {
             paper_done: false,
             nominal_done: false,
             nominal_last_violation: None,
+            nominal_travel: None,
             first_failure: None,
             furthest: None,
             refine_runs: 0,
@@ -653,6 +698,9 @@ impl LookaheadSearch {
         run.candidate = candidate;
         run.key = plans[0].map_or((0.0, 0.0), |p| (p.theta, p.activation_distance));
         run.settled_for = 0;
+        run.reached_end = false;
+        // The base is a stretch of the nominal run: what is left of the nominal travel from here.
+        run.remaining = self.nominal_travel.map(|end| core::array::from_fn(|i| end[i] - run.travel[i]));
         self.run = run;
         self.running = true;
         if plans[0].is_some() || candidate.is_some() {
@@ -736,6 +784,7 @@ impl LookaheadSearch {
                 }
                 self.nominal_done = true;
                 self.nominal_last_violation = self.run.checker.last_violation_k;
+                self.nominal_travel = self.run.reached_end.then_some(self.run.travel);
                 self.first_failure = result.err();
                 self.phase = Phase::Paper;
             }

@@ -124,6 +124,18 @@ pub enum SasStatus {
     BoundsInfeasible,
     /// The IK failed (pose out of reach): the previous joints are held.
     IkFailed(IkError),
+    /// The joints solved for this sample leave the robot's position limits: the previous (in-limit)
+    /// joints are held, as a real controller would stop at the limit rather than drive through it.
+    OutOfLimits {
+        /// Joint, 1..=6.
+        joint: usize,
+        /// The joint value that was not commanded (rad).
+        value: f64,
+        /// Its lower limit (rad).
+        lower: f64,
+        /// Its upper limit (rad).
+        upper: f64,
+    },
     /// The sample contains NaN or infinite values: the previous joints are held.
     InvalidSample,
     /// [`Sas::reset`] was not called yet.
@@ -201,6 +213,8 @@ pub enum Unmanageable {
     Velocity(Violation),
     /// A joint acceleration bound would be exceeded.
     Acceleration(Violation),
+    /// A joint would leave its position limits.
+    Position(Violation),
     /// The IK fails on the modified path.
     Ik(IkError),
     /// More singular points than [`MAX_SINGULARITIES`].
@@ -519,6 +533,10 @@ impl Sas {
         if reference == 0.0 && self.filter_at_rest() {
             return match self.robot.inverse_near_matrix(&sample.position, &rotation, &self.q_last) {
                 Ok(q) => {
+                    if let Err(status) = self.within_limits(&q) {
+                        self.hold(out);
+                        return status;
+                    }
                     self.commit(q, out);
                     out.theta = 0.0;
                     out.theta_rate = 0.0;
@@ -580,6 +598,7 @@ impl Sas {
                 return SasStatus::IkFailed(e);
             }
         };
+        let filter_before = self.filter;
         let new_state = self.filter.apply(reference, u);
         let r_mod = self.modified_rotation(rotation, new_state.position);
         // `q` was solved for θ̃ = x̂ + (T²/2)u; the filter's own sum may differ in the last bit.
@@ -594,6 +613,12 @@ impl Sas {
                 }
             }
         };
+        if let Err(status) = self.within_limits(&q) {
+            // Not commanded: the filter stays where the held joints are.
+            self.filter = filter_before;
+            self.hold(out);
+            return status;
+        }
         self.commit(q, out);
         out.theta = new_state.position;
         out.theta_rate = new_state.velocity;
@@ -718,6 +743,17 @@ impl Sas {
             q_ref = q;
         }
         Ok((best.0, best.1, best.2 > 1.0))
+    }
+
+    /// [`SasStatus::OutOfLimits`] for the first joint of `q` outside the robot's position limits.
+    fn within_limits(&self, q: &Joints) -> Result<(), SasStatus> {
+        match self.robot.limits().check(q) {
+            Ok(()) => Ok(()),
+            Err(IkError::OutOfLimits { joint, value, lower, upper }) => {
+                Err(SasStatus::OutOfLimits { joint, value, lower, upper })
+            }
+            Err(e) => Err(SasStatus::IkFailed(e)),
+        }
     }
 
     fn commit(&mut self, q: Joints, out: &mut SasOutput) {
