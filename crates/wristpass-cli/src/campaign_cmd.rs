@@ -71,6 +71,10 @@ pub struct CampaignArgs {
     /// γ of the SAS (rad): the ellipsoid axis turned by γ about the tool z axis.
     #[arg(long, value_name = "RAD", default_value_t = 0.85)]
     pub gamma: f64,
+    /// The wrist-start variant (docs/campaign.md): q4 and q6 of every singular pose (deg), e.g. `200,0`
+    /// to start q4 near its +210° limit. The protocol's poses have q4 = q6 = 0.
+    #[arg(long = "wrist-start-deg", value_name = "Q4,Q6")]
+    pub wrist_start_deg: Option<String>,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -224,6 +228,17 @@ fn threads(flag: &str, n: Option<usize>) -> Result<usize, String> {
     }
 }
 
+/// `Q4,Q6` (deg) → the test set's `[q1, q4, q6]`, each within ±720° (two turns either way).
+fn wrist_start(flag: &str, text: &str, q1_deg: f64) -> Result<[f64; 3], String> {
+    match numbers(flag, text)?.as_slice() {
+        &[q4, q6] => match [q4, q6].into_iter().find(|v| v.abs() > 720.0) {
+            Some(v) => Err(format!("{flag}: {v}° must lie in [-720, 720]° (in `{text}`)")),
+            None => Ok([q1_deg, q4, q6]),
+        },
+        other => Err(format!("{flag}: expected two values Q4,Q6 (deg), got {} in `{text}`", other.len())),
+    }
+}
+
 fn half_length(flag: &str, h: f64) -> Result<f64, String> {
     if h.is_finite() && h > 0.0 && h <= 5.0 {
         Ok(h)
@@ -279,6 +294,9 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
     }
     config.testset.half_length = half_length("--half-length", args.half_length)?;
     config.testset.arc_radius = args.arc_radius;
+    if let Some(text) = &args.wrist_start_deg {
+        config.testset.q1_q4_q6_deg = wrist_start("--wrist-start-deg", text, config.testset.q1_q4_q6_deg[0])?;
+    }
     config.testset.validate().map_err(|e| format!("--arc-radius / --half-length: {e}"))?;
     config.poses = pose_list("--poses", args.poses.as_deref(), config.testset.pose_count())?;
     config.threads = threads("--threads", args.threads)?;
@@ -361,6 +379,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
         "trajectories": t.trajectories,
         "half_length": config.testset.half_length,
         "arc_radius": config.testset.arc_radius,
+        "wrist_start_deg": [config.testset.q1_q4_q6_deg[1], config.testset.q1_q4_q6_deg[2]],
         "gamma": config.runner.sas.gamma,
     });
     write_json(&args.out.join("table2.json"), &tables::table2_json(&cells, &result.workspace, &args.robot, extra))?;
