@@ -149,3 +149,37 @@ fn the_search_object_stays_within_32_kib() {
     let size = std::mem::size_of::<wristpass::sas::LookaheadSearch>();
     assert!(size <= 32 * 1024, "LookaheadSearch is {size} bytes");
 }
+
+#[test]
+fn holding_at_a_joint_limit_allocates_nothing() {
+    // The paper's turn takes q4 past +210° on this line (tests/joint_limits.rs): every later sample is
+    // held at the limit with the typed status.
+    let robot = presets::comau_smart_six();
+    let q_pose = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 150f64.to_radians(), 0.0, 0.0);
+    let (centre, rotation) = robot.forward_matrix(&q_pose);
+    let centre = centre + Vector3::new(0.0, 0.0, 0.001);
+    let d = Vector3::new(1.0, 1.0, 0.0).normalize();
+    let line = Line::new(centre - d * 0.29, centre + d * 0.29).unwrap();
+    let segment =
+        Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap())
+            .unwrap();
+    let mut program = Program::<1>::new(0.002).unwrap();
+    program.push(segment).unwrap();
+    let (p0, r0) = segment.pose_at_s(0.0);
+    let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &q_pose).unwrap();
+    let mut sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default()).unwrap();
+    let (mut sample, mut out) = (Sample::default(), SasOutput::default());
+    let before = allocations();
+    let mut held = 0usize;
+    for _ in 0..5 {
+        sas.reset(&q0).unwrap();
+        sas.begin_segment(&segment).unwrap();
+        let mut k = 0;
+        while program.sample(k, &mut sample) {
+            held += usize::from(matches!(sas.step(&sample, &mut out), SasStatus::OutOfLimits { joint: 4, .. }));
+            k += 1;
+        }
+    }
+    assert_eq!(allocations() - before, 0, "the SAS allocated");
+    assert!(held > 0, "the limit was reached");
+}
