@@ -209,13 +209,15 @@ pub fn centres(pose: &SingularPose, offset: f64) -> Vec<Vector3<f64>> {
 pub enum Outside {
     /// The nominal IK does not exist at some sample.
     Unreachable,
-    /// A joint among q1–q3 leaves its limits, or |q5| its bound.
+    /// A joint among q1–q3 leaves its limits, or |q5| its bound, or the start joints are outside the
+    /// limits (q4, q6 of the wrist-start variant).
     Limits,
 }
 
 /// The workspace filter (`docs/campaign.md`, workspace filter; `docs/sas.md`, A14): the nominal IK exists at every one
-/// of `config.workspace_samples` equally spaced samples and q1–q3 and |q5| stay within the robot's limits. The IK
-/// follows `config.branch_rule`; `branch` is the singular pose's arm branch, `q_near` its joints.
+/// of `config.workspace_samples` equally spaced samples and q1–q3 and |q5| stay within the robot's limits, and
+/// the start joints are all within them (q4 and q6 are left to the run after the start: the SAS's turn decides
+/// where they go). The IK follows `config.branch_rule`; `branch` is the singular pose's arm branch, `q_near` its joints.
 ///
 /// Returns the initial joints: among the start pose's IK solutions on the followed branch, the one nearest
 /// to `q_near` (each joint unwrapped next to `q_near`).
@@ -279,6 +281,9 @@ pub fn workspace_filter_along(
                     return Err(Outside::Unreachable);
                 };
                 if i == 0 {
+                    if limits.check(&q).is_err() {
+                        return Err(Outside::Limits);
+                    }
                     q_start = Some(q);
                 }
             }
@@ -287,7 +292,7 @@ pub fn workspace_filter_along(
         BranchRule::Continuous => {
             let q_start =
                 robot.inverse_near_matrix(start, rotation.matrix(), q_near).map_err(|_| Outside::Unreachable)?;
-            if !within(&q_start) {
+            if !within(&q_start) || limits.check(&q_start).is_err() {
                 return Err(Outside::Limits);
             }
             let mut q = q_start;
