@@ -425,3 +425,52 @@ fn missing_file_is_an_input_error() {
     assert_input_error(&o, &["does/not/exist.toml", "cannot read"]);
     assert!(!out.exists());
 }
+
+/// A line whose paper turn takes q4 past +210° (the case of `crates/wristpass/tests/joint_limits.rs`):
+/// the run is held at the limit and reported not feasible; the predictive SAS turns the other way.
+#[test]
+fn joint_position_limits_make_a_run_infeasible() {
+    let tmp = tempfile::tempdir().unwrap();
+    let trajectory = tmp.path().join("q4_limit.toml");
+    fs::write(
+        &trajectory,
+        r#"
+title = "q4 started at 135°: the paper's turn passes +210°"
+robot = "comau-smart-six"
+sample_time_s = 0.002
+
+[limits]
+joint_velocity = 10.0
+joint_acceleration = 25.0
+
+[initial]
+position = [0.9787786450253169, -0.20506096654409875, -0.01460584666078718]
+quaternion = [0.36964381061438606, -0.2391176183943345, 0.8923991008325228, -0.0990457605412876]
+near_joints = [0.0, -0.7853981633974483, 0.0, 2.6179938779914944, 0.0, 0.0]
+
+[sas]
+enabled = true
+max_deviation_rad = 0.18
+
+[[segments]]
+kind = "line"
+to = [1.3889005781135144, 0.20506096654409875, -0.01460584666078718]
+speed = 0.4
+time_law = "constant"
+"#,
+    )
+    .unwrap();
+    let paper = tmp.path().join("paper");
+    let s = run_ok(&["run", trajectory.to_str().unwrap(), "--out", paper.to_str().unwrap()]);
+    assert_eq!(s["feasible"], false, "{s}");
+    assert_eq!(s["joint_limits_respected"], false);
+    assert_eq!(s["first_joint_limit_violation"]["joint"], 4);
+    assert!(s["status_counts"]["out_of_limits"].as_u64().unwrap() > 0);
+    assert_eq!(s["predicted_manageable"], false);
+    assert!(s["segments"][0]["prediction"]["reason"].as_str().unwrap().contains("joint 4 position"), "{s}");
+    let predictive = tmp.path().join("predictive");
+    let p = run_ok(&["run", trajectory.to_str().unwrap(), "--out", predictive.to_str().unwrap(), "--predictive"]);
+    assert_eq!(p["feasible"], true, "{p}");
+    assert_eq!(p["joint_limits_respected"], true);
+    assert_eq!(p["status_counts"]["out_of_limits"], 0);
+}
