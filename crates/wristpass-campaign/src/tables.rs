@@ -130,9 +130,10 @@ impl MethodStats {
             if let Some(f) = r.failure {
                 *s.failures.entry(f.name().to_string()).or_insert(0) += 1;
             }
-            let ik = r.failure == Some(crate::judge::Failure::Ik);
+            // A run stopped by the IK or at a position limit is no near miss of the rate bounds.
+            let stopped = matches!(r.failure, Some(crate::judge::Failure::Ik | crate::judge::Failure::Limits));
             if !r.bounds_respected
-                && !ik
+                && !stopped
                 && r.peak_velocity_ratio <= NEAR_MISS_RATIO
                 && r.peak_acceleration_ratio <= NEAR_MISS_RATIO
             {
