@@ -503,8 +503,11 @@ impl Runner {
         let mut controller = match built {
             Ok(c) => c,
             Err(e) => {
-                r.failure =
-                    Some(if matches!(e, ControllerError::InitialOutOfLimits(_)) { Failure::Limits } else { Failure::Ik });
+                r.failure = Some(if matches!(e, ControllerError::InitialOutOfLimits(_)) {
+                    Failure::Limits
+                } else {
+                    Failure::Ik
+                });
                 // A segment that cannot be started fails at its first sample; bad initial joints before.
                 r.failure_sample = matches!(e, ControllerError::Segment { .. }).then_some(0);
                 return r;

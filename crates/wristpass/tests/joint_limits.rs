@@ -145,10 +145,9 @@ fn the_controller_reports_the_limit_and_holds_the_joints() {
                 assert!(value > upper);
                 assert_eq!(k, out.k);
                 assert_eq!(out.command.q, previous, "the last in-limit joints are held");
-                assert!(controller.prediction(0).is_some_and(|p| matches!(
-                    p.manageable,
-                    Manageability::Unmanageable(Unmanageable::Position(_))
-                )));
+                assert!(controller
+                    .prediction(0)
+                    .is_some_and(|p| matches!(p.manageable, Manageability::Unmanageable(Unmanageable::Position(_)))));
                 break;
             }
             Err(e) => panic!("unexpected {e}"),
@@ -173,8 +172,7 @@ fn initial_joints_outside_the_limits_are_refused_at_construction() {
     let (p0, r0) = segment.pose_at_s(0.0);
     let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &q_pose).unwrap();
     assert!(q0[3] > robot.limits().upper[3]);
-    let built =
-        Controller::new(robot, bounds(), ControllerConfig::new(Mode::Paper), program, InitialState::Joints(q0));
+    let built = Controller::new(robot, bounds(), ControllerConfig::new(Mode::Paper), program, InitialState::Joints(q0));
     assert!(matches!(
         built.map(|_| ()),
         Err(ControllerError::InitialOutOfLimits(wristpass::kinematics::IkError::OutOfLimits { joint: 4, .. }))

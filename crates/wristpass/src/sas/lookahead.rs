@@ -495,8 +495,11 @@ impl LookaheadSearch {
             .and_then(|mut program| program.push(*segment).ok().map(|()| program))
             .map(|program| Samples { program, offset: first_sample_offset });
         let (q_last, q_before, history) = sas.history();
-        let checker =
-            StrictChecker::new(&sas.robot, sas.bounds, sas.config.sample_time).with_history(q_last, q_before, history.min(2));
+        let checker = StrictChecker::new(&sas.robot, sas.bounds, sas.config.sample_time).with_history(
+            q_last,
+            q_before,
+            history.min(2),
+        );
 
         // Candidate list, ordered by (θ, window) so that the first feasible one is the best.
         let mut candidates = [(Candidate::default(), f64::INFINITY, f64::INFINITY); MAX_CANDIDATES];
