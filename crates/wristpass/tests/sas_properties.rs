@@ -42,6 +42,15 @@ fn case() -> impl Strategy<Value = Case> {
         })
 }
 
+/// The same lines with q4 of the pose drawn within 120°…200° of 0, either way: the wrist turn often
+/// reaches the ±210° limit of q4 (`docs/sas.md`, joint position limits).
+fn near_q4_limit_case() -> impl Strategy<Value = Case> {
+    (case(), prop_oneof![2.1f64..3.5, -3.5f64..-2.1]).prop_map(|(mut c, q4)| {
+        c.q_pose[3] = q4;
+        c
+    })
+}
+
 /// How the look-ahead runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Mode {
@@ -161,6 +170,15 @@ proptest! {
     fn predictive_prediction_never_lies(c in case()) {
         if let Some((feasible, manageable)) = run_case(&c, Mode::Predictive) {
             check_prediction(feasible, manageable)?;
+        }
+    }
+
+    #[test]
+    fn prediction_never_lies_near_the_q4_limit(c in near_q4_limit_case()) {
+        for mode in [Mode::Paper, Mode::Predictive] {
+            if let Some((feasible, manageable)) = run_case(&c, mode) {
+                check_prediction(feasible, manageable)?;
+            }
         }
     }
 
