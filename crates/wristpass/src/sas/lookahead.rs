@@ -15,7 +15,7 @@
 //! * a candidate run stops as soon as its transient is over and it is past the nominal's last violation,
 //!   because from there on its joint differences are the nominal ones (the other wrist branch has the same
 //!   |differences|) — provided its joints cannot reach a position limit in what is left: each joint moves
-//!   at most the nominal run's remaining travel Σ|Δqᵢ|, else the run goes on to the end;
+//!   at most the nominal run's travel Σ|Δqᵢ| after its last violation, else the run goes on to the end;
 //! * a sample budget caps the total, and a per-call share caps each slice.
 
 use super::checker::{StrictChecker, Violation};
@@ -214,8 +214,11 @@ struct Run {
     key: (f64, f64),
     /// Σ|Δqᵢ| over the samples stepped so far (rad per joint).
     travel: [f64; 6],
+    /// `travel` at the last sample with a violation (all zero before any).
+    travel_at_violation: [f64; 6],
     /// For a run that may stop when settled: the most each joint can still move after settling (the
-    /// nominal run's travel from this run's start to the end). `None`: unknown, run to the end.
+    /// nominal run's travel to the end from this run's start or the nominal's last violation, whichever
+    /// is later). `None`: unknown, run to the end.
     remaining: Option<[f64; 6]>,
     /// The run stepped every sample of the segment.
     reached_end: bool,
@@ -284,7 +287,11 @@ impl Run {
             for (travel, (q, q0)) in self.travel.iter_mut().zip(out.q.iter().zip(q_before.iter())) {
                 *travel += crate::math::abs(q - q0);
             }
-            if !self.checker.push(&out.q) && !matches!(self.stop, Stop::EndRecording) {
+            let feasible = self.checker.push(&out.q);
+            if self.checker.last_violation_k.is_some_and(|l| l + 1 == self.checker.count()) {
+                self.travel_at_violation = self.travel;
+            }
+            if !feasible && !matches!(self.stop, Stop::EndRecording) {
                 return Progress::Finished(Err(SimError::Fails(to_unmanageable(self.checker.first_violation))));
             }
         }
@@ -466,9 +473,10 @@ pub struct LookaheadSearch {
     /// The no-modification run went to the end: its last violation bounds the later runs.
     nominal_done: bool,
     nominal_last_violation: Option<usize>,
-    /// The no-modification run's travel Σ|Δqᵢ| to the end, if it got there (it stops where a joint would
+    /// The no-modification run's travel Σ|Δqᵢ| to the end and at its last violation, if it got to the end
+    /// (it stops where a joint would
     /// leave its limits).
-    nominal_travel: Option<[f64; 6]>,
+    nominal_travel: Option<([f64; 6], [f64; 6])>,
     first_failure: Option<SimError>,
     /// The failed candidate that survived longest (most samples before its violation), if any.
     furthest: Option<(Candidate, usize)>,
@@ -566,6 +574,7 @@ impl LookaheadSearch {
             candidate: None,
             key: (0.0, 0.0),
             travel: [0.0; 6],
+            travel_at_violation: [0.0; 6],
             remaining: None,
             reached_end: false,
         };
@@ -702,8 +711,11 @@ impl LookaheadSearch {
         run.key = plans[0].map_or((0.0, 0.0), |p| (p.theta, p.activation_distance));
         run.settled_for = 0;
         run.reached_end = false;
-        // The base is a stretch of the nominal run: what is left of the nominal travel from here.
-        run.remaining = self.nominal_travel.map(|end| core::array::from_fn(|i| end[i] - run.travel[i]));
+        // The base is a stretch of the nominal run, and a run stops settled only past the nominal's last
+        // violation: what is left of the nominal travel after the later of the two.
+        run.remaining = self
+            .nominal_travel
+            .map(|(end, at_violation)| core::array::from_fn(|i| end[i] - run.travel[i].max(at_violation[i])));
         self.run = run;
         self.running = true;
         if plans[0].is_some() || candidate.is_some() {
@@ -787,7 +799,7 @@ impl LookaheadSearch {
                 }
                 self.nominal_done = true;
                 self.nominal_last_violation = self.run.checker.last_violation_k;
-                self.nominal_travel = self.run.reached_end.then_some(self.run.travel);
+                self.nominal_travel = self.run.reached_end.then_some((self.run.travel, self.run.travel_at_violation));
                 self.first_failure = result.err();
                 self.phase = Phase::Paper;
             }
