@@ -466,9 +466,8 @@ fn manageability(m: &Manageability) -> (&'static str, Option<String>) {
                     }
                 },
                 Unmanageable::Ik(e) => format!("inverse kinematics fails on the modified path: {e}"),
-                Unmanageable::TooManySingularities => {
-                    "too many singular points (or look-ahead budget exhausted)".into()
-                }
+                Unmanageable::TooManySingularities => "too many singular points".into(),
+                Unmanageable::InvalidSample => "a sample of the segment contains NaN or infinite values".into(),
             }),
         ),
     }

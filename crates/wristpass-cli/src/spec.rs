@@ -18,7 +18,7 @@ use wristpass::kinematics::{
 use wristpass::sas::{ActivationLaw, ConfigError, JointBounds, SasConfig, SasMode, ThetaLaw};
 use wristpass::tolerances::UNIT_QUATERNION_NORM;
 use wristpass::trajectory::{
-    Arc, Line, Orientation, Path as GeoPath, Program, Segment, TimeLaw, TrajectoryError, JOINT_SPEED_RELATIVE,
+    Arc, Line, Orientation, Path as GeoPath, Program, Segment, TimeLaw, TrajectoryError, JUNCTION_SPEED_RELATIVE,
 };
 
 use crate::error::CliError;
@@ -1031,7 +1031,7 @@ impl Builder<'_> {
                 )
             };
             let continuous =
-                |start: f64| (start - previous_speed).abs() <= JOINT_SPEED_RELATIVE * start.max(previous_speed);
+                |start: f64| (start - previous_speed).abs() <= JUNCTION_SPEED_RELATIVE * start.max(previous_speed);
             let law = match law_kind {
                 TimeLawKind::Constant => {
                     if end_speed.is_some() && !continuous(speed) {
@@ -1055,7 +1055,7 @@ impl Builder<'_> {
                         }
                         None => 0.0,
                     };
-                    if previous_speed > speed * (1.0 + JOINT_SPEED_RELATIVE) {
+                    if previous_speed > speed * (1.0 + JUNCTION_SPEED_RELATIVE) {
                         return Err(self.err(
                             &s.speed.span(),
                             &field("speed"),

@@ -1,8 +1,8 @@
 //! Every floating-point tolerance of the project, in one place, with its unit and its reason.
 
-/// IK: the wrist is treated as singular (q5 := 0, only q4 + q6 defined) when
-/// `√(m12² + m32²) = |sin q5|` is at most this (dimensionless). Below it, q4 and q6 separately are
-/// numerically meaningless while the pose error of setting q5 = 0 is at most this value (rad).
+/// IK: the wrist is treated as singular (q5 := 0, only q4 + q6 defined) when `√(m12² + m32²) = |sin q5|` is at most
+/// this (dimensionless). Below it, q4 and q6 separately are numerically meaningless while the pose error of setting q5
+/// = 0 is at most this value (rad).
 pub const WRIST_SINGULAR_SIN_Q5: f64 = 1e-10;
 
 /// IK: a candidate solution is kept only if FK reproduces the requested position within this (m).
@@ -11,12 +11,12 @@ pub const IK_VERIFY_POSITION_M: f64 = 1e-8;
 /// IK: a candidate solution is kept only if FK reproduces the requested orientation within this (rad).
 pub const IK_VERIFY_ORIENTATION_RAD: f64 = 1e-8;
 
-/// IK: the wrist centre is considered on the shoulder axis (q1 undefined) when its distance from the
-/// base z axis is at most this (m).
+/// IK: the wrist centre is considered on the shoulder axis (q1 undefined) when its distance from the base z axis is at
+/// most this (m).
 pub const SHOULDER_AXIS_M: f64 = 1e-9;
 
-/// IK: reach test slack on the cosine of the elbow angle, so that poses exactly at full stretch are
-/// accepted despite rounding (dimensionless).
+/// IK: reach test slack on the cosine of the elbow angle, so that poses exactly at full stretch are accepted despite
+/// rounding (dimensionless).
 pub const REACH_COSINE_SLACK: f64 = 1e-12;
 
 /// Validation: a quaternion given by a user must have norm 1 within this (dimensionless).
@@ -25,8 +25,8 @@ pub const UNIT_QUATERNION_NORM: f64 = 1e-6;
 /// Validation: a rotation matrix given by a user must satisfy ‖RᵀR − I‖ ≤ this.
 pub const ORTHONORMAL: f64 = 1e-6;
 
-/// Strict feasibility checker (evaluation protocol §5.4): a joint rate or acceleration is within its bound
-/// when `|value| ≤ bound · (1 + STRICT_BOUND_RATIO)`; this is floating-point noise only.
+/// Strict feasibility checker (evaluation protocol §5.4): a joint rate or acceleration is within its bound when
+/// `|value| ≤ bound · (1 + STRICT_BOUND_RATIO)`; this is floating-point noise only.
 pub const STRICT_BOUND_RATIO: f64 = 1e-9;
 
 /// Strict checker: the tool position must be kept within this (m).
@@ -35,14 +35,58 @@ pub const POSITION_KEPT_M: f64 = 1e-9;
 /// Pseudo-inverse / near-singular guard on a 3×3 determinant (m³ for the arm, dimensionless for the wrist).
 pub const SINGULAR_DETERMINANT: f64 = 1e-12;
 
-/// Controller: a segment whose first sample lies less than this fraction of the sample time after the
-/// segment's start counts as starting on the grid (offset 0), so that rounding of the start time does not
-/// turn the look-ahead's grid sampling into an offset one (dimensionless).
+/// Controller: a segment whose first sample lies less than this fraction of the sample time after the segment's start
+/// counts as starting on the grid (offset 0), so that rounding of the start time does not turn the look-ahead's grid
+/// sampling into an offset one (dimensionless).
 pub const GRID_OFFSET_SNAP_RELATIVE: f64 = 1e-9;
 
-/// Controller: the initial joints must put the tool on the program's start position within this (m); a
-/// larger gap would be a jump at the first sample.
+/// Controller: the initial joints must put the tool on the program's start position within this (m); a larger gap would
+/// be a jump at the first sample.
 pub const INITIAL_POSE_POSITION_M: f64 = 1e-6;
 
 /// Controller: the initial joints must give the program's start orientation within this angle (rad).
 pub const INITIAL_POSE_ORIENTATION_RAD: f64 = 1e-6;
+
+// Trajectories (also re-exported by `crate::trajectory`).
+
+/// A path shorter than this (m) is degenerate: a line whose end coincides with its start, an arc whose radius or chord
+/// is below it.
+pub const MIN_PATH_LENGTH_M: f64 = 1e-9;
+
+/// Three arc points are collinear when the sine of the angle they form at the start point is at most this
+/// (dimensionless). Above it the circle is well defined, although its radius may be large.
+pub const COLLINEAR_SINE: f64 = 1e-9;
+
+/// [`Arc::from_center`](crate::trajectory::Arc::from_center): the start point must lie in the plane through the centre
+/// perpendicular to the axis within this fraction of the radius (dimensionless).
+pub const ARC_PLANE_RELATIVE: f64 = 1e-9;
+
+/// [`Segment::new`](crate::trajectory::Segment::new): the lengths of the path, of the time law and of a SLERP
+/// orientation must agree within this fraction of the path length (dimensionless).
+pub const LENGTH_AGREEMENT_RELATIVE: f64 = 1e-9;
+
+/// [`Program::push`](crate::trajectory::Program::push): a segment must start where the previous one ends within this
+/// distance (m).
+pub const JUNCTION_POSITION_M: f64 = 1e-9;
+
+/// [`Program::push`](crate::trajectory::Program::push): a segment must start with the orientation at which the previous
+/// one ends within this angle (rad).
+pub const JUNCTION_ORIENTATION_RAD: f64 = 1e-9;
+
+/// [`Program::push`](crate::trajectory::Program::push): a segment must start at the path speed at which the previous
+/// one ends within this fraction of the larger of the two speeds (dimensionless), so that `ṡ` is continuous.
+pub const JUNCTION_SPEED_RELATIVE: f64 = 1e-9;
+
+/// [`Program`](crate::trajectory::Program): when the program duration exceeds a multiple of the sample time `m·Ts` by
+/// at most this fraction of `Ts`, sample `m` is moved to the end instead of adding a sample one instant later.
+pub const SAMPLE_SNAP_RELATIVE: f64 = 1e-6;
+
+/// Time laws: relative slack (dimensionless) on the reachability tests of
+/// [`TimeLaw::trapezoid_with_speeds`](crate::trajectory::TimeLaw::trapezoid_with_speeds) and
+/// [`TimeLaw::require_max_speed`](crate::trajectory::TimeLaw::require_max_speed), so that data computed to be
+/// exactly feasible is not rejected for rounding.
+pub const TIME_LAW_REACH_SLACK_RELATIVE: f64 = 1e-12;
+
+/// SAS, discrete enforcement: a secant through the exact IK is taken only when the two filter accelerations
+/// differ by more than this (rad/s²); closer, the slope is kept (a secant would divide rounding noise).
+pub const SECANT_MIN_STEP: f64 = 1e-12;

@@ -165,13 +165,16 @@ enum SimError {
     Fails(Unmanageable),
     /// The sample budget ran out (no verdict).
     Budget,
+    /// The simulated SAS was not reset (no verdict; cannot happen for a copy of a running SAS).
+    NotReady,
 }
 
-fn to_unmanageable(v: Option<Violation>) -> Unmanageable {
+/// The verdict of a run whose checker saw `v` (`Ok` when it saw none).
+fn checked(v: Option<Violation>) -> Result<(), SimError> {
     match v {
-        Some(v @ Violation::Velocity { .. }) => Unmanageable::Velocity(v),
-        Some(v) => Unmanageable::Acceleration(v),
-        None => Unmanageable::TooManySingularities,
+        None => Ok(()),
+        Some(v @ Violation::Velocity { .. }) => Err(SimError::Fails(Unmanageable::Velocity(v))),
+        Some(v @ Violation::Acceleration { .. }) => Err(SimError::Fails(Unmanageable::Acceleration(v))),
     }
 }
 
@@ -257,21 +260,21 @@ impl Run {
             let status = sas.step(&sample, &mut out);
             match status {
                 SasStatus::IkFailed(e) => return Progress::Finished(Err(SimError::Fails(Unmanageable::Ik(e)))),
-                SasStatus::InvalidSample | SasStatus::NotReady => return Progress::Finished(Err(SimError::Budget)),
+                SasStatus::InvalidSample => {
+                    return Progress::Finished(Err(SimError::Fails(Unmanageable::InvalidSample)))
+                }
+                // Cannot happen (the simulation copies a SAS that was reset): no verdict.
+                SasStatus::NotReady => return Progress::Finished(Err(SimError::NotReady)),
                 _ => {}
             }
             let done_with_plans = status == SasStatus::Nominal
                 && sas.plans[sas.current_plan..].iter().flatten().all(|p| sample.s > p.s_deactivate);
             self.settled_for = if done_with_plans { self.settled_for + 1 } else { 0 };
             if !self.checker.push(&out.q) && !matches!(self.stop, Stop::EndRecording) {
-                return Progress::Finished(Err(SimError::Fails(to_unmanageable(self.checker.first_violation))));
+                return Progress::Finished(checked(self.checker.first_violation));
             }
         }
-        Progress::Finished(if self.checker.feasible() {
-            Ok(())
-        } else {
-            Err(SimError::Fails(to_unmanageable(self.checker.first_violation)))
-        })
+        Progress::Finished(checked(self.checker.first_violation))
     }
 }
 
@@ -329,7 +332,7 @@ impl Checkpoints {
 fn verdict(e: SimError) -> Manageability {
     match e {
         SimError::Fails(u) => Manageability::Unmanageable(u),
-        SimError::Budget => Manageability::NotChecked,
+        SimError::Budget | SimError::NotReady => Manageability::NotChecked,
     }
 }
 

@@ -205,6 +205,8 @@ pub enum Unmanageable {
     Ik(IkError),
     /// More singular points than [`MAX_SINGULARITIES`].
     TooManySingularities,
+    /// A sample of the segment contains NaN or infinite values.
+    InvalidSample,
 }
 
 /// The outcome of [`Sas::begin_segment`].
@@ -711,7 +713,7 @@ impl Sas {
             }
             // Secant through the exact IK for the next model.
             let du = u - u_ref;
-            if crate::math::abs(du) > 1e-12 {
+            if crate::math::abs(du) > crate::tolerances::SECANT_MIN_STEP {
                 slope = (q - q_ref) / du;
             }
             u_ref = u;

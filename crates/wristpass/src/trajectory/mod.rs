@@ -51,36 +51,10 @@ pub use time_law::{ConstantSpeed, DoubleS, PathState, TimeLaw, Trapezoid};
 
 use core::fmt;
 
-/// A path shorter than this (m) is degenerate: a line whose end coincides with its start, an arc whose
-/// radius or chord is below it.
-pub const MIN_PATH_LENGTH_M: f64 = 1e-9;
-
-/// Three arc points are collinear when the sine of the angle they form at the start point is at most this
-/// (dimensionless). Above it the circle is well defined, although its radius may be large.
-pub const COLLINEAR_SINE: f64 = 1e-9;
-
-/// [`Arc::from_center`]: the start point must lie in the plane through the centre perpendicular to the
-/// axis within this fraction of the radius (dimensionless).
-pub const ARC_PLANE_RELATIVE: f64 = 1e-9;
-
-/// [`Segment::new`]: the lengths of the path, of the time law and of a SLERP orientation must agree within
-/// this fraction of the path length (dimensionless).
-pub const LENGTH_AGREEMENT_RELATIVE: f64 = 1e-9;
-
-/// [`Program::push`]: a segment must start where the previous one ends within this distance (m).
-pub const JOINT_POSITION_M: f64 = 1e-9;
-
-/// [`Program::push`]: a segment must start with the orientation at which the previous one ends within this
-/// angle (rad).
-pub const JOINT_ORIENTATION_RAD: f64 = 1e-9;
-
-/// [`Program::push`]: a segment must start at the path speed at which the previous one ends within this
-/// fraction of the larger of the two speeds (dimensionless), so that `ṡ` is continuous.
-pub const JOINT_SPEED_RELATIVE: f64 = 1e-9;
-
-/// [`Program`]: when the program duration exceeds a multiple of the sample time `m·Ts` by at most this
-/// fraction of `Ts`, sample `m` is moved to the end instead of adding a sample one instant later.
-pub const SAMPLE_SNAP_RELATIVE: f64 = 1e-6;
+pub use crate::tolerances::{
+    ARC_PLANE_RELATIVE, COLLINEAR_SINE, JUNCTION_ORIENTATION_RAD, JUNCTION_POSITION_M, JUNCTION_SPEED_RELATIVE,
+    LENGTH_AGREEMENT_RELATIVE, MIN_PATH_LENGTH_M, SAMPLE_SNAP_RELATIVE,
+};
 
 /// Why a trajectory could not be built. Every variant names the offending field.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -4,8 +4,8 @@ use nalgebra::{Rotation3, Vector3};
 
 use super::orientation::check_rotation;
 use super::{
-    check_positive, Line, Orientation, Path, TimeLaw, TrajectoryError, JOINT_ORIENTATION_RAD, JOINT_POSITION_M,
-    JOINT_SPEED_RELATIVE, LENGTH_AGREEMENT_RELATIVE, SAMPLE_SNAP_RELATIVE,
+    check_positive, Line, Orientation, Path, TimeLaw, TrajectoryError, JUNCTION_ORIENTATION_RAD, JUNCTION_POSITION_M,
+    JUNCTION_SPEED_RELATIVE, LENGTH_AGREEMENT_RELATIVE, SAMPLE_SNAP_RELATIVE,
 };
 use crate::math;
 use crate::tolerances::GRID_OFFSET_SNAP_RELATIVE;
@@ -178,9 +178,9 @@ impl<const N: usize> Program<N> {
     /// [`TrajectoryError::ProgramFull`] when `N` segments are already there;
     /// [`TrajectoryError::LengthMismatch`] as in [`Segment::new`];
     /// [`TrajectoryError::Discontinuity`] naming the new segment's index and `"position"`
-    /// (gap > [`JOINT_POSITION_M`](super::JOINT_POSITION_M)), `"orientation"`
-    /// (> [`JOINT_ORIENTATION_RAD`](super::JOINT_ORIENTATION_RAD)) or `"speed"` (`ṡ` jump >
-    /// [`JOINT_SPEED_RELATIVE`](super::JOINT_SPEED_RELATIVE) of the larger speed) when it does not continue
+    /// (gap > [`JUNCTION_POSITION_M`](super::JUNCTION_POSITION_M)), `"orientation"`
+    /// (> [`JUNCTION_ORIENTATION_RAD`](super::JUNCTION_ORIENTATION_RAD)) or `"speed"` (`ṡ` jump >
+    /// [`JUNCTION_SPEED_RELATIVE`](super::JUNCTION_SPEED_RELATIVE) of the larger speed) when it does not continue
     /// the previous segment.
     pub fn push(&mut self, segment: Segment) -> Result<(), TrajectoryError> {
         let index = self.len;
@@ -190,15 +190,15 @@ impl<const N: usize> Program<N> {
         segment.check()?;
         if let Some(previous) = self.segments().last() {
             let gap = (segment.path.start() - previous.path.end()).norm();
-            if gap.is_nan() || gap > JOINT_POSITION_M {
-                return Err(discontinuity(index, "position", gap, JOINT_POSITION_M));
+            if gap.is_nan() || gap > JUNCTION_POSITION_M {
+                return Err(discontinuity(index, "position", gap, JUNCTION_POSITION_M));
             }
             let gap = math::rotation_angle_between(&previous.orientation.end(), &segment.orientation.start());
-            if gap.is_nan() || gap > JOINT_ORIENTATION_RAD {
-                return Err(discontinuity(index, "orientation", gap, JOINT_ORIENTATION_RAD));
+            if gap.is_nan() || gap > JUNCTION_ORIENTATION_RAD {
+                return Err(discontinuity(index, "orientation", gap, JUNCTION_ORIENTATION_RAD));
             }
             let (before, after) = (previous.time_law.end_speed(), segment.time_law.start_speed());
-            let (gap, tolerance) = (math::abs(after - before), JOINT_SPEED_RELATIVE * before.max(after));
+            let (gap, tolerance) = (math::abs(after - before), JUNCTION_SPEED_RELATIVE * before.max(after));
             if gap.is_nan() || gap > tolerance {
                 return Err(discontinuity(index, "speed", gap, tolerance));
             }

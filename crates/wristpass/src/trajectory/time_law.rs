@@ -2,10 +2,7 @@
 
 use super::{check_finite, check_positive, TrajectoryError};
 use crate::math;
-
-/// Relative slack (dimensionless) on the reachability tests of [`TimeLaw::trapezoid_with_speeds`] and
-/// [`TimeLaw::require_max_speed`], so that data computed to be exactly feasible is not rejected for rounding.
-const REACH_SLACK_RELATIVE: f64 = 1e-12;
+use crate::tolerances::TIME_LAW_REACH_SLACK_RELATIVE as REACH_SLACK_RELATIVE;
 
 /// The state of the path parameter at one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
