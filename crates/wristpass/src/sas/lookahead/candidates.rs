@@ -1,0 +1,58 @@
+//! The candidate corrections of the predictive look-ahead: every combination of γ, θ factor and d_a factor
+//! of the [`LookaheadConfig`], duplicates removed, ordered by (θ, window) so that the first feasible one is
+//! the best (least deviation, then the shortest window).
+
+use super::super::config::SasConfig;
+use super::super::detector::Singularity;
+use super::super::orientation_modifier;
+use super::{Candidate, LookaheadConfig, MAX_CANDIDATES};
+use crate::kinematics::Robot;
+
+/// One entry: the candidate, and the θ (rad) and d_a (m) of its plan.
+pub(super) type Entry = (Candidate, f64, f64);
+
+/// The candidate list and its length (the rest of the array is unused).
+pub(super) type List = ([Entry; MAX_CANDIDATES], usize);
+
+/// No candidate (the paper's SAS, or no singular point).
+pub(super) fn empty() -> List {
+    ([(Candidate::default(), f64::INFINITY, f64::INFINITY); MAX_CANDIDATES], 0)
+}
+
+/// The candidates for the first singular point `singularity` (no allocation, bounded by
+/// [`MAX_CANDIDATES`]; planning time only).
+pub(super) fn list(robot: &Robot, singularity: &Singularity, config: &SasConfig, la: &LookaheadConfig) -> List {
+    let (mut candidates, mut n) = empty();
+    // The factors apply to the capped θ: as a factor on eq. 24 that is ts · θ_paper / θ_law.
+    let theta_law = config.theta_law.theta(singularity.q5_slope, singularity.speed);
+    let theta_paper = theta_law.min(config.max_deviation);
+    let to_law = if theta_law > 0.0 { theta_paper / theta_law } else { 1.0 };
+    for &gamma in la.gammas.iter().filter(|g| !g.is_nan()) {
+        for &ts in la.theta_scales.iter().filter(|v| !v.is_nan()) {
+            for &ds in la.distance_scales.iter().filter(|v| !v.is_nan()) {
+                let candidate = Candidate { gamma, theta_scale: ts * to_law, distance_scale: ds };
+                let p = orientation_modifier::plan(robot, singularity, config, gamma, candidate.theta_scale, ds);
+                // Factors that meet at the cap give the same plan: try it once.
+                let same = |(c, t, d): &Entry| c.gamma == gamma && *t == p.theta && *d == p.activation_distance;
+                if candidates[..n].iter().any(same) {
+                    continue;
+                }
+                // Always a free slot: at most MAX_CANDIDATES combinations.
+                if let Some(slot) = candidates.get_mut(n) {
+                    *slot = (candidate, p.theta, p.activation_distance);
+                    n += 1;
+                }
+            }
+        }
+    }
+    // Stable insertion sort (no allocation; n ≤ MAX_CANDIDATES, at planning time): smallest θ first, then
+    // the shortest window, ties in generation order.
+    for i in 1..n {
+        let mut j = i;
+        while j > 0 && (candidates[j].1, candidates[j].2) < (candidates[j - 1].1, candidates[j - 1].2) {
+            candidates.swap(j, j - 1);
+            j -= 1;
+        }
+    }
+    (candidates, n)
+}

@@ -1,0 +1,200 @@
+//! Simulation for the look-ahead: the samples the controller will feed a segment, one resumable simulated
+//! run of the SAS with its strict checker, and the snapshots of the nominal run.
+
+use super::super::checker::{StrictChecker, Violation};
+use super::super::detector::MAX_SINGULARITIES;
+use super::super::orientation_modifier::ActivationPlan;
+use super::super::{Manageability, Sas, SasOutput, SasStatus, Unmanageable};
+use super::{Candidate, MAX_DISTANCE_SCALES};
+use crate::trajectory::{Program, Sample};
+
+/// Where a simulation may stop.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Stop {
+    /// At the first sample with s ≥ this (shared prefix).
+    AtS(f64),
+    /// At the end, going on after violations (the nominal run: to learn its last violation).
+    EndRecording,
+    /// At the first violation, or once the transient is over and the sample index is past this.
+    SettledAfter(Option<usize>),
+    /// At the first violation, or the end.
+    End,
+}
+
+/// Why a simulation stopped short of a verdict, or its verdict.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum SimError {
+    /// The run is not feasible.
+    Fails(Unmanageable),
+    /// The sample budget ran out (no verdict).
+    Budget,
+    /// The simulated SAS was not reset (no verdict; cannot happen for a copy of a running SAS).
+    NotReady,
+}
+
+/// The verdict of a run whose checker saw `v` (`Ok` when it saw none).
+pub(super) fn checked(v: Option<Violation>) -> Result<(), SimError> {
+    match v {
+        None => Ok(()),
+        Some(v @ Violation::Velocity { .. }) => Err(SimError::Fails(Unmanageable::Velocity(v))),
+        Some(v @ Violation::Acceleration { .. }) => Err(SimError::Fails(Unmanageable::Acceleration(v))),
+    }
+}
+
+/// The samples the controller will feed for one segment: the [`Program`] grid when the segment starts on
+/// the grid (`offset = 0`), else `t = offset + k·T` for `t ≤` the segment's duration.
+#[derive(Clone, Debug)]
+pub(super) struct Samples {
+    pub(super) program: Program<1>,
+    pub(super) offset: f64,
+}
+
+impl Samples {
+    pub(super) fn sample(&self, k: usize, out: &mut Sample) -> bool {
+        if self.offset == 0.0 {
+            return self.program.sample(k, out);
+        }
+        let t = self.offset + k as f64 * self.program.sample_time();
+        match self.program.segments().first() {
+            Some(segment) if t <= segment.duration() => {
+                segment.sample_at(t, out);
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+/// One simulated run of the SAS: a copy of it, where it is, and its checker. Resumable.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Run {
+    pub(super) sas: Sas,
+    pub(super) k: usize,
+    pub(super) checker: StrictChecker,
+    pub(super) settled_for: usize,
+    pub(super) stop: Stop,
+    pub(super) plans: Plans,
+    pub(super) candidate: Option<Candidate>,
+    pub(super) key: (f64, f64),
+}
+
+pub(super) type Plans = [Option<ActivationPlan>; MAX_SINGULARITIES];
+
+/// How far a [`Run`] got in one slice.
+pub(super) enum Progress {
+    /// The slice is used up; the run goes on at the next call.
+    Paused,
+    /// The run is over: feasible (`Ok`), infeasible, or out of total budget.
+    Finished(Result<(), SimError>),
+}
+
+impl Run {
+    /// Steps the run until it stops, the slice is used up or the total budget runs out.
+    pub(super) fn go(
+        &mut self,
+        samples: &Samples,
+        slice: &mut usize,
+        budget: &mut usize,
+        mut checkpoints: Option<&mut Checkpoints>,
+    ) -> Progress {
+        let mut sample = Sample::default();
+        let mut out = SasOutput::default();
+        while samples.sample(self.k, &mut sample) {
+            if let Some(cp) = checkpoints.as_deref_mut() {
+                cp.offer(self, sample.s);
+            }
+            match self.stop {
+                Stop::AtS(s) if sample.s >= s => return Progress::Finished(Ok(())),
+                Stop::SettledAfter(last) if self.settled_for >= 2 && last.is_none_or(|l| self.checker.count() > l) => {
+                    return Progress::Finished(Ok(()))
+                }
+                _ => {}
+            }
+            if *budget == 0 {
+                return Progress::Finished(Err(SimError::Budget));
+            }
+            if *slice == 0 {
+                return Progress::Paused;
+            }
+            *budget -= 1;
+            *slice -= 1;
+            self.k += 1;
+            let sas = &mut self.sas;
+            let status = sas.step(&sample, &mut out);
+            match status {
+                SasStatus::IkFailed(e) => return Progress::Finished(Err(SimError::Fails(Unmanageable::Ik(e)))),
+                SasStatus::InvalidSample => {
+                    return Progress::Finished(Err(SimError::Fails(Unmanageable::InvalidSample)))
+                }
+                // Cannot happen (the simulation copies a SAS that was reset): no verdict.
+                SasStatus::NotReady => return Progress::Finished(Err(SimError::NotReady)),
+                _ => {}
+            }
+            let done_with_plans = status == SasStatus::Nominal
+                && sas.plans[sas.current_plan..].iter().flatten().all(|p| sample.s > p.s_deactivate);
+            self.settled_for = if done_with_plans { self.settled_for + 1 } else { 0 };
+            if !self.checker.push(&out.q) && !matches!(self.stop, Stop::EndRecording) {
+                return Progress::Finished(checked(self.checker.first_violation));
+            }
+        }
+        Progress::Finished(checked(self.checker.first_violation))
+    }
+}
+
+/// Most nominal snapshots: one per d_a factor, plus the paper's window.
+pub(super) const MAX_CHECKPOINTS: usize = MAX_DISTANCE_SCALES + 1;
+
+/// Snapshots of the no-modification run just before each distinct window start. Every plan gives the
+/// nominal path up to its window, so a run can start from the latest snapshot before its window instead of
+/// re-simulating the nominal stretch from the shared prefix: the same samples, bit for bit, at less cost.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Checkpoints {
+    /// Window starts, ascending; unused: +∞.
+    pub(super) starts: [f64; MAX_CHECKPOINTS],
+    pub(super) saved: [Option<Run>; MAX_CHECKPOINTS],
+}
+
+impl Checkpoints {
+    pub(super) fn new(starts_in: impl Iterator<Item = f64>) -> Self {
+        let mut starts = [f64::INFINITY; MAX_CHECKPOINTS];
+        let mut n = 0;
+        for s in starts_in {
+            if n < MAX_CHECKPOINTS && !starts[..n].contains(&s) {
+                starts[n] = s;
+                n += 1;
+            }
+        }
+        starts.sort_unstable_by(f64::total_cmp);
+        Self { starts, saved: [None; MAX_CHECKPOINTS] }
+    }
+
+    /// Before the nominal run steps the sample at `s`: snapshot it for every window that opens here.
+    pub(super) fn offer(&mut self, run: &Run, s: f64) {
+        for (start, slot) in self.starts.iter().zip(self.saved.iter_mut()) {
+            if slot.is_none() && s >= *start {
+                *slot = Some(*run);
+            }
+        }
+    }
+
+    /// The latest snapshot at or before a window starting at `start`, if any beats `base`.
+    pub(super) fn base_for(&self, start: f64, base: &Run) -> Run {
+        let mut best = *base;
+        for (s, slot) in self.starts.iter().zip(self.saved.iter()) {
+            if let Some(run) = slot {
+                if *s <= start && run.k > best.k {
+                    best = *run;
+                }
+            }
+        }
+        best
+    }
+}
+
+/// The verdict of a finished search: a failure, or "not checked" when the budget ran out first.
+pub(super) fn verdict(e: SimError) -> Manageability {
+    match e {
+        SimError::Fails(u) => Manageability::Unmanageable(u),
+        SimError::Budget | SimError::NotReady => Manageability::NotChecked,
+    }
+}
