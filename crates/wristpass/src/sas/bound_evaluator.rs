@@ -6,7 +6,8 @@ use nalgebra::{Cholesky, Matrix6, Vector3, Vector6};
 
 use super::config::JointBounds;
 use super::filter::FilterBounds;
-use crate::kinematics::{Joints, Robot};
+use super::joint_history::JointHistory;
+use crate::kinematics::{IkError, Joints, Robot};
 use crate::math::abs;
 
 /// Intervals are clamped to ±this (rad/s, rad/s²) so that ill-conditioned Jacobians never give ±∞.
@@ -122,4 +123,124 @@ pub fn minimize_convex(f: impl Fn(f64) -> f64, lower: f64, upper: f64) -> f64 {
         }
     }
     0.5 * (a + b)
+}
+
+/// Most secant refinements of the discrete clamp per sample (bounded work).
+pub const DISCRETE_ITERATIONS: usize = 3;
+
+/// Discrete enforcement (our addition to the block): the joint bounds (18)–(19) applied to the backward
+/// differences of the *sampled* joint positions, which is what a drive and the strict checker see.
+#[derive(Clone, Copy, Debug)]
+pub struct SampledJointBounds<'a> {
+    /// The joint bounds.
+    pub bounds: &'a JointBounds,
+    /// The last commanded positions.
+    pub history: &'a JointHistory,
+    /// Sample time T (s).
+    pub sample_time: f64,
+    /// Margin on the bounds of the intervals (`SasConfig::discrete_margin`).
+    pub margin: f64,
+}
+
+impl SampledJointBounds<'_> {
+    /// Largest ratio |backward difference| / bound over the joints for candidate q_k (≤ 1: feasible).
+    /// Meaningful once a position has been commanded.
+    pub fn ratio(&self, q: &Joints) -> f64 {
+        let t = self.sample_time;
+        let b = self.bounds;
+        let v = self.history.velocity(q, t);
+        let a = self.history.acceleration(q, t);
+        let use_acc = self.history.has_acceleration();
+        let mut worst = f64::NEG_INFINITY;
+        for i in 0..6 {
+            worst = worst.max(v[i] / b.velocity_max[i]).max(v[i] / b.velocity_min[i]);
+            if use_acc {
+                worst = worst.max(a[i] / b.acceleration_max[i]).max(a[i] / b.acceleration_min[i]);
+            }
+        }
+        worst
+    }
+
+    /// Chooses the filter acceleration u so that the sampled joint positions' backward differences stay
+    /// within the bounds, closest to the filter's wish `u_filter`, within the deviation cap `cap`.
+    /// `ik(θ̃)` gives q_k for a deviation θ̃, which is `predicted + (T²/2)·u`. q_k(u) is modelled as affine,
+    /// q_ref + G·(u − u_ref), with G first from the Jacobian (G = g·T²/2) and then refined by secants
+    /// through the exact IK (at most [`DISCRETE_ITERATIONS`] IK solves). Returns (u, q_k(u), infeasible).
+    ///
+    /// # Errors
+    /// The IK's error.
+    pub fn enforce(
+        &self,
+        g: &Joints,
+        predicted: f64,
+        u_filter: f64,
+        cap: (f64, f64),
+        ik: impl Fn(f64) -> Result<Joints, IkError>,
+    ) -> Result<(f64, Joints, bool), IkError> {
+        let t = self.sample_time;
+        let c = 0.5 * t * t;
+        let m = self.margin;
+        let bounds = self.bounds;
+        let history = self.history;
+        let u_wish = u_filter.clamp(cap.0, cap.1);
+        let mut u_ref = u_wish;
+        let mut q_ref = ik(predicted + c * u_ref)?;
+        if self.ratio(&q_ref) <= 1.0 {
+            // The common case: the filter's choice is feasible as sampled.
+            return Ok((u_ref, q_ref, false));
+        }
+        let mut slope = g * c;
+        let mut best = (u_ref, q_ref, self.ratio(&q_ref));
+        for _ in 0..DISCRETE_ITERATIONS {
+            let base = q_ref - slope * u_ref;
+            let base_v = history.velocity(&base, t);
+            let slope_v = slope / t;
+            let (mut lo, mut hi) = interval(&base_v, &slope_v, &bounds.velocity_min, &bounds.velocity_max, m);
+            let base_a = history.acceleration(&base, t);
+            let slope_a = slope / (t * t);
+            if history.has_acceleration() {
+                let (la, ha) = interval(&base_a, &slope_a, &bounds.acceleration_min, &bounds.acceleration_max, m);
+                lo = lo.max(la);
+                hi = hi.min(ha);
+            }
+            lo = lo.max(cap.0);
+            hi = hi.min(cap.1);
+            let u = if lo <= hi {
+                u_wish.clamp(lo, hi)
+            } else {
+                // Empty: the least-violating u (spec §4.5.2 step 7), within the deviation cap.
+                let b = bounds;
+                let use_acc = history.has_acceleration();
+                let worst = |x: f64| -> f64 {
+                    let mut w = f64::NEG_INFINITY;
+                    for i in 0..6 {
+                        let v = base_v[i] + slope_v[i] * x;
+                        w = w.max(v / b.velocity_max[i]).max(v / b.velocity_min[i]);
+                        if use_acc {
+                            let a = base_a[i] + slope_a[i] * x;
+                            w = w.max(a / b.acceleration_max[i]).max(a / b.acceleration_min[i]);
+                        }
+                    }
+                    w
+                };
+                minimize_convex(worst, cap.0, cap.1)
+            };
+            let q = ik(predicted + c * u)?;
+            let ratio = self.ratio(&q);
+            if ratio < best.2 {
+                best = (u, q, ratio);
+            }
+            if ratio <= 1.0 {
+                return Ok((u, q, false));
+            }
+            // Secant through the exact IK for the next model.
+            let du = u - u_ref;
+            if abs(du) > crate::tolerances::SECANT_MIN_STEP {
+                slope = (q - q_ref) / du;
+            }
+            u_ref = u;
+            q_ref = q;
+        }
+        Ok((best.0, best.1, best.2 > 1.0))
+    }
 }

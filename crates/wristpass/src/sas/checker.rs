@@ -3,6 +3,7 @@
 //! noise ([`STRICT_BOUND_RATIO`]).
 
 use super::config::JointBounds;
+use super::joint_history::JointHistory;
 use crate::kinematics::Joints;
 use crate::tolerances::STRICT_BOUND_RATIO;
 
@@ -34,9 +35,7 @@ pub enum Violation {
 pub struct StrictChecker {
     bounds: JointBounds,
     sample_time: f64,
-    q1: Joints,
-    q2: Joints,
-    count: usize,
+    history: JointHistory,
     /// Largest |q̇ᵢ|/bound over joints and samples so far.
     pub peak_velocity_ratio: f64,
     /// Largest |q̈ᵢ|/bound over joints and samples so far.
@@ -53,9 +52,7 @@ impl StrictChecker {
         Self {
             bounds,
             sample_time,
-            q1: Joints::zeros(),
-            q2: Joints::zeros(),
-            count: 0,
+            history: JointHistory::at_rest(Joints::zeros()),
             peak_velocity_ratio: 0.0,
             peak_acceleration_ratio: 0.0,
             first_violation: None,
@@ -66,9 +63,7 @@ impl StrictChecker {
     /// Starts from a known history (the last two commanded positions, newest first), e.g. to check a
     /// continuation; `count` is the number of samples already seen (≥ 2 for both to be used).
     pub fn with_history(mut self, newest: Joints, previous: Joints, count: usize) -> Self {
-        self.q1 = newest;
-        self.q2 = previous;
-        self.count = count;
+        self.history = JointHistory::from_parts(newest, previous, count);
         self
     }
 
@@ -82,11 +77,13 @@ impl StrictChecker {
 
     /// Adds q_k; returns false once any violation has been seen.
     pub fn push(&mut self, q: &Joints) -> bool {
-        let k = self.count;
+        let k = self.history.count();
         let t = self.sample_time;
-        if k >= 1 {
+        if self.history.has_velocity() {
+            let velocity = self.history.velocity(q, t);
+            let acceleration = self.history.acceleration(q, t);
             for i in 0..6 {
-                let v = (q[i] - self.q1[i]) / t;
+                let v = velocity[i];
                 let r = Self::ratio(v, self.bounds.velocity_min[i], self.bounds.velocity_max[i]);
                 self.peak_velocity_ratio = self.peak_velocity_ratio.max(r);
                 if !(r <= 1.0 + STRICT_BOUND_RATIO) {
@@ -95,8 +92,8 @@ impl StrictChecker {
                         self.first_violation = Some(Violation::Velocity { k, joint: i + 1, value: v });
                     }
                 }
-                if k >= 2 {
-                    let a = (q[i] - 2.0 * self.q1[i] + self.q2[i]) / (t * t);
+                if self.history.has_acceleration() {
+                    let a = acceleration[i];
                     let r = Self::ratio(a, self.bounds.acceleration_min[i], self.bounds.acceleration_max[i]);
                     self.peak_acceleration_ratio = self.peak_acceleration_ratio.max(r);
                     if !(r <= 1.0 + STRICT_BOUND_RATIO) {
@@ -108,15 +105,13 @@ impl StrictChecker {
                 }
             }
         }
-        self.q2 = self.q1;
-        self.q1 = *q;
-        self.count += 1;
+        self.history.push(*q);
         self.first_violation.is_none()
     }
 
     /// Samples seen.
     pub fn count(&self) -> usize {
-        self.count
+        self.history.count()
     }
 
     /// True while no violation has been seen.

@@ -52,6 +52,7 @@ pub mod checker;
 pub mod config;
 pub mod detector;
 pub mod filter;
+mod joint_history;
 mod lookahead;
 pub mod orientation_modifier;
 pub mod synthesizer;
@@ -60,57 +61,19 @@ use core::fmt;
 
 use nalgebra::{Matrix3, Unit, Vector3};
 
+pub use bound_evaluator::{SampledJointBounds, DISCRETE_ITERATIONS};
 pub use checker::{StrictChecker, Violation};
 pub use config::{
     ActivationLaw, BoundEvaluation, ConfigError, DetectorConfig, GammaSign, JointBounds, SasConfig, SasMode, ThetaLaw,
 };
 pub use detector::{Detection, DetectorError, Singularity, MAX_SINGULARITIES};
 pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};
+pub use joint_history::JointHistory;
 pub use lookahead::{Candidate, LookaheadConfig, LookaheadReport, LookaheadSearch};
 pub use orientation_modifier::ActivationPlan;
 
 use crate::kinematics::{IkError, Joints, Robot};
 use crate::trajectory::{Sample, Segment};
-
-/// Plans every singular point of `detection` (first one with the given γ and scales, the others with the
-/// configured γ), merging windows that would overlap or leave no room for the filter to return in between:
-/// one activation then spans both singular points, with the larger θ and the first axis.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn plan_all(
-    robot: &Robot,
-    segment: &Segment,
-    detection: &Detection,
-    config: &SasConfig,
-    gamma: f64,
-    theta_scale: f64,
-    distance_scale: f64,
-    auto_sign: bool,
-) -> [Option<ActivationPlan>; MAX_SINGULARITIES] {
-    let mut plans: [Option<ActivationPlan>; MAX_SINGULARITIES] = [None; MAX_SINGULARITIES];
-    let mut n = 0usize;
-    for (i, singularity) in detection.iter().enumerate() {
-        let (g, ts, ds) = if i == 0 { (gamma, theta_scale, distance_scale) } else { (config.gamma, 1.0, 1.0) };
-        let mut p = orientation_modifier::plan(robot, singularity, config, g, ts, ds);
-        if (auto_sign || i > 0) && config.gamma_sign == GammaSign::AwayFromSingularity {
-            let g = orientation_modifier::gamma_away_from_singularity(robot, segment, singularity, g, p.theta);
-            p.axis_tool = orientation_modifier::rotation_axis(robot, singularity, g);
-        }
-        if let Some(prev) = n.checked_sub(1).and_then(|j| plans[j].as_mut()) {
-            // The return transient of the previous window needs about a window half-width.
-            if p.s_activate <= prev.s_deactivate + prev.activation_distance {
-                prev.s_deactivate = prev.s_deactivate.max(p.s_deactivate);
-                prev.theta = prev.theta.max(p.theta);
-                continue;
-            }
-        }
-        plans[n] = Some(p);
-        n += 1;
-    }
-    plans
-}
-
-/// Most secant refinements of the discrete clamp per sample (bounded work).
-pub const DISCRETE_ITERATIONS: usize = 3;
 
 /// What one [`Sas::step`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -263,11 +226,8 @@ pub struct Sas {
     config: SasConfig,
     lookahead: LookaheadConfig,
     filter: SecondOrderFilter,
-    /// q_{k−1}, q_{k−2}: the last two commanded positions.
-    q_last: Joints,
-    q_before: Joints,
-    /// Commanded samples since reset (saturates).
-    history: usize,
+    /// q_{k−1}, q_{k−2}: the last two commanded positions, for the backward differences.
+    joints: JointHistory,
     ready: bool,
     plans: [Option<ActivationPlan>; MAX_SINGULARITIES],
     current_plan: usize,
@@ -302,9 +262,7 @@ impl Sas {
             config,
             lookahead: LookaheadConfig::default(),
             filter,
-            q_last: Joints::zeros(),
-            q_before: Joints::zeros(),
-            history: 0,
+            joints: JointHistory::at_rest(Joints::zeros()),
             ready: false,
             plans: [None; MAX_SINGULARITIES],
             current_plan: 0,
@@ -356,9 +314,7 @@ impl Sas {
         if !q.iter().all(|v| v.is_finite()) {
             return Err(SasError::NonFiniteJoints);
         }
-        self.q_last = *q;
-        self.q_before = *q;
-        self.history = 0;
+        self.joints = JointHistory::at_rest(*q);
         self.ready = true;
         self.plans = [None; MAX_SINGULARITIES];
         self.current_plan = 0;
@@ -369,7 +325,7 @@ impl Sas {
 
     /// The last commanded joints.
     pub fn joints(&self) -> &Joints {
-        &self.q_last
+        self.joints.last()
     }
 
     /// Planning time, once per segment: detects the singular points ahead, plans θ, ᵀk̂ and the window for
@@ -422,13 +378,22 @@ impl Sas {
         if !self.ready {
             return Err(SasError::NotReady);
         }
-        let detection =
-            detector::detect(&self.robot, segment, &self.q_last, &self.config.detector).map_err(SasError::Detector)?;
+        let detection = detector::detect(&self.robot, segment, self.joints.last(), &self.config.detector)
+            .map_err(SasError::Detector)?;
         self.plans = [None; MAX_SINGULARITIES];
         self.current_plan = 0;
         self.last_s = f64::NEG_INFINITY;
         if self.config.mode != SasMode::Bypass {
-            self.plans = plan_all(&self.robot, segment, &detection, &self.config, self.config.gamma, 1.0, 1.0, true);
+            self.plans = orientation_modifier::plan_all(
+                &self.robot,
+                segment,
+                &detection,
+                &self.config,
+                self.config.gamma,
+                1.0,
+                1.0,
+                true,
+            );
         }
         let mut search = LookaheadSearch::new(self, segment, first_sample_offset, &detection);
         if self.config.mode == SasMode::Bypass {
@@ -478,8 +443,8 @@ impl Sas {
         self.plans
     }
 
-    pub(crate) fn history(&self) -> (Joints, Joints, usize) {
-        (self.q_last, self.q_before, self.history)
+    pub(crate) fn history(&self) -> JointHistory {
+        self.joints
     }
 
     fn filter_at_rest(&self) -> bool {
@@ -519,7 +484,7 @@ impl Sas {
             }
         }
         if reference == 0.0 && self.filter_at_rest() {
-            return match self.robot.inverse_near_matrix(&sample.position, &rotation, &self.q_last) {
+            return match self.robot.inverse_near_matrix(&sample.position, &rotation, self.joints.last()) {
                 Ok(q) => {
                     self.commit(q, out);
                     out.theta = 0.0;
@@ -551,7 +516,7 @@ impl Sas {
         let state = self.filter.state();
         let model = bound_evaluator::joint_rate_model(
             &self.robot,
-            &self.q_last,
+            self.joints.last(),
             &sample.velocity,
             &sample.angular_velocity,
             &sample.acceleration,
@@ -567,9 +532,16 @@ impl Sas {
         let c = 0.5 * t * t;
         let predicted = state.position + t * state.velocity;
         let cap = ((-self.theta_cap - predicted) / c, (self.theta_cap - predicted) / c);
-        let discrete = self.config.bound_evaluation == BoundEvaluation::ContinuousThenDiscrete && self.history >= 1;
+        let discrete =
+            self.config.bound_evaluation == BoundEvaluation::ContinuousThenDiscrete && self.joints.has_velocity();
         let step = if discrete {
-            self.enforce_discrete(sample, rotation, &model.g, predicted, u_filter, cap)
+            let sampled = SampledJointBounds {
+                bounds: &self.bounds,
+                history: &self.joints,
+                sample_time: t,
+                margin: self.config.discrete_margin,
+            };
+            sampled.enforce(&model.g, predicted, u_filter, cap, |theta| self.ik_at(sample, rotation, theta))
         } else {
             let u = u_filter.clamp(cap.0, cap.1);
             self.ik_at(sample, rotation, predicted + c * u)
@@ -588,7 +560,7 @@ impl Sas {
         let q = if new_state.position == predicted + c * u {
             q
         } else {
-            match self.robot.inverse_near_matrix(&sample.position, &r_mod, &self.q_last) {
+            match self.robot.inverse_near_matrix(&sample.position, &r_mod, self.joints.last()) {
                 Ok(q) => q,
                 Err(e) => {
                     self.hold(out);
@@ -617,116 +589,15 @@ impl Sas {
     }
 
     fn ik_at(&self, sample: &Sample, rotation: &Matrix3<f64>, theta: f64) -> Result<Joints, IkError> {
-        self.robot.inverse_near_matrix(&sample.position, &self.modified_rotation(rotation, theta), &self.q_last)
-    }
-
-    /// Largest ratio |backward difference| / bound over the joints for candidate q_k (≤ 1: feasible).
-    fn discrete_ratio(&self, q: &Joints) -> f64 {
-        let t = self.config.sample_time;
-        let b = &self.bounds;
-        let mut worst = f64::NEG_INFINITY;
-        for i in 0..6 {
-            let v = (q[i] - self.q_last[i]) / t;
-            worst = worst.max(v / b.velocity_max[i]).max(v / b.velocity_min[i]);
-            if self.history >= 2 {
-                let a = (q[i] - 2.0 * self.q_last[i] + self.q_before[i]) / (t * t);
-                worst = worst.max(a / b.acceleration_max[i]).max(a / b.acceleration_min[i]);
-            }
-        }
-        worst
-    }
-
-    /// Chooses the filter acceleration u so that the *sampled* joint positions' backward differences stay
-    /// within the bounds (what a drive and the strict checker see), closest to the filter's wish `u_filter`,
-    /// within the deviation cap. q_k(u) is modelled as affine, q_ref + G·(u − u_ref), with G first from the
-    /// Jacobian (G = g·T²/2) and then refined by secants through the exact IK (at most
-    /// [`DISCRETE_ITERATIONS`] IK solves). Returns (u, q_k(u), infeasible).
-    fn enforce_discrete(
-        &self,
-        sample: &Sample,
-        rotation: &Matrix3<f64>,
-        g: &Joints,
-        predicted: f64,
-        u_filter: f64,
-        cap: (f64, f64),
-    ) -> Result<(f64, Joints, bool), IkError> {
-        let t = self.config.sample_time;
-        let c = 0.5 * t * t;
-        let m = self.config.discrete_margin;
-        let u_wish = u_filter.clamp(cap.0, cap.1);
-        let mut u_ref = u_wish;
-        let mut q_ref = self.ik_at(sample, rotation, predicted + c * u_ref)?;
-        if self.discrete_ratio(&q_ref) <= 1.0 {
-            // The common case: the filter's choice is feasible as sampled.
-            return Ok((u_ref, q_ref, false));
-        }
-        let mut slope = g * c;
-        let mut best = (u_ref, q_ref, self.discrete_ratio(&q_ref));
-        for _ in 0..DISCRETE_ITERATIONS {
-            let base = q_ref - slope * u_ref;
-            let base_v = (base - self.q_last) / t;
-            let slope_v = slope / t;
-            let (mut lo, mut hi) =
-                bound_evaluator::interval(&base_v, &slope_v, &self.bounds.velocity_min, &self.bounds.velocity_max, m);
-            let base_a = (base - self.q_last * 2.0 + self.q_before) / (t * t);
-            let slope_a = slope / (t * t);
-            if self.history >= 2 {
-                let (la, ha) = bound_evaluator::interval(
-                    &base_a,
-                    &slope_a,
-                    &self.bounds.acceleration_min,
-                    &self.bounds.acceleration_max,
-                    m,
-                );
-                lo = lo.max(la);
-                hi = hi.min(ha);
-            }
-            lo = lo.max(cap.0);
-            hi = hi.min(cap.1);
-            let u = if lo <= hi {
-                u_wish.clamp(lo, hi)
-            } else {
-                // Empty: the least-violating u (spec §4.5.2 step 7), within the deviation cap.
-                let b = &self.bounds;
-                let use_acc = self.history >= 2;
-                let worst = |x: f64| -> f64 {
-                    let mut w = f64::NEG_INFINITY;
-                    for i in 0..6 {
-                        let v = base_v[i] + slope_v[i] * x;
-                        w = w.max(v / b.velocity_max[i]).max(v / b.velocity_min[i]);
-                        if use_acc {
-                            let a = base_a[i] + slope_a[i] * x;
-                            w = w.max(a / b.acceleration_max[i]).max(a / b.acceleration_min[i]);
-                        }
-                    }
-                    w
-                };
-                bound_evaluator::minimize_convex(worst, cap.0, cap.1)
-            };
-            let q = self.ik_at(sample, rotation, predicted + c * u)?;
-            let ratio = self.discrete_ratio(&q);
-            if ratio < best.2 {
-                best = (u, q, ratio);
-            }
-            if ratio <= 1.0 {
-                return Ok((u, q, false));
-            }
-            // Secant through the exact IK for the next model.
-            let du = u - u_ref;
-            if crate::math::abs(du) > crate::tolerances::SECANT_MIN_STEP {
-                slope = (q - q_ref) / du;
-            }
-            u_ref = u;
-            q_ref = q;
-        }
-        Ok((best.0, best.1, best.2 > 1.0))
+        self.robot.inverse_near_matrix(&sample.position, &self.modified_rotation(rotation, theta), self.joints.last())
     }
 
     fn commit(&mut self, q: Joints, out: &mut SasOutput) {
         let t = self.config.sample_time;
         out.q = q;
-        out.qd = if self.history >= 1 { (q - self.q_last) / t } else { Joints::zeros() };
-        out.qdd = if self.history >= 2 { (q - self.q_last * 2.0 + self.q_before) / (t * t) } else { Joints::zeros() };
+        let h = &self.joints;
+        out.qd = if h.has_velocity() { h.velocity(&q, t) } else { Joints::zeros() };
+        out.qdd = if h.has_acceleration() { h.acceleration(&q, t) } else { Joints::zeros() };
         for i in 0..6 {
             let (v, a) = (out.qd[i], out.qdd[i]);
             let vb = if v >= 0.0 { self.bounds.velocity_max[i] } else { -self.bounds.velocity_min[i] };
@@ -734,13 +605,11 @@ impl Sas {
             out.velocity_margin[i] = 1.0 - crate::math::abs(v) / vb;
             out.acceleration_margin[i] = 1.0 - crate::math::abs(a) / ab;
         }
-        self.q_before = self.q_last;
-        self.q_last = q;
-        self.history = self.history.saturating_add(1);
+        self.joints.push(q);
     }
 
     pub(crate) fn hold(&mut self, out: &mut SasOutput) {
-        let q = self.q_last;
+        let q = *self.joints.last();
         self.commit(q, out);
     }
 }

@@ -3,8 +3,8 @@
 
 use nalgebra::{Unit, Vector3};
 
-use super::config::SasConfig;
-use super::detector::Singularity;
+use super::config::{GammaSign, SasConfig};
+use super::detector::{Detection, Singularity, MAX_SINGULARITIES};
 use crate::kinematics::Robot;
 use crate::math::{abs, axis_angle, sin_cos};
 use crate::trajectory::Segment;
@@ -97,4 +97,41 @@ pub fn plan(
         s_star: singularity.s_star,
         clipped: start < 0.0,
     }
+}
+
+/// Plans every singular point of `detection` (first one with the given γ and scales, the others with the
+/// configured γ), merging windows that would overlap or leave no room for the filter to return in between:
+/// one activation then spans both singular points, with the larger θ and the first axis.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn plan_all(
+    robot: &Robot,
+    segment: &Segment,
+    detection: &Detection,
+    config: &SasConfig,
+    gamma: f64,
+    theta_scale: f64,
+    distance_scale: f64,
+    auto_sign: bool,
+) -> [Option<ActivationPlan>; MAX_SINGULARITIES] {
+    let mut plans: [Option<ActivationPlan>; MAX_SINGULARITIES] = [None; MAX_SINGULARITIES];
+    let mut n = 0usize;
+    for (i, singularity) in detection.iter().enumerate() {
+        let (g, ts, ds) = if i == 0 { (gamma, theta_scale, distance_scale) } else { (config.gamma, 1.0, 1.0) };
+        let mut p = plan(robot, singularity, config, g, ts, ds);
+        if (auto_sign || i > 0) && config.gamma_sign == GammaSign::AwayFromSingularity {
+            let g = gamma_away_from_singularity(robot, segment, singularity, g, p.theta);
+            p.axis_tool = rotation_axis(robot, singularity, g);
+        }
+        if let Some(prev) = n.checked_sub(1).and_then(|j| plans[j].as_mut()) {
+            // The return transient of the previous window needs about a window half-width.
+            if p.s_activate <= prev.s_deactivate + prev.activation_distance {
+                prev.s_deactivate = prev.s_deactivate.max(p.s_deactivate);
+                prev.theta = prev.theta.max(p.theta);
+                continue;
+            }
+        }
+        plans[n] = Some(p);
+        n += 1;
+    }
+    plans
 }

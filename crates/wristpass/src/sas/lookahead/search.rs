@@ -129,9 +129,12 @@ impl LookaheadSearch {
             .ok()
             .and_then(|mut program| program.push(*segment).ok().map(|()| program))
             .map(|program| Samples { program, offset: first_sample_offset });
-        let (q_last, q_before, history) = sas.history();
-        let checker =
-            StrictChecker::new(sas.bounds, sas.config.sample_time).with_history(q_last, q_before, history.min(2));
+        let history = sas.history();
+        let checker = StrictChecker::new(sas.bounds, sas.config.sample_time).with_history(
+            *history.last(),
+            *history.before(),
+            history.count().min(2),
+        );
 
         // Candidate list, ordered by (θ, window) so that the first feasible one is the best.
         let (candidates, n) = match (first, predictive) {
@@ -420,7 +423,7 @@ impl LookaheadSearch {
     fn plans_for(&self, candidate: &Candidate) -> Plans {
         // The prefix is a copy of the SAS: its robot and settings.
         let sas = &self.prefix.sas;
-        super::super::plan_all(
+        super::super::orientation_modifier::plan_all(
             &sas.robot,
             &self.segment,
             &self.detection,
