@@ -9,7 +9,7 @@
 //! when it is spread over the cycles, and keeps every segment's [`Prediction`] up to date
 //! ([`Controller::prediction`]). Nothing allocates and every call does bounded work.
 //!
-//! The low-level blocks ([`Sas`], [`LookaheadSearch`](crate::sas::LookaheadSearch), the detector, …) stay
+//! The low-level blocks ([`Sas`], [`LookaheadSearch`], the detector, …) stay
 //! public for research use; the controller is the one sequence of them that every front end shares.
 //!
 //! ```
