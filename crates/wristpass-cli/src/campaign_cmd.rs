@@ -15,6 +15,8 @@ use wristpass_campaign::tables::{self, paper};
 use wristpass_campaign::tune::{coefficients_toml, run_tune, TuneConfig, TuneResult};
 
 use crate::campaign_plots;
+use crate::error::CliError;
+use crate::outdir::{self, OutputDir, Outputs};
 
 /// Arguments of `wristpass campaign`.
 #[derive(Args, Debug)]
@@ -232,9 +234,17 @@ fn half_length(flag: &str, h: f64) -> Result<f64, String> {
     }
 }
 
-fn out_dir(flag: &str, dir: &Path) -> Result<(), String> {
-    fs::create_dir_all(dir).map_err(|e| format!("{flag}: cannot create `{}`: {e}", dir.display()))
-}
+/// What `campaign` writes (all-or-nothing, `outdir.rs`).
+pub const CAMPAIGN_OUTPUTS: Outputs = Outputs {
+    command: "campaign",
+    files: &["records.csv", "table2.json", "timing.json", "baselines.md", "rates.png", "peak_ratios.png"],
+};
+
+/// What `tune` writes (all-or-nothing, `outdir.rs`).
+pub const TUNE_OUTPUTS: Outputs = Outputs {
+    command: "tune",
+    files: &["coefficients.toml", "tune.json", "theta_bar.csv", "activation_min.csv", "fig7.png", "fig8.png"],
+};
 
 fn write(path: &Path, text: &str) -> Result<(), String> {
     fs::write(path, text).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
@@ -258,8 +268,9 @@ fn write_csv<T: serde::Serialize>(path: &Path, rows: &[T]) -> Result<(), String>
 /// `wristpass campaign`.
 ///
 /// # Errors
-/// A one-line message naming the bad flag and value, or the file that could not be written.
-pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
+/// A one-line input error (exit 2) naming the bad flag and value, or an I/O error (exit 1) naming the file
+/// that could not be written (the previous result in `--out` is then kept).
+pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
     let robot = robot("--robot", &args.robot)?;
     let mut methods = vec![Method::Paper];
     for name in args.methods.split(',') {
@@ -271,11 +282,11 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
     let mut config = CampaignConfig::paper(robot, methods.clone());
     config.speeds = positive("--speeds", &args.speeds)?;
     if let Some(v) = config.speeds.iter().find(|v| !(MIN_SPEED..=MAX_SPEED).contains(*v)) {
-        return Err(format!("--speeds: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s"));
+        return Err(format!("--speeds: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s").into());
     }
     config.offsets_mm = numbers("--offsets-mm", &args.offsets_mm)?;
     if let Some(d) = config.offsets_mm.iter().find(|d| **d < 0.0 || **d > 1000.0) {
-        return Err(format!("--offsets-mm: {d} must lie in [0, 1000] mm"));
+        return Err(format!("--offsets-mm: {d} must lie in [0, 1000] mm").into());
     }
     config.testset.half_length = half_length("--half-length", args.half_length)?;
     config.testset.arc_radius = args.arc_radius;
@@ -287,7 +298,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
         other => other,
     };
     if !args.gamma.is_finite() {
-        return Err(format!("--gamma: {} must be finite", args.gamma));
+        return Err(format!("--gamma: {} must be finite", args.gamma).into());
     }
     config.runner.sas.gamma = args.gamma;
     config.runner.paper_lookahead.enabled = args.prediction;
@@ -304,7 +315,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
         config.runner.ceiling = Some(CeilingConfig::default());
     }
     config.validate()?;
-    out_dir("--out", &args.out)?;
+    outdir::check("--out", &args.out, CAMPAIGN_OUTPUTS)?;
 
     let bar = Bar::new(args.quiet);
     let result = run_campaign(&config, &bar)?;
@@ -348,7 +359,9 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
         t.trajectories, t.threads, t.testset_s, t.runs_s, t.per_trajectory_ms
     );
 
-    write_csv(&args.out.join("records.csv"), records)?;
+    let out = OutputDir::begin("--out", &args.out, CAMPAIGN_OUTPUTS)?;
+    let io = |e: String| out.failure(e);
+    write_csv(&out.file("records.csv"), records).map_err(io)?;
     let extra = json!({
         "methods": methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
         "ceiling": args.ceiling,
@@ -363,14 +376,16 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
         "arc_radius": config.testset.arc_radius,
         "gamma": config.runner.sas.gamma,
     });
-    write_json(&args.out.join("table2.json"), &tables::table2_json(&cells, &result.workspace, &args.robot, extra))?;
-    write_json(&args.out.join("timing.json"), &serde_json::to_value(t).unwrap_or(serde_json::Value::Null))?;
+    write_json(&out.file("table2.json"), &tables::table2_json(&cells, &result.workspace, &args.robot, extra))
+        .map_err(io)?;
+    write_json(&out.file("timing.json"), &serde_json::to_value(t).unwrap_or(serde_json::Value::Null)).map_err(io)?;
     if baselines {
-        write(&args.out.join("baselines.md"), &format!("# Baselines ({})\n\n{md}", args.robot))?;
+        write(&out.file("baselines.md"), &format!("# Baselines ({})\n\n{md}", args.robot)).map_err(io)?;
     }
     let paper_records: Vec<&Record> = records.iter().filter(|r| r.method == "paper").collect();
-    campaign_plots::rates_png(&args.out.join("rates.png"), &cells)?;
-    campaign_plots::peak_ratios_png(&args.out.join("peak_ratios.png"), &paper_records)?;
+    campaign_plots::rates_png(&out.file("rates.png"), &cells).map_err(io)?;
+    campaign_plots::peak_ratios_png(&out.file("peak_ratios.png"), &paper_records).map_err(io)?;
+    out.commit()?;
     println!("wrote {}", args.out.display());
     Ok(())
 }
@@ -378,8 +393,9 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
 /// `wristpass tune`.
 ///
 /// # Errors
-/// A one-line message naming the bad flag and value, or the file that could not be written.
-pub fn tune(args: &TuneArgs) -> Result<(), String> {
+/// A one-line input error (exit 2) naming the bad flag and value, or an I/O error (exit 1) naming the file
+/// that could not be written (the previous result in `--out` is then kept).
+pub fn tune(args: &TuneArgs) -> Result<(), CliError> {
     let robot = robot("--robot", &args.robot)?;
     let mut config = TuneConfig::paper(robot);
     let one = |flag: &str, v: f64| -> Result<f64, String> {
@@ -412,21 +428,21 @@ pub fn tune(args: &TuneArgs) -> Result<(), String> {
             let g: f64 =
                 text.parse().map_err(|_| format!("--activation-gamma: `{text}` is neither a number nor `sweep`"))?;
             if !g.is_finite() {
-                return Err(format!("--activation-gamma: `{text}` must be finite"));
+                return Err(format!("--activation-gamma: `{text}` must be finite").into());
             }
             Some(g)
         }
     };
     config.theta_step = one("--theta-step", args.theta_step)?;
     if config.theta_step < 1e-4 {
-        return Err(format!("--theta-step: {} rad is below the smallest step 1e-4 rad", config.theta_step));
+        return Err(format!("--theta-step: {} rad is below the smallest step 1e-4 rad", config.theta_step).into());
     }
     config.theta_max = one("--theta-max", args.theta_max)?;
     if config.theta_step > config.theta_max {
-        return Err(format!("--theta-step: {} exceeds --theta-max {}", config.theta_step, config.theta_max));
+        return Err(format!("--theta-step: {} exceeds --theta-max {}", config.theta_step, config.theta_max).into());
     }
     if !(args.quantile > 0.0 && args.quantile < 1.0) {
-        return Err(format!("--quantile: {} must lie in (0, 1)", args.quantile));
+        return Err(format!("--quantile: {} must lie in (0, 1)", args.quantile).into());
     }
     config.quantile = args.quantile;
     config.testset.half_length = half_length("--half-length", args.half_length)?;
@@ -435,12 +451,14 @@ pub fn tune(args: &TuneArgs) -> Result<(), String> {
     config.limit_lines = (args.limit_lines > 0).then_some(args.limit_lines);
     config.threads = threads("--threads", args.threads)?;
     config.validate()?;
-    out_dir("--out", &args.out)?;
+    outdir::check("--out", &args.out, TUNE_OUTPUTS)?;
 
     let bar = Bar::new(args.quiet);
     let r = run_tune(&config, &args.robot, &bar)?;
     print_tune(&r);
-    write(&args.out.join("coefficients.toml"), &coefficients_toml(&r))?;
+    let out = OutputDir::begin("--out", &args.out, TUNE_OUTPUTS)?;
+    let io = |e: String| out.failure(e);
+    write(&out.file("coefficients.toml"), &coefficients_toml(&r)).map_err(io)?;
     let mut summary = serde_json::to_value(&r).unwrap_or(serde_json::Value::Null);
     if let serde_json::Value::Object(m) = &mut summary {
         m.remove("theta_points");
@@ -451,7 +469,7 @@ pub fn tune(args: &TuneArgs) -> Result<(), String> {
                    "fig7_below_percent_04": paper::FIG7_BELOW_PERCENT_04, "fig7_below_percent_01": paper::FIG7_BELOW_PERCENT_01}),
         );
     }
-    write_json(&args.out.join("tune.json"), &summary)?;
+    write_json(&out.file("tune.json"), &summary).map_err(io)?;
     let theta_rows: Vec<ThetaRow> = r
         .theta_points
         .iter()
@@ -476,10 +494,11 @@ pub fn tune(args: &TuneArgs) -> Result<(), String> {
             theta_bar: p.theta_bar_low,
         }))
         .collect();
-    write_csv(&args.out.join("theta_bar.csv"), &theta_rows)?;
-    write_csv(&args.out.join("activation_min.csv"), &r.activation_points)?;
-    campaign_plots::fig7_png(&args.out.join("fig7.png"), &r, config.low_speed, config.sas.max_deviation)?;
-    campaign_plots::fig8_png(&args.out.join("fig8.png"), &r)?;
+    write_csv(&out.file("theta_bar.csv"), &theta_rows).map_err(io)?;
+    write_csv(&out.file("activation_min.csv"), &r.activation_points).map_err(io)?;
+    campaign_plots::fig7_png(&out.file("fig7.png"), &r, config.low_speed, config.sas.max_deviation).map_err(io)?;
+    campaign_plots::fig8_png(&out.file("fig8.png"), &r).map_err(io)?;
+    out.commit()?;
     println!("wrote {}", args.out.display());
     Ok(())
 }
@@ -599,7 +618,7 @@ mod tests {
         );
         assert!(cell["rate"].is_number() && cell["successes"].is_u64() && cell["bypass"]["total"] == 3);
         let bad = Campaign::try_parse_from(["x", "--out", out_s, "--speeds", "0.4,fast"]).unwrap();
-        assert!(campaign(&bad.args).unwrap_err().starts_with("--speeds"));
+        assert!(campaign(&bad.args).unwrap_err().message.starts_with("--speeds"));
     }
 
     #[test]
@@ -608,7 +627,7 @@ mod tests {
         let out = dir.path().join("t");
         for (flag, value) in [("--quantile", "1.5"), ("--gammas", "a"), ("--activation-gamma", "x"), ("--speed", "0")] {
             let t = Tune::try_parse_from(["x", "--out", out.to_str().unwrap(), flag, value]).unwrap();
-            assert!(tune(&t.args).unwrap_err().starts_with(flag), "{flag}");
+            assert!(tune(&t.args).unwrap_err().message.starts_with(flag), "{flag}");
         }
     }
 }

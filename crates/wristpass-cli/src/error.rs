@@ -26,6 +26,20 @@ impl CliError {
     }
 }
 
+/// A validation message (`--flag: ...`) is a bad-input error (exit code 2); I/O failures are built with
+/// [`CliError::failure`].
+impl From<String> for CliError {
+    fn from(message: String) -> Self {
+        Self::input(message)
+    }
+}
+
+impl From<&str> for CliError {
+    fn from(message: &str) -> Self {
+        Self::input(message)
+    }
+}
+
 /// Replaces line breaks (and the indentation after them) by `"; "` so that a message fits on one line.
 fn one_line(message: String) -> String {
     if !message.contains('\n') {

@@ -16,6 +16,7 @@ pub mod error;
 pub mod examples;
 pub mod kin;
 pub mod numbers;
+pub mod outdir;
 pub mod plots;
 pub mod run;
 pub mod spec;
@@ -86,7 +87,7 @@ pub fn dispatch(cli: &Cli) -> Result<(), CliError> {
         Command::Fk(args) => kin::fk(args),
         Command::Ik(args) => kin::ik(args),
         Command::Run(args) => run::run(args),
-        Command::Campaign(args) => campaign_cmd::campaign(args).map_err(CliError::input),
-        Command::Tune(args) => campaign_cmd::tune(args).map_err(CliError::input),
+        Command::Campaign(args) => campaign_cmd::campaign(args),
+        Command::Tune(args) => campaign_cmd::tune(args),
     }
 }

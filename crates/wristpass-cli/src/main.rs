@@ -17,6 +17,10 @@ fn restore_default_sigpipe() {
 
 fn main() -> ExitCode {
     restore_default_sigpipe();
+    // SIGINT / SIGTERM: remove the temporary output directory in flight, exit 130 / 143 (docs/cli.md).
+    if let Err(e) = wristpass_cli::outdir::install_signal_cleanup() {
+        eprintln!("warning: no cleanup on SIGINT/SIGTERM: {e}");
+    }
     let cli = Cli::parse();
     match dispatch(&cli) {
         Ok(()) => ExitCode::SUCCESS,

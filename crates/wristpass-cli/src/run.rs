@@ -18,6 +18,7 @@ use wristpass::tolerances::POSITION_KEPT_M;
 use wristpass::trajectory::Sample;
 
 use crate::error::{CliError, EXIT_FAILURE};
+use crate::outdir::{self, OutputDir, Outputs};
 use crate::plots::{panels_png, Panel, Series, Style, PALETTE};
 use crate::spec::{self, Overrides, RunSpec, Source};
 use crate::{examples, RunArgs};
@@ -869,56 +870,11 @@ fn write_deviation_plot(path: &Path, spec: &RunSpec, result: &RunResult) -> Resu
     panels_png(path, &title, (1500, 650), &[panel])
 }
 
-/// Where the outputs go and how to replace a previous run.
-struct OutputTarget {
-    dir: PathBuf,
-    /// The first ancestor that did not exist (removed again if writing fails).
-    created_root: Option<PathBuf>,
-}
+/// What `run` writes, for the shared all-or-nothing output directory (`outdir.rs`).
+const OUTPUTS: Outputs = Outputs { command: "run", files: &OUTPUT_FILES };
 
-/// Checks that `dir` can receive a run: missing, empty, or holding only a previous run's files.
-fn check_output_dir(dir: &Path) -> Result<(), CliError> {
-    if !dir.exists() {
-        return Ok(());
-    }
-    if !dir.is_dir() {
-        return Err(CliError::input(format!("--out: `{}` exists and is not a directory", dir.display())));
-    }
-    let entries =
-        fs::read_dir(dir).map_err(|e| CliError::failure(format!("--out: cannot list `{}`: {e}", dir.display())))?;
-    for entry in entries {
-        let entry = entry.map_err(|e| CliError::failure(format!("--out: cannot list `{}`: {e}", dir.display())))?;
-        let name = entry.file_name();
-        let known = name.to_str().is_some_and(|n| OUTPUT_FILES.contains(&n));
-        if !known || !entry.path().is_file() {
-            return Err(CliError::input(format!(
-                "--out: `{}` already exists and holds `{}`, which is not a wristpass output; refusing to replace it \
-                 (choose another directory or empty it)",
-                dir.display(),
-                name.to_string_lossy()
-            )));
-        }
-    }
-    Ok(())
-}
-
-fn prepare_parent(dir: &Path) -> Result<OutputTarget, CliError> {
-    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let mut created_root = None;
-    if !parent.exists() {
-        let mut root = parent.to_path_buf();
-        while let Some(up) = root.parent().filter(|p| !p.as_os_str().is_empty() && !p.exists()) {
-            root = up.to_path_buf();
-        }
-        fs::create_dir_all(parent)
-            .map_err(|e| CliError::failure(format!("--out: cannot create `{}`: {e}", parent.display())))?;
-        created_root = Some(root);
-    }
-    Ok(OutputTarget { dir: dir.to_path_buf(), created_root })
-}
-
-fn write_all(tmp: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), String> {
-    let name = |f: &str| tmp.join(f);
+fn write_all(out: &OutputDir, spec: &RunSpec, result: &RunResult) -> Result<(), String> {
+    let name = |f: &str| out.file(f);
     write_csv(&name("joints.csv"), result).map_err(|e| format!("joints.csv: {e}"))?;
     let json = serde_json::to_string_pretty(&summary(spec, result)).map_err(|e| format!("summary.json: {e}"))?;
     fs::write(name("summary.json"), json + "\n").map_err(|e| format!("summary.json: {e}"))?;
@@ -928,42 +884,11 @@ fn write_all(tmp: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), Strin
 }
 
 /// Writes every output into a temporary directory next to `dir`, then renames it to `dir` (replacing a
-/// previous run's directory). On failure nothing is left behind.
+/// previous run's directory). On failure nothing is left behind and the previous run is kept.
 fn write_outputs(dir: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), CliError> {
-    check_output_dir(dir)?;
-    let target = prepare_parent(dir)?;
-    let cleanup = |target: &OutputTarget| {
-        if let Some(root) = &target.created_root {
-            let _ = fs::remove_dir_all(root);
-        }
-    };
-    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let base = dir.file_name().map_or_else(|| "out".to_string(), |n| n.to_string_lossy().into_owned());
-    let tmp = parent.join(format!(".{base}.wristpass-tmp-{}", std::process::id()));
-    let old = parent.join(format!(".{base}.wristpass-old-{}", std::process::id()));
-    let result = (|| -> Result<(), String> {
-        let _ = fs::remove_dir_all(&tmp);
-        fs::create_dir(&tmp).map_err(|e| format!("cannot create `{}`: {e}", tmp.display()))?;
-        write_all(&tmp, spec, result)?;
-        if target.dir.exists() {
-            fs::rename(&target.dir, &old)
-                .map_err(|e| format!("cannot move the previous `{}` aside: {e}", dir.display()))?;
-            if let Err(e) = fs::rename(&tmp, &target.dir) {
-                let _ = fs::rename(&old, &target.dir);
-                return Err(format!("cannot rename `{}` to `{}`: {e}", tmp.display(), dir.display()));
-            }
-            let _ = fs::remove_dir_all(&old);
-        } else {
-            fs::rename(&tmp, &target.dir)
-                .map_err(|e| format!("cannot rename `{}` to `{}`: {e}", tmp.display(), dir.display()))?;
-        }
-        Ok(())
-    })();
-    result.map_err(|e| {
-        let _ = fs::remove_dir_all(&tmp);
-        cleanup(&target);
-        CliError::failure(format!("--out `{}`: {e}", dir.display()))
-    })
+    let out = OutputDir::begin("--out", dir, OUTPUTS)?;
+    write_all(&out, spec, result).map_err(|e| out.failure(e))?;
+    out.commit()
 }
 
 fn print_summary(spec: &RunSpec, result: &RunResult, dir: &Path) {
@@ -1057,7 +982,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         (None, None) => return Err(CliError::input("--out DIR is required")),
     };
     let spec = spec::load(source, Overrides { no_sas: args.no_sas, predictive: args.predictive })?;
-    check_output_dir(&out)?;
+    outdir::check("--out", &out, OUTPUTS)?;
     let spread = match args.samples_per_cycle {
         Some(0) => {
             return Err(CliError::input("--samples-per-cycle: 0 would never finish the look-ahead (expected >= 1)"))
