@@ -171,7 +171,19 @@ impl Progress for Bar {
     }
 }
 
-/// Parses a comma-separated list of finite numbers given to `flag`.
+/// Largest |γ| of `--gamma`, `--gammas`, `--activation-gamma` (rad): an angle about the tool z axis.
+const MAX_GAMMA: f64 = std::f64::consts::PI;
+/// Largest `--theta-max` (rad): the SAS's deviation is capped at 1.5 rad too (`sas.max_deviation_rad`).
+const MAX_THETA: f64 = 1.5;
+/// Largest `--arc-radius` (m): a bigger arc is a straight line for every purpose.
+const MAX_ARC_RADIUS: f64 = 1000.0;
+/// Largest `--lookahead-samples`: 100 times the library's default budget.
+const MAX_LOOKAHEAD_SAMPLES: usize = 10_000_000;
+/// Longest value list (`--speeds`, `--gammas`, ...).
+const MAX_LIST: usize = 64;
+
+/// Parses a comma-separated list of finite numbers given to `flag`. Repeated values are dropped (the
+/// first one kept), as `--poses` does: `--speeds 0.4,0.4` runs each line once.
 fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, String> {
     let mut out = Vec::new();
     for piece in text.split(',').map(str::trim) {
@@ -179,7 +191,12 @@ fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, String> {
         if !v.is_finite() {
             return Err(format!("{flag}: `{piece}` must be finite (in `{text}`)"));
         }
-        out.push(v);
+        if !out.contains(&v) {
+            out.push(v);
+        }
+        if out.len() > MAX_LIST {
+            return Err(format!("{flag}: more than {MAX_LIST} values"));
+        }
     }
     if out.is_empty() {
         return Err(format!("{flag}: the list `{text}` is empty"));
@@ -192,6 +209,15 @@ fn positive(flag: &str, text: &str) -> Result<Vec<f64>, String> {
     match v.iter().find(|x| **x <= 0.0) {
         Some(x) => Err(format!("{flag}: {x} must be > 0 (in `{text}`)")),
         None => Ok(v),
+    }
+}
+
+/// `v` if |v| <= [`MAX_GAMMA`].
+fn gamma(flag: &str, v: f64) -> Result<f64, String> {
+    if v.is_finite() && v.abs() <= MAX_GAMMA {
+        Ok(v)
+    } else {
+        Err(format!("{flag}: {v} rad must lie in [-π, π]"))
     }
 }
 
@@ -289,6 +315,9 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
         return Err(format!("--offsets-mm: {d} must lie in [0, 1000] mm").into());
     }
     config.testset.half_length = half_length("--half-length", args.half_length)?;
+    if let Some(r) = args.arc_radius.filter(|r| !(r.is_finite() && *r <= MAX_ARC_RADIUS)) {
+        return Err(format!("--arc-radius: {r} m must be at most {MAX_ARC_RADIUS} m").into());
+    }
     config.testset.arc_radius = args.arc_radius;
     config.testset.validate().map_err(|e| format!("--arc-radius / --half-length: {e}"))?;
     config.poses = pose_list("--poses", args.poses.as_deref(), config.testset.pose_count())?;
@@ -297,10 +326,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
         Some(0) => return Err("--limit-lines: 0 is not a line count".into()),
         other => other,
     };
-    if !args.gamma.is_finite() {
-        return Err(format!("--gamma: {} must be finite", args.gamma).into());
-    }
-    config.runner.sas.gamma = args.gamma;
+    config.runner.sas.gamma = gamma("--gamma", args.gamma)?;
     config.runner.paper_lookahead.enabled = args.prediction;
     if args.samples_per_cycle == 0 {
         return Err("--samples-per-cycle: 0 would never finish the look-ahead (expected >= 1)".into());
@@ -308,6 +334,9 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
     config.runner.spread_samples_per_cycle = args.samples_per_cycle;
     match args.lookahead_samples {
         Some(0) => return Err("--lookahead-samples: 0 would check nothing (expected >= 1)".into()),
+        Some(n) if n > MAX_LOOKAHEAD_SAMPLES => {
+            return Err(format!("--lookahead-samples: {n} is more than {MAX_LOOKAHEAD_SAMPLES}").into())
+        }
         Some(n) => config.runner.predictive_lookahead.max_samples = n,
         None => {}
     }
@@ -422,15 +451,15 @@ pub fn tune(args: &TuneArgs) -> Result<(), CliError> {
         config.activation_speeds.push(config.reference_speed);
     }
     config.gammas = numbers("--gammas", &args.gammas)?;
+    for g in &config.gammas {
+        gamma("--gammas", *g)?;
+    }
     config.activation_gamma = match args.activation_gamma.trim() {
         "sweep" => None,
         text => {
             let g: f64 =
                 text.parse().map_err(|_| format!("--activation-gamma: `{text}` is neither a number nor `sweep`"))?;
-            if !g.is_finite() {
-                return Err(format!("--activation-gamma: `{text}` must be finite").into());
-            }
-            Some(g)
+            Some(gamma("--activation-gamma", g)?)
         }
     };
     config.theta_step = one("--theta-step", args.theta_step)?;
@@ -438,6 +467,9 @@ pub fn tune(args: &TuneArgs) -> Result<(), CliError> {
         return Err(format!("--theta-step: {} rad is below the smallest step 1e-4 rad", config.theta_step).into());
     }
     config.theta_max = one("--theta-max", args.theta_max)?;
+    if config.theta_max > MAX_THETA {
+        return Err(format!("--theta-max: {} rad is above {MAX_THETA} rad", config.theta_max).into());
+    }
     if config.theta_step > config.theta_max {
         return Err(format!("--theta-step: {} exceeds --theta-max {}", config.theta_step, config.theta_max).into());
     }
@@ -591,6 +623,8 @@ mod tests {
             assert!(numbers("--speeds", bad).unwrap_err().starts_with("--speeds: "), "{bad}");
         }
         assert!(positive("--speeds", "0.1,0").unwrap_err().contains("must be > 0"));
+        assert_eq!(numbers("--speeds", "0.4,0.4, 0.1,0.4").unwrap(), vec![0.4, 0.1], "deduplicated");
+        assert!(gamma("--gamma", 4.0).unwrap_err().starts_with("--gamma: 4"));
         assert_eq!(pose_list("--poses", Some("9, 1,9"), 12).unwrap(), vec![9, 1]);
         assert!(pose_list("--poses", Some("13"), 12).unwrap_err().contains("13"));
         assert!(robot("--robot", "nope").unwrap_err().contains("comau-smart-six"));
@@ -625,7 +659,16 @@ mod tests {
     fn bad_tune_flags_are_rejected() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("t");
-        for (flag, value) in [("--quantile", "1.5"), ("--gammas", "a"), ("--activation-gamma", "x"), ("--speed", "0")] {
+        for (flag, value) in [
+            ("--quantile", "1.5"),
+            ("--gammas", "a"),
+            ("--gammas", "0.85,1e308"),
+            ("--activation-gamma", "x"),
+            ("--activation-gamma", "7"),
+            ("--speed", "0"),
+            ("--speed", "1e308"),
+            ("--theta-max", "1e308"),
+        ] {
             let t = Tune::try_parse_from(["x", "--out", out.to_str().unwrap(), flag, value]).unwrap();
             assert!(tune(&t.args).unwrap_err().message.starts_with(flag), "{flag}");
         }

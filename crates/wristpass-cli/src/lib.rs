@@ -20,6 +20,7 @@ pub mod outdir;
 pub mod plots;
 pub mod run;
 pub mod spec;
+pub mod text;
 
 use std::path::PathBuf;
 

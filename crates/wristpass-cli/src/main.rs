@@ -26,7 +26,8 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             if !e.message.is_empty() {
-                eprintln!("error: {}", e.message);
+                // The message may quote user input: no terminal escapes get through.
+                eprintln!("error: {}", wristpass_cli::text::printable(&e.message));
             }
             ExitCode::from(e.code)
         }

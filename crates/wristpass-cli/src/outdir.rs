@@ -275,7 +275,12 @@ pub fn sweep_stale(parent: &Path, base: &str) {
 fn remove_in_flight() {
     let list = IN_FLIGHT.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
     for path in list.iter() {
-        let _ = fs::remove_dir_all(path);
+        // The main thread may still be creating files in it: retry until it is gone.
+        for _ in 0..100 {
+            if fs::remove_dir_all(path).is_ok() || fs::symlink_metadata(path).is_err() {
+                break;
+            }
+        }
     }
 }
 

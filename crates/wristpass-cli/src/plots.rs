@@ -122,7 +122,25 @@ fn data_ranges(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     }
     let x = panel.x_range.unwrap_or_else(|| if x0 < x1 { (x0, x1) } else { padded(x0, x1) });
     let y = panel.y_range.unwrap_or_else(|| padded(y0, y1));
-    (x, y)
+    (guarded(x), guarded(y))
+}
+
+/// Largest axis magnitude drawn. plotters' tick search loops for a very long time on ranges such as
+/// ±1e308 (or on a span below the f64 resolution of its ends), so ranges are clamped to something it can
+/// label; data beyond is clipped, which a plot of such values loses nothing by.
+pub const AXIS_LIMIT: f64 = 1e12;
+
+/// `range` clamped to ±[`AXIS_LIMIT`], with a span of at least 1e-9 of its magnitude.
+fn guarded((lo, hi): (f64, f64)) -> (f64, f64) {
+    let clamp = |v: f64| if v.is_nan() { 0.0 } else { v.clamp(-AXIS_LIMIT, AXIS_LIMIT) };
+    let (lo, hi) = (clamp(lo), clamp(hi));
+    let magnitude = lo.abs().max(hi.abs());
+    if hi - lo > 1e-9 * magnitude && hi - lo > 1e-300 {
+        (lo, hi)
+    } else {
+        let half = if magnitude == 0.0 { 1.0 } else { 1e-6 * magnitude };
+        (lo.min(hi) - half, lo.max(hi) + half)
+    }
 }
 
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, panel: &Panel) -> Result<(), String>
@@ -137,6 +155,10 @@ where
         builder.caption(caption, (FONT, 18));
     }
     let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
+    // plotters maps values to i32 pixels with an add that overflows for values far outside the axes:
+    // points beyond one axis span outside the plot area are drawn at that distance (invisible anyway).
+    let (wx, wy) = (x1 - x0, y1 - y0);
+    let clip = move |(x, y): (f64, f64)| (x.clamp(x0 - wx, x1 + wx), y.clamp(y0 - wy, y1 + wy));
     chart
         .configure_mesh()
         .x_desc(panel.x_label.as_str())
@@ -160,7 +182,7 @@ where
         }
     }
     for (i, &(a, b)) in panel.bands.iter().enumerate() {
-        let rect = Rectangle::new([(a, y0), (b, y1)], band_color.mix(0.25).filled());
+        let rect = Rectangle::new([clip((a, y0)), clip((b, y1))], band_color.mix(0.25).filled());
         let drawn = chart.draw_series(std::iter::once(rect)).map_err(err)?;
         if i == 0 {
             if let Some(label) = &panel.band_label {
@@ -173,7 +195,7 @@ where
     let mut labelled = !panel.bands.is_empty() && panel.band_label.is_some();
     for s in &panel.series {
         let color = s.color;
-        let points = finite_points(s.points);
+        let points = finite_points(s.points).map(clip);
         let drawn = match s.style {
             Style::Line(width) => chart.draw_series(LineSeries::new(points, color.stroke_width(width))).map_err(err)?,
             Style::Dashed(width) => {
@@ -301,6 +323,18 @@ mod tests {
         for p in [scatter, line, empty] {
             assert!(std::fs::metadata(&p).unwrap().len() > 2000, "{}", p.display());
         }
+        // Absurd values (a bound of 1e308 rad/s) do not hang the tick search: the axes are clamped.
+        let huge: Vec<(f64, f64)> = vec![(0.0, -1e308), (1.0, 1e308), (1.0 + 1e-300, 5.0)];
+        let start = std::time::Instant::now();
+        for (x_range, y_range) in
+            [(None, None), (Some((0.0, 1e300)), Some((-f64::MAX, f64::MAX))), (None, Some((1e9, 1e9)))]
+        {
+            let series = vec![Series { label: None, points: &huge, color: PALETTE[0], style: Style::Line(1) }];
+            let panel = Panel { series, x_range, y_range, ..Panel::default() };
+            panels_png(dir.join("huge.png"), "huge", (600, 400), &[panel]).unwrap();
+        }
+        assert!(start.elapsed().as_secs() < 10, "{:?}", start.elapsed());
+        assert_eq!(guarded((f64::NEG_INFINITY, f64::NAN)), (-AXIS_LIMIT, 0.0));
         // Set WRISTPASS_KEEP_TEST_PLOTS to look at them.
         if std::env::var_os("WRISTPASS_KEEP_TEST_PLOTS").is_none() {
             std::fs::remove_dir_all(&dir).unwrap();

@@ -16,7 +16,7 @@ use wristpass::kinematics::{
     presets, IkError, JointConvention, JointLimits, Joints, Robot, RobotError, RobotParameters,
 };
 use wristpass::sas::{ActivationLaw, ConfigError, JointBounds, SasConfig, SasMode, ThetaLaw};
-use wristpass::tolerances::UNIT_QUATERNION_NORM;
+use wristpass::tolerances::{IK_HINT_MAX_RAD, UNIT_QUATERNION_NORM};
 use wristpass::trajectory::{
     Arc, Line, Orientation, Path as GeoPath, Program, Segment, TimeLaw, TrajectoryError, JOINT_SPEED_RELATIVE,
 };
@@ -28,6 +28,39 @@ pub const MAX_SEGMENTS: usize = 64;
 
 /// Most samples in one run (duration / sample time): about 0.4 GB of records in memory, 2000 s at 2 ms.
 pub const MAX_SAMPLES: usize = 1_000_000;
+
+/// Largest trajectory or coefficients file read (bytes): a real file is a few kB; `/dev/zero` fails fast.
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
+/// Longest `title` (characters): it goes into plot titles and the summary.
+pub const MAX_TITLE_CHARS: usize = 200;
+
+/// Physically meaningful ranges of the file's numbers. Beyond them a value is a typo or an attack: it
+/// would only give absurd runs (300-digit summaries) or hang the plots, so it is refused with its name.
+pub mod ranges {
+    /// Largest joint velocity bound (rad/s); industrial joints reach about 10 rad/s.
+    pub const JOINT_VELOCITY: f64 = 100.0;
+    /// Largest joint acceleration bound (rad/s²).
+    pub const JOINT_ACCELERATION: f64 = 1e4;
+    /// Largest tool speed (m/s) of a segment; industrial arms reach a few m/s.
+    pub const PATH_SPEED: f64 = 10.0;
+    /// Largest path acceleration (m/s²) of a time law.
+    pub const PATH_ACCELERATION: f64 = 1e3;
+    /// Largest path jerk (m/s³) of a double-S time law.
+    pub const PATH_JERK: f64 = 1e6;
+    /// Largest coordinate or length (m): points, base and tool offsets, Table-I lengths.
+    pub const COORDINATE: f64 = 100.0;
+    /// Largest joint limit magnitude (degrees): ten turns.
+    pub const JOINT_LIMIT_DEG: f64 = 3600.0;
+    /// Largest |γ| (rad): γ is an angle about the tool z axis.
+    pub const GAMMA: f64 = std::f64::consts::PI;
+    /// Largest coefficient of the θ law (rad, or rad per rad/m): θ itself is capped at 1.5 rad.
+    pub const THETA_COEFFICIENT: f64 = 10.0;
+    /// Largest `c` of the θ law and |`q_bar`| of the activation law (rad/m).
+    pub const SLOPE: f64 = 1e4;
+    /// Largest `k` of the activation law.
+    pub const ACTIVATION_GAIN: f64 = 100.0;
+}
 
 /// The fixed-capacity program of a run.
 pub type RunProgram = Program<MAX_SEGMENTS>;
@@ -50,13 +83,28 @@ pub struct Source {
     pub dir: Option<PathBuf>,
 }
 
+/// Reads a UTF-8 text file of at most [`MAX_FILE_BYTES`] (never more is read: `/dev/zero` fails at once).
+///
+/// # Errors
+/// The I/O error, or a message giving the limit.
+pub fn read_capped(path: &Path) -> Result<String, String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(format!("larger than the limit of {MAX_FILE_BYTES} bytes (a trajectory file is a few kB)"));
+    }
+    String::from_utf8(bytes).map_err(|e| format!("not UTF-8 text: {e}"))
+}
+
 impl Source {
     /// Reads `path` (UTF-8).
     ///
     /// # Errors
     /// An input error naming the file when it cannot be read.
     pub fn read(path: &Path) -> Result<Self, CliError> {
-        let text = std::fs::read_to_string(path)
+        let text = read_capped(path)
             .map_err(|e| CliError::input(format!("{}: cannot read the trajectory file: {e}", path.display())))?;
         Ok(Self { name: path.display().to_string(), text, dir: path.parent().map(Path::to_path_buf) })
     }
@@ -483,29 +531,43 @@ impl Builder<'_> {
         }
     }
 
-    fn positive(&self, n: &Num, field: &str, unit: &str) -> Result<f64, CliError> {
+    /// A number in (0, `max`].
+    fn positive(&self, n: &Num, field: &str, unit: &str, max: f64) -> Result<f64, CliError> {
         let v = self.finite(n, field)?;
-        if v > 0.0 {
-            Ok(v)
-        } else {
+        if v <= 0.0 {
             Err(self.err(&n.span(), field, format!("must be > 0 {unit}, got {v}")))
+        } else if v > max {
+            Err(self.err(&n.span(), field, format!("must be at most {max:e} {unit}, got {v:e}")))
+        } else {
+            Ok(v)
         }
     }
 
-    fn array<const N: usize>(&self, v: &Nums, field: &str) -> Result<[f64; N], CliError> {
+    /// A number in [`lo`, `hi`].
+    fn within(&self, n: &Num, field: &str, unit: &str, (lo, hi): (f64, f64)) -> Result<f64, CliError> {
+        let v = self.finite(n, field)?;
+        if (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.err(&n.span(), field, format!("must lie in [{lo:e}, {hi:e}] {unit}, got {v:e}")))
+        }
+    }
+
+    /// `N` numbers, each of magnitude at most `max_abs`.
+    fn array<const N: usize>(&self, v: &Nums, field: &str, max_abs: f64) -> Result<[f64; N], CliError> {
         let items = v.get_ref();
         if items.len() != N {
             return Err(self.err(&v.span(), field, format!("expected an array of {N} numbers, got {}", items.len())));
         }
         let mut out = [0.0; N];
         for (i, (slot, item)) in out.iter_mut().zip(items).enumerate() {
-            *slot = self.finite(item, &format!("{field}[{i}]"))?;
+            *slot = self.within(item, &format!("{field}[{i}]"), "", (-max_abs, max_abs))?;
         }
         Ok(out)
     }
 
     fn quaternion(&self, v: &Nums, field: &str) -> Result<Rotation3<f64>, CliError> {
-        let q = self.array::<4>(v, field)?;
+        let q = self.array::<4>(v, field, 2.0)?;
         let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
         if (norm - 1.0).abs() > UNIT_QUATERNION_NORM {
             return Err(self.err(
@@ -523,7 +585,7 @@ impl Builder<'_> {
     fn transform(&self, t: &Spanned<TransformSpec>, field: &str) -> Result<Isometry3<f64>, CliError> {
         let spec = t.get_ref();
         let position = match &spec.position {
-            Some(p) => Vector3::from(self.array::<3>(p, &format!("{field}.position"))?),
+            Some(p) => Vector3::from(self.array::<3>(p, &format!("{field}.position"), ranges::COORDINATE)?),
             None => Vector3::zeros(),
         };
         let rotation = match &spec.quaternion {
@@ -536,13 +598,7 @@ impl Builder<'_> {
     fn build(&self, file: &FileSpec, overrides: Overrides) -> Result<RunSpec, CliError> {
         let (robot_name, robot) = self.robot(&file.robot)?;
         let sample_time = match &file.sample_time_s {
-            Some(t) => {
-                let v = self.positive(t, "sample_time_s", "s")?;
-                if v > 1.0 {
-                    return Err(self.err(&t.span(), "sample_time_s", format!("must be at most 1 s, got {v}")));
-                }
-                v
-            }
+            Some(t) => self.positive(t, "sample_time_s", "s", 1.0)?,
             None => 0.002,
         };
         let bounds = self.limits(&file.limits)?;
@@ -561,10 +617,21 @@ impl Builder<'_> {
             });
         }
         let title = match &file.title {
-            Some(t) => t.get_ref().clone(),
-            None => Path::new(&self.src.name)
-                .file_stem()
-                .map_or_else(|| self.src.name.clone(), |s| s.to_string_lossy().into_owned()),
+            Some(t) => {
+                let chars = t.get_ref().chars().count();
+                if chars > MAX_TITLE_CHARS {
+                    return Err(self.err(
+                        &t.span(),
+                        "title",
+                        format!("{chars} characters, at most {MAX_TITLE_CHARS} are supported"),
+                    ));
+                }
+                crate::text::printable(t.get_ref())
+            }
+            None => Path::new(&self.src.name).file_stem().map_or_else(
+                || crate::text::printable(&self.src.name),
+                |s| crate::text::printable(&s.to_string_lossy()),
+            ),
         };
         Ok(RunSpec {
             source: self.src.clone(),
@@ -622,7 +689,7 @@ impl Builder<'_> {
                              (or set `preset`)",
                         ));
                     };
-                    *slot = self.finite(value, &field)?;
+                    *slot = self.within(value, &field, "m", (-ranges::COORDINATE, ranges::COORDINATE))?;
                     let must_be_positive = matches!(key, "l2" | "l4");
                     if must_be_positive && *slot <= 0.0 || *slot < 0.0 {
                         let expected = if must_be_positive { "> 0" } else { ">= 0" };
@@ -658,10 +725,10 @@ impl Builder<'_> {
             let mut lower = current.lower.map(f64::to_degrees);
             let mut upper = current.upper.map(f64::to_degrees);
             if let Some(v) = &table.lower_limits_deg {
-                lower = self.array::<6>(v, "robot.lower_limits_deg")?;
+                lower = self.array::<6>(v, "robot.lower_limits_deg", ranges::JOINT_LIMIT_DEG)?;
             }
             if let Some(v) = &table.upper_limits_deg {
-                upper = self.array::<6>(v, "robot.upper_limits_deg")?;
+                upper = self.array::<6>(v, "robot.upper_limits_deg", ranges::JOINT_LIMIT_DEG)?;
             }
             for i in 0..6 {
                 if lower[i] >= upper[i] {
@@ -709,11 +776,11 @@ impl Builder<'_> {
         self.err(span, &field, e)
     }
 
-    fn per_joint(&self, v: &Spanned<OneOrSix>, field: &str, unit: &str) -> Result<[f64; 6], CliError> {
+    fn per_joint(&self, v: &Spanned<OneOrSix>, field: &str, unit: &str, max: f64) -> Result<[f64; 6], CliError> {
         let values = match v.get_ref() {
             OneOrSix::One(x) => {
                 let n = Spanned::new(v.span(), *x);
-                [self.positive(&n, field, unit)?; 6]
+                [self.positive(&n, field, unit, max)?; 6]
             }
             OneOrSix::Six(items) => {
                 if items.len() != 6 {
@@ -725,7 +792,7 @@ impl Builder<'_> {
                 }
                 let mut out = [0.0; 6];
                 for (i, (slot, item)) in out.iter_mut().zip(items).enumerate() {
-                    *slot = self.positive(item, &format!("{field}[{i}]"), unit)?;
+                    *slot = self.positive(item, &format!("{field}[{i}]"), unit, max)?;
                 }
                 out
             }
@@ -735,10 +802,18 @@ impl Builder<'_> {
 
     fn limits(&self, spec: &Spanned<LimitsSpec>) -> Result<JointBounds, CliError> {
         let l = spec.get_ref();
-        let velocity =
-            self.per_joint(&l.joint_velocity, "limits.joint_velocity", "rad/s (a symmetric bound |q̇| <= v)")?;
-        let acceleration =
-            self.per_joint(&l.joint_acceleration, "limits.joint_acceleration", "rad/s² (a symmetric bound |q̈| <= a)")?;
+        let velocity = self.per_joint(
+            &l.joint_velocity,
+            "limits.joint_velocity",
+            "rad/s (a symmetric bound |q̇| <= v)",
+            ranges::JOINT_VELOCITY,
+        )?;
+        let acceleration = self.per_joint(
+            &l.joint_acceleration,
+            "limits.joint_acceleration",
+            "rad/s² (a symmetric bound |q̈| <= a)",
+            ranges::JOINT_ACCELERATION,
+        )?;
         let bounds = JointBounds::per_joint(velocity, acceleration);
         bounds.validate().map_err(|e| self.err(&spec.span(), "limits", e))?;
         Ok(bounds)
@@ -755,16 +830,23 @@ impl Builder<'_> {
                         "only used with `initial.position` and `initial.quaternion`, not with `initial.joints`",
                     ));
                 }
-                (Joints::from(self.array::<6>(joints, "initial.joints")?), "initial.joints", joints.span())
+                (
+                    Joints::from(self.array::<6>(joints, "initial.joints", IK_HINT_MAX_RAD)?),
+                    "initial.joints",
+                    joints.span(),
+                )
             }
             (None, Some(position), Some(quaternion)) => {
-                let p = Vector3::from(self.array::<3>(position, "initial.position")?);
+                let p = Vector3::from(self.array::<3>(position, "initial.position", ranges::COORDINATE)?);
                 let r = self.quaternion(quaternion, "initial.quaternion")?;
                 let near = match &i.near_joints {
-                    Some(n) => Joints::from(self.array::<6>(n, "initial.near_joints")?),
+                    Some(n) => Joints::from(self.array::<6>(n, "initial.near_joints", IK_HINT_MAX_RAD)?),
                     None => Joints::zeros(),
                 };
                 let q = robot.inverse_near_matrix(&p, r.matrix(), &near).map_err(|e| {
+                    if let (IkError::HintOutOfRange { .. }, Some(n)) = (&e, &i.near_joints) {
+                        return self.err(&n.span(), "initial.near_joints", e);
+                    }
                     let message = match e {
                         IkError::Unreachable { .. } => format!("the start pose is out of reach of the robot: {e}"),
                         _ => format!("no inverse kinematics for the start pose: {e}"),
@@ -821,18 +903,10 @@ impl Builder<'_> {
             enabled = s.enabled.as_ref().is_none_or(|e| *e.get_ref());
             predictive = s.predictive.as_ref().is_some_and(|p| *p.get_ref());
             if let Some(d) = &s.max_deviation_rad {
-                let v = self.positive(d, "sas.max_deviation_rad", "rad")?;
-                if v > 1.5 {
-                    return Err(self.err(
-                        &d.span(),
-                        "sas.max_deviation_rad",
-                        format!("must be at most 1.5 rad, got {v}"),
-                    ));
-                }
-                config.max_deviation = v;
+                config.max_deviation = self.positive(d, "sas.max_deviation_rad", "rad", 1.5)?;
             }
             if let Some(g) = &s.gamma {
-                config.gamma = self.finite(g, "sas.gamma")?;
+                config.gamma = self.within(g, "sas.gamma", "rad", (-ranges::GAMMA, ranges::GAMMA))?;
             }
             if let Some(c) = &s.coefficients {
                 let (theta, activation, origin) = match c.get_ref() {
@@ -845,7 +919,7 @@ impl Builder<'_> {
                             Some(dir) if Path::new(path).is_relative() => dir.join(path),
                             _ => PathBuf::from(path),
                         };
-                        let text = std::fs::read_to_string(&full).map_err(|e| {
+                        let text = read_capped(&full).map_err(|e| {
                             self.err(&c.span(), "sas.coefficients", format!("cannot read `{}`: {e}", full.display()))
                         })?;
                         let source = Source { name: full.display().to_string(), text, dir: None };
@@ -883,33 +957,27 @@ impl Builder<'_> {
     fn coefficients(&self, table: &CoefficientsTable, prefix: &str) -> Result<(ThetaLaw, ActivationLaw), CliError> {
         let t = table.theta_law.get_ref();
         let f = |name: &str| format!("{prefix}theta_law.{name}");
-        let nonneg = |n: &Num, field: &str, unit: &str| -> Result<f64, CliError> {
-            let v = self.finite(n, field)?;
-            if v >= 0.0 {
-                Ok(v)
-            } else {
-                Err(self.err(&n.span(), field, format!("must be >= 0 {unit}, got {v}")))
-            }
-        };
+        let nonneg = |n: &Num, field: &str, unit: &str, max: f64| self.within(n, field, unit, (0.0, max));
+        let speed = |n: &Num, field: &str| self.positive(n, field, "m/s", ranges::PATH_SPEED);
         let theta = ThetaLaw {
-            a: nonneg(&t.a, &f("a"), "rad")?,
-            b: nonneg(&t.b, &f("b"), "rad per rad/m")?,
-            c: self.positive(&t.c, &f("c"), "rad/m")?,
-            theta0: nonneg(&t.theta0, &f("theta0"), "rad")?,
-            reference_speed: self.positive(&t.reference_speed, &f("reference_speed"), "m/s")?,
+            a: nonneg(&t.a, &f("a"), "rad", ranges::THETA_COEFFICIENT)?,
+            b: nonneg(&t.b, &f("b"), "rad per rad/m", ranges::THETA_COEFFICIENT)?,
+            c: self.positive(&t.c, &f("c"), "rad/m", ranges::SLOPE)?,
+            theta0: nonneg(&t.theta0, &f("theta0"), "rad", ranges::THETA_COEFFICIENT)?,
+            reference_speed: speed(&t.reference_speed, &f("reference_speed"))?,
         };
         let a = table.activation_law.get_ref();
         let g = |name: &str| format!("{prefix}activation_law.{name}");
-        let q_bar = self.finite(&a.q_bar, &g("q_bar"))?;
+        let q_bar = self.within(&a.q_bar, &g("q_bar"), "rad/m", (-ranges::SLOPE, ranges::SLOPE))?;
         if q_bar >= 0.0 {
             return Err(self.err(&a.q_bar.span(), &g("q_bar"), format!("must be < 0 rad/m, got {q_bar}")));
         }
         let activation = ActivationLaw {
-            k: nonneg(&a.k, &g("k"), "")?,
-            d0: self.finite(&a.d0, &g("d0"))?,
-            d1: self.finite(&a.d1, &g("d1"))?,
+            k: nonneg(&a.k, &g("k"), "", ranges::ACTIVATION_GAIN)?,
+            d0: self.within(&a.d0, &g("d0"), "m", (-ranges::COORDINATE, ranges::COORDINATE))?,
+            d1: self.within(&a.d1, &g("d1"), "m", (-ranges::COORDINATE, ranges::COORDINATE))?,
             q_bar,
-            reference_speed: self.positive(&a.reference_speed, &g("reference_speed"), "m/s")?,
+            reference_speed: speed(&a.reference_speed, &g("reference_speed"))?,
         };
         Ok((theta, activation))
     }
@@ -944,7 +1012,7 @@ impl Builder<'_> {
             let field = |name: &str| format!("{path}.{name}");
             let kind = *s.kind.get_ref();
             let law_kind = s.time_law.as_ref().map_or(TimeLawKind::Constant, |t| *t.get_ref());
-            let to = Vector3::from(self.array::<3>(&s.to, &field("to"))?);
+            let to = Vector3::from(self.array::<3>(&s.to, &field("to"), ranges::COORDINATE)?);
             let geo = match kind {
                 SegmentKind::Line => {
                     if let Some(via) = &s.via {
@@ -960,7 +1028,7 @@ impl Builder<'_> {
                             "missing: an arc goes from the previous end through `via` to `to`",
                         ));
                     };
-                    let via = Vector3::from(self.array::<3>(via, &field("via"))?);
+                    let via = Vector3::from(self.array::<3>(via, &field("via"), ranges::COORDINATE)?);
                     Arc::through_points(position, via, to)
                         .map(GeoPath::Arc)
                         .map_err(|e| self.path_error(s, &path, e))?
@@ -979,7 +1047,7 @@ impl Builder<'_> {
                 Orientation::Slerp(slerp) => slerp.angle(),
                 Orientation::Constant(_) => 0.0,
             };
-            let speed = self.positive(&s.speed, &field("speed"), "m/s")?;
+            let speed = self.positive(&s.speed, &field("speed"), "m/s", ranges::PATH_SPEED)?;
             let law_span = s.time_law.as_ref().map_or_else(|| s.kind.span(), Spanned::span);
             let only = |value: &Option<Num>, name: &str, users: &[TimeLawKind]| -> Result<(), CliError> {
                 match value {
@@ -1001,9 +1069,9 @@ impl Builder<'_> {
             only(&s.max_acceleration, "max_acceleration", &[TimeLawKind::Trapezoid, TimeLawKind::DoubleS])?;
             only(&s.max_jerk, "max_jerk", &[TimeLawKind::DoubleS])?;
             only(&s.end_speed, "end_speed", &[TimeLawKind::Trapezoid])?;
-            let required = |value: &Option<Num>, name: &str, unit: &str| -> Result<f64, CliError> {
+            let required = |value: &Option<Num>, name: &str, unit: &str, max: f64| -> Result<f64, CliError> {
                 match value {
-                    Some(v) => self.positive(v, &field(name), unit),
+                    Some(v) => self.positive(v, &field(name), unit, max),
                     None => Err(self.err(
                         &law_span,
                         &field(name),
@@ -1040,7 +1108,7 @@ impl Builder<'_> {
                     TimeLaw::constant_speed(length, speed)
                 }
                 TimeLawKind::Trapezoid => {
-                    let a = required(&s.max_acceleration, "max_acceleration", "m/s²")?;
+                    let a = required(&s.max_acceleration, "max_acceleration", "m/s²", ranges::PATH_ACCELERATION)?;
                     let v1 = match &s.end_speed {
                         Some(v) => {
                             let v1 = self.finite(v, &field("end_speed"))?;
@@ -1069,8 +1137,8 @@ impl Builder<'_> {
                     TimeLaw::trapezoid_with_speeds(length, previous_speed.min(speed), speed, v1, a)
                 }
                 TimeLawKind::DoubleS => {
-                    let a = required(&s.max_acceleration, "max_acceleration", "m/s²")?;
-                    let j = required(&s.max_jerk, "max_jerk", "m/s³")?;
+                    let a = required(&s.max_acceleration, "max_acceleration", "m/s²", ranges::PATH_ACCELERATION)?;
+                    let j = required(&s.max_jerk, "max_jerk", "m/s³", ranges::PATH_JERK)?;
                     if previous_speed != 0.0 {
                         return Err(mismatch(0.0));
                     }
