@@ -14,6 +14,7 @@ pub mod campaign_cmd;
 pub mod campaign_plots;
 pub mod error;
 pub mod examples;
+pub mod fuzzing;
 pub mod kin;
 pub mod numbers;
 pub mod outdir;

@@ -273,7 +273,15 @@ fn non_orthonormal_rotation_is_refused_by_every_ik() {
     let (p, r) = robot.forward_matrix(&q);
     let r = *r.matrix();
     let mut sols = IkSolutions::new();
-    for bad in [Matrix3::zeros(), r * 1.001, r + Matrix3::from_element(1e-6), Matrix3::identity() * 2.0] {
+    // Reflections (orthonormal, det = −1; found by tests/adversarial.rs) are no rotations either.
+    for bad in [
+        Matrix3::zeros(),
+        r * 1.001,
+        r + Matrix3::from_element(1e-6),
+        Matrix3::identity() * 2.0,
+        -r,
+        -Matrix3::identity(),
+    ] {
         assert!(matches!(robot.inverse_near_matrix(&p, &bad, &q), Err(IkError::NotARotation { .. })), "{bad}");
         assert!(matches!(robot.inverse_matrix(&p, &bad, &mut sols), Err(IkError::NotARotation { .. })), "{bad}");
     }

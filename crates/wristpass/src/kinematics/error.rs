@@ -80,10 +80,10 @@ impl std::error::Error for RobotError {}
 pub enum IkError {
     /// The requested pose contains NaN or infinite values.
     NonFinitePose,
-    /// The requested rotation matrix is not orthonormal: ‖RᵀR − I‖_F exceeds
-    /// [`crate::tolerances::IK_ROTATION_ORTHONORMAL`].
+    /// The requested rotation matrix is not a rotation: ‖RᵀR − I‖_F exceeds
+    /// [`crate::tolerances::IK_ROTATION_ORTHONORMAL`], or it is a reflection (det R = −1).
     NotARotation {
-        /// ‖RᵀR − I‖_F (dimensionless).
+        /// ‖RᵀR − I‖_F, or |det R − 1| for a reflection (dimensionless).
         error: f64,
     },
     /// A continuity hint (previous joints) is beyond [`crate::tolerances::IK_HINT_MAX_RAD`] in magnitude.
@@ -124,7 +124,7 @@ impl fmt::Display for IkError {
         match *self {
             Self::NonFinitePose => write!(f, "the pose contains NaN or infinite values"),
             Self::NotARotation { error } => {
-                write!(f, "the rotation is not orthonormal (‖RᵀR − I‖ = {error:e})")
+                write!(f, "the rotation is not orthonormal or is a reflection (distance {error:e})")
             }
             Self::HintOutOfRange { joint, value } => write!(
                 f,

@@ -23,6 +23,11 @@ fn validate_pose(position: &Vector3<f64>, rotation: &Matrix3<f64>) -> Result<(),
     if !(err2 <= IK_ROTATION_ORTHONORMAL * IK_ROTATION_ORTHONORMAL) {
         return Err(IkError::NotARotation { error: crate::math::sqrt(err2) });
     }
+    // Orthonormal with det R = −1 is a reflection (−I passes the test above): no joints give it.
+    let det = rotation.determinant();
+    if !(det > 0.0) {
+        return Err(IkError::NotARotation { error: abs(det - 1.0) });
+    }
     Ok(())
 }
 
