@@ -6,6 +6,9 @@
 //!   by an independent, plain re-statement of the evaluation protocol §5.4 (backward differences within
 //!   bound · (1 + 1e-9), FK position within 1e-9 m, orientation deviation within the maximum).
 
+// `!(x <= bound)` on purpose: a NaN is a failure.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use std::collections::HashMap;
 
 use proptest::prelude::*;

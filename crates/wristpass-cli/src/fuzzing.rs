@@ -75,7 +75,7 @@ pub fn trajectory_file(data: &[u8]) {
     let source = Source { name: "fuzz.toml".into(), text: text.to_string(), dir: None };
     if let Ok(spec) = spec::load(source, Overrides::default()) {
         let n = spec.program.sample_count();
-        assert!(n >= 1 && n <= MAX_SAMPLES, "a valid file with {n} samples");
+        assert!((1..=MAX_SAMPLES).contains(&n), "a valid file with {n} samples");
         assert!(spec.title.chars().all(|c| !c.is_control()), "control characters in the title");
     }
 }

@@ -127,15 +127,15 @@ fn hex(b: &[u8]) -> String {
 
 #[test]
 fn trajectory_file_target() {
-    smoke("trajectory_file", fuzzing::trajectory_file, 1500, true);
+    smoke("trajectory_file", fuzzing::trajectory_file, 10_000, true);
 }
 
 #[test]
 fn ik_target() {
-    smoke("ik", fuzzing::ik, 20_000, false);
+    smoke("ik", fuzzing::ik, 50_000, false);
 }
 
 #[test]
 fn sas_step_target() {
-    smoke("sas_step", fuzzing::sas_step, 150, false);
+    smoke("sas_step", fuzzing::sas_step, 300, false);
 }
