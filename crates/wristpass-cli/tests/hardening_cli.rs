@@ -195,6 +195,7 @@ fn fs2_free(path: &Path) -> u64 {
     String::from_utf8_lossy(&o.stdout).lines().nth(1).unwrap().trim().parse().unwrap()
 }
 
+#[cfg(target_os = "linux")]
 #[test]
 fn a_full_disk_keeps_the_previous_result_and_exits_1() {
     let Some(tiny) = TinyFs::mount("4m") else {
@@ -236,6 +237,7 @@ fn a_full_disk_keeps_the_previous_result_and_exits_1() {
     assert_no_temporaries(&tiny.0);
 }
 
+#[cfg(unix)]
 #[test]
 fn a_signal_removes_the_temporary_directory() {
     let tmp = tempfile::tempdir().unwrap();
