@@ -189,6 +189,9 @@ pub enum ControllerError {
         /// Program sample index.
         k: usize,
     },
+    /// The SAS could not be built or reset for another reason than its settings (not expected: the
+    /// settings and the initial joints are validated first).
+    Sas(SasError),
 }
 
 impl fmt::Display for ControllerError {
@@ -210,6 +213,7 @@ impl fmt::Display for ControllerError {
             Self::Segment { index, error } => write!(f, "segment {index}: {error}"),
             Self::IkFailed { k, error } => write!(f, "sample {k}: inverse kinematics failed: {error}"),
             Self::InvalidSample { k } => write!(f, "sample {k} contains NaN or infinite values"),
+            Self::Sas(e) => write!(f, "the SAS could not be set up: {e}"),
         }
     }
 }
@@ -320,7 +324,7 @@ impl<const N: usize> Controller<N> {
         let mut sas = Sas::new(robot, bounds, config.effective_sas())
             .and_then(|s| s.with_lookahead(config.effective_lookahead()))
             .map_err(sas_config_error)?;
-        sas.reset(&q0).map_err(|_| ControllerError::NonFiniteInitialJoints)?;
+        sas.reset(&q0).map_err(ControllerError::Sas)?;
         let mut controller = Self {
             config,
             program,
@@ -512,11 +516,6 @@ impl<const N: usize> Controller<N> {
 fn sas_config_error(e: SasError) -> ControllerError {
     match e {
         SasError::Config(c) => ControllerError::Config(c),
-        // Sas::new and with_lookahead only report configuration errors.
-        _ => ControllerError::Config(ConfigError::OutOfRange {
-            field: "sas",
-            value: f64::NAN,
-            expected: "a valid SAS configuration",
-        }),
+        other => ControllerError::Sas(other),
     }
 }
