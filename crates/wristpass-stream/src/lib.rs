@@ -1,0 +1,14 @@
+//! Streams the SAS's joint references to a robot controller, one reply per controller cycle.
+//!
+//! * [`protocol`]: the interface a wire protocol implements (decode a datagram into a [`protocol::RobotState`],
+//!   encode a [`protocol::Reply`] into a caller-owned buffer).
+//! * [`rsi`]: KUKA RSI over UDP/XML.
+//! * [`source`]: where the commanded joints come from, one cycle at a time.
+//! * [`safety`]: the start check and the braking stop used on every fault.
+//! * [`server`]: the per-datagram loop (decode → next command → safety → encode → send).
+//! * [`emulator`]: the controller's side on loopback, for tests and demos.
+//!
+//! The protocol, the KUKA configuration and what the server does on every fault: `docs/serve.md`.
+
+pub mod protocol;
+pub mod rsi;
