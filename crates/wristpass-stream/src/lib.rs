@@ -10,5 +10,9 @@
 //!
 //! The protocol, the KUKA configuration and what the server does on every fault: `docs/serve.md`.
 
+pub mod emulator;
 pub mod protocol;
 pub mod rsi;
+pub mod safety;
+pub mod server;
+pub mod source;

@@ -223,7 +223,8 @@ fn walk<'a>(
     let mut in_ipoc = false;
     let syntax = |reader: &Reader<&[u8]>| DecodeError::Syntax { offset: reader.buffer_position() as usize };
     loop {
-        let event = reader.read_event().map_err(|_| DecodeError::Syntax { offset: reader.error_position() as usize })?;
+        let event =
+            reader.read_event().map_err(|_| DecodeError::Syntax { offset: reader.error_position() as usize })?;
         match event {
             Event::Start(ref e) | Event::Empty(ref e) => {
                 let name = e.local_name().into_inner();
@@ -343,7 +344,12 @@ impl Axes {
     }
 }
 
-fn read_axes(element: &BytesStart<'_>, axes: &mut Axes, seen: &mut bool, field: &'static str) -> Result<(), DecodeError> {
+fn read_axes(
+    element: &BytesStart<'_>,
+    axes: &mut Axes,
+    seen: &mut bool,
+    field: &'static str,
+) -> Result<(), DecodeError> {
     if *seen {
         return Err(DecodeError::Duplicate { field });
     }
@@ -476,17 +482,16 @@ mod tests {
             ),
             (
                 r#"<Rob><AIPos A1="0" A2="1e308" A3="0" A4="0" A5="0" A6="0"/><IPOC>1</IPOC></Rob>"#,
-                DecodeError::OutOfRange {
-                    field: "AIPos.A2",
-                    value: 1e308,
-                    expected: "a finite angle within ±3600°",
-                },
+                DecodeError::OutOfRange { field: "AIPos.A2", value: 1e308, expected: "a finite angle within ±3600°" },
             ),
             (
                 r#"<Rob><AIPos A1="0" A1="0" A2="0" A3="0" A4="0" A5="0" A6="0"/><IPOC>1</IPOC></Rob>"#,
                 DecodeError::Duplicate { field: "AIPos.A1" },
             ),
-            (r#"<Rob><AIPos A1="0" A2="0" A3="0" A4="0" A5="0" A6="0"/></Rob>"#, DecodeError::Missing { field: "IPOC" }),
+            (
+                r#"<Rob><AIPos A1="0" A2="0" A3="0" A4="0" A5="0" A6="0"/></Rob>"#,
+                DecodeError::Missing { field: "IPOC" },
+            ),
             (
                 r#"<Rob><AIPos A1="0" A2="0" A3="0" A4="0" A5="0" A6="0"/><IPOC>-1</IPOC></Rob>"#,
                 DecodeError::NotANumber { field: "IPOC" },

@@ -1,0 +1,190 @@
+//! The controller's side of RSI on loopback, for tests and demos.
+//!
+//! Every cycle the emulator sends `<Rob>` with its axis positions, then waits until the cycle's deadline
+//! for the `<Sen>` reply echoing the IPOC. A reply in time becomes the position of the *next* cycle
+//! (ASPos of the first cycle + AK), as a real controller applies a correction one cycle later; a reply
+//! that misses its deadline counts as late (`Delay`) and the robot keeps its position. The emulator
+//! stops after its cycle count, or when the replies stay late for `max_late_in_row` cycles in a row
+//! (a controller's limit on late replies).
+
+use std::io;
+use std::net::UdpSocket;
+use std::time::{Duration, Instant};
+
+use crate::rsi::{decode_reply, encode_rob, RobFrame};
+
+/// When the next datagram is sent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pace {
+    /// On the cycle's clock, as a controller does.
+    RealTime,
+    /// As soon as the reply came (or its deadline passed): faster than real time, for tests.
+    Lockstep,
+}
+
+/// A fault the emulator injects at one cycle, to test the server's safety rules.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Injection {
+    /// Send bytes that are not an RSI datagram.
+    Garbage,
+    /// Send the previous cycle's IPOC again.
+    RepeatStamp,
+    /// Report this joint (1..=6) off by this many degrees from this cycle on.
+    Offset {
+        /// Joint 1..=6.
+        joint: usize,
+        /// Degrees.
+        deg: f64,
+    },
+}
+
+/// The emulated controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EmulatorConfig {
+    /// Axis positions at the start (°, controller convention).
+    pub start_deg: [f64; 6],
+    /// Cycle (s).
+    pub cycle: f64,
+    /// Most cycles sent.
+    pub cycles: usize,
+    /// Pace.
+    pub pace: Pace,
+    /// Stop after this many late replies in a row.
+    pub max_late_in_row: usize,
+    /// IPOC of the first cycle (ms).
+    pub first_ipoc: u64,
+    /// Spelling of the root's type attribute (`"Type"` or `"TYPE"`).
+    pub type_attribute: &'static str,
+    /// A fault to inject, at a cycle.
+    pub inject: Option<(usize, Injection)>,
+}
+
+impl EmulatorConfig {
+    /// A 4 ms controller at `start_deg`, real time, at most `cycles` cycles, stopping after 25 late replies
+    /// in a row.
+    pub fn new(start_deg: [f64; 6], cycles: usize) -> Self {
+        Self {
+            start_deg,
+            cycle: 0.004,
+            cycles,
+            pace: Pace::RealTime,
+            max_late_in_row: 25,
+            first_ipoc: 1_000_000,
+            type_attribute: "Type",
+            inject: None,
+        }
+    }
+}
+
+/// Why the emulator stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EmulatorEnd {
+    /// It sent its cycle count.
+    Cycles,
+    /// The replies stayed late for `max_late_in_row` cycles.
+    ServerSilent,
+}
+
+/// What the emulated robot did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EmulatorReport {
+    /// The axis positions it reported, one per cycle sent (°).
+    pub joints_deg: Vec<[f64; 6]>,
+    /// Replies that missed their cycle's deadline, not counting the final run of missing replies
+    /// after the server stopped answering ([`EmulatorEnd::ServerSilent`]).
+    pub late: u64,
+    /// Replies that came in time.
+    pub answered: usize,
+    /// Why it stopped.
+    pub end: EmulatorEnd,
+}
+
+/// Runs the emulated controller on `socket`, which is connected to the server's address.
+///
+/// # Errors
+/// Socket errors other than timeouts; an invalid configuration (`InvalidInput`).
+pub fn run(socket: &UdpSocket, config: &EmulatorConfig) -> io::Result<EmulatorReport> {
+    if !(config.cycle > 0.0 && config.cycle <= 1.0) || config.start_deg.iter().any(|a| !a.is_finite()) {
+        return Err(io::Error::new(io::ErrorKind::InvalidInput, "emulator: cycle in (0, 1] s and finite start"));
+    }
+    let cycle = Duration::from_secs_f64(config.cycle);
+    let ipoc_step = ((config.cycle * 1000.0).round() as u64).max(1);
+    let mut position = config.start_deg;
+    let mut joints_deg = Vec::with_capacity(config.cycles);
+    let (mut late, mut late_in_row, mut answered) = (0u64, 0usize, 0usize);
+    let mut offset = [0.0; 6];
+    let (mut out, mut input) = ([0u8; 1024], [0u8; 1024]);
+    let t0 = Instant::now();
+    let mut previous_ipoc = config.first_ipoc;
+    for k in 0..config.cycles {
+        let mut ipoc = config.first_ipoc + k as u64 * ipoc_step;
+        let mut garbage = false;
+        match config.inject {
+            Some((at, Injection::Garbage)) if at == k => garbage = true,
+            Some((at, Injection::RepeatStamp)) if at == k => ipoc = previous_ipoc,
+            Some((at, Injection::Offset { joint, deg })) if at == k && (1..=6).contains(&joint) => {
+                offset[joint - 1] = deg
+            }
+            _ => {}
+        }
+        previous_ipoc = ipoc;
+        let reported: [f64; 6] = core::array::from_fn(|i| position[i] + offset[i]);
+        let frame = RobFrame { actual_deg: reported, setpoint_deg: Some(config.start_deg), delay: Some(late), ipoc };
+        let len = encode_rob(&frame, config.type_attribute, &mut out)
+            .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e.to_string()))?;
+        let sent_at = Instant::now();
+        if garbage {
+            socket.send(b"<Rob><AIPos A1=\"1\"")?;
+        } else {
+            socket.send(&out[..len])?;
+        }
+        joints_deg.push(reported);
+        let deadline = match config.pace {
+            Pace::RealTime => t0 + cycle * (k as u32 + 1),
+            Pace::Lockstep => sent_at + cycle,
+        };
+        let mut next = None;
+        while next.is_none() {
+            let now = Instant::now();
+            if now >= deadline {
+                break;
+            }
+            socket.set_read_timeout(Some(deadline - now))?;
+            match socket.recv(&mut input) {
+                Ok(n) => {
+                    if let Ok(reply) = decode_reply(&input[..n]) {
+                        if reply.ipoc == ipoc {
+                            next = Some(core::array::from_fn(|i| config.start_deg[i] + reply.correction_deg[i]));
+                        }
+                    }
+                }
+                Err(e) if matches!(e.kind(), io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut) => break,
+                // The server's port is closed (ICMP unreachable on loopback): no reply this cycle.
+                Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => {
+                    std::thread::sleep(deadline.saturating_duration_since(Instant::now()));
+                    break;
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        match next {
+            Some(p) => {
+                position = p;
+                answered += 1;
+                late_in_row = 0;
+            }
+            None => {
+                late += 1;
+                late_in_row += 1;
+                if late_in_row >= config.max_late_in_row {
+                    let late = late - late_in_row as u64;
+                    return Ok(EmulatorReport { joints_deg, late, answered, end: EmulatorEnd::ServerSilent });
+                }
+            }
+        }
+        if config.pace == Pace::RealTime {
+            std::thread::sleep(deadline.saturating_duration_since(Instant::now()));
+        }
+    }
+    Ok(EmulatorReport { joints_deg, late, answered, end: EmulatorEnd::Cycles })
+}

@@ -1,0 +1,568 @@
+//! The per-datagram loop: receive → decode → next command → safety → encode → send, and a log record.
+//!
+//! [`serve`] allocates nothing, takes no lock and blocks only in the socket's receive (with a timeout, so
+//! that an interrupt or a silent robot is noticed) and send. Its log is a caller-owned `Vec` with the
+//! capacity reserved up front; records beyond it are counted, not stored. What the server does on each
+//! fault is listed in `docs/serve.md`.
+
+use core::fmt;
+use std::io;
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use wristpass::kinematics::{JointConvention, Joints};
+use wristpass::sas::{JointBounds, SasStatus, StrictChecker, Violation};
+
+use crate::protocol::{Command, DecodeError, EncodeError, Protocol, Reply};
+use crate::safety::{largest_difference, Brake};
+use crate::source::{is_failure, JointSource};
+
+/// Largest datagram read; a longer one is truncated by the socket and then fails to decode.
+pub const MAX_DATAGRAM: usize = 4096;
+/// Largest reply written.
+const MAX_REPLY: usize = 1024;
+
+/// How the server runs. Angles in rad, times in s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ServeConfig {
+    /// The controller's cycle T (s): the sample time of the program and of the bound checks.
+    pub cycle: f64,
+    /// Joint velocity and acceleration bounds (Table-I convention).
+    pub bounds: JointBounds,
+    /// Controller axes ↔ Table-I joints of the robot model.
+    pub convention: JointConvention,
+    /// Largest |first actual position − program start| accepted, per joint (rad).
+    pub start_tolerance: f64,
+    /// Largest |actual position − previous command| accepted, per joint (rad).
+    pub max_tracking: f64,
+    /// After the program (and after a braking stop), answer this many more cycles; `None`: until the
+    /// robot stops sending.
+    pub hold_cycles: Option<u64>,
+    /// No datagram for this long (s) means the robot stopped sending.
+    pub silence: f64,
+    /// How long to wait for the first datagram (s); `None`: until interrupted.
+    pub first_wait: Option<f64>,
+    /// The robot is already moving at the program's start speed when the streaming starts: do not check
+    /// the first two steps against a robot at rest.
+    pub moving_start: bool,
+}
+
+impl ServeConfig {
+    /// The defaults for a cycle `cycle` (s) and `bounds`: start within 0.01°, tracking within 5°, hold
+    /// until the robot stops sending, silence 0.5 s, wait forever for the first datagram.
+    pub fn new(cycle: f64, bounds: JointBounds) -> Self {
+        Self {
+            cycle,
+            bounds,
+            convention: JointConvention::IDENTITY,
+            start_tolerance: 0.01_f64.to_radians(),
+            max_tracking: 5.0_f64.to_radians(),
+            hold_cycles: None,
+            silence: 0.5,
+            first_wait: None,
+            moving_start: false,
+        }
+    }
+
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// The field's name and what it must be.
+    pub fn validate(&self) -> Result<(), &'static str> {
+        let positive = |v: f64, max: f64| v.is_finite() && v > 0.0 && v <= max;
+        if !positive(self.cycle, 1.0) {
+            return Err("cycle: must be in (0, 1] s");
+        }
+        if !positive(self.start_tolerance, 0.1) {
+            return Err("start_tolerance: must be in (0, 0.1] rad");
+        }
+        if !positive(self.max_tracking, 1.0) {
+            return Err("max_tracking: must be in (0, 1] rad");
+        }
+        if !positive(self.silence, 60.0) || self.silence < self.cycle {
+            return Err("silence: must be at least one cycle and at most 60 s");
+        }
+        if self.first_wait.is_some_and(|w| !positive(w, 1e6)) {
+            return Err("first_wait: must be in (0, 1e6] s");
+        }
+        if self.bounds.validate().is_err() {
+            return Err("bounds: invalid joint bounds");
+        }
+        Ok(())
+    }
+
+    fn start_history(&self, start: &Joints) -> StrictChecker {
+        let checker = StrictChecker::new(self.bounds, self.cycle);
+        if self.moving_start {
+            checker
+        } else {
+            // At rest at the start: the first steps are checked against zero velocity.
+            checker.with_history(*start, *start, 2)
+        }
+    }
+}
+
+/// Which part of the session a cycle belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Following the program.
+    Motion,
+    /// After the program: braking to rest if it ended moving, then holding.
+    Hold,
+    /// After a fault or an interrupt: braking to rest, then holding.
+    Stop,
+}
+
+impl Phase {
+    /// The name used in the outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Motion => "motion",
+            Self::Hold => "hold",
+            Self::Stop => "stop",
+        }
+    }
+}
+
+/// Why the motion stopped early.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fault {
+    /// The first actual position is not the program's start (nothing moved).
+    StartMismatch {
+        /// Joint 1..=6.
+        joint: usize,
+        /// |actual − start| (rad).
+        off: f64,
+    },
+    /// A datagram could not be decoded (not answered).
+    Malformed(DecodeError),
+    /// A time stamp did not increase.
+    StampNotIncreasing {
+        /// The previous stamp.
+        previous: u64,
+        /// The stamp received.
+        got: u64,
+    },
+    /// The actual position is too far from the previous command.
+    Tracking {
+        /// Joint 1..=6.
+        joint: usize,
+        /// |actual − previous command| (rad).
+        error: f64,
+    },
+    /// The SAS reported a typed failure.
+    Sas(SasStatus),
+    /// A commanded step would break a joint bound (not sent).
+    Bound(Violation),
+    /// The robot stopped sending during the motion.
+    RobotSilent,
+    /// The reply could not be encoded.
+    Encode(EncodeError),
+    /// The socket failed.
+    Socket(io::ErrorKind),
+}
+
+impl fmt::Display for Fault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::StartMismatch { joint, off } => write!(
+                f,
+                "the robot is not at the program's start: joint {joint} is {:.4}° off (accepted: 0.01°); nothing moved",
+                off.to_degrees()
+            ),
+            Self::Malformed(e) => write!(f, "malformed datagram: {e}"),
+            Self::StampNotIncreasing { previous, got } => {
+                write!(f, "the time stamp did not increase: {got} after {previous}")
+            }
+            Self::Tracking { joint, error } => {
+                write!(
+                    f,
+                    "tracking error of joint {joint}: {:.4}° between the actual position and the last command",
+                    error.to_degrees()
+                )
+            }
+            Self::Sas(status) => write!(f, "the SAS failed: {status:?}"),
+            Self::Bound(v) => match v {
+                Violation::Velocity { joint, value, .. } => {
+                    write!(f, "the next step would move joint {joint} at {value:.4} rad/s, beyond its bound")
+                }
+                Violation::Acceleration { joint, value, .. } => {
+                    write!(f, "the next step would accelerate joint {joint} at {value:.4} rad/s², beyond its bound")
+                }
+            },
+            Self::RobotSilent => write!(f, "the robot stopped sending during the motion"),
+            Self::Encode(e) => write!(f, "cannot encode the reply: {e}"),
+            Self::Socket(kind) => write!(f, "socket error: {kind}"),
+        }
+    }
+}
+
+/// How the session ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Ending {
+    /// The program ran to its end and the hold is over.
+    Completed,
+    /// A fault stopped the motion at `cycle` (0-based reply count).
+    Fault {
+        /// The cycle of the fault.
+        cycle: u64,
+        /// The fault.
+        fault: Fault,
+    },
+    /// Interrupted (SIGINT) at `cycle`; the robot was braked to rest first if it was moving.
+    Interrupted {
+        /// The cycle of the interrupt.
+        cycle: u64,
+    },
+    /// No datagram came within the first wait.
+    NoRobot,
+}
+
+/// Cycles per SAS status.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StatusCounts {
+    /// `Nominal`.
+    pub nominal: u64,
+    /// `Active`.
+    pub active: u64,
+    /// `BoundsInfeasible`.
+    pub bounds_infeasible: u64,
+    /// `IkFailed`.
+    pub ik_failed: u64,
+    /// `InvalidSample`.
+    pub invalid_sample: u64,
+    /// `NotReady`.
+    pub not_ready: u64,
+}
+
+impl StatusCounts {
+    fn add(&mut self, status: &SasStatus) {
+        let slot = match status {
+            SasStatus::Nominal => &mut self.nominal,
+            SasStatus::Active => &mut self.active,
+            SasStatus::BoundsInfeasible => &mut self.bounds_infeasible,
+            SasStatus::IkFailed(_) => &mut self.ik_failed,
+            SasStatus::InvalidSample => &mut self.invalid_sample,
+            SasStatus::NotReady => &mut self.not_ready,
+        };
+        *slot += 1;
+    }
+}
+
+/// One answered cycle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CycleRecord {
+    /// The controller's time stamp.
+    pub stamp: u64,
+    /// When the datagram arrived, after the first one (s).
+    pub received: f64,
+    /// Phase of the session.
+    pub phase: Phase,
+    /// The SAS status of the program cycle (motion only).
+    pub status: Option<SasStatus>,
+    /// Actual joints reported (rad, Table-I convention).
+    pub actual: Joints,
+    /// Commanded joints sent (rad, Table-I convention).
+    pub command: Joints,
+    /// Receive → send (ns).
+    pub latency_ns: u64,
+    /// The controller's late-reply count, if it sent one.
+    pub late_replies: Option<u64>,
+}
+
+/// What happened in a session.
+#[derive(Clone, Copy, Debug)]
+pub struct Report {
+    /// How it ended.
+    pub ending: Ending,
+    /// Datagrams answered.
+    pub cycles: u64,
+    /// Program cycles commanded.
+    pub program_cycles: u64,
+    /// Largest late-reply count the controller reported.
+    pub late_replies: u64,
+    /// Datagrams that could not be decoded (never answered).
+    pub malformed: u64,
+    /// Datagrams from another address than the robot's (ignored).
+    pub foreign: u64,
+    /// Records that did not fit the log.
+    pub dropped_records: u64,
+    /// Largest tracking error |actual − previous command|: (joint 1..=6, rad).
+    pub max_tracking: (usize, f64),
+    /// Program cycles per SAS status.
+    pub statuses: StatusCounts,
+    /// The robot's address.
+    pub peer: Option<SocketAddr>,
+    /// The strict checker over every command sent (from rest unless `moving_start`).
+    pub checker: StrictChecker,
+}
+
+impl Report {
+    /// Nothing broke: completed, every program cycle succeeded, and every command sent kept the bounds.
+    pub fn feasible(&self) -> bool {
+        self.ending == Ending::Completed
+            && self.checker.feasible()
+            && self.statuses.ik_failed + self.statuses.invalid_sample + self.statuses.not_ready == 0
+    }
+}
+
+/// The mutable state of a session.
+struct Session {
+    phase: Phase,
+    /// The last two commands sent (Table-I): newest, previous.
+    sent: [Joints; 2],
+    brake: Option<Brake>,
+    /// Cycles answered since the robot came to rest after the program or a stop.
+    held: u64,
+    stopping_for_interrupt: bool,
+}
+
+/// Serves one session on `socket` (already bound) until it ends. Writes one [`CycleRecord`] per
+/// answered datagram into `log` while it has spare capacity (reserve it before: the loop never grows
+/// it). `interrupt` is polled every cycle and at every receive timeout.
+pub fn serve<P: Protocol, S: JointSource>(
+    socket: &UdpSocket,
+    protocol: &mut P,
+    source: &mut S,
+    config: &ServeConfig,
+    log: &mut Vec<CycleRecord>,
+    interrupt: &AtomicBool,
+) -> Report {
+    let start = source.start();
+    let mut report = Report {
+        ending: Ending::Completed,
+        cycles: 0,
+        program_cycles: 0,
+        late_replies: 0,
+        malformed: 0,
+        foreign: 0,
+        dropped_records: 0,
+        max_tracking: (1, 0.0),
+        statuses: StatusCounts::default(),
+        peer: None,
+        checker: config.start_history(&start),
+    };
+    let mut input = [0u8; MAX_DATAGRAM];
+    let mut output = [0u8; MAX_REPLY];
+    let poll = Duration::from_secs_f64(config.silence.min(0.05));
+    if let Err(e) = socket.set_read_timeout(Some(poll)) {
+        report.ending = Ending::Fault { cycle: 0, fault: Fault::Socket(e.kind()) };
+        return report;
+    }
+    protocol.reset();
+    let waiting_since = Instant::now();
+    let mut first_at: Option<Instant> = None;
+    let mut last_at = Instant::now();
+    let mut last_stamp = 0u64;
+    let mut session =
+        Session { phase: Phase::Motion, sent: [start; 2], brake: None, held: 0, stopping_for_interrupt: false };
+    let mut fault: Option<(u64, Fault)> = None;
+    let mut interrupted_at: Option<u64> = None;
+
+    loop {
+        if interrupt.load(Ordering::Relaxed) && !session.stopping_for_interrupt {
+            if first_at.is_none() {
+                report.ending = Ending::Interrupted { cycle: 0 };
+                return report;
+            }
+            session.stopping_for_interrupt = true;
+            interrupted_at = Some(report.cycles);
+            session.enter_stop(config);
+        }
+        let (n, from) = match socket.recv_from(&mut input) {
+            Ok(received) => received,
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut | io::ErrorKind::Interrupted
+                ) =>
+            {
+                match first_at {
+                    None => {
+                        if config.first_wait.is_some_and(|w| waiting_since.elapsed().as_secs_f64() > w) {
+                            report.ending = Ending::NoRobot;
+                            return report;
+                        }
+                    }
+                    Some(_) if last_at.elapsed().as_secs_f64() > config.silence => {
+                        if session.phase == Phase::Motion {
+                            fault.get_or_insert((report.cycles, Fault::RobotSilent));
+                        }
+                        return finish(report, fault, interrupted_at);
+                    }
+                    Some(_) => {}
+                }
+                continue;
+            }
+            Err(e) => {
+                fault.get_or_insert((report.cycles, Fault::Socket(e.kind())));
+                return finish(report, fault, interrupted_at);
+            }
+        };
+        match report.peer {
+            Some(peer) if peer != from => {
+                report.foreign += 1;
+                continue;
+            }
+            _ => {}
+        }
+        let received_at = Instant::now();
+        let state = match protocol.decode(input.get(..n).unwrap_or(&[])) {
+            Ok(state) => state,
+            Err(e) => {
+                report.malformed += 1;
+                if first_at.is_none() {
+                    // Not a session yet: nothing to answer, nothing moved.
+                    protocol.reset();
+                    report.ending = Ending::Fault { cycle: 0, fault: Fault::Malformed(e) };
+                    return report;
+                }
+                if session.phase != Phase::Stop {
+                    fault.get_or_insert((report.cycles, Fault::Malformed(e)));
+                    session.enter_stop(config);
+                }
+                continue;
+            }
+        };
+        report.peer = Some(from);
+        last_at = received_at;
+        let first = first_at.is_none();
+        let t0 = *first_at.get_or_insert(received_at);
+        if let Some(late) = state.late_replies {
+            report.late_replies = report.late_replies.max(late);
+        }
+        let actual = config.convention.to_table(&state.actual);
+
+        // Before anything moves: the robot must stand at the program's start.
+        if first {
+            let (joint, off) = largest_difference(&actual, &start);
+            if !(off <= config.start_tolerance) {
+                let reply = Reply { command: Command::Neutral, stamp: state.stamp };
+                if let Ok(len) = protocol.encode(&reply, &mut output) {
+                    let _ = socket.send_to(output.get(..len).unwrap_or(&[]), from);
+                    report.cycles = 1;
+                }
+                report.ending = Ending::Fault { cycle: 0, fault: Fault::StartMismatch { joint, off } };
+                return report;
+            }
+        } else if session.phase != Phase::Stop && state.stamp <= last_stamp {
+            fault.get_or_insert((report.cycles, Fault::StampNotIncreasing { previous: last_stamp, got: state.stamp }));
+            session.enter_stop(config);
+        }
+        last_stamp = last_stamp.max(state.stamp);
+
+        let (joint, error) = largest_difference(&actual, &session.sent[0]);
+        if !(error <= report.max_tracking.1) {
+            report.max_tracking = (joint, error);
+        }
+        if !(error <= config.max_tracking) && session.phase != Phase::Stop {
+            fault.get_or_insert((report.cycles, Fault::Tracking { joint, error }));
+            session.enter_stop(config);
+        }
+
+        let mut command = session.sent[0];
+        let mut status = None;
+        if session.phase == Phase::Motion {
+            match source.next(&mut command) {
+                None => {
+                    session.phase = Phase::Hold;
+                    session.start_brake(config);
+                }
+                Some(s) => {
+                    report.statuses.add(&s);
+                    report.program_cycles += 1;
+                    status = Some(s);
+                    let mut probe = report.checker;
+                    if is_failure(&s) {
+                        fault.get_or_insert((report.cycles, Fault::Sas(s)));
+                        session.enter_stop(config);
+                    } else if !probe.push(&command) {
+                        let violation =
+                            probe.first_violation.unwrap_or(Violation::Velocity { k: 0, joint: 1, value: f64::NAN });
+                        fault.get_or_insert((report.cycles, Fault::Bound(violation)));
+                        session.enter_stop(config);
+                    }
+                }
+            }
+        }
+        if session.phase != Phase::Motion {
+            command = session.brake_next(config);
+        }
+
+        let reply = Reply { command: Command::Joints(config.convention.to_maker(&command)), stamp: state.stamp };
+        let len = match protocol.encode(&reply, &mut output) {
+            Ok(len) => len,
+            Err(e) => {
+                fault.get_or_insert((report.cycles, Fault::Encode(e)));
+                return finish(report, fault, interrupted_at);
+            }
+        };
+        if let Err(e) = socket.send_to(output.get(..len).unwrap_or(&[]), from) {
+            fault.get_or_insert((report.cycles, Fault::Socket(e.kind())));
+            return finish(report, fault, interrupted_at);
+        }
+        let latency_ns = u64::try_from(received_at.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        report.checker.push(&command);
+        session.sent = [command, session.sent[0]];
+        report.cycles += 1;
+        let record = CycleRecord {
+            stamp: state.stamp,
+            received: received_at.duration_since(t0).as_secs_f64(),
+            phase: session.phase,
+            status,
+            actual,
+            command,
+            latency_ns,
+            late_replies: state.late_replies,
+        };
+        if log.len() < log.capacity() {
+            log.push(record);
+        } else {
+            report.dropped_records += 1;
+        }
+
+        // The end of a hold: at rest, and held long enough (an interrupt does not wait).
+        if session.phase != Phase::Motion && session.brake.is_some_and(|b| b.at_rest()) {
+            let done = if session.stopping_for_interrupt {
+                true
+            } else {
+                config.hold_cycles.is_some_and(|h| session.held >= h)
+            };
+            if done {
+                return finish(report, fault, interrupted_at);
+            }
+            session.held += 1;
+        }
+    }
+}
+
+impl Session {
+    /// Stops following the program: brake to rest from the last two commands.
+    fn enter_stop(&mut self, config: &ServeConfig) {
+        if self.phase != Phase::Stop {
+            self.phase = Phase::Stop;
+            self.start_brake(config);
+        }
+    }
+
+    fn start_brake(&mut self, config: &ServeConfig) {
+        self.brake = Some(Brake::new(&self.sent[0], &self.sent[1], &config.bounds, config.cycle));
+        self.held = 0;
+    }
+
+    fn brake_next(&mut self, config: &ServeConfig) -> Joints {
+        let brake =
+            self.brake.get_or_insert_with(|| Brake::new(&self.sent[0], &self.sent[1], &config.bounds, config.cycle));
+        brake.next()
+    }
+}
+
+fn finish(mut report: Report, fault: Option<(u64, Fault)>, interrupted_at: Option<u64>) -> Report {
+    report.ending = match (fault, interrupted_at) {
+        (Some((cycle, fault)), _) => Ending::Fault { cycle, fault },
+        (None, Some(cycle)) => Ending::Interrupted { cycle },
+        (None, None) => Ending::Completed,
+    };
+    report
+}

@@ -1,0 +1,229 @@
+//! The server against the emulator on loopback (127.0.0.1, OS-chosen port), one test per safety rule.
+//! The program is a synthetic rest-to-rest motion of every joint, within the bounds; the emulator runs
+//! in lockstep at a 4 ms cycle deadline, so each test takes well under a second.
+
+use std::net::UdpSocket;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use wristpass::kinematics::{IkError, Joints};
+use wristpass::sas::{JointBounds, SasStatus};
+use wristpass_stream::emulator::{self, EmulatorConfig, EmulatorReport, Injection, Pace};
+use wristpass_stream::rsi::Rsi;
+use wristpass_stream::server::{serve, CycleRecord, Ending, Fault, Phase, Report, ServeConfig};
+use wristpass_stream::source::Replay;
+
+const CYCLE: f64 = 0.004;
+const START_DEG: [f64; 6] = [10.0, -45.0, 20.0, 0.0, 30.0, -5.0];
+
+fn bounds() -> JointBounds {
+    JointBounds::symmetric(1.0, 5.0)
+}
+
+fn start() -> Joints {
+    Joints::from_fn(|i, _| START_DEG[i].to_radians())
+}
+
+/// A cosine ramp of 0.2 rad on every joint over `n` cycles, rest to rest (peak 0.63 rad/s, 3.9 rad/s²
+/// at n = 125).
+fn ramp(n: usize) -> Vec<(Joints, SasStatus)> {
+    (0..n)
+        .map(|k| {
+            let s = 0.5 - 0.5 * (std::f64::consts::PI * k as f64 / (n - 1) as f64).cos();
+            (start().add_scalar(0.2 * s), SasStatus::Nominal)
+        })
+        .collect()
+}
+
+struct Outcome {
+    report: Report,
+    log: Vec<CycleRecord>,
+    robot: EmulatorReport,
+}
+
+fn session(
+    steps: Vec<(Joints, SasStatus)>,
+    emulator: EmulatorConfig,
+    interrupt_after: Option<std::time::Duration>,
+) -> Outcome {
+    let server_socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let address = server_socket.local_addr().unwrap();
+    let mut config = ServeConfig::new(CYCLE, bounds());
+    config.hold_cycles = Some(10);
+    config.silence = 0.2;
+    config.first_wait = Some(5.0);
+    let interrupt = AtomicBool::new(false);
+    let mut log = Vec::with_capacity(steps.len() + 400);
+    let mut source = Replay::new(start(), steps);
+    let (report, robot) = std::thread::scope(|scope| {
+        let server = scope.spawn(|| serve(&server_socket, &mut Rsi::new(), &mut source, &config, &mut log, &interrupt));
+        let robot_socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+        robot_socket.connect(address).unwrap();
+        let robot = scope.spawn(move || emulator::run(&robot_socket, &emulator).unwrap());
+        if let Some(after) = interrupt_after {
+            std::thread::sleep(after);
+            interrupt.store(true, Ordering::Relaxed);
+        }
+        let report = server.join().unwrap();
+        (report, robot.join().unwrap())
+    });
+    Outcome { report, log, robot }
+}
+
+fn lockstep(cycles: usize) -> EmulatorConfig {
+    EmulatorConfig { pace: Pace::Lockstep, max_late_in_row: 15, ..EmulatorConfig::new(START_DEG, cycles) }
+}
+
+/// The largest velocity and acceleration ratios (|q̇|/bound, |q̈|/bound) of the joints the emulated robot
+/// reported, by backward differences from rest at the start. The wire carries 1e-6°: the differences are
+/// taken on quantised values, so the bounds get the quantisation's share (a half unit on each of the
+/// three samples of a second difference).
+fn robot_within_bounds(robot: &EmulatorReport) -> Result<(), String> {
+    let (v_max, a_max) = (1.0, 5.0);
+    let unit = 0.5e-6_f64.to_radians();
+    let (v_tol, a_tol) = (2.0 * unit / CYCLE, 4.0 * unit / (CYCLE * CYCLE));
+    let q: Vec<Joints> = std::iter::repeat_n(start(), 2)
+        .chain(robot.joints_deg.iter().map(|d| Joints::from_fn(|i, _| d[i].to_radians())))
+        .collect();
+    for k in 2..q.len() {
+        let v = (q[k] - q[k - 1]) / CYCLE;
+        let a = (q[k] - 2.0 * q[k - 1] + q[k - 2]) / (CYCLE * CYCLE);
+        if v.amax() > v_max + v_tol || a.amax() > a_max + a_tol {
+            return Err(format!("cycle {}: |q̇| {} rad/s, |q̈| {} rad/s²", k - 2, v.amax(), a.amax()));
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn a_program_runs_and_the_robot_follows_one_cycle_later() {
+    let steps = ramp(125);
+    let out = session(steps.clone(), lockstep(1000), None);
+    assert_eq!(out.report.ending, Ending::Completed, "{:?}", out.report);
+    assert!(out.report.feasible());
+    assert_eq!(out.report.program_cycles, 125);
+    eprintln!("late replies: {} (emulator), {} (reported)", out.robot.late, out.report.late_replies);
+    assert!(out.robot.late <= 5, "{} late replies", out.robot.late);
+    // Every program command reached the robot exactly one cycle later (when its reply was in time).
+    let motion: Vec<&CycleRecord> = out.log.iter().filter(|r| r.phase == Phase::Motion).collect();
+    assert_eq!(motion.len(), 125);
+    for (k, (record, (q, _))) in motion.iter().zip(&steps).enumerate() {
+        assert!((record.command - q).amax() < 1e-15, "cycle {k}");
+        if out.robot.late == 0 {
+            let robot = out.robot.joints_deg[k + 1];
+            for i in 0..6 {
+                assert!((robot[i].to_radians() - q[i]).abs() < 1e-7, "cycle {k} joint {i}");
+            }
+        }
+    }
+    // Then it held the final position for the hold cycles.
+    let hold: Vec<&CycleRecord> = out.log.iter().filter(|r| r.phase == Phase::Hold).collect();
+    assert!(hold.len() >= 10);
+    assert!(hold.iter().all(|r| (r.command - steps[124].0).amax() < 1e-15));
+    robot_within_bounds(&out.robot).unwrap();
+}
+
+#[test]
+fn a_robot_away_from_the_start_never_moves() {
+    let mut off = START_DEG;
+    off[2] += 0.02;
+    let out = session(ramp(125), EmulatorConfig { start_deg: off, ..lockstep(200) }, None);
+    match out.report.ending {
+        Ending::Fault { cycle: 0, fault: Fault::StartMismatch { joint: 3, off } } => {
+            assert!((off.to_degrees() - 0.02).abs() < 1e-9, "{off}")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(out.report.cycles, 1, "one zero correction, then nothing");
+    assert_eq!(out.robot.answered, 1);
+    assert!(out.robot.joints_deg.iter().all(|q| *q == off), "the robot moved");
+    // Within 0.01° it starts.
+    let mut near = START_DEG;
+    near[2] += 0.009;
+    let out = session(ramp(125), EmulatorConfig { start_deg: near, ..lockstep(1000) }, None);
+    assert!(!matches!(out.report.ending, Ending::Fault { fault: Fault::StartMismatch { .. }, .. }));
+}
+
+/// A fault at cycle `at` of the ramp: the robot is braked within the bounds and the fault reported.
+fn assert_stopped(out: &Outcome, at: u64, what: &str) {
+    match out.report.ending {
+        Ending::Fault { cycle, .. } => assert_eq!(cycle, at, "{what}: {:?}", out.report.ending),
+        other => panic!("{what}: {other:?}"),
+    }
+    assert!(out.log.iter().any(|r| r.phase == Phase::Stop), "{what}: never stopped");
+    assert!(out.report.program_cycles < 125, "{what}: the program went on");
+    // Every command sent kept the bounds, braking included.
+    assert!(out.report.checker.feasible(), "{what}: {:?}", out.report.checker.first_violation);
+    if out.robot.late == 0 {
+        // The robot followed them (a missed reply makes a real robot stand still for a cycle, so this
+        // only holds when every reply came in time).
+        robot_within_bounds(&out.robot).unwrap();
+    }
+    let last = out.log.last().unwrap();
+    let before = out.log[out.log.len() - 2];
+    assert_eq!(last.command, before.command, "{what}: not at rest at the end");
+}
+
+#[test]
+fn a_malformed_datagram_stops_the_motion() {
+    let out = session(ramp(125), EmulatorConfig { inject: Some((40, Injection::Garbage)), ..lockstep(400) }, None);
+    assert_stopped(&out, 40, "malformed");
+    assert!(matches!(out.report.ending, Ending::Fault { fault: Fault::Malformed(_), .. }));
+    assert_eq!(out.report.malformed, 1);
+}
+
+#[test]
+fn a_repeated_stamp_stops_the_motion() {
+    let out = session(ramp(125), EmulatorConfig { inject: Some((40, Injection::RepeatStamp)), ..lockstep(400) }, None);
+    assert_stopped(&out, 40, "stamp");
+    assert!(matches!(
+        out.report.ending,
+        Ending::Fault { fault: Fault::StampNotIncreasing { previous, got }, .. } if previous == got
+    ));
+}
+
+#[test]
+fn a_tracking_error_stops_the_motion() {
+    let inject = Injection::Offset { joint: 4, deg: 6.0 };
+    let out = session(ramp(125), EmulatorConfig { inject: Some((40, inject)), ..lockstep(400) }, None);
+    assert!(matches!(
+        out.report.ending,
+        Ending::Fault { cycle: 40, fault: Fault::Tracking { joint: 4, error } } if (error.to_degrees() - 6.0).abs() < 0.1
+    ));
+    assert!(out.log.iter().any(|r| r.phase == Phase::Stop));
+    assert!(out.report.program_cycles < 125);
+    // The commands (not the offset reports) are braked within the bounds.
+    assert!(out.report.checker.feasible(), "{:?}", out.report.checker.first_violation);
+}
+
+#[test]
+fn a_sas_failure_holds() {
+    let mut steps = ramp(125);
+    steps[60].1 = SasStatus::IkFailed(IkError::NonFinitePose);
+    let out = session(steps, lockstep(400), None);
+    assert_stopped(&out, 60, "sas");
+    assert!(matches!(out.report.ending, Ending::Fault { fault: Fault::Sas(SasStatus::IkFailed(_)), .. }));
+}
+
+#[test]
+fn a_step_beyond_the_bounds_is_never_sent() {
+    let mut steps = ramp(125);
+    // A 0.01 rad jump: 2.5 rad/s at 4 ms, beyond 1 rad/s.
+    for step in &mut steps[70..] {
+        step.0[1] += 0.01;
+    }
+    let out = session(steps, lockstep(400), None);
+    assert_stopped(&out, 70, "bound");
+    assert!(matches!(out.report.ending, Ending::Fault { fault: Fault::Bound(_), .. }));
+    assert!(out.report.checker.feasible());
+}
+
+#[test]
+fn an_interrupt_brakes_and_ends() {
+    // Real time: the interrupt comes 0.2 s into the 0.5 s ramp.
+    let emulator = EmulatorConfig { pace: Pace::RealTime, ..lockstep(400) };
+    let out = session(ramp(125), emulator, Some(std::time::Duration::from_millis(200)));
+    assert!(matches!(out.report.ending, Ending::Interrupted { .. }), "{:?}", out.report.ending);
+    assert!(out.report.program_cycles < 125);
+    assert!(out.log.iter().any(|r| r.phase == Phase::Stop));
+    assert!(out.report.checker.feasible());
+}
