@@ -10,6 +10,9 @@
 //!
 //! The protocol, the KUKA configuration and what the server does on every fault: `docs/serve.md`.
 
+// `!(x <= bound)` is deliberate: it is true for NaN, which must fail every check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod emulator;
 pub mod protocol;
 pub mod rsi;

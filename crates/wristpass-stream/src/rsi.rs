@@ -6,16 +6,17 @@
 //! sensor answers `<Sen Type="ImFree"><AK A1=".." … A6=".."/><IPOC>t</IPOC></Sen>`, echoing IPOC. Angles are
 //! in degrees; AK is the correction relative to the ASPos of the session's first datagram.
 //!
-//! The codec reads straight from the datagram's bytes with `quick-xml` and writes into a caller-owned
-//! buffer: nothing allocates. It is lenient where controllers differ (`Type` or `TYPE`, elements it does
+//! The codec reads straight from the datagram's bytes with the `xmlparser` tokenizer and writes into a
+//! caller-owned buffer: nothing allocates. (`quick-xml` was tried first: its reader keeps a growing stack
+//! of open tag names, two allocations per datagram, so it does not fit the per-cycle path; `xmlparser`
+//! does not check that end tags match, so [`decode`] does, on a fixed stack.) It is lenient where controllers differ (`Type` or `TYPE`, elements it does
 //! not use such as `RIst`/`RSol` are skipped) and strict where a wrong value would move the robot (every
 //! axis present once, finite, in range; IPOC a decimal integer).
 
 use core::fmt::{self, Write as _};
 
-use quick_xml::events::{BytesStart, Event};
-use quick_xml::Reader;
 use wristpass::kinematics::Joints;
+use xmlparser::{ElementEnd, Token, Tokenizer};
 
 use crate::protocol::{Command, DecodeError, EncodeError, Protocol, Reply, RobotState};
 
@@ -26,7 +27,7 @@ pub const MAX_AXIS_DEG: f64 = 3600.0;
 const MAX_DEPTH: usize = 8;
 
 /// The axis attributes, in order.
-const AXES: [&[u8]; 6] = [b"A1", b"A2", b"A3", b"A4", b"A5", b"A6"];
+const AXES: [&str; 6] = ["A1", "A2", "A3", "A4", "A5", "A6"];
 
 /// One `<Rob>` datagram, decoded (degrees, as on the wire).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,21 +58,27 @@ pub struct SenFrame {
 pub fn decode(datagram: &[u8]) -> Result<RobFrame, DecodeError> {
     let mut actual = Axes::new(["AIPos.A1", "AIPos.A2", "AIPos.A3", "AIPos.A4", "AIPos.A5", "AIPos.A6"]);
     let mut setpoint = Axes::new(["ASPos.A1", "ASPos.A2", "ASPos.A3", "ASPos.A4", "ASPos.A5", "ASPos.A6"]);
-    let (mut seen_actual, mut seen_setpoint, mut delay) = (false, false, None);
-    let ipoc = walk(datagram, "Rob", |name, element| {
-        match name {
-            b"AIPos" => read_axes(element, &mut actual, &mut seen_actual, "AIPos")?,
-            b"ASPos" => read_axes(element, &mut setpoint, &mut seen_setpoint, "ASPos")?,
-            b"Delay" => {
+    let (mut seen_actual, mut seen_setpoint, mut seen_delay, mut delay) = (false, false, false, None);
+    let ipoc = walk(datagram, "Rob", |visit| {
+        match visit {
+            Visit::Start("AIPos") => once(&mut seen_actual, "AIPos")?,
+            Visit::Start("ASPos") => once(&mut seen_setpoint, "ASPos")?,
+            Visit::Start("Delay") => once(&mut seen_delay, "Delay")?,
+            Visit::Attribute { element: "AIPos", key, value } => read_axis(&mut actual, key, value)?,
+            Visit::Attribute { element: "ASPos", key, value } => read_axis(&mut setpoint, key, value)?,
+            Visit::Attribute { element: "Delay", key: "D", value } => {
                 if delay.is_some() {
-                    return Err(DecodeError::Duplicate { field: "Delay" });
+                    return Err(DecodeError::Duplicate { field: "Delay.D" });
                 }
-                delay = Some(read_count(element, b"D", "Delay.D")?);
+                delay = Some(parse_count(value).ok_or(DecodeError::NotANumber { field: "Delay.D" })?);
             }
             _ => {}
         }
         Ok(())
     })?;
+    if seen_delay && delay.is_none() {
+        return Err(DecodeError::Missing { field: "Delay.D" });
+    }
     if !seen_actual {
         return Err(DecodeError::Missing { field: "AIPos" });
     }
@@ -90,9 +97,11 @@ pub fn decode(datagram: &[u8]) -> Result<RobFrame, DecodeError> {
 pub fn decode_reply(datagram: &[u8]) -> Result<SenFrame, DecodeError> {
     let mut correction = Axes::new(["AK.A1", "AK.A2", "AK.A3", "AK.A4", "AK.A5", "AK.A6"]);
     let mut seen = false;
-    let ipoc = walk(datagram, "Sen", |name, element| {
-        if name == b"AK" {
-            read_axes(element, &mut correction, &mut seen, "AK")?;
+    let ipoc = walk(datagram, "Sen", |visit| {
+        match visit {
+            Visit::Start("AK") => once(&mut seen, "AK")?,
+            Visit::Attribute { element: "AK", key, value } => read_axis(&mut correction, key, value)?,
+            _ => {}
         }
         Ok(())
     })?;
@@ -206,122 +215,136 @@ impl Protocol for Rsi {
     }
 }
 
-/// Walks a document whose root is `root`: calls `on_element(name, element)` for each start or empty
-/// element directly under the root, and returns the root's `IPOC` text.
+/// What [`walk`] reports about the elements directly under the root.
+#[derive(Clone, Copy, Debug)]
+enum Visit<'a> {
+    /// An element starts.
+    Start(&'a str),
+    /// One of its attributes.
+    Attribute {
+        /// The element.
+        element: &'a str,
+        /// The attribute's local name.
+        key: &'a str,
+        /// Its raw value (entities are not expanded: a number never needs one).
+        value: &'a str,
+    },
+}
+
+/// Walks a document whose root is `root`: reports each element directly under the root and its
+/// attributes to `visit`, checks that the document is one well-nested element, and returns the root's
+/// `IPOC` text.
 fn walk<'a>(
     datagram: &'a [u8],
     root: &'static str,
-    mut on_element: impl FnMut(&[u8], &BytesStart<'a>) -> Result<(), DecodeError>,
+    mut visit: impl FnMut(Visit<'a>) -> Result<(), DecodeError>,
 ) -> Result<u64, DecodeError> {
-    let mut reader = Reader::from_reader(datagram);
-    // End names are checked below against a fixed stack: quick-xml's own check keeps a growing buffer.
-    reader.config_mut().check_end_names = false;
-    let mut open = [Name::EMPTY; MAX_DEPTH];
+    let text = core::str::from_utf8(datagram).map_err(|e| DecodeError::Syntax { offset: e.valid_up_to() })?;
+    if text.trim().is_empty() {
+        return Err(DecodeError::UnexpectedRoot { expected: root });
+    }
+    let mut open: [&str; MAX_DEPTH] = [""; MAX_DEPTH];
     let mut depth = 0usize;
+    // The element whose attributes are being read.
+    let mut current = "";
     let mut root_done = false;
     let mut ipoc: Option<u64> = None;
     let mut in_ipoc = false;
-    let syntax = |reader: &Reader<&[u8]>| DecodeError::Syntax { offset: reader.buffer_position() as usize };
-    loop {
-        let event =
-            reader.read_event().map_err(|_| DecodeError::Syntax { offset: reader.error_position() as usize })?;
-        match event {
-            Event::Start(ref e) | Event::Empty(ref e) => {
-                let name = e.local_name().into_inner();
+    let mut offset = 0usize;
+    for token in Tokenizer::from(text) {
+        let token = token.map_err(|_| DecodeError::Syntax { offset })?;
+        let syntax = DecodeError::Syntax { offset };
+        match token {
+            Token::ElementStart { local, span, .. } => {
+                offset = span.end();
+                let name = local.as_str();
                 if root_done {
-                    return Err(syntax(&reader));
+                    return Err(syntax);
                 }
-                if depth == 0 && name != root.as_bytes() {
+                if depth == 0 && name != root {
                     return Err(DecodeError::UnexpectedRoot { expected: root });
                 }
+                if depth >= MAX_DEPTH {
+                    return Err(DecodeError::TooDeep);
+                }
                 if depth == 1 {
-                    if name == b"IPOC" {
+                    if name == "IPOC" {
                         if ipoc.is_some() || in_ipoc {
                             return Err(DecodeError::Duplicate { field: "IPOC" });
                         }
-                        in_ipoc = matches!(event, Event::Start(_));
-                        if !in_ipoc {
+                    } else {
+                        visit(Visit::Start(name))?;
+                    }
+                }
+                open[depth] = name;
+                current = name;
+            }
+            Token::Attribute { local, value, span, .. } => {
+                offset = span.end();
+                if depth == 1 && current != "IPOC" {
+                    visit(Visit::Attribute { element: current, key: local.as_str(), value: value.as_str() })?;
+                }
+            }
+            Token::ElementEnd { end, span } => {
+                offset = span.end();
+                match end {
+                    ElementEnd::Open => {
+                        if depth == 1 && current == "IPOC" {
+                            in_ipoc = true;
+                        }
+                        depth += 1;
+                    }
+                    ElementEnd::Empty => {
+                        if depth == 1 && current == "IPOC" {
                             return Err(DecodeError::NotANumber { field: "IPOC" });
                         }
-                    } else {
-                        on_element(name, e)?;
+                        if depth == 0 {
+                            root_done = true;
+                        }
+                    }
+                    ElementEnd::Close(_, local) => {
+                        if depth == 0 || open[depth - 1] != local.as_str() {
+                            return Err(syntax);
+                        }
+                        depth -= 1;
+                        if depth == 1 && in_ipoc {
+                            in_ipoc = false;
+                            if ipoc.is_none() {
+                                return Err(DecodeError::NotANumber { field: "IPOC" });
+                            }
+                        }
+                        if depth == 0 {
+                            root_done = true;
+                        }
                     }
                 }
-                if matches!(event, Event::Start(_)) {
-                    if depth >= MAX_DEPTH {
-                        return Err(DecodeError::TooDeep);
-                    }
-                    open[depth] = Name::new(name);
-                    depth += 1;
-                } else if depth == 0 {
-                    root_done = true;
-                }
+                current = "";
             }
-            Event::End(ref e) => {
-                let name = e.local_name().into_inner();
-                if depth == 0 || open[depth - 1] != Name::new(name) {
-                    return Err(syntax(&reader));
-                }
-                depth -= 1;
-                if depth == 1 && in_ipoc {
-                    in_ipoc = false;
-                    if ipoc.is_none() {
-                        return Err(DecodeError::NotANumber { field: "IPOC" });
-                    }
-                }
-                if depth == 0 {
-                    root_done = true;
-                }
-            }
-            Event::Text(ref t) => {
-                let text = trim(t);
+            Token::Text { text } => {
+                offset = text.end();
+                let t = text.as_str().trim();
                 if in_ipoc && depth == 2 {
                     if ipoc.is_some() {
                         return Err(DecodeError::NotANumber { field: "IPOC" });
                     }
-                    ipoc = Some(parse_count(text).ok_or(DecodeError::NotANumber { field: "IPOC" })?);
-                } else if depth == 0 && !text.is_empty() {
-                    return Err(syntax(&reader));
+                    ipoc = Some(parse_count(t).ok_or(DecodeError::NotANumber { field: "IPOC" })?);
+                } else if depth == 0 && !t.is_empty() {
+                    return Err(syntax);
                 }
             }
-            Event::GeneralRef(_) | Event::CData(_) => {
-                if in_ipoc {
-                    return Err(DecodeError::NotANumber { field: "IPOC" });
-                }
-                if depth == 0 {
-                    return Err(syntax(&reader));
+            Token::Cdata { span, .. } => {
+                offset = span.end();
+                if in_ipoc || depth == 0 {
+                    return Err(if in_ipoc { DecodeError::NotANumber { field: "IPOC" } } else { syntax });
                 }
             }
-            Event::Comment(_) | Event::Decl(_) | Event::PI(_) | Event::DocType(_) => {}
-            Event::Eof => break,
+            _ => {}
         }
     }
     if !root_done {
-        return Err(if depth == 0 && !datagram.iter().any(|b| !b.is_ascii_whitespace()) {
-            DecodeError::UnexpectedRoot { expected: root }
-        } else {
-            DecodeError::Syntax { offset: datagram.len() }
-        });
+        return Err(DecodeError::Syntax { offset: datagram.len() });
     }
     ipoc.ok_or(DecodeError::Missing { field: "IPOC" })
-}
-
-/// An element name kept for the end-tag check: its first 32 bytes and its length.
-#[derive(Clone, Copy, PartialEq, Eq)]
-struct Name {
-    head: [u8; 32],
-    len: usize,
-}
-
-impl Name {
-    const EMPTY: Self = Self { head: [0; 32], len: 0 };
-
-    fn new(name: &[u8]) -> Self {
-        let mut head = [0; 32];
-        let n = name.len().min(32);
-        head[..n].copy_from_slice(&name[..n]);
-        Self { head, len: name.len() }
-    }
 }
 
 /// Six axis values being read, with the names of their fields.
@@ -344,68 +367,40 @@ impl Axes {
     }
 }
 
-fn read_axes(
-    element: &BytesStart<'_>,
-    axes: &mut Axes,
-    seen: &mut bool,
-    field: &'static str,
-) -> Result<(), DecodeError> {
-    if *seen {
+/// Marks an element seen, once.
+fn once(seen: &mut bool, field: &'static str) -> Result<(), DecodeError> {
+    if core::mem::replace(seen, true) {
         return Err(DecodeError::Duplicate { field });
-    }
-    *seen = true;
-    let mut attributes = element.attributes();
-    // quick-xml's duplicate check keeps a growing list; duplicates are caught per axis below instead.
-    attributes.with_checks(false);
-    for attribute in attributes {
-        let attribute = attribute.map_err(|_| DecodeError::Syntax { offset: 0 })?;
-        let key = attribute.key.local_name().into_inner();
-        let Some(i) = AXES.iter().position(|a| *a == key) else { continue };
-        let name = axes.fields[i];
-        if axes.values[i].is_some() {
-            return Err(DecodeError::Duplicate { field: name });
-        }
-        let value = parse_number(&attribute.value).ok_or(DecodeError::NotANumber { field: name })?;
-        if !(value.abs() <= MAX_AXIS_DEG) {
-            return Err(DecodeError::OutOfRange { field: name, value, expected: "a finite angle within ±3600°" });
-        }
-        axes.values[i] = Some(value);
     }
     Ok(())
 }
 
-fn read_count(element: &BytesStart<'_>, key: &[u8], field: &'static str) -> Result<u64, DecodeError> {
-    let mut attributes = element.attributes();
-    attributes.with_checks(false);
-    let mut found = None;
-    for attribute in attributes {
-        let attribute = attribute.map_err(|_| DecodeError::Syntax { offset: 0 })?;
-        if attribute.key.local_name().into_inner() == key {
-            if found.is_some() {
-                return Err(DecodeError::Duplicate { field });
-            }
-            found = Some(parse_count(trim(&attribute.value)).ok_or(DecodeError::NotANumber { field })?);
-        }
+/// Reads one axis attribute (`A1`..`A6`; other attributes are ignored).
+fn read_axis(axes: &mut Axes, key: &str, value: &str) -> Result<(), DecodeError> {
+    let Some(i) = AXES.iter().position(|a| *a == key) else { return Ok(()) };
+    let name = axes.fields[i];
+    if axes.values[i].is_some() {
+        return Err(DecodeError::Duplicate { field: name });
     }
-    found.ok_or(DecodeError::Missing { field })
-}
-
-fn trim(bytes: &[u8]) -> &[u8] {
-    let start = bytes.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(bytes.len());
-    let end = bytes.iter().rposition(|b| !b.is_ascii_whitespace()).map_or(start, |e| e + 1);
-    bytes.get(start..end).unwrap_or(&[])
+    let value = parse_number(value).ok_or(DecodeError::NotANumber { field: name })?;
+    if !(value.abs() <= MAX_AXIS_DEG) {
+        return Err(DecodeError::OutOfRange { field: name, value, expected: "a finite angle within ±3600°" });
+    }
+    axes.values[i] = Some(value);
+    Ok(())
 }
 
 /// A decimal unsigned integer (at most 19 digits, so it cannot overflow).
-fn parse_count(bytes: &[u8]) -> Option<u64> {
-    if bytes.is_empty() || bytes.len() > 19 || !bytes.iter().all(u8::is_ascii_digit) {
+fn parse_count(text: &str) -> Option<u64> {
+    let digits = text.trim().as_bytes();
+    if digits.is_empty() || digits.len() > 19 || !digits.iter().all(u8::is_ascii_digit) {
         return None;
     }
-    Some(bytes.iter().fold(0u64, |acc, d| acc * 10 + u64::from(d - b'0')))
+    Some(digits.iter().fold(0u64, |acc, d| acc * 10 + u64::from(d - b'0')))
 }
 
-fn parse_number(bytes: &[u8]) -> Option<f64> {
-    let text = core::str::from_utf8(trim(bytes)).ok()?;
+fn parse_number(text: &str) -> Option<f64> {
+    let text = text.trim();
     // Only plain decimal notation: `inf`, `NaN` and hex are not positions.
     if text.is_empty() || !text.bytes().all(|b| b.is_ascii_digit() || matches!(b, b'+' | b'-' | b'.' | b'e' | b'E')) {
         return None;
@@ -501,7 +496,7 @@ mod tests {
             assert_eq!(decode(text.as_bytes()), Err(expected), "{text}");
         }
         for bad in ["<Rob><AIPos/>", "<Rob></Bob>", "<Rob/><Rob/>", "<Rob/>trailing", "\u{0}\u{1}"] {
-            assert!(matches!(decode(bad.as_bytes()), Err(_)), "{bad}");
+            assert!(decode(bad.as_bytes()).is_err(), "{bad}");
         }
     }
 

@@ -51,7 +51,7 @@ impl Brake {
     }
 
     /// The next command.
-    pub fn next(&mut self) -> Joints {
+    pub fn step(&mut self) -> Joints {
         for i in 0..6 {
             let dv = self.deceleration[i] * self.sample_time;
             self.v[i] = if self.v[i].abs() <= dv { 0.0 } else { self.v[i] - dv.copysign(self.v[i]) };
@@ -81,14 +81,14 @@ mod tests {
         let mut brake = Brake::new(&newest, &previous, &bounds, t);
         let mut cycles = 0;
         while !brake.at_rest() {
-            assert!(checker.push(&brake.next()), "{:?}", checker.first_violation);
+            assert!(checker.push(&brake.step()), "{:?}", checker.first_violation);
             cycles += 1;
             assert!(cycles < 200);
         }
         // 9.9 rad/s at 25 rad/s² stops in 0.396 s, i.e. 100 cycles of 4 ms.
         assert!((99..=101).contains(&cycles), "{cycles}");
-        let rest = brake.next();
-        assert_eq!(rest, brake.next());
+        let rest = brake.step();
+        assert_eq!(rest, brake.step());
         assert!(checker.push(&rest));
     }
 

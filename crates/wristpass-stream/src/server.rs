@@ -554,7 +554,7 @@ impl Session {
     fn brake_next(&mut self, config: &ServeConfig) -> Joints {
         let brake =
             self.brake.get_or_insert_with(|| Brake::new(&self.sent[0], &self.sent[1], &config.bounds, config.cycle));
-        brake.next()
+        brake.step()
     }
 }
 
