@@ -6,6 +6,8 @@
 //! * `wristpass fk` / `wristpass ik`: forward and inverse kinematics of a preset.
 //! * `wristpass run FILE --out DIR`: runs a TOML trajectory through the SAS (see `docs/trajectory-format.md`).
 //! * `wristpass campaign` / `wristpass tune`: the evaluation campaign and the coefficient tuning.
+//! * `wristpass serve FILE --rsi HOST:PORT --out DIR`: streams the SAS joints to a KUKA controller over RSI
+//!   (see `docs/serve.md`).
 //!
 //! Every user error (bad argument, bad input file) prints one line on stderr and exits with code 2; I/O
 //! failures exit with code 1. See `docs/cli.md`.
@@ -18,6 +20,7 @@ pub mod kin;
 pub mod numbers;
 pub mod plots;
 pub mod run;
+pub mod serve;
 pub mod spec;
 
 use std::path::PathBuf;
@@ -48,6 +51,8 @@ pub enum Command {
     Campaign(campaign_cmd::CampaignArgs),
     /// Tune the SAS coefficients (theta law, activation law) and write a coefficients file.
     Tune(campaign_cmd::TuneArgs),
+    /// Stream a TOML trajectory's SAS joints to a KUKA controller over RSI (UDP/XML), one reply per cycle.
+    Serve(serve::ServeArgs),
 }
 
 /// Arguments of `wristpass run`.
@@ -88,5 +93,6 @@ pub fn dispatch(cli: &Cli) -> Result<(), CliError> {
         Command::Run(args) => run::run(args),
         Command::Campaign(args) => campaign_cmd::campaign(args).map_err(CliError::input),
         Command::Tune(args) => campaign_cmd::tune(args).map_err(CliError::input),
+        Command::Serve(args) => serve::serve(args),
     }
 }

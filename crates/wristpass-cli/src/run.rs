@@ -876,8 +876,9 @@ struct OutputTarget {
     created_root: Option<PathBuf>,
 }
 
-/// Checks that `dir` can receive a run: missing, empty, or holding only a previous run's files.
-fn check_output_dir(dir: &Path) -> Result<(), CliError> {
+/// Checks that `dir` can receive a command's outputs: missing, empty, or holding only `files` (a previous
+/// output of the same command).
+pub fn check_output_dir(dir: &Path, files: &[&str]) -> Result<(), CliError> {
     if !dir.exists() {
         return Ok(());
     }
@@ -889,7 +890,7 @@ fn check_output_dir(dir: &Path) -> Result<(), CliError> {
     for entry in entries {
         let entry = entry.map_err(|e| CliError::failure(format!("--out: cannot list `{}`: {e}", dir.display())))?;
         let name = entry.file_name();
-        let known = name.to_str().is_some_and(|n| OUTPUT_FILES.contains(&n));
+        let known = name.to_str().is_some_and(|n| files.contains(&n));
         if !known || !entry.path().is_file() {
             return Err(CliError::input(format!(
                 "--out: `{}` already exists and holds `{}`, which is not a wristpass output; refusing to replace it \
@@ -927,10 +928,17 @@ fn write_all(tmp: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), Strin
     Ok(())
 }
 
-/// Writes every output into a temporary directory next to `dir`, then renames it to `dir` (replacing a
-/// previous run's directory). On failure nothing is left behind.
-fn write_outputs(dir: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), CliError> {
-    check_output_dir(dir)?;
+/// Writes every output into a temporary directory next to `dir` (with `write_all`), then renames it to
+/// `dir`, replacing a previous output holding only `files`. On failure nothing is left behind.
+///
+/// # Errors
+/// An input error when `dir` holds other files; a failure naming the file or step that failed.
+pub fn write_output_dir(
+    dir: &Path,
+    files: &[&str],
+    write_all: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<(), CliError> {
+    check_output_dir(dir, files)?;
     let target = prepare_parent(dir)?;
     let cleanup = |target: &OutputTarget| {
         if let Some(root) = &target.created_root {
@@ -944,7 +952,7 @@ fn write_outputs(dir: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), C
     let result = (|| -> Result<(), String> {
         let _ = fs::remove_dir_all(&tmp);
         fs::create_dir(&tmp).map_err(|e| format!("cannot create `{}`: {e}", tmp.display()))?;
-        write_all(&tmp, spec, result)?;
+        write_all(&tmp)?;
         if target.dir.exists() {
             fs::rename(&target.dir, &old)
                 .map_err(|e| format!("cannot move the previous `{}` aside: {e}", dir.display()))?;
@@ -1057,7 +1065,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         (None, None) => return Err(CliError::input("--out DIR is required")),
     };
     let spec = spec::load(source, Overrides { no_sas: args.no_sas, predictive: args.predictive })?;
-    check_output_dir(&out)?;
+    check_output_dir(&out, &OUTPUT_FILES)?;
     let spread = match args.samples_per_cycle {
         Some(0) => {
             return Err(CliError::input("--samples-per-cycle: 0 would never finish the look-ahead (expected >= 1)"))
@@ -1065,7 +1073,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         other => other,
     };
     let result = simulate(&spec, spread)?;
-    write_outputs(&out, &spec, &result)?;
+    write_output_dir(&out, &OUTPUT_FILES, |tmp| write_all(tmp, &spec, &result))?;
     if !args.quiet {
         print_summary(&spec, &result, &out);
     }

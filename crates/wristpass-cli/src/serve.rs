@@ -1,0 +1,393 @@
+//! `wristpass serve FILE --rsi HOST:PORT --out DIR`: streams a trajectory file's SAS joints to a KUKA
+//! controller over RSI, one reply per controller cycle, then writes `joints.csv` and `summary.json`
+//! (all or nothing, like `run`). The protocol, the KUKA side and every fault: `docs/serve.md`.
+
+use std::fs;
+use std::io::{BufWriter, Write};
+use std::net::{ToSocketAddrs, UdpSocket};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use clap::Args;
+use serde_json::json;
+use wristpass::sas::{SasStatus, Violation};
+use wristpass_stream::rsi::Rsi;
+use wristpass_stream::server::{serve as serve_session, CycleRecord, Ending, Fault, Phase, Report, ServeConfig};
+use wristpass_stream::source::Replay;
+
+use crate::error::{CliError, EXIT_FAILURE};
+use crate::run::{self, num, write_output_dir};
+use crate::spec::{self, Overrides, RunProgram, RunSpec, Source, MAX_SAMPLES};
+
+/// The files `serve` writes.
+pub const OUTPUT_FILES: [&str; 2] = ["joints.csv", "summary.json"];
+
+/// Exit code after an interrupt (SIGINT), as shells report it.
+pub const EXIT_INTERRUPTED: u8 = 130;
+
+/// Arguments of `wristpass serve`.
+#[derive(Args, Debug)]
+pub struct ServeArgs {
+    /// The trajectory file (TOML, see docs/trajectory-format.md); its `sample_time_s` is replaced by the cycle.
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
+    /// The UDP address to listen on for the controller's RSI datagrams (port 0: any free port; the
+    /// address bound is printed).
+    #[arg(long, value_name = "HOST:PORT")]
+    pub rsi: String,
+    /// Output directory for joints.csv and summary.json (created; replaced if it holds only those).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The controller's interpolation cycle (ms): 4 on a KR C4 (IPO_FAST), 12 on older setups.
+    #[arg(long, value_name = "MS", default_value_t = 4.0)]
+    pub cycle_ms: f64,
+    /// After the program (or a stop), keep answering for S seconds; default: until the robot stops sending.
+    #[arg(long, value_name = "S")]
+    pub hold_s: Option<f64>,
+    /// Largest |actual − previous command| of any joint (°) before the motion is stopped.
+    #[arg(long, value_name = "DEG", default_value_t = 5.0)]
+    pub max_tracking_deg: f64,
+    /// No datagram for this long (ms) means the robot stopped sending.
+    #[arg(long, value_name = "MS", default_value_t = 500.0)]
+    pub silence_ms: f64,
+    /// Give up when no datagram comes within S seconds; default: wait until interrupted.
+    #[arg(long, value_name = "S")]
+    pub wait_s: Option<f64>,
+    /// The robot already moves at the program's start speed when the streaming begins (e.g. examples/fig10.toml,
+    /// entered at 0.4 m/s): the first two steps are not checked against a robot at rest.
+    #[arg(long)]
+    pub moving_start: bool,
+    /// Use the predictive look-ahead, overriding `[sas] predictive`.
+    #[arg(long)]
+    pub predictive: bool,
+    /// Print nothing but the listening address and errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Set by the SIGINT handler, polled by the server loop.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+#[cfg(unix)]
+extern "C" fn on_sigint(_: libc::c_int) {
+    // Only an atomic store: async-signal-safe.
+    INTERRUPTED.store(true, Ordering::Relaxed);
+}
+
+fn install_sigint() {
+    #[cfg(unix)]
+    // SAFETY: the handler only stores to an atomic; `signal` with a valid handler is sound.
+    unsafe {
+        libc::signal(libc::SIGINT, on_sigint as *const () as libc::sighandler_t);
+    }
+}
+
+fn bounded(value: f64, option: &str, unit: &str, lo: f64, hi: f64) -> Result<f64, CliError> {
+    if value.is_finite() && value > lo && value <= hi {
+        Ok(value)
+    } else {
+        Err(CliError::input(format!("{option}: expected a value in ({lo}, {hi}] {unit}, got {value}")))
+    }
+}
+
+/// The configuration of the session from the arguments, validated.
+fn config(args: &ServeArgs, spec: &RunSpec) -> Result<ServeConfig, CliError> {
+    let cycle = bounded(args.cycle_ms, "--cycle-ms", "ms", 0.0, 1000.0)? / 1000.0;
+    let mut config = ServeConfig::new(cycle, spec.bounds);
+    config.convention = spec.robot.parameters().convention;
+    config.max_tracking = bounded(args.max_tracking_deg, "--max-tracking-deg", "°", 0.0, 45.0)?.to_radians();
+    config.silence = bounded(args.silence_ms, "--silence-ms", "ms", 0.0, 60_000.0)? / 1000.0;
+    if config.silence < cycle {
+        return Err(CliError::input(format!(
+            "--silence-ms: {} ms is shorter than the cycle ({} ms)",
+            args.silence_ms, args.cycle_ms
+        )));
+    }
+    if let Some(h) = args.hold_s {
+        if !(h.is_finite() && (0.0..=86_400.0).contains(&h)) {
+            return Err(CliError::input(format!("--hold-s: expected a value in [0, 86400] s, got {h}")));
+        }
+        config.hold_cycles = Some((h / cycle).round() as u64);
+    }
+    if let Some(w) = args.wait_s {
+        config.first_wait = Some(bounded(w, "--wait-s", "s", 0.0, 1e6)?);
+    }
+    config.moving_start = args.moving_start;
+    config.validate().map_err(|e| CliError::input(format!("serve: {e}")))?;
+    Ok(config)
+}
+
+/// Re-plans the file's program on the controller's cycle (its `sample_time_s` is replaced).
+fn on_cycle(spec: &mut RunSpec, cycle: f64) -> Result<(), CliError> {
+    let mut program = RunProgram::new(cycle).map_err(|e| CliError::input(format!("--cycle-ms: {e}")))?;
+    for segment in spec.program.segments() {
+        program.push(*segment).map_err(|e| CliError::input(format!("--cycle-ms: {e}")))?;
+    }
+    if program.sample_count() > MAX_SAMPLES {
+        return Err(CliError::input(format!(
+            "--cycle-ms: the program lasts {:.3} s, i.e. {} cycles; at most {MAX_SAMPLES} are supported",
+            program.duration(),
+            program.sample_count()
+        )));
+    }
+    *spec.program = program;
+    spec.config.sample_time = cycle;
+    Ok(())
+}
+
+/// `wristpass serve`.
+pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
+    let source = Source::read(&args.file)?;
+    let mut spec = spec::load(source, Overrides { no_sas: false, predictive: args.predictive })?;
+    let file_sample_time = spec.program.sample_time();
+    let config = config(args, &spec)?;
+    on_cycle(&mut spec, config.cycle)?;
+    run::check_output_dir(&args.out, &OUTPUT_FILES)?;
+    let start_speed = spec.program.segments().first().map_or(0.0, |s| s.time_law.start_speed());
+    if start_speed > 0.0 && !args.moving_start {
+        return Err(CliError::input(format!(
+            "{}: the program starts at {start_speed} m/s, but a robot at rest cannot jump to a speed in one cycle; \
+             start with a trapezoid or double-S time law, or pass --moving-start if the robot enters the streaming \
+             at that speed",
+            spec.source.name
+        )));
+    }
+
+    // Planning, before the first datagram: today the whole run (`run::simulate`); each cycle then
+    // reads the next command.
+    let planned = run::simulate(&spec, None)?;
+    if !planned.feasible() {
+        return Err(CliError::failure(format!(
+            "{}: the program is not feasible at a {} ms cycle (see `wristpass run` with sample_time_s = {}); \
+             nothing was sent",
+            spec.source.name,
+            args.cycle_ms,
+            config.cycle
+        )));
+    }
+    let steps: Vec<_> = planned.records.iter().map(|r| (r.out.q, r.status)).collect();
+    let mut joints = Replay::new(spec.initial, steps);
+
+    let address = args
+        .rsi
+        .to_socket_addrs()
+        .map_err(|e| CliError::input(format!("--rsi: `{}` is not a HOST:PORT address: {e}", args.rsi)))?
+        .next()
+        .ok_or_else(|| CliError::input(format!("--rsi: `{}` resolves to no address", args.rsi)))?;
+    let socket = UdpSocket::bind(address)
+        .map_err(|e| CliError::failure(format!("--rsi: cannot bind UDP {address}: {e}")))?;
+    let bound = socket.local_addr().map_err(|e| CliError::failure(format!("--rsi: {e}")))?;
+    install_sigint();
+    println!("wristpass serve: listening on {bound} (KUKA RSI, cycle {} ms)", args.cycle_ms);
+    let _ = std::io::stdout().flush();
+
+    // The log holds the program, the hold and a braking stop; a longer hold is counted, not stored.
+    let hold = config.hold_cycles.unwrap_or((300.0 / config.cycle) as u64) as usize;
+    let mut log = Vec::with_capacity(joints.len() + hold.min(1 << 20) + 10_000);
+    let report = serve_session(&socket, &mut Rsi::new(), &mut joints, &config, &mut log, &INTERRUPTED);
+
+    let write = |tmp: &Path| -> Result<(), String> {
+        write_csv(&tmp.join("joints.csv"), &log).map_err(|e| format!("joints.csv: {e}"))?;
+        let summary = summary(&spec, &config, &report, &log, file_sample_time, bound.to_string());
+        let text = serde_json::to_string_pretty(&summary).map_err(|e| format!("summary.json: {e}"))?;
+        fs::write(tmp.join("summary.json"), text + "\n").map_err(|e| format!("summary.json: {e}"))
+    };
+    if report.ending != Ending::NoRobot {
+        write_output_dir(&args.out, &OUTPUT_FILES, write)?;
+    }
+    if !args.quiet {
+        print_summary(&spec, &config, &report, &log, file_sample_time, &args.out);
+    }
+    match report.ending {
+        Ending::Completed => Ok(()),
+        Ending::Fault { cycle, fault } => {
+            Err(CliError { code: EXIT_FAILURE, message: format!("stopped at cycle {cycle}: {fault}") })
+        }
+        Ending::Interrupted { cycle } => Err(CliError {
+            code: EXIT_INTERRUPTED,
+            message: format!("interrupted at cycle {cycle}: the robot was braked to rest; outputs written"),
+        }),
+        Ending::NoRobot => Err(CliError::failure(format!(
+            "no RSI datagram within --wait-s {} s on {bound}; nothing written",
+            config.first_wait.unwrap_or(0.0)
+        ))),
+    }
+}
+
+fn status_name(status: &Option<SasStatus>) -> &'static str {
+    match status {
+        None => "",
+        Some(SasStatus::Nominal) => "nominal",
+        Some(SasStatus::Active) => "active",
+        Some(SasStatus::BoundsInfeasible) => "bounds-infeasible",
+        Some(SasStatus::IkFailed(_)) => "ik-failed",
+        Some(SasStatus::InvalidSample) => "invalid-sample",
+        Some(SasStatus::NotReady) => "not-ready",
+    }
+}
+
+fn write_csv(path: &Path, log: &[CycleRecord]) -> Result<(), String> {
+    let file = fs::File::create(path).map_err(|e| e.to_string())?;
+    let mut w = csv::Writer::from_writer(BufWriter::new(file));
+    let mut header = vec!["cycle".to_string(), "ipoc".into(), "t_s".into(), "phase".into(), "status".into()];
+    header.extend((1..=6).map(|i| format!("q{i}_cmd_rad")));
+    header.extend((1..=6).map(|i| format!("q{i}_actual_rad")));
+    header.extend(["tracking_error_rad".into(), "latency_us".into(), "late_replies".into()]);
+    w.write_record(&header).map_err(|e| e.to_string())?;
+    let mut previous = None;
+    for (k, r) in log.iter().enumerate() {
+        let mut row = vec![k.to_string(), r.stamp.to_string(), num(r.received), r.phase.name().into()];
+        row.push(status_name(&r.status).into());
+        row.extend(r.command.iter().map(|v| num(*v)));
+        row.extend(r.actual.iter().map(|v| num(*v)));
+        let tracking = previous.map_or(0.0, |p: wristpass::kinematics::Joints| (r.actual - p).amax());
+        row.push(num(tracking));
+        row.push(num(r.latency_ns as f64 / 1000.0));
+        row.push(r.late_replies.map_or(String::new(), |d| d.to_string()));
+        w.write_record(&row).map_err(|e| e.to_string())?;
+        previous = Some(r.command);
+    }
+    w.flush().map_err(|e| e.to_string())
+}
+
+/// Reply latency (µs): median, p99, max.
+fn latency_us(log: &[CycleRecord]) -> (f64, f64, f64) {
+    let mut ns: Vec<u64> = log.iter().map(|r| r.latency_ns).collect();
+    if ns.is_empty() {
+        return (0.0, 0.0, 0.0);
+    }
+    ns.sort_unstable();
+    let at = |q: f64| ns[((ns.len() - 1) as f64 * q).round() as usize] as f64 / 1000.0;
+    (at(0.5), at(0.99), at(1.0))
+}
+
+fn ending_json(ending: &Ending) -> serde_json::Value {
+    match ending {
+        Ending::Completed => json!({ "kind": "completed" }),
+        Ending::Interrupted { cycle } => json!({ "kind": "interrupted", "cycle": cycle }),
+        Ending::NoRobot => json!({ "kind": "no-robot" }),
+        Ending::Fault { cycle, fault } => {
+            let kind = match fault {
+                Fault::StartMismatch { .. } => "start-mismatch",
+                Fault::Malformed(_) => "malformed-datagram",
+                Fault::StampNotIncreasing { .. } => "ipoc-not-increasing",
+                Fault::Tracking { .. } => "tracking-error",
+                Fault::Sas(_) => "sas-failure",
+                Fault::Bound(_) => "joint-bound",
+                Fault::RobotSilent => "robot-silent",
+                Fault::Encode(_) => "encode",
+                Fault::Socket(_) => "socket",
+            };
+            json!({ "kind": "fault", "fault": kind, "cycle": cycle, "message": fault.to_string() })
+        }
+    }
+}
+
+fn violation_text(v: &Option<Violation>) -> Option<String> {
+    v.map(|v| match v {
+        Violation::Velocity { k, joint, value } => format!("velocity of q{joint} at cycle {k}: {value} rad/s"),
+        Violation::Acceleration { k, joint, value } => format!("acceleration of q{joint} at cycle {k}: {value} rad/s²"),
+    })
+}
+
+fn summary(
+    spec: &RunSpec,
+    config: &ServeConfig,
+    report: &Report,
+    log: &[CycleRecord],
+    file_sample_time: f64,
+    address: String,
+) -> serde_json::Value {
+    let (median, p99, max) = latency_us(log);
+    let s = &report.statuses;
+    let phase_cycles = |p: Phase| log.iter().filter(|r| r.phase == p).count();
+    json!({
+        "file": spec.source.name,
+        "title": spec.title,
+        "robot": spec.robot_name,
+        "protocol": "KUKA RSI",
+        "address": address,
+        "peer": report.peer.map(|p| p.to_string()),
+        "cycle_s": config.cycle,
+        "sample_time_s": {
+            "file": file_sample_time,
+            "used": config.cycle,
+            "overridden": file_sample_time != config.cycle,
+        },
+        "ending": ending_json(&report.ending),
+        "feasible": report.feasible(),
+        "cycles": report.cycles,
+        "program_cycles": report.program_cycles,
+        "program_samples": spec.program.sample_count(),
+        "motion_cycles": phase_cycles(Phase::Motion),
+        "hold_cycles": phase_cycles(Phase::Hold),
+        "stop_cycles": phase_cycles(Phase::Stop),
+        "late_replies": report.late_replies,
+        "malformed_datagrams": report.malformed,
+        "foreign_datagrams": report.foreign,
+        "log_records_dropped": report.dropped_records,
+        "reply_latency_us": { "median": median, "p99": p99, "max": max },
+        "max_tracking_error": {
+            "joint": report.max_tracking.0,
+            "rad": report.max_tracking.1,
+            "deg": report.max_tracking.1.to_degrees(),
+            "allowed_deg": config.max_tracking.to_degrees(),
+        },
+        "commands": {
+            "checked_from_rest": !config.moving_start,
+            "peak_velocity_ratio": report.checker.peak_velocity_ratio,
+            "peak_acceleration_ratio": report.checker.peak_acceleration_ratio,
+            "first_violation": violation_text(&report.checker.first_violation),
+        },
+        "sas_status_counts": {
+            "nominal": s.nominal,
+            "active": s.active,
+            "bounds_infeasible": s.bounds_infeasible,
+            "ik_failed": s.ik_failed,
+            "invalid_sample": s.invalid_sample,
+            "not_ready": s.not_ready,
+        },
+    })
+}
+
+fn print_summary(
+    spec: &RunSpec,
+    config: &ServeConfig,
+    report: &Report,
+    log: &[CycleRecord],
+    file_sample_time: f64,
+    out: &Path,
+) {
+    let (median, p99, max) = latency_us(log);
+    println!("{}: {} on {}, KUKA RSI at {} s per cycle", spec.source.name, spec.title, spec.robot_name, config.cycle);
+    if file_sample_time != config.cycle {
+        println!("  the file's sample_time_s = {file_sample_time} s was replaced by the controller's cycle");
+    }
+    let ending = match report.ending {
+        Ending::Completed => "completed".to_string(),
+        Ending::Interrupted { cycle } => format!("interrupted at cycle {cycle}"),
+        Ending::NoRobot => "no robot".to_string(),
+        Ending::Fault { cycle, fault } => format!("stopped at cycle {cycle}: {fault}"),
+    };
+    println!(
+        "  {} cycles answered ({} of the program's {}), {ending}; late replies (robot's count) {}",
+        report.cycles,
+        report.program_cycles,
+        spec.program.sample_count(),
+        report.late_replies
+    );
+    println!(
+        "  reply latency: median {median:.1} µs, p99 {p99:.1} µs, max {max:.1} µs; largest tracking error {:.4}° (q{})",
+        report.max_tracking.1.to_degrees(),
+        report.max_tracking.0
+    );
+    println!(
+        "  commands: peak |dq|/bound {:.4}, |ddq|/bound {:.4}{}",
+        report.checker.peak_velocity_ratio,
+        report.checker.peak_acceleration_ratio,
+        if config.moving_start { " (moving start: the first two steps are not checked)" } else { "" }
+    );
+    if report.ending != Ending::NoRobot {
+        println!("  wrote {}/{{{}}}", out.display(), OUTPUT_FILES.join(", "));
+    }
+}
