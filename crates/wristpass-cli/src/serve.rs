@@ -160,9 +160,7 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
         return Err(CliError::failure(format!(
             "{}: the program is not feasible at a {} ms cycle (see `wristpass run` with sample_time_s = {}); \
              nothing was sent",
-            spec.source.name,
-            args.cycle_ms,
-            config.cycle
+            spec.source.name, args.cycle_ms, config.cycle
         )));
     }
     let steps: Vec<_> = planned.records.iter().map(|r| (r.out.q, r.status)).collect();
@@ -174,8 +172,8 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::input(format!("--rsi: `{}` is not a HOST:PORT address: {e}", args.rsi)))?
         .next()
         .ok_or_else(|| CliError::input(format!("--rsi: `{}` resolves to no address", args.rsi)))?;
-    let socket = UdpSocket::bind(address)
-        .map_err(|e| CliError::failure(format!("--rsi: cannot bind UDP {address}: {e}")))?;
+    let socket =
+        UdpSocket::bind(address).map_err(|e| CliError::failure(format!("--rsi: cannot bind UDP {address}: {e}")))?;
     let bound = socket.local_addr().map_err(|e| CliError::failure(format!("--rsi: {e}")))?;
     install_sigint();
     println!("wristpass serve: listening on {bound} (KUKA RSI, cycle {} ms)", args.cycle_ms);

@@ -1,7 +1,7 @@
 //! The controller's side of RSI on loopback, for tests and demos.
 //!
-//! Every cycle the emulator sends `<Rob>` with its axis positions, then waits until the cycle's deadline
-//! for the `<Sen>` reply echoing the IPOC. A reply in time becomes the position of the *next* cycle
+//! Every cycle the emulator sends `<Rob>` with its axis positions, then waits one cycle for the `<Sen>`
+//! reply echoing the IPOC. A reply in time becomes the position of the *next* cycle
 //! (ASPos of the first cycle + AK), as a real controller applies a correction one cycle later; a reply
 //! that misses its deadline counts as late (`Delay`) and the robot keeps its position. The emulator
 //! stops after its cycle count, or when the replies stay late for `max_late_in_row` cycles in a row
@@ -93,6 +93,9 @@ pub struct EmulatorReport {
     /// Replies that missed their cycle's deadline, not counting the final run of missing replies
     /// after the server stopped answering ([`EmulatorEnd::ServerSilent`]).
     pub late: u64,
+    /// The cycles whose reply missed its deadline (the robot kept its position into the next cycle), as
+    /// counted by `late`.
+    pub late_cycles: Vec<usize>,
     /// Replies that came in time.
     pub answered: usize,
     /// Why it stopped.
@@ -112,6 +115,7 @@ pub fn run(socket: &UdpSocket, config: &EmulatorConfig) -> io::Result<EmulatorRe
     let mut position = config.start_deg;
     let mut joints_deg = Vec::with_capacity(config.cycles);
     let (mut late, mut late_in_row, mut answered) = (0u64, 0usize, 0usize);
+    let mut late_cycles = Vec::new();
     let mut offset = [0.0; 6];
     let (mut out, mut input) = ([0u8; 1024], [0u8; 1024]);
     let t0 = Instant::now();
@@ -139,10 +143,9 @@ pub fn run(socket: &UdpSocket, config: &EmulatorConfig) -> io::Result<EmulatorRe
             socket.send(&out[..len])?;
         }
         joints_deg.push(reported);
-        let deadline = match config.pace {
-            Pace::RealTime => t0 + cycle * (k as u32 + 1),
-            Pace::Lockstep => sent_at + cycle,
-        };
+        // The reply is due one cycle after the datagram left (a late wake-up of the emulator itself
+        // must not count against the server).
+        let deadline = sent_at + cycle;
         let mut next = None;
         while next.is_none() {
             let now = Instant::now();
@@ -176,15 +179,25 @@ pub fn run(socket: &UdpSocket, config: &EmulatorConfig) -> io::Result<EmulatorRe
             None => {
                 late += 1;
                 late_in_row += 1;
+                late_cycles.push(k);
                 if late_in_row >= config.max_late_in_row {
                     let late = late - late_in_row as u64;
-                    return Ok(EmulatorReport { joints_deg, late, answered, end: EmulatorEnd::ServerSilent });
+                    late_cycles.truncate(late_cycles.len() - late_in_row);
+                    return Ok(EmulatorReport {
+                        joints_deg,
+                        late,
+                        late_cycles,
+                        answered,
+                        end: EmulatorEnd::ServerSilent,
+                    });
                 }
             }
         }
         if config.pace == Pace::RealTime {
-            std::thread::sleep(deadline.saturating_duration_since(Instant::now()));
+            // On the controller's clock; after an overrun, at once.
+            let next_send = t0 + cycle.mul_f64((k + 1) as f64);
+            std::thread::sleep(next_send.saturating_duration_since(Instant::now()));
         }
     }
-    Ok(EmulatorReport { joints_deg, late, answered, end: EmulatorEnd::Cycles })
+    Ok(EmulatorReport { joints_deg, late, late_cycles, answered, end: EmulatorEnd::Cycles })
 }

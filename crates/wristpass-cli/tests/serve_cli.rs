@@ -1,0 +1,311 @@
+//! `wristpass serve` end to end on loopback: the binary listens on 127.0.0.1 (OS-chosen port), the RSI
+//! emulator of `wristpass-stream` plays the controller, and the test checks what the emulated robot did.
+//! Every run is bounded: `--wait-s` and `--silence-ms` end the server, the emulator has a cycle count.
+
+mod common;
+
+use std::io::{BufRead, BufReader};
+use std::net::{SocketAddr, UdpSocket};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::repo_root;
+use wristpass::kinematics::Joints;
+use wristpass::math::rotation_angle_between;
+use wristpass::trajectory::Sample;
+use wristpass_cli::spec::{self, Overrides, RunProgram, RunSpec, Source};
+use wristpass_stream::emulator::{self, EmulatorConfig, EmulatorReport, Injection, Pace};
+
+const CYCLE: f64 = 0.004;
+
+/// The trajectory file, as `serve` plans it: on the 4 ms cycle.
+fn planned(file: &Path) -> (RunSpec, RunProgram) {
+    let spec = spec::load(Source::read(file).unwrap(), Overrides::default()).unwrap();
+    let mut program = RunProgram::new(CYCLE).unwrap();
+    for segment in spec.program.segments() {
+        program.push(*segment).unwrap();
+    }
+    (spec, program)
+}
+
+fn start_deg(spec: &RunSpec) -> [f64; 6] {
+    let q = spec.robot.parameters().convention.to_maker(&spec.initial);
+    core::array::from_fn(|i| q[i].to_degrees())
+}
+
+struct Server {
+    child: Child,
+    address: SocketAddr,
+    stdout: BufReader<std::process::ChildStdout>,
+}
+
+fn spawn(file: &Path, out: &Path, extra: &[&str]) -> Server {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_wristpass"))
+        .arg("serve")
+        .arg(file)
+        .args(["--rsi", "127.0.0.1:0", "--wait-s", "20", "--silence-ms", "300", "--out"])
+        .arg(out)
+        .args(extra)
+        .current_dir(repo_root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    stdout.read_line(&mut line).unwrap();
+    let address = line
+        .split("listening on ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .unwrap_or_else(|| panic!("no address in `{line}`"))
+        .parse()
+        .unwrap();
+    Server { child, address, stdout }
+}
+
+/// Waits (at most 30 s) for the server to exit: (exit code, stdout, stderr).
+fn finish(mut server: Server) -> (Option<i32>, String, String) {
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let status = loop {
+        if let Some(status) = server.child.try_wait().unwrap() {
+            break status;
+        }
+        if Instant::now() > deadline {
+            let _ = server.child.kill();
+            panic!("wristpass serve did not exit");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let mut out = String::new();
+    std::io::Read::read_to_string(&mut server.stdout, &mut out).unwrap();
+    let mut err = String::new();
+    std::io::Read::read_to_string(server.child.stderr.as_mut().unwrap(), &mut err).unwrap();
+    (status.code(), out, err)
+}
+
+fn robot(address: SocketAddr, config: &EmulatorConfig) -> EmulatorReport {
+    let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    socket.connect(address).unwrap();
+    emulator::run(&socket, config).unwrap()
+}
+
+fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Cycles near a late reply: the robot stood still for a cycle there, as a real one does.
+fn near_late(robot: &EmulatorReport, k: usize) -> bool {
+    robot.late_cycles.iter().any(|&l| k + 1 >= l && k <= l + 3)
+}
+
+/// The robot's joints follow the program one cycle later: position on the path within 1e-6 m (FK),
+/// orientation deviation within its bound; backward differences (from `first_checked` on) within the
+/// bounds, up to the wire's 1e-6° quantisation.
+#[allow(clippy::needless_range_loop)] // joints i of three consecutive cycles
+fn check_robot(spec: &RunSpec, program: &RunProgram, robot: &EmulatorReport, first_checked: usize) {
+    let q: Vec<Joints> = robot
+        .joints_deg
+        .iter()
+        .map(|d| spec.robot.parameters().convention.to_table(&Joints::from_fn(|i, _| d[i].to_radians())))
+        .collect();
+    let n = program.sample_count();
+    assert!(q.len() > n + 1, "the robot ran {} cycles for {n} samples", q.len());
+    let mut sample = Sample::default();
+    let (mut worst_position, mut worst_deviation) = (0.0_f64, 0.0_f64);
+    for k in 0..n {
+        assert!(program.sample(k, &mut sample));
+        if near_late(robot, k) {
+            continue;
+        }
+        let (p, r) = spec.robot.forward_matrix(&q[k + 1]);
+        worst_position = worst_position.max((p - sample.position).norm());
+        worst_deviation = worst_deviation.max(rotation_angle_between(&sample.rotation, &r));
+    }
+    eprintln!("robot: position error {worst_position:.3e} m, deviation {worst_deviation:.4} rad");
+    assert!(worst_position <= 1e-6, "{worst_position} m off the path");
+    assert!(worst_deviation <= spec.config.max_deviation + 1e-6, "deviation {worst_deviation} rad");
+    let unit = 0.5e-6_f64.to_radians();
+    let b = &spec.bounds;
+    let (mut peak_v, mut peak_a) = (0.0_f64, 0.0_f64);
+    for k in first_checked.max(2)..q.len() {
+        if near_late(robot, k) || near_late(robot, k.saturating_sub(1)) {
+            continue;
+        }
+        for i in 0..6 {
+            let v = (q[k][i] - q[k - 1][i]) / CYCLE;
+            let a = (q[k][i] - 2.0 * q[k - 1][i] + q[k - 2][i]) / (CYCLE * CYCLE);
+            let (v_tol, a_tol) = (2.0 * unit / CYCLE, 4.0 * unit / (CYCLE * CYCLE));
+            assert!(
+                v <= b.velocity_max[i] + v_tol && v >= b.velocity_min[i] - v_tol,
+                "cycle {k} q{}: {v} rad/s",
+                i + 1
+            );
+            assert!(
+                a <= b.acceleration_max[i] + a_tol && a >= b.acceleration_min[i] - a_tol,
+                "cycle {k} q{}: {a} rad/s²",
+                i + 1
+            );
+            peak_v = peak_v.max(v.abs() / b.velocity_max[i]);
+            peak_a = peak_a.max(a.abs() / b.acceleration_max[i]);
+        }
+    }
+    eprintln!("robot: peak |dq|/bound {peak_v:.4}, |ddq|/bound {peak_a:.4}");
+}
+
+fn out_dir(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join(name);
+    (tmp, out)
+}
+
+#[test]
+fn fig10_through_the_singularity_at_4_ms() {
+    let file = repo_root().join("examples/fig10.toml");
+    let (spec, program) = planned(&file);
+    let (_tmp, out) = out_dir("fig10");
+    let server = spawn(&file, &out, &["--moving-start"]);
+    // Real time, as a controller: 363 program cycles, a short braking stop, a few cycles of hold.
+    let config = EmulatorConfig::new(start_deg(&spec), program.sample_count() + 40);
+    let robot = robot(server.address, &config);
+    let (code, stdout, stderr) = finish(server);
+    eprintln!("{stdout}{stderr}");
+    eprintln!("late replies: {} at cycles {:?} (zero expected on an idle machine)", robot.late, robot.late_cycles);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(robot.late <= 5, "{} late replies", robot.late);
+    // The robot enters moving: its first two steps are not checked against rest.
+    check_robot(&spec, &program, &robot, 3);
+    let s = summary(&out);
+    assert_eq!(s["ending"]["kind"], "completed");
+    assert_eq!(s["feasible"], true);
+    assert_eq!(s["sample_time_s"]["file"], 0.002);
+    assert_eq!(s["sample_time_s"]["used"], 0.004);
+    assert_eq!(s["program_cycles"], program.sample_count());
+    assert!(s["sas_status_counts"]["active"].as_u64().unwrap() > 50, "{s}");
+    assert!(stdout.contains("sample_time_s = 0.002 s was replaced"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("joints.csv")).unwrap();
+    assert!(csv.starts_with("cycle,ipoc,t_s,phase,status,q1_cmd_rad"), "{}", &csv[..80]);
+    assert_eq!(csv.lines().count(), 1 + s["cycles"].as_u64().unwrap() as usize);
+}
+
+const TWO_SEGMENTS: &str = r#"
+title = "Two rest-to-rest lines, the first through the wrist singularity"
+robot = "comau-smart-six"
+sample_time_s = 0.002
+
+[limits]
+joint_velocity = 10.0
+joint_acceleration = 25.0
+
+[initial]
+position = [1.097635, -0.287348, -0.015506]
+quaternion = [0.0, 0.9238795325112867, 0.0, 0.3826834323650897]
+near_joints = [0.0, -0.7853981633974483, 0.0, 0.0, 0.0, 0.0]
+
+[[segments]]
+kind = "line"
+to = [1.270044, 0.287348, -0.015506]
+speed = 0.5
+time_law = "trapezoid"
+max_acceleration = 1.5
+
+[[segments]]
+kind = "line"
+to = [1.170044, 0.287348, -0.115506]
+speed = 0.3
+time_law = "trapezoid"
+max_acceleration = 1.5
+"#;
+
+#[test]
+fn a_two_segment_program_rest_to_rest() {
+    let (tmp, out) = out_dir("two");
+    let file = tmp.path().join("two.toml");
+    std::fs::write(&file, TWO_SEGMENTS).unwrap();
+    let (spec, program) = planned(&file);
+    let server = spawn(&file, &out, &["--hold-s", "0.04"]);
+    let config =
+        EmulatorConfig { pace: Pace::Lockstep, ..EmulatorConfig::new(start_deg(&spec), program.sample_count() + 200) };
+    let robot = robot(server.address, &config);
+    let (code, stdout, stderr) = finish(server);
+    eprintln!("{stdout}{stderr}");
+    eprintln!("late replies: {} at cycles {:?}", robot.late, robot.late_cycles);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(robot.late <= 5, "{} late replies", robot.late);
+    // From rest to rest: every step is checked, the first one included.
+    check_robot(&spec, &program, &robot, 0);
+    let s = summary(&out);
+    assert_eq!(s["ending"]["kind"], "completed");
+    assert_eq!(s["feasible"], true);
+    assert_eq!(s["commands"]["checked_from_rest"], true);
+    assert_eq!(s["program_cycles"], program.sample_count());
+    // --hold-s 0.04 at 4 ms: 10 cycles at rest after the end (the program ends at rest).
+    assert_eq!(s["hold_cycles"], 11, "{s}");
+}
+
+#[test]
+fn a_robot_off_the_start_exits_1_and_never_moves() {
+    let file = repo_root().join("examples/line_trapezoid.toml");
+    let (spec, _) = planned(&file);
+    let (_tmp, out) = out_dir("off");
+    let server = spawn(&file, &out, &[]);
+    let mut start = start_deg(&spec);
+    start[1] += 0.05;
+    let robot = robot(server.address, &EmulatorConfig { pace: Pace::Lockstep, ..EmulatorConfig::new(start, 50) });
+    let (code, _, stderr) = finish(server);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(stderr.contains("joint 2 is 0.0500° off"), "{stderr}");
+    assert!(robot.joints_deg.iter().all(|q| *q == start), "the robot moved");
+    assert_eq!(robot.answered, 1, "one zero correction");
+    assert_eq!(summary(&out)["ending"]["fault"], "start-mismatch");
+}
+
+#[test]
+fn a_tracking_error_stops_and_exits_1() {
+    let file = repo_root().join("examples/line_trapezoid.toml");
+    let (spec, _) = planned(&file);
+    let (_tmp, out) = out_dir("tracking");
+    let server = spawn(&file, &out, &["--max-tracking-deg", "1"]);
+    let inject = Some((100, Injection::Offset { joint: 6, deg: 1.5 }));
+    let config = EmulatorConfig { pace: Pace::Lockstep, inject, ..EmulatorConfig::new(start_deg(&spec), 300) };
+    robot(server.address, &config);
+    let (code, _, stderr) = finish(server);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(stderr.contains("stopped at cycle 100: tracking error of joint 6"), "{stderr}");
+    let s = summary(&out);
+    assert_eq!(s["ending"]["fault"], "tracking-error");
+    assert_eq!(s["commands"]["first_violation"], serde_json::Value::Null, "the stop kept the bounds: {s}");
+}
+
+#[cfg(unix)]
+#[test]
+fn sigint_brakes_writes_the_outputs_and_exits() {
+    let file = repo_root().join("examples/line_trapezoid.toml");
+    let (spec, _) = planned(&file);
+    let (_tmp, out) = out_dir("sigint");
+    let server = spawn(&file, &out, &[]);
+    let pid = server.child.id().to_string();
+    let address = server.address;
+    let start = start_deg(&spec);
+    let robot = std::thread::spawn(move || robot(address, &EmulatorConfig::new(start, 400)));
+    std::thread::sleep(Duration::from_millis(400));
+    assert!(Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
+    let (code, _, stderr) = finish(server);
+    robot.join().unwrap();
+    assert_eq!(code, Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted at cycle"), "{stderr}");
+    let s = summary(&out);
+    assert_eq!(s["ending"]["kind"], "interrupted");
+    assert!(s["stop_cycles"].as_u64().unwrap() >= 1);
+    assert_eq!(s["commands"]["first_violation"], serde_json::Value::Null, "{s}");
+}
+
+#[test]
+fn a_moving_start_needs_to_be_said() {
+    let o = common::wristpass(["serve", "examples/fig10.toml", "--rsi", "127.0.0.1:0", "--out", "/nonexistent/x"]);
+    common::assert_input_error(&o, &["starts at 0.4 m/s", "--moving-start"]);
+    let o =
+        common::wristpass(["serve", "examples/fig10.toml", "--rsi", "127.0.0.1:0", "--out", "x", "--cycle-ms", "nan"]);
+    common::assert_input_error(&o, &["--cycle-ms"]);
+}
