@@ -266,7 +266,8 @@ pub fn simulate(spec: &RunSpec, spread: Option<usize>) -> Result<RunResult, CliE
     Ok(RunResult { records, planned, checker, step_ns_mean, step_ns_max: cycle_ns_max, first_limit_violation })
 }
 
-fn controller_error(spec: &RunSpec, e: ControllerError) -> CliError {
+/// A controller error as a CLI error naming the file and the segment.
+pub fn controller_error(spec: &RunSpec, e: ControllerError) -> CliError {
     match e {
         ControllerError::Segment { index, error } => segment_error(spec, index, error),
         other => CliError::input(format!("{}: `sas`: {other}", spec.source.name)),

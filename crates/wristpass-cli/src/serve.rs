@@ -10,10 +10,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Args;
 use serde_json::json;
-use wristpass::sas::{SasStatus, Violation};
+use wristpass::sas::Violation;
+use wristpass::{Controller, ControllerError, InitialState, Status};
 use wristpass_stream::rsi::Rsi;
 use wristpass_stream::server::{serve as serve_session, CycleRecord, Ending, Fault, Phase, Report, ServeConfig};
-use wristpass_stream::source::Replay;
+use wristpass_stream::source::ControllerSource;
 
 use crate::error::{CliError, EXIT_FAILURE};
 use crate::run::{self, num, write_output_dir};
@@ -60,6 +61,10 @@ pub struct ServeArgs {
     /// Use the predictive look-ahead, overriding `[sas] predictive`.
     #[arg(long)]
     pub predictive: bool,
+    /// Most look-ahead samples simulated per cycle, so that planning a segment during the motion fits
+    /// the cycle (500: at most about 1.4 ms on the development machine, see docs/serve.md).
+    #[arg(long = "samples-per-cycle", value_name = "N", default_value_t = 500)]
+    pub samples_per_cycle: usize,
     /// Print nothing but the listening address and errors.
     #[arg(long, short)]
     pub quiet: bool,
@@ -153,18 +158,28 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
         )));
     }
 
-    // Planning, before the first datagram: today the whole run (`run::simulate`); each cycle then
-    // reads the next command.
-    let planned = run::simulate(&spec, None)?;
-    if !planned.feasible() {
+    if args.samples_per_cycle == 0 {
+        return Err(CliError::input("--samples-per-cycle: 0 would never finish the look-ahead (expected >= 1)"));
+    }
+    let spread = Some(args.samples_per_cycle);
+    // Before anything moves: a dry run of the same controller over the whole program, so that a program
+    // that would break a bound or fail is refused instead of stopped half-way.
+    let dry = run::simulate(&spec, spread)?;
+    if !dry.feasible() {
         return Err(CliError::failure(format!(
-            "{}: the program is not feasible at a {} ms cycle (see `wristpass run` with sample_time_s = {}); \
-             nothing was sent",
+            "{}: the program is not feasible at a {} ms cycle (`wristpass run` with sample_time_s = {} shows              why); nothing was sent",
             spec.source.name, args.cycle_ms, config.cycle
         )));
     }
-    let steps: Vec<_> = planned.records.iter().map(|r| (r.out.q, r.status)).collect();
-    let mut joints = Replay::new(spec.initial, steps);
+    let controller = Controller::new(
+        spec.robot,
+        spec.bounds,
+        run::controller_config(&spec, spread),
+        (*spec.program).clone(),
+        InitialState::Joints(spec.initial),
+    )
+    .map_err(|e| run::controller_error(&spec, e))?;
+    let mut joints = Box::new(ControllerSource::new(controller));
 
     let address = args
         .rsi
@@ -181,12 +196,13 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
 
     // The log holds the program, the hold and a braking stop; a longer hold is counted, not stored.
     let hold = config.hold_cycles.unwrap_or((300.0 / config.cycle) as u64) as usize;
-    let mut log = Vec::with_capacity(joints.len() + hold.min(1 << 20) + 10_000);
-    let report = serve_session(&socket, &mut Rsi::new(), &mut joints, &config, &mut log, &INTERRUPTED);
+    let mut log = Vec::with_capacity(spec.program.sample_count() + hold.min(1 << 20) + 10_000);
+    let report = serve_session(&socket, &mut Rsi::new(), joints.as_mut(), &config, &mut log, &INTERRUPTED);
 
     let write = |tmp: &Path| -> Result<(), String> {
         write_csv(&tmp.join("joints.csv"), &log).map_err(|e| format!("joints.csv: {e}"))?;
-        let summary = summary(&spec, &config, &report, &log, file_sample_time, bound.to_string());
+        let summary =
+            summary(&spec, &config, &report, &log, (file_sample_time, args.samples_per_cycle), bound.to_string());
         let text = serde_json::to_string_pretty(&summary).map_err(|e| format!("summary.json: {e}"))?;
         fs::write(tmp.join("summary.json"), text + "\n").map_err(|e| format!("summary.json: {e}"))
     };
@@ -212,15 +228,16 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
     }
 }
 
-fn status_name(status: &Option<SasStatus>) -> &'static str {
+fn status_name(status: &Option<Result<Status, ControllerError>>) -> &'static str {
     match status {
         None => "",
-        Some(SasStatus::Nominal) => "nominal",
-        Some(SasStatus::Active) => "active",
-        Some(SasStatus::BoundsInfeasible) => "bounds-infeasible",
-        Some(SasStatus::IkFailed(_)) => "ik-failed",
-        Some(SasStatus::InvalidSample) => "invalid-sample",
-        Some(SasStatus::NotReady) => "not-ready",
+        Some(Ok(Status::Nominal)) => "nominal",
+        Some(Ok(Status::Active)) => "active",
+        Some(Ok(Status::BoundsInfeasible)) => "bounds-infeasible",
+        Some(Ok(Status::Finished)) => "finished",
+        Some(Err(ControllerError::IkFailed { .. })) => "ik-failed",
+        Some(Err(ControllerError::InvalidSample { .. })) => "invalid-sample",
+        Some(Err(_)) => "failed",
     }
 }
 
@@ -270,7 +287,7 @@ fn ending_json(ending: &Ending) -> serde_json::Value {
                 Fault::Malformed(_) => "malformed-datagram",
                 Fault::StampNotIncreasing { .. } => "ipoc-not-increasing",
                 Fault::Tracking { .. } => "tracking-error",
-                Fault::Sas(_) => "sas-failure",
+                Fault::Controller(_) => "controller-failure",
                 Fault::Bound(_) => "joint-bound",
                 Fault::RobotSilent => "robot-silent",
                 Fault::Encode(_) => "encode",
@@ -293,7 +310,7 @@ fn summary(
     config: &ServeConfig,
     report: &Report,
     log: &[CycleRecord],
-    file_sample_time: f64,
+    (file_sample_time, samples_per_cycle): (f64, usize),
     address: String,
 ) -> serde_json::Value {
     let (median, p99, max) = latency_us(log);
@@ -337,13 +354,14 @@ fn summary(
             "peak_acceleration_ratio": report.checker.peak_acceleration_ratio,
             "first_violation": violation_text(&report.checker.first_violation),
         },
+        "samples_per_cycle": samples_per_cycle,
         "sas_status_counts": {
             "nominal": s.nominal,
             "active": s.active,
             "bounds_infeasible": s.bounds_infeasible,
             "ik_failed": s.ik_failed,
             "invalid_sample": s.invalid_sample,
-            "not_ready": s.not_ready,
+            "other_failure": s.other_failure,
         },
     })
 }

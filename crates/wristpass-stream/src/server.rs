@@ -12,11 +12,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use wristpass::kinematics::{JointConvention, Joints};
-use wristpass::sas::{JointBounds, SasStatus, StrictChecker, Violation};
+use wristpass::sas::{JointBounds, StrictChecker, Violation};
+use wristpass::{ControllerError, Status};
 
 use crate::protocol::{Command, DecodeError, EncodeError, Protocol, Reply};
 use crate::safety::{largest_difference, Brake};
-use crate::source::{is_failure, JointSource};
+use crate::source::JointSource;
 
 /// Largest datagram read; a longer one is truncated by the socket and then fails to decode.
 pub const MAX_DATAGRAM: usize = 4096;
@@ -151,8 +152,8 @@ pub enum Fault {
         /// |actual − previous command| (rad).
         error: f64,
     },
-    /// The SAS reported a typed failure.
-    Sas(SasStatus),
+    /// The controller reported a typed failure (IK, invalid sample, a segment that cannot start).
+    Controller(ControllerError),
     /// A commanded step would break a joint bound (not sent).
     Bound(Violation),
     /// The robot stopped sending during the motion.
@@ -182,7 +183,7 @@ impl fmt::Display for Fault {
                     error.to_degrees()
                 )
             }
-            Self::Sas(status) => write!(f, "the SAS failed: {status:?}"),
+            Self::Controller(e) => write!(f, "the controller failed: {e}"),
             Self::Bound(v) => match v {
                 Violation::Velocity { joint, value, .. } => {
                     write!(f, "the next step would move joint {joint} at {value:.4} rad/s, beyond its bound")
@@ -219,34 +220,40 @@ pub enum Ending {
     NoRobot,
 }
 
-/// Cycles per SAS status.
+/// Program cycles per outcome of the controller's update.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct StatusCounts {
-    /// `Nominal`.
+    /// `Status::Nominal`.
     pub nominal: u64,
-    /// `Active`.
+    /// `Status::Active`.
     pub active: u64,
-    /// `BoundsInfeasible`.
+    /// `Status::BoundsInfeasible` (degraded: the bound guard decides).
     pub bounds_infeasible: u64,
-    /// `IkFailed`.
+    /// `ControllerError::IkFailed`.
     pub ik_failed: u64,
-    /// `InvalidSample`.
+    /// `ControllerError::InvalidSample`.
     pub invalid_sample: u64,
-    /// `NotReady`.
-    pub not_ready: u64,
+    /// Any other controller error (a segment that cannot start).
+    pub other_failure: u64,
 }
 
 impl StatusCounts {
-    fn add(&mut self, status: &SasStatus) {
-        let slot = match status {
-            SasStatus::Nominal => &mut self.nominal,
-            SasStatus::Active => &mut self.active,
-            SasStatus::BoundsInfeasible => &mut self.bounds_infeasible,
-            SasStatus::IkFailed(_) => &mut self.ik_failed,
-            SasStatus::InvalidSample => &mut self.invalid_sample,
-            SasStatus::NotReady => &mut self.not_ready,
+    fn add(&mut self, result: &Result<Status, ControllerError>) {
+        let slot = match result {
+            Ok(Status::Nominal) => &mut self.nominal,
+            Ok(Status::Active) => &mut self.active,
+            Ok(Status::BoundsInfeasible) => &mut self.bounds_infeasible,
+            Ok(Status::Finished) => return,
+            Err(ControllerError::IkFailed { .. }) => &mut self.ik_failed,
+            Err(ControllerError::InvalidSample { .. }) => &mut self.invalid_sample,
+            Err(_) => &mut self.other_failure,
         };
         *slot += 1;
+    }
+
+    /// Program cycles that failed.
+    pub fn failures(&self) -> u64 {
+        self.ik_failed + self.invalid_sample + self.other_failure
     }
 }
 
@@ -259,8 +266,8 @@ pub struct CycleRecord {
     pub received: f64,
     /// Phase of the session.
     pub phase: Phase,
-    /// The SAS status of the program cycle (motion only).
-    pub status: Option<SasStatus>,
+    /// The controller's result for this cycle (program cycles only).
+    pub status: Option<Result<Status, ControllerError>>,
     /// Actual joints reported (rad, Table-I convention).
     pub actual: Joints,
     /// Commanded joints sent (rad, Table-I convention).
@@ -290,7 +297,7 @@ pub struct Report {
     pub dropped_records: u64,
     /// Largest tracking error |actual − previous command|: (joint 1..=6, rad).
     pub max_tracking: (usize, f64),
-    /// Program cycles per SAS status.
+    /// Program cycles per controller outcome.
     pub statuses: StatusCounts,
     /// The robot's address.
     pub peer: Option<SocketAddr>,
@@ -301,9 +308,7 @@ pub struct Report {
 impl Report {
     /// Nothing broke: completed, every program cycle succeeded, and every command sent kept the bounds.
     pub fn feasible(&self) -> bool {
-        self.ending == Ending::Completed
-            && self.checker.feasible()
-            && self.statuses.ik_failed + self.statuses.invalid_sample + self.statuses.not_ready == 0
+        self.ending == Ending::Completed && self.checker.feasible() && self.statuses.failures() == 0
     }
 }
 
@@ -464,25 +469,23 @@ pub fn serve<P: Protocol, S: JointSource>(
         let mut command = session.sent[0];
         let mut status = None;
         if session.phase == Phase::Motion {
-            match source.next(&mut command) {
-                None => {
-                    session.phase = Phase::Hold;
-                    session.start_brake(config);
-                }
-                Some(s) => {
-                    report.statuses.add(&s);
-                    report.program_cycles += 1;
-                    status = Some(s);
-                    let mut probe = report.checker;
-                    if is_failure(&s) {
-                        fault.get_or_insert((report.cycles, Fault::Sas(s)));
-                        session.enter_stop(config);
-                    } else if !probe.push(&command) {
-                        let violation =
-                            probe.first_violation.unwrap_or(Violation::Velocity { k: 0, joint: 1, value: f64::NAN });
-                        fault.get_or_insert((report.cycles, Fault::Bound(violation)));
-                        session.enter_stop(config);
-                    }
+            let result = source.next(&mut command);
+            if result == Ok(Status::Finished) {
+                session.phase = Phase::Hold;
+                session.start_brake(config);
+            } else {
+                report.statuses.add(&result);
+                report.program_cycles += 1;
+                status = Some(result);
+                let mut probe = report.checker;
+                if let Err(e) = result {
+                    fault.get_or_insert((report.cycles, Fault::Controller(e)));
+                    session.enter_stop(config);
+                } else if !probe.push(&command) {
+                    let violation =
+                        probe.first_violation.unwrap_or(Violation::Velocity { k: 0, joint: 1, value: f64::NAN });
+                    fault.get_or_insert((report.cycles, Fault::Bound(violation)));
+                    session.enter_stop(config);
                 }
             }
         }

@@ -1,40 +1,76 @@
 //! Where the server's commands come from, one controller cycle at a time.
 //!
-//! The server loop only calls [`JointSource::next`] once per datagram. Today the CLI feeds it a run
-//! planned before the first datagram ([`Replay`]); the per-cycle controller of the core plugs in here
-//! without touching the loop.
+//! The server loop calls [`JointSource::next`] once per datagram. The core's [`Controller`] is the
+//! source: one `update` per cycle plans the segments, spreads the look-ahead and steps the SAS.
+//! [`Replay`] plays back commands computed before (a recorded run; tests and benches).
 
 use wristpass::kinematics::Joints;
-use wristpass::sas::SasStatus;
+use wristpass::{Controller, ControllerError, ControllerOutput, Status};
 
 /// A stream of commanded joints (rad, Table-I convention of the robot model), one per cycle.
 pub trait JointSource {
-    /// The joints the program starts from: the robot must stand there before anything moves.
+    /// The joints the program starts from (called once, before the first [`next`](Self::next)): the
+    /// robot must stand there before anything moves.
     fn start(&self) -> Joints;
 
-    /// Writes the next cycle's commanded joints into `q` and returns the SAS status of that cycle, or
-    /// `None` once the program is over (`q` is then left alone). Must not allocate, lock or block.
-    fn next(&mut self, q: &mut Joints) -> Option<SasStatus>;
+    /// Writes the next cycle's commanded joints into `q`. `Ok(Status::Finished)` once the program is
+    /// over; an error is a typed failure of the cycle (the server stops the motion). Must not allocate,
+    /// lock or block.
+    ///
+    /// # Errors
+    /// The controller's typed failure of this cycle.
+    fn next(&mut self, q: &mut Joints) -> Result<Status, ControllerError>;
 }
 
-/// How the server treats a cycle's status.
-pub fn is_failure(status: &SasStatus) -> bool {
-    // `BoundsInfeasible` is degraded, not failed: the joints are still on the path, and the server's
-    // bound guard stops the motion if a step would actually break a bound.
-    matches!(status, SasStatus::IkFailed(_) | SasStatus::InvalidSample | SasStatus::NotReady)
+/// The controller drives the stream; its output buffer lives with it.
+#[derive(Clone, Debug)]
+pub struct ControllerSource<const N: usize> {
+    controller: Controller<N>,
+    out: ControllerOutput,
 }
 
-/// Replays commands computed before the streaming started (allocated up front, read per cycle).
+impl<const N: usize> ControllerSource<N> {
+    /// Streams `controller`'s program from its current state.
+    pub fn new(controller: Controller<N>) -> Self {
+        Self { controller, out: ControllerOutput::default() }
+    }
+
+    /// The controller (its predictions, its state).
+    pub fn controller(&self) -> &Controller<N> {
+        &self.controller
+    }
+
+    /// The last cycle's full output (sample, SAS state).
+    pub fn output(&self) -> &ControllerOutput {
+        &self.out
+    }
+}
+
+impl<const N: usize> JointSource for ControllerSource<N> {
+    fn start(&self) -> Joints {
+        *self.controller.joints()
+    }
+
+    fn next(&mut self, q: &mut Joints) -> Result<Status, ControllerError> {
+        let status = self.controller.update(&mut self.out)?;
+        if status != Status::Finished {
+            *q = self.out.command.q;
+        }
+        Ok(status)
+    }
+}
+
+/// Replays commands computed before (allocated up front, read per cycle).
 #[derive(Clone, Debug)]
 pub struct Replay {
     start: Joints,
-    steps: Vec<(Joints, SasStatus)>,
+    steps: Vec<(Joints, Result<Status, ControllerError>)>,
     next: usize,
 }
 
 impl Replay {
-    /// A replay of `steps` (commanded joints and status per cycle) from `start`.
-    pub fn new(start: Joints, steps: Vec<(Joints, SasStatus)>) -> Self {
+    /// A replay of `steps` (commanded joints and the cycle's result) from `start`.
+    pub fn new(start: Joints, steps: Vec<(Joints, Result<Status, ControllerError>)>) -> Self {
         Self { start, steps, next: 0 }
     }
 
@@ -54,10 +90,10 @@ impl JointSource for Replay {
         self.start
     }
 
-    fn next(&mut self, q: &mut Joints) -> Option<SasStatus> {
-        let (joints, status) = self.steps.get(self.next)?;
+    fn next(&mut self, q: &mut Joints) -> Result<Status, ControllerError> {
+        let Some((joints, result)) = self.steps.get(self.next) else { return Ok(Status::Finished) };
         self.next += 1;
         *q = *joints;
-        Some(*status)
+        *result
     }
 }

@@ -6,7 +6,8 @@ use std::net::UdpSocket;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use wristpass::kinematics::{IkError, Joints};
-use wristpass::sas::{JointBounds, SasStatus};
+use wristpass::sas::JointBounds;
+use wristpass::{ControllerError, Status};
 use wristpass_stream::emulator::{self, EmulatorConfig, EmulatorReport, Injection, Pace};
 use wristpass_stream::rsi::Rsi;
 use wristpass_stream::server::{serve, CycleRecord, Ending, Fault, Phase, Report, ServeConfig};
@@ -25,11 +26,11 @@ fn start() -> Joints {
 
 /// A cosine ramp of 0.2 rad on every joint over `n` cycles, rest to rest (peak 0.63 rad/s, 3.9 rad/s²
 /// at n = 125).
-fn ramp(n: usize) -> Vec<(Joints, SasStatus)> {
+fn ramp(n: usize) -> Vec<(Joints, Result<Status, ControllerError>)> {
     (0..n)
         .map(|k| {
             let s = 0.5 - 0.5 * (std::f64::consts::PI * k as f64 / (n - 1) as f64).cos();
-            (start().add_scalar(0.2 * s), SasStatus::Nominal)
+            (start().add_scalar(0.2 * s), Ok(Status::Nominal))
         })
         .collect()
 }
@@ -41,7 +42,7 @@ struct Outcome {
 }
 
 fn session(
-    steps: Vec<(Joints, SasStatus)>,
+    steps: Vec<(Joints, Result<Status, ControllerError>)>,
     emulator: EmulatorConfig,
     interrupt_after: Option<std::time::Duration>,
 ) -> Outcome {
@@ -196,12 +197,15 @@ fn a_tracking_error_stops_the_motion() {
 }
 
 #[test]
-fn a_sas_failure_holds() {
+fn a_controller_failure_holds() {
     let mut steps = ramp(125);
-    steps[60].1 = SasStatus::IkFailed(IkError::NonFinitePose);
+    steps[60].1 = Err(ControllerError::IkFailed { k: 60, error: IkError::NonFinitePose });
     let out = session(steps, lockstep(400), None);
     assert_stopped(&out, 60, "sas");
-    assert!(matches!(out.report.ending, Ending::Fault { fault: Fault::Sas(SasStatus::IkFailed(_)), .. }));
+    assert!(matches!(
+        out.report.ending,
+        Ending::Fault { fault: Fault::Controller(ControllerError::IkFailed { k: 60, .. }), .. }
+    ));
 }
 
 #[test]

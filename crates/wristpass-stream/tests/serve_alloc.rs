@@ -1,17 +1,21 @@
 //! A whole session of `serve` allocates nothing on the server's thread once its log is reserved: the
-//! per-datagram path (receive, decode, next command, safety, encode, send, log) is allocation-free.
+//! per-datagram path (receive, decode, the controller's update, safety, encode, send, log) is
+//! allocation-free. Runs the predictive controller through the Fig. 10 singularity.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::net::UdpSocket;
 use std::sync::atomic::AtomicBool;
 
-use wristpass::kinematics::Joints;
-use wristpass::sas::{JointBounds, SasStatus};
+use nalgebra::Vector3;
+use wristpass::kinematics::{presets, Joints};
+use wristpass::sas::{JointBounds, SasConfig};
+use wristpass::trajectory::{Line, Orientation, Path, Program, Segment, TimeLaw};
+use wristpass::{Controller, ControllerConfig, InitialState, Mode};
 use wristpass_stream::emulator::{self, EmulatorConfig, Pace};
 use wristpass_stream::rsi::{decode, Rsi};
 use wristpass_stream::server::{serve, Ending, ServeConfig};
-use wristpass_stream::source::Replay;
+use wristpass_stream::source::{ControllerSource, JointSource};
 
 struct Counting;
 
@@ -51,29 +55,47 @@ fn decoding_allocates_nothing() {
     assert_eq!(allocations() - before, 0);
 }
 
+/// The Fig. 10 line (0.58 m at 0.4 m/s through q5 = 0 of the Comau Smart SiX) on a 4 ms cycle, driven by
+/// the predictive controller with its look-ahead spread over the cycles.
+fn fig10_controller() -> Controller<1> {
+    let robot = presets::comau_smart_six();
+    let q_sing = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0);
+    let (centre, rotation) = robot.forward_matrix(&q_sing);
+    let centre = centre + Vector3::new(0.0, 0.0, 1e-4);
+    let dir = Vector3::y();
+    let line = Line::new(centre - dir * 0.29, centre + dir * 0.29).unwrap();
+    let segment =
+        Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap())
+            .unwrap();
+    let mut program = Program::<1>::new(0.004).unwrap();
+    program.push(segment).unwrap();
+    let config = ControllerConfig {
+        samples_per_cycle: Some(500),
+        sas: SasConfig { sample_time: 0.004, max_deviation: 0.18, ..SasConfig::default() },
+        ..ControllerConfig::new(Mode::Predictive)
+    };
+    Controller::new(robot, JointBounds::symmetric(10.0, 25.0), config, program, InitialState::AtStartNear(q_sing))
+        .unwrap()
+}
+
 #[test]
 fn a_session_allocates_nothing() {
-    let start = Joints::new(0.1, -0.5, 0.3, 0.0, 0.4, 0.0);
+    let mut source = ControllerSource::new(fig10_controller());
+    let start = source.start();
     let start_deg: [f64; 6] = core::array::from_fn(|i| start[i].to_degrees());
-    let steps: Vec<(Joints, SasStatus)> = (0..100)
-        .map(|k| {
-            let s = 0.5 - 0.5 * (std::f64::consts::PI * f64::from(k) / 99.0).cos();
-            (start.add_scalar(0.1 * s), SasStatus::Active)
-        })
-        .collect();
     let server_socket = UdpSocket::bind("127.0.0.1:0").unwrap();
     let address = server_socket.local_addr().unwrap();
-    let mut config = ServeConfig::new(0.004, JointBounds::symmetric(2.0, 10.0));
+    let mut config = ServeConfig::new(0.004, JointBounds::symmetric(10.0, 25.0));
     config.hold_cycles = Some(5);
     config.first_wait = Some(5.0);
+    config.moving_start = true;
     let interrupt = AtomicBool::new(false);
     let robot = std::thread::spawn(move || {
         let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
         socket.connect(address).unwrap();
-        let config = EmulatorConfig { pace: Pace::Lockstep, ..EmulatorConfig::new(start_deg, 300) };
+        let config = EmulatorConfig { pace: Pace::Lockstep, ..EmulatorConfig::new(start_deg, 500) };
         emulator::run(&socket, &config).unwrap()
     });
-    let mut source = Replay::new(start, steps);
     let mut protocol = Rsi::new();
     let mut log = Vec::with_capacity(1000);
     let before = allocations();
@@ -81,6 +103,7 @@ fn a_session_allocates_nothing() {
     let during = allocations() - before;
     robot.join().unwrap();
     assert_eq!(report.ending, Ending::Completed, "{report:?}");
-    assert!(report.cycles >= 105);
+    assert_eq!(report.program_cycles, 363);
+    assert!(report.statuses.active > 50, "{:?}", report.statuses);
     assert_eq!(during, 0, "serve allocated {during} times over {} cycles", report.cycles);
 }
