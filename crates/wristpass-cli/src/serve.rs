@@ -192,6 +192,9 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
     let bound = socket.local_addr().map_err(|e| CliError::failure(format!("--rsi: {e}")))?;
     install_sigint();
     println!("wristpass serve: listening on {bound} (KUKA RSI, cycle {} ms)", args.cycle_ms);
+    let start = config.convention.to_maker(&spec.initial);
+    let start: Vec<String> = start.iter().map(|q| format!("{:.4}", q.to_degrees())).collect();
+    println!("  the robot must stand at A1..A6 = [{}]° (within 0.01°) when the first datagram comes", start.join(", "));
     let _ = std::io::stdout().flush();
 
     // The log holds the program, the hold and a braking stop; a longer hold is counted, not stored.

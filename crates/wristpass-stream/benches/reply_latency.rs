@@ -57,7 +57,9 @@ fn session(source: &mut impl JointSource) -> (Vec<u64>, u64) {
     let robot = std::thread::spawn(move || {
         let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
         socket.connect(address).unwrap();
-        let config = EmulatorConfig { pace: Pace::Lockstep, ..EmulatorConfig::new(start_deg, 400) };
+        // More cycles than the session needs: the emulator stops when the server does (25 missing replies in
+        // a row, not counted as late).
+        let config = EmulatorConfig { pace: Pace::Lockstep, ..EmulatorConfig::new(start_deg, 2000) };
         emulator::run(&socket, &config).unwrap()
     });
     let mut log = Vec::with_capacity(1000);
