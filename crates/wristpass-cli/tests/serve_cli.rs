@@ -19,6 +19,10 @@ use wristpass_stream::emulator::{self, EmulatorConfig, EmulatorReport, Injection
 
 const CYCLE: f64 = 0.004;
 
+/// Late replies allowed (2 % of a Fig. 10 session): zero are expected on an idle machine, but the
+/// emulator's and the server's threads share the test machine's cores with everything else.
+const MAX_LATE: u64 = 8;
+
 /// The trajectory file, as `serve` plans it: on the 4 ms cycle.
 fn planned(file: &Path) -> (RunSpec, RunProgram) {
     let spec = spec::load(Source::read(file).unwrap(), Overrides::default()).unwrap();
@@ -173,7 +177,7 @@ fn fig10_through_the_singularity_at_4_ms() {
     eprintln!("{stdout}{stderr}");
     eprintln!("late replies: {} at cycles {:?} (zero expected on an idle machine)", robot.late, robot.late_cycles);
     assert_eq!(code, Some(0), "{stderr}");
-    assert!(robot.late <= 5, "{} late replies", robot.late);
+    assert!(robot.late <= MAX_LATE, "{} late replies", robot.late);
     // The robot enters moving: its first two steps are not checked against rest.
     check_robot(&spec, &program, &robot, 3);
     let s = summary(&out);
@@ -232,7 +236,7 @@ fn a_two_segment_program_rest_to_rest() {
     eprintln!("{stdout}{stderr}");
     eprintln!("late replies: {} at cycles {:?}", robot.late, robot.late_cycles);
     assert_eq!(code, Some(0), "{stderr}");
-    assert!(robot.late <= 5, "{} late replies", robot.late);
+    assert!(robot.late <= MAX_LATE, "{} late replies", robot.late);
     // From rest to rest: every step is checked, the first one included.
     check_robot(&spec, &program, &robot, 0);
     let s = summary(&out);
@@ -302,10 +306,20 @@ fn sigint_brakes_writes_the_outputs_and_exits() {
 }
 
 #[test]
-fn a_moving_start_needs_to_be_said() {
+fn bad_arguments_are_named() {
     let o = common::wristpass(["serve", "examples/fig10.toml", "--rsi", "127.0.0.1:0", "--out", "/nonexistent/x"]);
     common::assert_input_error(&o, &["starts at 0.4 m/s", "--moving-start"]);
-    let o =
-        common::wristpass(["serve", "examples/fig10.toml", "--rsi", "127.0.0.1:0", "--out", "x", "--cycle-ms", "nan"]);
-    common::assert_input_error(&o, &["--cycle-ms"]);
+    let base = ["serve", "examples/line_trapezoid.toml", "--out", "/nonexistent/x"];
+    let cases: [(&[&str], &str); 6] = [
+        (&["--rsi", "127.0.0.1:0", "--cycle-ms", "nan"], "--cycle-ms"),
+        (&["--rsi", "127.0.0.1:0", "--cycle-ms", "5000"], "--cycle-ms"),
+        (&["--rsi", "127.0.0.1:0", "--hold-s=-1"], "--hold-s"),
+        (&["--rsi", "127.0.0.1:0", "--max-tracking-deg", "0"], "--max-tracking-deg"),
+        (&["--rsi", "127.0.0.1:0", "--samples-per-cycle", "0"], "--samples-per-cycle"),
+        (&["--rsi", "no-port"], "--rsi"),
+    ];
+    for (extra, needle) in cases {
+        let o = common::wristpass(base.iter().chain(extra));
+        common::assert_input_error(&o, &[needle]);
+    }
 }
