@@ -7,7 +7,7 @@
 //! * `wristpass run FILE --out DIR`: runs a TOML trajectory through the SAS (see `docs/trajectory-format.md`).
 //! * `wristpass campaign` / `wristpass tune`: the evaluation campaign and the coefficient tuning.
 //! * `wristpass serve FILE --rsi HOST:PORT --out DIR`: streams the SAS joints to a KUKA controller over RSI
-//!   (see `docs/serve.md`).
+//!   (see `docs/serve.md`); `wristpass rsi-emulator HOST:PORT` plays the controller's side to try it.
 //!
 //! Every user error (bad argument, bad input file) prints one line on stderr and exits with code 2; I/O
 //! failures exit with code 1. See `docs/cli.md`.
@@ -19,6 +19,7 @@ pub mod examples;
 pub mod kin;
 pub mod numbers;
 pub mod plots;
+pub mod rsi_emulator;
 pub mod run;
 pub mod serve;
 pub mod spec;
@@ -53,6 +54,8 @@ pub enum Command {
     Tune(campaign_cmd::TuneArgs),
     /// Stream a TOML trajectory's SAS joints to a KUKA controller over RSI (UDP/XML), one reply per cycle.
     Serve(serve::ServeArgs),
+    /// Play a KUKA controller's side of RSI against `wristpass serve` (to try it without a robot).
+    RsiEmulator(rsi_emulator::RsiEmulatorArgs),
 }
 
 /// Arguments of `wristpass run`.
@@ -94,5 +97,6 @@ pub fn dispatch(cli: &Cli) -> Result<(), CliError> {
         Command::Campaign(args) => campaign_cmd::campaign(args).map_err(CliError::input),
         Command::Tune(args) => campaign_cmd::tune(args).map_err(CliError::input),
         Command::Serve(args) => serve::serve(args),
+        Command::RsiEmulator(args) => rsi_emulator::rsi_emulator(args),
     }
 }

@@ -323,3 +323,24 @@ fn bad_arguments_are_named() {
         common::assert_input_error(&o, &[needle]);
     }
 }
+
+#[test]
+fn the_emulator_subcommand_drives_serve() {
+    let file = repo_root().join("examples/line_trapezoid.toml");
+    let (_tmp, out) = out_dir("demo");
+    let server = spawn(&file, &out, &["--hold-s", "0.02"]);
+    let robot = common::wristpass([
+        "rsi-emulator",
+        &server.address.to_string(),
+        "--file",
+        "examples/line_trapezoid.toml",
+        "--lockstep",
+        "--cycles",
+        "1000",
+    ]);
+    let (code, _, stderr) = finish(server);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(robot.status.success(), "{}", common::stderr(&robot));
+    assert!(common::stdout(&robot).contains("the server stopped answering"), "{}", common::stdout(&robot));
+    assert_eq!(summary(&out)["ending"]["kind"], "completed");
+}
