@@ -171,6 +171,14 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
             spec.source.name, args.cycle_ms, config.cycle
         )));
     }
+    if let Some((k, joint, value)) = dry.first_limit_violation {
+        return Err(CliError::failure(format!(
+            "{}: q{joint} = {:.4}° leaves the robot's position limits at cycle {k} (the SAS does not keep position \
+             limits, see the README); nothing was sent",
+            spec.source.name,
+            value.to_degrees()
+        )));
+    }
     let controller = Controller::new(
         spec.robot,
         spec.bounds,

@@ -344,3 +344,49 @@ fn the_emulator_subcommand_drives_serve() {
     assert!(common::stdout(&robot).contains("the server stopped answering"), "{}", common::stdout(&robot));
     assert_eq!(summary(&out)["ending"]["kind"], "completed");
 }
+
+/// examples/line_trapezoid.toml with q1 limited to [-20°, 10°]: the line turns q1 from -15.6° to +13.4°.
+const LIMITED: &str = r#"
+title = "Line, trapezoidal time law, q1 limited"
+sample_time_s = 0.002
+
+[robot]
+preset = "comau-smart-six"
+lower_limits_deg = [-20.0, -175.0, -90.0, -210.0, -130.0, -2700.0]
+upper_limits_deg = [10.0, 65.0, 80.0, 210.0, 130.0, 2700.0]
+
+[limits]
+joint_velocity = 10.0
+joint_acceleration = 25.0
+
+[initial]
+position = [1.097635, -0.287348, -0.015506]
+quaternion = [0.0, 0.9238795325112867, 0.0, 0.3826834323650897]
+near_joints = [0.0, -0.7853981633974483, 0.0, 0.0, 0.0, 0.0]
+
+[[segments]]
+kind = "line"
+to = [1.270044, 0.287348, -0.015506]
+speed = 0.5
+time_law = "trapezoid"
+max_acceleration = 1.5
+"#;
+
+#[test]
+fn a_program_leaving_the_position_limits_is_refused() {
+    let (tmp, out) = out_dir("limits");
+    let file = tmp.path().join("limits.toml");
+    std::fs::write(&file, LIMITED).unwrap();
+    let o = common::wristpass([
+        "serve".as_ref(),
+        file.as_os_str(),
+        "--rsi".as_ref(),
+        "127.0.0.1:0".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", common::stderr(&o));
+    assert!(common::stderr(&o).contains("q1 = 10.0"), "{}", common::stderr(&o));
+    assert!(common::stdout(&o).is_empty(), "nothing may be bound: {}", common::stdout(&o));
+    assert!(!out.exists());
+}

@@ -279,6 +279,7 @@ pub struct CycleRecord {
 }
 
 /// What happened in a session.
+#[must_use = "the ending says whether the motion completed or why it stopped"]
 #[derive(Clone, Copy, Debug)]
 pub struct Report {
     /// How it ended.
