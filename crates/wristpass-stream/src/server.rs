@@ -570,3 +570,26 @@ fn finish(mut report: Report, fault: Option<(u64, Fault)>, interrupted_at: Optio
     };
     report
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_configuration_is_validated_field_by_field() {
+        let good = ServeConfig::new(0.004, JointBounds::symmetric(10.0, 25.0));
+        assert_eq!(good.validate(), Ok(()));
+        let cases: [(ServeConfig, &str); 6] = [
+            (ServeConfig { cycle: f64::NAN, ..good }, "cycle"),
+            (ServeConfig { cycle: 2.0, ..good }, "cycle"),
+            (ServeConfig { start_tolerance: 0.0, ..good }, "start_tolerance"),
+            (ServeConfig { max_tracking: f64::INFINITY, ..good }, "max_tracking"),
+            (ServeConfig { silence: 0.001, ..good }, "silence"),
+            (ServeConfig { first_wait: Some(-1.0), ..good }, "first_wait"),
+        ];
+        for (config, field) in cases {
+            let e = config.validate().unwrap_err();
+            assert!(e.starts_with(field), "{e}");
+        }
+    }
+}
