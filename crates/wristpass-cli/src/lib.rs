@@ -16,13 +16,16 @@ pub mod campaign_cmd;
 pub mod campaign_plots;
 pub mod error;
 pub mod examples;
+pub mod fuzzing;
 pub mod kin;
 pub mod numbers;
+pub mod outdir;
 pub mod plots;
 pub mod rsi_emulator;
 pub mod run;
 pub mod serve;
 pub mod spec;
+pub mod text;
 
 use std::path::PathBuf;
 
@@ -88,14 +91,22 @@ pub struct RunArgs {
     pub quiet: bool,
 }
 
+impl Command {
+    /// The command catches SIGINT and SIGTERM itself (`serve` brakes the robot before it ends), so the
+    /// binary must not install its clean-up-and-exit handler.
+    pub fn handles_signals(&self) -> bool {
+        matches!(self, Command::Serve(_))
+    }
+}
+
 pub fn dispatch(cli: &Cli) -> Result<(), CliError> {
     match &cli.command {
         Command::Robots(args) => kin::robots(args),
         Command::Fk(args) => kin::fk(args),
         Command::Ik(args) => kin::ik(args),
         Command::Run(args) => run::run(args),
-        Command::Campaign(args) => campaign_cmd::campaign(args).map_err(CliError::input),
-        Command::Tune(args) => campaign_cmd::tune(args).map_err(CliError::input),
+        Command::Campaign(args) => campaign_cmd::campaign(args),
+        Command::Tune(args) => campaign_cmd::tune(args),
         Command::Serve(args) => serve::serve(args),
         Command::RsiEmulator(args) => rsi_emulator::rsi_emulator(args),
     }

@@ -18,11 +18,19 @@ fn restore_default_sigpipe() {
 fn main() -> ExitCode {
     restore_default_sigpipe();
     let cli = Cli::parse();
+    // SIGINT / SIGTERM: remove the temporary output directory in flight, exit 130 / 143 (docs/cli.md);
+    // `serve` handles them itself (it brakes the robot first).
+    if !cli.command.handles_signals() {
+        if let Err(e) = wristpass_cli::outdir::install_signal_cleanup() {
+            eprintln!("warning: no cleanup on SIGINT/SIGTERM: {e}");
+        }
+    }
     match dispatch(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             if !e.message.is_empty() {
-                eprintln!("error: {}", e.message);
+                // The message may quote user input: no terminal escapes get through.
+                eprintln!("error: {}", wristpass_cli::text::printable(&e.message));
             }
             ExitCode::from(e.code)
         }

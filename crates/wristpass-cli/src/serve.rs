@@ -6,7 +6,7 @@ use std::fs;
 use std::io::{BufWriter, Write};
 use std::net::{ToSocketAddrs, UdpSocket};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use clap::Args;
 use serde_json::json;
@@ -17,14 +17,15 @@ use wristpass_stream::server::{serve as serve_session, CycleRecord, Ending, Faul
 use wristpass_stream::source::ControllerSource;
 
 use crate::error::{CliError, EXIT_FAILURE};
-use crate::run::{self, num, write_output_dir};
+use crate::outdir::{self, OutputDir, Outputs};
+use crate::run::{self, num};
 use crate::spec::{self, Overrides, RunProgram, RunSpec, Source, MAX_SAMPLES};
 
 /// The files `serve` writes.
 pub const OUTPUT_FILES: [&str; 2] = ["joints.csv", "summary.json"];
 
-/// Exit code after an interrupt (SIGINT), as shells report it.
-pub const EXIT_INTERRUPTED: u8 = 130;
+/// What `serve` writes, for the shared all-or-nothing output directory (`outdir.rs`).
+const OUTPUTS: Outputs = Outputs { command: "serve", files: &OUTPUT_FILES };
 
 /// Arguments of `wristpass serve`.
 #[derive(Args, Debug)]
@@ -70,21 +71,25 @@ pub struct ServeArgs {
     pub quiet: bool,
 }
 
-/// Set by the SIGINT handler, polled by the server loop.
+/// Set on SIGINT or SIGTERM, polled by the server loop (every cycle and every receive timeout).
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// The signal that set [`INTERRUPTED`].
+static SIGNAL: AtomicUsize = AtomicUsize::new(0);
 
-#[cfg(unix)]
-extern "C" fn on_sigint(_: libc::c_int) {
-    // Only an atomic store: async-signal-safe.
-    INTERRUPTED.store(true, Ordering::Relaxed);
-}
-
-fn install_sigint() {
+/// SIGINT and SIGTERM only raise a flag: the loop brakes the robot to rest, writes the outputs and
+/// returns. (The binary's usual handler, which removes temporaries and exits at once, is not installed
+/// for `serve`: see `Command::handles_signals`.)
+fn install_interrupt() -> Result<(), CliError> {
     #[cfg(unix)]
-    // SAFETY: the handler only stores to an atomic; `signal` with a valid handler is sound.
-    unsafe {
-        libc::signal(libc::SIGINT, on_sigint as *const () as libc::sighandler_t);
+    {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        let failed = |e: std::io::Error| CliError::failure(format!("cannot catch SIGINT/SIGTERM: {e}"));
+        for signal in [SIGINT, SIGTERM] {
+            signal_hook::flag::register_usize(signal, &SIGNAL, signal as usize).map_err(failed)?;
+            signal_hook::flag::register(signal, &INTERRUPTED).map_err(failed)?;
+        }
     }
+    Ok(())
 }
 
 fn bounded(value: f64, option: &str, unit: &str, lo: f64, hi: f64) -> Result<f64, CliError> {
@@ -147,7 +152,7 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
     let file_sample_time = spec.program.sample_time();
     let config = config(args, &spec)?;
     on_cycle(&mut spec, config.cycle)?;
-    run::check_output_dir(&args.out, &OUTPUT_FILES)?;
+    outdir::check("--out", &args.out, OUTPUTS)?;
     let start_speed = spec.program.segments().first().map_or(0.0, |s| s.time_law.start_speed());
     if start_speed > 0.0 && !args.moving_start {
         return Err(CliError::input(format!(
@@ -198,7 +203,7 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
     let socket =
         UdpSocket::bind(address).map_err(|e| CliError::failure(format!("--rsi: cannot bind UDP {address}: {e}")))?;
     let bound = socket.local_addr().map_err(|e| CliError::failure(format!("--rsi: {e}")))?;
-    install_sigint();
+    install_interrupt()?;
     println!("wristpass serve: listening on {bound} (KUKA RSI, cycle {} ms)", args.cycle_ms);
     let start = config.convention.to_maker(&spec.initial);
     let start: Vec<String> = start.iter().map(|q| format!("{:.4}", q.to_degrees())).collect();
@@ -210,15 +215,14 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
     let mut log = Vec::with_capacity(spec.program.sample_count() + hold.min(1 << 20) + 10_000);
     let report = serve_session(&socket, &mut Rsi::new(), joints.as_mut(), &config, &mut log, &INTERRUPTED);
 
-    let write = |tmp: &Path| -> Result<(), String> {
-        write_csv(&tmp.join("joints.csv"), &log).map_err(|e| format!("joints.csv: {e}"))?;
+    if report.ending != Ending::NoRobot {
+        let out = OutputDir::begin("--out", &args.out, OUTPUTS)?;
+        write_csv(&out.file("joints.csv"), &log).map_err(|e| out.failure(format!("joints.csv: {e}")))?;
         let summary =
             summary(&spec, &config, &report, &log, (file_sample_time, args.samples_per_cycle), bound.to_string());
-        let text = serde_json::to_string_pretty(&summary).map_err(|e| format!("summary.json: {e}"))?;
-        fs::write(tmp.join("summary.json"), text + "\n").map_err(|e| format!("summary.json: {e}"))
-    };
-    if report.ending != Ending::NoRobot {
-        write_output_dir(&args.out, &OUTPUT_FILES, write)?;
+        let text = serde_json::to_string_pretty(&summary).map_err(|e| out.failure(format!("summary.json: {e}")))?;
+        fs::write(out.file("summary.json"), text + "\n").map_err(|e| out.failure(format!("summary.json: {e}")))?;
+        out.commit()?;
     }
     if !args.quiet {
         print_summary(&spec, &config, &report, &log, file_sample_time, &args.out);
@@ -229,7 +233,7 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
             Err(CliError { code: EXIT_FAILURE, message: format!("stopped at cycle {cycle}: {fault}") })
         }
         Ending::Interrupted { cycle } => Err(CliError {
-            code: EXIT_INTERRUPTED,
+            code: u8::try_from(outdir::signal_exit_code(SIGNAL.load(Ordering::Relaxed) as i32)).unwrap_or(130),
             message: format!("interrupted at cycle {cycle}: the robot was braked to rest; outputs written"),
         }),
         Ending::NoRobot => Err(CliError::failure(format!(
