@@ -9,10 +9,10 @@
 //!   a real sample) gives OK statuses only for joints that FK maps onto the sample's position within
 //!   1e-9 m and its orientation within the deviation bound;
 //! * [`ik`]: any position, matrix and hint gives `Ok` only for joints that FK maps onto the pose within
-//!   1e-9 m and 1e-9 rad (the continuity IK and every solution of the full IK).
-//!
-//! The RSI datagram decoder of `wristpass serve` (issue #15) is not on this branch yet: its target slot
-//! is documented in `fuzz/README.md`.
+//!   1e-9 m and 1e-9 rad (the continuity IK and every solution of the full IK);
+//! * [`rsi_decode`]: any bytes decoded as a KUKA RSI `<Rob>` datagram (`wristpass serve`) never panic; a
+//!   decoded datagram has finite axes within ±3600°, and the reply encoded for it decodes back with the
+//!   same IPOC and the correction commanded − first setpoint.
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use wristpass::kinematics::{presets, IkSolutions, Joints, Robot};
@@ -205,5 +205,32 @@ fn spoil(s: &mut Sample, what: u8, value: f64) {
             s.position += d.normalize();
         }
         _ => s.rotation = Rotation3::from_matrix_unchecked(s.rotation.into_inner() * value),
+    }
+}
+
+/// The RSI decoder of `wristpass serve`: never panics; what it accepts is finite and in range, and the
+/// reply to it echoes its IPOC with the correction (commanded − first ASPos) to within the wire's 1e-6°.
+pub fn rsi_decode(data: &[u8]) {
+    use wristpass_stream::protocol::{Command, Protocol, Reply};
+    use wristpass_stream::rsi::{decode, decode_reply, Rsi, MAX_AXIS_DEG};
+
+    let Ok(frame) = decode(data) else { return };
+    let axes = frame.actual_deg.iter().chain(frame.setpoint_deg.iter().flatten());
+    for a in axes {
+        assert!(a.is_finite() && a.abs() <= MAX_AXIS_DEG, "accepted axis value {a}");
+    }
+    let mut rsi = Rsi::new();
+    let state = rsi.decode(data).expect("decode accepted it once");
+    assert_eq!(state.stamp, frame.ipoc);
+    let reference = frame.setpoint_deg.unwrap_or(frame.actual_deg);
+    // Command the actual position: the correction is actual − reference.
+    let mut buf = [0u8; 1024];
+    let n =
+        rsi.encode(&Reply { command: Command::Joints(state.actual), stamp: state.stamp }, &mut buf).expect("encode");
+    let reply = decode_reply(&buf[..n]).expect("the reply decodes");
+    assert_eq!(reply.ipoc, frame.ipoc);
+    for (i, ((ak, actual), reference)) in reply.correction_deg.iter().zip(frame.actual_deg).zip(reference).enumerate() {
+        let expected = actual - reference;
+        assert!((ak - expected).abs() <= 1e-6 * (1.0 + expected.abs()), "AK.A{}", i + 1);
     }
 }

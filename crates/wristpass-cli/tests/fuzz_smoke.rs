@@ -139,3 +139,8 @@ fn ik_target() {
 fn sas_step_target() {
     smoke("sas_step", fuzzing::sas_step, 300, false);
 }
+
+#[test]
+fn rsi_decode_target() {
+    smoke("rsi_decode", fuzzing::rsi_decode, 20_000, true);
+}

@@ -1,0 +1,1 @@
+<Sen Type="ImFree"><AK A1="0.1" A2="0" A3="0" A4="0" A5="0" A6="0"/><IPOC>4</IPOC></Sen>
