@@ -17,11 +17,14 @@ fn restore_default_sigpipe() {
 
 fn main() -> ExitCode {
     restore_default_sigpipe();
-    // SIGINT / SIGTERM: remove the temporary output directory in flight, exit 130 / 143 (docs/cli.md).
-    if let Err(e) = wristpass_cli::outdir::install_signal_cleanup() {
-        eprintln!("warning: no cleanup on SIGINT/SIGTERM: {e}");
-    }
     let cli = Cli::parse();
+    // SIGINT / SIGTERM: remove the temporary output directory in flight, exit 130 / 143 (docs/cli.md);
+    // `serve` handles them itself (it brakes the robot first).
+    if !cli.command.handles_signals() {
+        if let Err(e) = wristpass_cli::outdir::install_signal_cleanup() {
+            eprintln!("warning: no cleanup on SIGINT/SIGTERM: {e}");
+        }
+    }
     match dispatch(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
