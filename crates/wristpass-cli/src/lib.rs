@@ -6,6 +6,8 @@
 //! * `wristpass fk` / `wristpass ik`: forward and inverse kinematics of a preset.
 //! * `wristpass run FILE --out DIR`: runs a TOML trajectory through the SAS (see `docs/trajectory-format.md`).
 //! * `wristpass campaign` / `wristpass tune`: the evaluation campaign and the coefficient tuning.
+//! * `wristpass serve FILE --rsi HOST:PORT --out DIR`: streams the SAS joints to a KUKA controller over RSI
+//!   (see `docs/serve.md`); `wristpass rsi-emulator HOST:PORT` plays the controller's side to try it.
 //!
 //! Every user error (bad argument, bad input file) prints one line on stderr and exits with code 2; I/O
 //! failures exit with code 1. See `docs/cli.md`.
@@ -14,11 +16,16 @@ pub mod campaign_cmd;
 pub mod campaign_plots;
 pub mod error;
 pub mod examples;
+pub mod fuzzing;
 pub mod kin;
 pub mod numbers;
+pub mod outdir;
 pub mod plots;
+pub mod rsi_emulator;
 pub mod run;
+pub mod serve;
 pub mod spec;
+pub mod text;
 
 use std::path::PathBuf;
 
@@ -48,6 +55,10 @@ pub enum Command {
     Campaign(campaign_cmd::CampaignArgs),
     /// Tune the SAS coefficients (theta law, activation law) and write a coefficients file.
     Tune(campaign_cmd::TuneArgs),
+    /// Stream a TOML trajectory's SAS joints to a KUKA controller over RSI (UDP/XML), one reply per cycle.
+    Serve(serve::ServeArgs),
+    /// Play a KUKA controller's side of RSI against `wristpass serve` (to try it without a robot).
+    RsiEmulator(rsi_emulator::RsiEmulatorArgs),
 }
 
 /// Arguments of `wristpass run`.
@@ -80,13 +91,23 @@ pub struct RunArgs {
     pub quiet: bool,
 }
 
+impl Command {
+    /// The command catches SIGINT and SIGTERM itself (`serve` brakes the robot before it ends), so the
+    /// binary must not install its clean-up-and-exit handler.
+    pub fn handles_signals(&self) -> bool {
+        matches!(self, Command::Serve(_))
+    }
+}
+
 pub fn dispatch(cli: &Cli) -> Result<(), CliError> {
     match &cli.command {
         Command::Robots(args) => kin::robots(args),
         Command::Fk(args) => kin::fk(args),
         Command::Ik(args) => kin::ik(args),
         Command::Run(args) => run::run(args),
-        Command::Campaign(args) => campaign_cmd::campaign(args).map_err(CliError::input),
-        Command::Tune(args) => campaign_cmd::tune(args).map_err(CliError::input),
+        Command::Campaign(args) => campaign_cmd::campaign(args),
+        Command::Tune(args) => campaign_cmd::tune(args),
+        Command::Serve(args) => serve::serve(args),
+        Command::RsiEmulator(args) => rsi_emulator::rsi_emulator(args),
     }
 }

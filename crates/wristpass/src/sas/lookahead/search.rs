@@ -1,382 +1,13 @@
-//! Look-ahead at planning time (beyond the paper): run the real per-sample SAS over the segment on a copy,
-//! judge it with the strict checker, and — in predictive mode — try a bounded list of candidate corrections
-//! (no correction, the paper's plan, γ and its sign, θ and d_a scaled) and commit to the feasible one with
-//! the smallest deviation (ties: the shortest window); when none of the list is feasible, a short pattern
-//! search around the candidate that survived longest. `Manageable` is only ever said of a run that passed
-//! the checker.
-//!
-//! The search is a resumable object, [`LookaheadSearch`]: [`Sas::begin_segment`] runs it to the end at
-//! once, [`Sas::begin_segment_deferred`] hands it to the caller to be run in slices, one per control cycle.
-//!
-//! Cost control (all bounded, no allocation):
-//! * the nominal prefix up to the earliest window is simulated once and shared by every candidate;
-//! * in predictive mode the nominal run (θ = 0) goes to the end once, records its last violation and
-//!   leaves a snapshot before each distinct window start, from which the later runs start;
-//! * a candidate run stops as soon as its transient is over and it is past the nominal's last violation,
-//!   because from there on its joint differences are the nominal ones (the other wrist branch has the same
-//!   |differences|) — provided its joints cannot reach a position limit in what is left: each joint moves
-//!   at most the nominal run's travel Σ|Δqᵢ| after its last violation, else the run goes on to the end;
-//! * a sample budget caps the total, and a per-call share caps each slice.
+//! The look-ahead search: its phases (shared prefix, nominal run, paper's plan, candidate list, pattern
+//! search), the choice it commits to the SAS and its verdict.
 
-use super::checker::{StrictChecker, Violation};
-use super::config::ConfigError;
-use super::detector::{Detection, MAX_SINGULARITIES};
-use super::orientation_modifier::ActivationPlan;
-use super::{Manageability, Sas, SasOutput, SasStatus, Unmanageable};
-use crate::trajectory::{Program, Sample, Segment};
-
-/// Most values of γ in [`LookaheadConfig::gammas`].
-pub const MAX_GAMMAS: usize = 10;
-/// Most θ factors in [`LookaheadConfig::theta_scales`].
-pub const MAX_THETA_SCALES: usize = 5;
-/// Most d_a factors in [`LookaheadConfig::distance_scales`].
-pub const MAX_DISTANCE_SCALES: usize = 5;
-/// Most candidates a look-ahead may try (besides the nominal run and the paper's plan): every combination.
-pub const MAX_CANDIDATES: usize = MAX_GAMMAS * MAX_THETA_SCALES * MAX_DISTANCE_SCALES;
-
-/// Look-ahead settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LookaheadConfig {
-    /// Run the look-ahead at all (prediction). Default true.
-    pub enabled: bool,
-    /// Try the candidate set below instead of the paper's single plan. Default false (the paper's SAS).
-    pub predictive: bool,
-    /// Values of γ (rad) to try; the sign selects the tilt side. Unused entries: NaN.
-    pub gammas: [f64; MAX_GAMMAS],
-    /// Factors on the paper's θ, i.e. θ of eq. 24 *after* the cap at the maximum deviation (the result
-    /// is capped again). Scaling the capped value keeps the factors below 1 meaningful at high speed,
-    /// where eq. 24 exceeds the cap and every factor ≥ 1 gives the same θ. Unused entries: NaN.
-    pub theta_scales: [f64; MAX_THETA_SCALES],
-    /// Factors on d_a of eq. 25. Unused entries: NaN.
-    pub distance_scales: [f64; MAX_DISTANCE_SCALES],
-    /// Budget: most samples simulated in one look-ahead (bounds the planning time).
-    pub max_samples: usize,
-    /// In predictive mode, first try no modification at all (θ = 0): chosen when the nominal path is
-    /// already feasible. Default true.
-    pub try_nominal: bool,
-    /// In predictive mode, when no candidate of the list is feasible: most runs of a local pattern search
-    /// around the failed candidate that survived longest (γ ± δ, θ and d_a × or ÷ a factor, the steps
-    /// halved when no neighbour survives longer). 0 turns it off. Default 48.
-    pub refine_runs: usize,
-    /// Step levels of that pattern search (δ = 0.3 rad, f = 1.3 at level 0, halved at each next level).
-    /// Default 3.
-    pub refine_levels: u8,
-}
-
-impl Default for LookaheadConfig {
-    fn default() -> Self {
-        Self {
-            enabled: true,
-            predictive: false,
-            gammas: [0.85, -0.85, 0.5, -0.5, 1.3, -1.3, 0.0, core::f64::consts::PI, 1.9, -1.9],
-            theta_scales: [0.4, 0.6, 1.0, 1.6, 2.5],
-            distance_scales: [0.5, 0.7, 1.0, 1.8, 2.5],
-            max_samples: 96_000,
-            try_nominal: true,
-            refine_runs: 48,
-            refine_levels: 3,
-        }
-    }
-}
-
-impl LookaheadConfig {
-    /// The predictive SAS with the default candidate set.
-    pub fn predictive() -> Self {
-        Self { predictive: true, ..Self::default() }
-    }
-
-    /// Checks the candidate values.
-    ///
-    /// # Errors
-    /// [`ConfigError`] naming the first bad field.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        for v in self.theta_scales.iter().chain(self.distance_scales.iter()) {
-            let unused = v.is_nan();
-            let valid = v.is_finite() && *v > 0.0;
-            if !(unused || valid) {
-                return Err(ConfigError::OutOfRange {
-                    field: "lookahead.scales",
-                    value: *v,
-                    expected: "> 0 or NaN (unused)",
-                });
-            }
-        }
-        for v in &self.gammas {
-            if v.is_infinite() {
-                return Err(ConfigError::NonFinite { field: "lookahead.gammas", value: *v });
-            }
-        }
-        if self.max_samples == 0 {
-            return Err(ConfigError::OutOfRange { field: "lookahead.max_samples", value: 0.0, expected: ">= 1" });
-        }
-        Ok(())
-    }
-}
-
-/// One candidate correction.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct Candidate {
-    /// γ (rad); for the paper's plan, the γ actually used (after the sign rule).
-    pub gamma: f64,
-    /// Factor on θ of eq. 24 before the cap, as [`orientation_modifier::plan`](super::orientation_modifier::plan)
-    /// takes it (0: no modification).
-    pub theta_scale: f64,
-    /// Factor on d_a.
-    pub distance_scale: f64,
-}
-
-/// What the look-ahead did.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct LookaheadReport {
-    /// Runs simulated (nominal, paper plan and candidates).
-    pub candidates_tried: usize,
-    /// Samples simulated in all.
-    pub samples_simulated: usize,
-    /// The candidate committed to (None: the paper's plan, or no singularity; θ scale 0: no modification).
-    pub chosen: Option<Candidate>,
-    /// The sample budget ran out before the search was complete.
-    pub budget_exhausted: bool,
-    /// Peak |q̇|/bound of the committed plan's run (up to where it was simulated).
-    pub peak_velocity_ratio: f64,
-    /// Peak |q̈|/bound of the committed plan's run (up to where it was simulated).
-    pub peak_acceleration_ratio: f64,
-    /// Calls of [`LookaheadSearch::advance`] that did work (1 for [`Sas::begin_segment`]).
-    pub cycles: usize,
-    /// Candidates skipped because the real SAS had already reached their window (deferred search only).
-    pub expired: usize,
-}
-
-/// Where a simulation may stop.
-#[derive(Clone, Copy, Debug)]
-enum Stop {
-    /// At the first sample with s ≥ this (shared prefix).
-    AtS(f64),
-    /// At the end, going on after violations (the nominal run: to learn its last violation).
-    EndRecording,
-    /// At the first violation, or once the transient is over and the sample index is past this.
-    SettledAfter(Option<usize>),
-    /// At the first violation, or the end.
-    End,
-}
-
-/// Why a simulation stopped short of a verdict, or its verdict.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum SimError {
-    /// The run is not feasible.
-    Fails(Unmanageable),
-    /// The sample budget ran out (no verdict).
-    Budget,
-}
-
-fn to_unmanageable(v: Option<Violation>) -> Unmanageable {
-    match v {
-        Some(v @ Violation::Velocity { .. }) => Unmanageable::Velocity(v),
-        Some(v @ Violation::Position { .. }) => Unmanageable::Position(v),
-        Some(v) => Unmanageable::Acceleration(v),
-        None => Unmanageable::TooManySingularities,
-    }
-}
-
-/// The samples the controller will feed for one segment: the [`Program`] grid when the segment starts on
-/// the grid (`offset = 0`), else `t = offset + k·T` for `t ≤` the segment's duration.
-#[derive(Clone, Debug)]
-struct Samples {
-    program: Program<1>,
-    offset: f64,
-}
-
-impl Samples {
-    fn sample(&self, k: usize, out: &mut Sample) -> bool {
-        if self.offset == 0.0 {
-            return self.program.sample(k, out);
-        }
-        let t = self.offset + k as f64 * self.program.sample_time();
-        match self.program.segments().first() {
-            Some(segment) if t <= segment.duration() => {
-                segment.sample_at(t, out);
-                true
-            }
-            _ => false,
-        }
-    }
-}
-
-/// One simulated run of the SAS: a copy of it, where it is, and its checker. Resumable.
-#[derive(Clone, Copy, Debug)]
-struct Run {
-    sas: Sas,
-    k: usize,
-    checker: StrictChecker,
-    settled_for: usize,
-    stop: Stop,
-    plans: Plans,
-    candidate: Option<Candidate>,
-    key: (f64, f64),
-    /// Σ|Δqᵢ| over the samples stepped so far (rad per joint).
-    travel: [f64; 6],
-    /// `travel` at the last sample with a violation (all zero before any).
-    travel_at_violation: [f64; 6],
-    /// For a run that may stop when settled: the most each joint can still move after settling (the
-    /// nominal run's travel to the end from this run's start or the nominal's last violation, whichever
-    /// is later). `None`: unknown, run to the end.
-    remaining: Option<[f64; 6]>,
-    /// The run stepped every sample of the segment.
-    reached_end: bool,
-}
-
-type Plans = [Option<ActivationPlan>; MAX_SINGULARITIES];
-
-/// How far a [`Run`] got in one slice.
-enum Progress {
-    /// The slice is used up; the run goes on at the next call.
-    Paused,
-    /// The run is over: feasible (`Ok`), infeasible, or out of total budget.
-    Finished(Result<(), SimError>),
-}
-
-impl Run {
-    /// Steps the run until it stops, the slice is used up or the total budget runs out.
-    fn go(
-        &mut self,
-        samples: &Samples,
-        slice: &mut usize,
-        budget: &mut usize,
-        mut checkpoints: Option<&mut Checkpoints>,
-    ) -> Progress {
-        let mut sample = Sample::default();
-        let mut out = SasOutput::default();
-        while samples.sample(self.k, &mut sample) {
-            if let Some(cp) = checkpoints.as_deref_mut() {
-                cp.offer(self, sample.s);
-            }
-            match self.stop {
-                Stop::AtS(s) if sample.s >= s => return Progress::Finished(Ok(())),
-                Stop::SettledAfter(last) if self.settled_for >= 2 && last.is_none_or(|l| self.checker.count() > l) => {
-                    if self.clear_of_limits() {
-                        return Progress::Finished(Ok(()));
-                    }
-                    // The rest could reach a position limit: judge it to the end.
-                    self.stop = Stop::End;
-                }
-                _ => {}
-            }
-            if *budget == 0 {
-                return Progress::Finished(Err(SimError::Budget));
-            }
-            if *slice == 0 {
-                return Progress::Paused;
-            }
-            *budget -= 1;
-            *slice -= 1;
-            self.k += 1;
-            let sas = &mut self.sas;
-            let q_before = *sas.joints();
-            let status = sas.step(&sample, &mut out);
-            match status {
-                SasStatus::IkFailed(e) => return Progress::Finished(Err(SimError::Fails(Unmanageable::Ik(e)))),
-                SasStatus::OutOfLimits { joint, value, .. } => {
-                    let v = Violation::Position { k: self.checker.count(), joint, value };
-                    return Progress::Finished(Err(SimError::Fails(Unmanageable::Position(v))));
-                }
-                SasStatus::InvalidSample | SasStatus::NotReady => return Progress::Finished(Err(SimError::Budget)),
-                _ => {}
-            }
-            let done_with_plans = status == SasStatus::Nominal
-                && sas.plans[sas.current_plan..].iter().flatten().all(|p| sample.s > p.s_deactivate);
-            self.settled_for = if done_with_plans { self.settled_for + 1 } else { 0 };
-            for (travel, (q, q0)) in self.travel.iter_mut().zip(out.q.iter().zip(q_before.iter())) {
-                *travel += crate::math::abs(q - q0);
-            }
-            let feasible = self.checker.push(&out.q);
-            if self.checker.last_violation_k.is_some_and(|l| l + 1 == self.checker.count()) {
-                self.travel_at_violation = self.travel;
-            }
-            if !feasible && !matches!(self.stop, Stop::EndRecording) {
-                return Progress::Finished(Err(SimError::Fails(to_unmanageable(self.checker.first_violation))));
-            }
-        }
-        self.reached_end = true;
-        Progress::Finished(if self.checker.feasible() {
-            Ok(())
-        } else {
-            Err(SimError::Fails(to_unmanageable(self.checker.first_violation)))
-        })
-    }
-}
-
-impl Run {
-    /// Can the joints, from here, move by the remaining travel without leaving the position limits?
-    fn clear_of_limits(&self) -> bool {
-        let Some(remaining) = self.remaining else {
-            return false;
-        };
-        let limits = self.sas.robot.limits();
-        let q = self.sas.joints();
-        // A relative slack for the rounding of the travel sums.
-        (0..6).all(|i| {
-            let reach = remaining[i] * (1.0 + 1e-9) + 1e-12;
-            q[i] - reach >= limits.lower[i] && q[i] + reach <= limits.upper[i]
-        })
-    }
-}
-
-/// Most nominal snapshots: one per d_a factor, plus the paper's window.
-const MAX_CHECKPOINTS: usize = MAX_DISTANCE_SCALES + 1;
-
-/// Snapshots of the no-modification run just before each distinct window start. Every plan gives the
-/// nominal path up to its window, so a run can start from the latest snapshot before its window instead of
-/// re-simulating the nominal stretch from the shared prefix: the same samples, bit for bit, at less cost.
-#[derive(Clone, Copy, Debug)]
-struct Checkpoints {
-    /// Window starts, ascending; unused: +∞.
-    starts: [f64; MAX_CHECKPOINTS],
-    saved: [Option<Run>; MAX_CHECKPOINTS],
-}
-
-impl Checkpoints {
-    fn new(starts_in: impl Iterator<Item = f64>) -> Self {
-        let mut starts = [f64::INFINITY; MAX_CHECKPOINTS];
-        let mut n = 0;
-        for s in starts_in {
-            if n < MAX_CHECKPOINTS && !starts[..n].contains(&s) {
-                starts[n] = s;
-                n += 1;
-            }
-        }
-        starts.sort_unstable_by(f64::total_cmp);
-        Self { starts, saved: [None; MAX_CHECKPOINTS] }
-    }
-
-    /// Before the nominal run steps the sample at `s`: snapshot it for every window that opens here.
-    fn offer(&mut self, run: &Run, s: f64) {
-        for (start, slot) in self.starts.iter().zip(self.saved.iter_mut()) {
-            if slot.is_none() && s >= *start {
-                *slot = Some(*run);
-            }
-        }
-    }
-
-    /// The latest snapshot at or before a window starting at `start`, if any beats `base`.
-    fn base_for(&self, start: f64, base: &Run) -> Run {
-        let mut best = *base;
-        for (s, slot) in self.starts.iter().zip(self.saved.iter()) {
-            if let Some(run) = slot {
-                if *s <= start && run.k > best.k {
-                    best = *run;
-                }
-            }
-        }
-        best
-    }
-}
-
-/// The verdict of a finished search: a failure, or "not checked" when the budget ran out first.
-fn verdict(e: SimError) -> Manageability {
-    match e {
-        SimError::Fails(u) => Manageability::Unmanageable(u),
-        SimError::Budget => Manageability::NotChecked,
-    }
-}
+use super::super::checker::StrictChecker;
+use super::super::detector::{Detection, MAX_SINGULARITIES};
+use super::super::{Manageability, Sas, Unmanageable};
+use super::candidates;
+use super::simulation::{verdict, Checkpoints, Plans, Progress, Run, Samples, SimError, Stop};
+use super::{Candidate, LookaheadConfig, LookaheadReport, MAX_CANDIDATES};
+use crate::trajectory::{Program, Segment};
 
 /// Where the search is.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -474,8 +105,7 @@ pub struct LookaheadSearch {
     nominal_done: bool,
     nominal_last_violation: Option<usize>,
     /// The no-modification run's travel Σ|Δqᵢ| to the end and at its last violation, if it got to the end
-    /// (it stops where a joint would
-    /// leave its limits).
+    /// (it stops where a joint would leave its limits).
     nominal_travel: Option<([f64; 6], [f64; 6])>,
     first_failure: Option<SimError>,
     /// The failed candidate that survived longest (most samples before its violation), if any.
@@ -502,58 +132,18 @@ impl LookaheadSearch {
             .ok()
             .and_then(|mut program| program.push(*segment).ok().map(|()| program))
             .map(|program| Samples { program, offset: first_sample_offset });
-        let (q_last, q_before, history) = sas.history();
+        let history = sas.history();
         let checker = StrictChecker::new(&sas.robot, sas.bounds, sas.config.sample_time).with_history(
-            q_last,
-            q_before,
-            history.min(2),
+            *history.last(),
+            *history.before(),
+            history.count().min(2),
         );
 
         // Candidate list, ordered by (θ, window) so that the first feasible one is the best.
-        let mut candidates = [(Candidate::default(), f64::INFINITY, f64::INFINITY); MAX_CANDIDATES];
-        let mut n = 0;
-        if let (Some(singularity), true) = (first, predictive) {
-            // The factors apply to the capped θ: as a factor on eq. 24 that is ts · θ_paper / θ_law.
-            let theta_law = sas.config.theta_law.theta(singularity.q5_slope, singularity.speed);
-            let theta_paper = theta_law.min(sas.config.max_deviation);
-            let to_law = if theta_law > 0.0 { theta_paper / theta_law } else { 1.0 };
-            for &gamma in la.gammas.iter().filter(|g| !g.is_nan()) {
-                for &ts in la.theta_scales.iter().filter(|v| !v.is_nan()) {
-                    for &ds in la.distance_scales.iter().filter(|v| !v.is_nan()) {
-                        let candidate = Candidate { gamma, theta_scale: ts * to_law, distance_scale: ds };
-                        let p = super::orientation_modifier::plan(
-                            &sas.robot,
-                            singularity,
-                            &sas.config,
-                            gamma,
-                            candidate.theta_scale,
-                            ds,
-                        );
-                        // Factors that meet at the cap give the same plan: try it once.
-                        let same = |(c, t, d): &(Candidate, f64, f64)| {
-                            c.gamma == gamma && *t == p.theta && *d == p.activation_distance
-                        };
-                        if candidates[..n].iter().any(same) {
-                            continue;
-                        }
-                        // Always a free slot: at most MAX_CANDIDATES combinations.
-                        if let Some(slot) = candidates.get_mut(n) {
-                            *slot = (candidate, p.theta, p.activation_distance);
-                            n += 1;
-                        }
-                    }
-                }
-            }
-            // Stable insertion sort (no allocation; n ≤ MAX_CANDIDATES, at planning time): smallest θ first,
-            // then the shortest window, ties in generation order.
-            for i in 1..n {
-                let mut j = i;
-                while j > 0 && (candidates[j].1, candidates[j].2) < (candidates[j - 1].1, candidates[j - 1].2) {
-                    candidates.swap(j, j - 1);
-                    j -= 1;
-                }
-            }
-        }
+        let (candidates, n) = match (first, predictive) {
+            (Some(singularity), true) => candidates::list(&sas.robot, singularity, &sas.config, &la),
+            _ => candidates::empty(),
+        };
 
         // Shared nominal prefix up to the earliest window start.
         let mut earliest = start_of(&paper_plans);
@@ -848,7 +438,7 @@ impl LookaheadSearch {
     fn plans_for(&self, candidate: &Candidate) -> Plans {
         // The prefix is a copy of the SAS: its robot and settings.
         let sas = &self.prefix.sas;
-        super::plan_all(
+        super::super::orientation_modifier::plan_all(
             &sas.robot,
             &self.segment,
             &self.detection,
