@@ -5,7 +5,7 @@ use super::super::checker::StrictChecker;
 use super::super::detector::{Detection, MAX_SINGULARITIES};
 use super::super::{Manageability, Sas, Unmanageable};
 use super::candidates;
-use super::simulation::{verdict, Checkpoints, Plans, Progress, Run, Samples, SimError, Stop};
+use super::simulation::{verdict, Checkpoints, LimitGuard, Plans, Progress, Run, Samples, SimError, Stop};
 use super::{Candidate, LookaheadConfig, LookaheadReport, MAX_CANDIDATES};
 use crate::trajectory::{Program, Segment};
 
@@ -107,6 +107,8 @@ pub struct LookaheadSearch {
     /// The no-modification run's travel Σ|Δqᵢ| to the end and at its last violation, if it got to the end
     /// (it stops where a joint would leave its limits).
     nominal_travel: Option<([f64; 6], [f64; 6])>,
+    /// The position-limit state of the run under way.
+    guard: LimitGuard,
     first_failure: Option<SimError>,
     /// The failed candidate that survived longest (most samples before its violation), if any.
     furthest: Option<(Candidate, usize)>,
@@ -164,9 +166,6 @@ impl LookaheadSearch {
             candidate: None,
             key: (0.0, 0.0),
             travel: [0.0; 6],
-            travel_at_violation: [0.0; 6],
-            remaining: None,
-            reached_end: false,
         };
         let enabled = la.enabled && samples.is_some();
         Self {
@@ -197,6 +196,7 @@ impl LookaheadSearch {
             nominal_done: false,
             nominal_last_violation: None,
             nominal_travel: None,
+            guard: LimitGuard::default(),
             first_failure: None,
             furthest: None,
             refine_runs: 0,
@@ -236,7 +236,7 @@ impl LookaheadSearch {
                 break;
             }
             let checkpoints = (self.phase == Phase::Nominal).then_some(&mut self.checkpoints);
-            match self.run.go(&samples, &mut slice, &mut self.budget, checkpoints) {
+            match self.run.go(&samples, &mut slice, &mut self.budget, checkpoints, &mut self.guard) {
                 Progress::Paused => break,
                 Progress::Finished(Err(SimError::Budget)) => {
                     self.report.budget_exhausted = true;
@@ -300,12 +300,12 @@ impl LookaheadSearch {
         run.candidate = candidate;
         run.key = plans[0].map_or((0.0, 0.0), |p| (p.theta, p.activation_distance));
         run.settled_for = 0;
-        run.reached_end = false;
         // The base is a stretch of the nominal run, and a run stops settled only past the nominal's last
         // violation: what is left of the nominal travel after the later of the two.
-        run.remaining = self
+        let remaining = self
             .nominal_travel
             .map(|(end, at_violation)| core::array::from_fn(|i| end[i] - run.travel[i].max(at_violation[i])));
+        self.guard = LimitGuard { remaining, ..LimitGuard::default() };
         self.run = run;
         self.running = true;
         if plans[0].is_some() || candidate.is_some() {
@@ -389,7 +389,8 @@ impl LookaheadSearch {
                 }
                 self.nominal_done = true;
                 self.nominal_last_violation = self.run.checker.last_violation_k;
-                self.nominal_travel = self.run.reached_end.then_some((self.run.travel, self.run.travel_at_violation));
+                self.nominal_travel =
+                    self.guard.reached_end.then_some((self.run.travel, self.guard.travel_at_violation));
                 self.first_failure = result.err();
                 self.phase = Phase::Paper;
             }

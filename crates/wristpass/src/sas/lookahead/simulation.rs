@@ -79,12 +79,18 @@ pub(super) struct Run {
     pub(super) key: (f64, f64),
     /// Σ|Δqᵢ| over the samples stepped so far (rad per joint).
     pub(super) travel: [f64; 6],
-    /// `travel` at the last sample with a violation (all zero before any).
-    pub(super) travel_at_violation: [f64; 6],
+}
+
+/// What the run under way knows about the position limits beyond its own state (one per search, not
+/// per snapshot, to keep [`LookaheadSearch`](super::LookaheadSearch) small).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct LimitGuard {
     /// For a run that may stop when settled: the most each joint can still move after settling (the
     /// nominal run's travel to the end from this run's start or the nominal's last violation, whichever
     /// is later). `None`: unknown, run to the end.
     pub(super) remaining: Option<[f64; 6]>,
+    /// The run's `travel` at its last sample with a violation (all zero before any).
+    pub(super) travel_at_violation: [f64; 6],
     /// The run stepped every sample of the segment.
     pub(super) reached_end: bool,
 }
@@ -107,6 +113,7 @@ impl Run {
         slice: &mut usize,
         budget: &mut usize,
         mut checkpoints: Option<&mut Checkpoints>,
+        guard: &mut LimitGuard,
     ) -> Progress {
         let mut sample = Sample::default();
         let mut out = SasOutput::default();
@@ -117,7 +124,7 @@ impl Run {
             match self.stop {
                 Stop::AtS(s) if sample.s >= s => return Progress::Finished(Ok(())),
                 Stop::SettledAfter(last) if self.settled_for >= 2 && last.is_none_or(|l| self.checker.count() > l) => {
-                    if self.clear_of_limits() {
+                    if self.clear_of_limits(guard.remaining.as_ref()) {
                         return Progress::Finished(Ok(()));
                     }
                     // The rest could reach a position limit: judge it to the end.
@@ -158,19 +165,19 @@ impl Run {
             }
             let feasible = self.checker.push(&out.q);
             if self.checker.last_violation_k.is_some_and(|l| l + 1 == self.checker.count()) {
-                self.travel_at_violation = self.travel;
+                guard.travel_at_violation = self.travel;
             }
             if !feasible && !matches!(self.stop, Stop::EndRecording) {
                 return Progress::Finished(checked(self.checker.first_violation));
             }
         }
-        self.reached_end = true;
+        guard.reached_end = true;
         Progress::Finished(checked(self.checker.first_violation))
     }
 
     /// Can the joints, from here, move by the remaining travel without leaving the position limits?
-    fn clear_of_limits(&self) -> bool {
-        let Some(remaining) = self.remaining else {
+    fn clear_of_limits(&self, remaining: Option<&[f64; 6]>) -> bool {
+        let Some(remaining) = remaining else {
             return false;
         };
         let limits = self.sas.robot.limits();
