@@ -85,9 +85,8 @@ fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
         }
         _ => (sas.begin_segment(&segment).ok()?.manageable, None),
     };
-    let paper_plans = sas.current_plans();
     // One slice of the spread search after the sample at `s_now`: bounded work, the verdict once over, and
-    // a switch away from the paper's plan only while neither window has been reached.
+    // a switch away from the followed plan only while neither window has been reached.
     let mut advance = |sas: &mut Sas, s_now: f64| {
         if let (Some(search), Mode::Spread(slice)) = (search.as_mut(), mode) {
             let before = search.report().samples_simulated;
@@ -100,7 +99,9 @@ fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
             if plans != plans_before {
                 let start =
                     |p: &[Option<ActivationPlan>; MAX_SINGULARITIES]| p[0].map_or(f64::INFINITY, |p| p.s_activate);
-                assert!(s_now < start(&plans) && s_now < start(&paper_plans), "switched inside a window");
+                // docs/sas.md: a choice is committed only while the real SAS has reached neither its window
+                // nor the window of the plan it follows (the paper's until the first commit).
+                assert!(s_now < start(&plans) && s_now < start(&plans_before), "switched inside a window");
             }
         }
     };
