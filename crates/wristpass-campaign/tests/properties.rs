@@ -3,7 +3,7 @@
 //! * the records do not depend on the thread count;
 //! * every record's verdict (success, first failure and its sample, samples judged, peaks) is re-checkable
 //!   from the joints: the trajectory is replayed through the same SAS and the joints are judged again here
-//!   by an independent, plain re-statement of the evaluation protocol §5.4 (backward differences within
+//!   by an independent, plain re-statement of the success criterion of `docs/campaign.md` (backward differences within
 //!   bound · (1 + 1e-9), FK position within 1e-9 m, orientation deviation within the maximum).
 
 // `!(x <= bound)` on purpose: a NaN is a failure.
@@ -41,7 +41,7 @@ fn subset() -> impl Strategy<Value = CampaignConfig> {
         .prop_map(|(poses, d, v, n)| config(poses, d, v, n))
 }
 
-/// The verdict of §5.4, re-stated plainly.
+/// The verdict of the success criterion (`docs/campaign.md`, section 2), re-stated plainly.
 #[derive(Debug, PartialEq)]
 struct Verdict {
     failure: Option<(usize, Failure)>,
