@@ -282,27 +282,40 @@ fn a_tracking_error_stops_and_exits_1() {
     assert_eq!(s["commands"]["first_violation"], serde_json::Value::Null, "the stop kept the bounds: {s}");
 }
 
+/// Sends `signal` 0.4 s into a real-time session: the server brakes, writes its outputs and exits with
+/// 128 + the signal's number.
 #[cfg(unix)]
-#[test]
-fn sigint_brakes_writes_the_outputs_and_exits() {
+fn interrupt_with(signal: &str, code: i32) {
     let file = repo_root().join("examples/line_trapezoid.toml");
     let (spec, _) = planned(&file);
-    let (_tmp, out) = out_dir("sigint");
+    let (_tmp, out) = out_dir("signal");
     let server = spawn(&file, &out, &[]);
     let pid = server.child.id().to_string();
     let address = server.address;
     let start = start_deg(&spec);
     let robot = std::thread::spawn(move || robot(address, &EmulatorConfig::new(start, 400)));
     std::thread::sleep(Duration::from_millis(400));
-    assert!(Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
-    let (code, _, stderr) = finish(server);
+    assert!(Command::new("kill").args([signal, &pid]).status().unwrap().success());
+    let (code_seen, _, stderr) = finish(server);
     robot.join().unwrap();
-    assert_eq!(code, Some(130), "{stderr}");
+    assert_eq!(code_seen, Some(code), "{stderr}");
     assert!(stderr.contains("interrupted at cycle"), "{stderr}");
     let s = summary(&out);
     assert_eq!(s["ending"]["kind"], "interrupted");
     assert!(s["stop_cycles"].as_u64().unwrap() >= 1);
     assert_eq!(s["commands"]["first_violation"], serde_json::Value::Null, "{s}");
+}
+
+#[cfg(unix)]
+#[test]
+fn sigint_brakes_writes_the_outputs_and_exits() {
+    interrupt_with("-INT", 130);
+}
+
+#[cfg(unix)]
+#[test]
+fn sigterm_brakes_writes_the_outputs_and_exits() {
+    interrupt_with("-TERM", 143);
 }
 
 #[test]
