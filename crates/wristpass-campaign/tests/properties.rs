@@ -4,7 +4,8 @@
 //! * every record's verdict (success, first failure and its sample, samples judged, peaks) is re-checkable
 //!   from the joints: the trajectory is replayed through the same SAS and the joints are judged again here
 //!   by an independent, plain re-statement of the success criterion of `docs/campaign.md` (backward differences within
-//!   bound · (1 + 1e-9), FK position within 1e-9 m, orientation deviation within the maximum).
+//!   bound · (1 + 1e-9), FK position within 1e-9 m, orientation deviation within the maximum, joints
+//!   within their position limits).
 
 // `!(x <= bound)` on purpose: a NaN is a failure.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -69,12 +70,17 @@ fn recheck(cfg: &CampaignConfig, mut sas: Sas, line: &TestLine, speed: f64) -> V
     let mut k = 0;
     while program.sample(k, &mut sample) {
         k += 1;
-        if matches!(
-            sas.step(&sample, &mut out),
-            SasStatus::IkFailed(_) | SasStatus::InvalidSample | SasStatus::NotReady
-        ) {
-            v.failure.get_or_insert((history.len(), Failure::Ik));
-            break;
+        match sas.step(&sample, &mut out) {
+            SasStatus::IkFailed(_) | SasStatus::InvalidSample | SasStatus::NotReady => {
+                v.failure.get_or_insert((history.len(), Failure::Ik));
+                break;
+            }
+            // Held at a position limit: the run stops there.
+            SasStatus::OutOfLimits { .. } => {
+                v.failure.get_or_insert((history.len(), Failure::Limits));
+                break;
+            }
+            SasStatus::Nominal | SasStatus::Active | SasStatus::BoundsInfeasible => {}
         }
         let q = out.q;
         let n = history.len();
@@ -85,6 +91,9 @@ fn recheck(cfg: &CampaignConfig, mut sas: Sas, line: &TestLine, speed: f64) -> V
         }
         if !(rotation_angle_between(&sample.rotation, &r) <= cfg.runner.sas.max_deviation + DEVIATION_SLACK_RAD) {
             failures.push(Failure::Deviation);
+        }
+        if robot.limits().check(&q).is_err() {
+            failures.push(Failure::Limits);
         }
         let ratio = |x: f64, lo: f64, hi: f64| if x >= 0.0 { x / hi } else { x / lo };
         // Per joint, velocity then acceleration: the strict checker's order within a sample.
