@@ -171,18 +171,18 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
     // Before anything moves: a dry run of the same controller over the whole program, so that a program
     // that would break a bound or fail is refused instead of stopped half-way.
     let dry = run::simulate(&spec, spread)?;
+    if let Some((k, joint, value)) = dry.first_limit_violation {
+        return Err(CliError::failure(format!(
+            "{}: q{joint} = {:.4}° leaves the robot's position limits at cycle {k} (the SAS holds the joints there: \
+             docs/sas.md, joint position limits); nothing was sent",
+            spec.source.name,
+            value.to_degrees()
+        )));
+    }
     if !dry.feasible() {
         return Err(CliError::failure(format!(
             "{}: the program is not feasible at a {} ms cycle (`wristpass run` with sample_time_s = {} shows              why); nothing was sent",
             spec.source.name, args.cycle_ms, config.cycle
-        )));
-    }
-    if let Some((k, joint, value)) = dry.first_limit_violation {
-        return Err(CliError::failure(format!(
-            "{}: q{joint} = {:.4}° leaves the robot's position limits at cycle {k} (the SAS does not keep position \
-             limits, see the README); nothing was sent",
-            spec.source.name,
-            value.to_degrees()
         )));
     }
     let controller = Controller::new(
