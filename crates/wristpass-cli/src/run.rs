@@ -96,7 +96,9 @@ pub fn warnings(spec: &RunSpec, result: &RunResult) -> Vec<String> {
         }
     }
     if let Some((k, joint, value)) = result.first_limit_violation {
-        out.push(format!("q{joint} = {value:.6} rad leaves its position limits at sample {k}"));
+        out.push(format!(
+            "q{joint} = {value:.6} rad would leave its position limits at sample {k}: the joints were held there"
+        ));
     }
     for (info, planned) in spec.segments.iter().zip(&result.planned) {
         if info.peak_speed < info.speed * (1.0 - 1e-9) {
