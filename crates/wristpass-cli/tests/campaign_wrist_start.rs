@@ -1,0 +1,38 @@
+//! `wristpass campaign --wrist-start-deg Q4,Q6`: the wrist-start variant of the test set (docs/campaign.md).
+
+mod common;
+
+use std::fs;
+
+use common::{assert_input_error, stderr, wristpass};
+
+#[test]
+fn bad_wrist_start_values_are_refused_naming_the_flag() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("c");
+    for bad in ["200", "1,2,3", "nan,0", "800,0", "a,b"] {
+        let o = wristpass(["campaign", "--out", out.to_str().unwrap(), "--wrist-start-deg", bad]);
+        assert_input_error(&o, &["--wrist-start-deg"]);
+        assert!(!out.exists(), "{bad}: nothing may be written");
+    }
+}
+
+#[test]
+fn the_wrist_start_variant_runs_and_is_recorded() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("c");
+    let args = ["--poses", "9", "--offsets-mm", "0", "--speeds", "0.4", "--limit-lines", "4", "-q"];
+    let o = wristpass(
+        ["campaign", "--out", out.to_str().unwrap(), "--wrist-start-deg", "200,0", "--methods", "paper,predictive"]
+            .iter()
+            .chain(&args),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_str(&fs::read_to_string(out.join("table2.json")).unwrap()).unwrap();
+    assert_eq!(json["wrist_start_deg"], serde_json::json!([200.0, 0.0]));
+    // Far fewer lines start inside the limits than with the protocol's q4 = 0 (370 at d = 0 for pose 9).
+    let inside = json["workspace"][0]["inside"].as_u64().unwrap();
+    assert!(inside < 370, "{inside}");
+    let records = fs::read_to_string(out.join("records.csv")).unwrap();
+    assert_eq!(records.lines().count(), 1 + 2 * 4, "4 lines × 2 methods");
+}
