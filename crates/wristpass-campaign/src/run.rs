@@ -10,7 +10,7 @@
 //! * `bypass`: [`SasMode::Bypass`], plain IK with continuity;
 //! * `dls`: damped least squares ([`crate::dls`]);
 //! * `static`: the paper's static constant-θ run, R̃ = R·Rot(ᵀk̂, θ) on the whole segment, θ from eq. 24,
-//!   ᵀk̂ from [`rotation_axis`] at the detector's singularity, no filter;
+//!   ᵀk̂ from [`rotation_axis_with`] at the detector's singularity, no filter;
 //! * `ceiling` (not a method of its own, an option): an offline grid search over γ, θ and d_a for each
 //!   trajectory the paper's SAS fails.
 
@@ -19,7 +19,7 @@ use serde::Serialize;
 use wristpass::kinematics::{Joints, Robot};
 use wristpass::math::axis_angle;
 use wristpass::sas::detector::{self, Singularity};
-use wristpass::sas::orientation_modifier::{plan, rotation_axis};
+use wristpass::sas::orientation_modifier::{plan, rotation_axis_with};
 use wristpass::sas::{
     ActivationPlan, JointBounds, LookaheadConfig, Manageability, Prediction, Sas, SasConfig, SasMode, SasOutput,
     SasStatus,
@@ -572,7 +572,7 @@ impl Runner {
                 r.q5_slope = Some(s.q5_slope);
                 r.s_star = Some(s.s_star);
                 let theta = cfg.theta_law.theta(s.q5_slope, s.speed).min(cfg.max_deviation);
-                (rotation_axis(&self.config.robot, s, cfg.gamma), theta)
+                (rotation_axis_with(&self.config.robot, s, cfg.gamma, cfg.axis), theta)
             }
             None => (Vector3::x_axis(), 0.0),
         };

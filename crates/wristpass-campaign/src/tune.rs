@@ -19,7 +19,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use wristpass::kinematics::Robot;
 use wristpass::sas::detector::{self, Singularity};
-use wristpass::sas::orientation_modifier::{plan, rotation_axis};
+use wristpass::sas::orientation_modifier::{plan, rotation_axis_with};
 use wristpass::sas::{ActivationLaw, JointBounds, LookaheadConfig, Sas, SasConfig, ThetaLaw};
 
 use crate::campaign::{build_lines, pool, CampaignConfig, Progress, MAX_SPEED, MIN_SPEED};
@@ -285,7 +285,7 @@ fn static_feasible(
     singularity: &Singularity,
 ) -> Option<f64> {
     let (_, program) = line.program(speed, cfg.sas.sample_time).ok()?;
-    let axis = rotation_axis(&cfg.robot, singularity, gamma);
+    let axis = rotation_axis_with(&cfg.robot, singularity, gamma, cfg.sas.axis);
     let steps = (cfg.theta_max / cfg.theta_step + 1e-9).floor() as usize;
     for i in 1..=steps {
         let theta = cfg.theta_step * i as f64;

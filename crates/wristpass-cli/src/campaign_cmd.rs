@@ -15,6 +15,7 @@ use wristpass_campaign::tables::{self, paper};
 use wristpass_campaign::tune::{coefficients_toml, run_tune, TuneConfig, TuneResult};
 
 use crate::campaign_plots;
+use crate::sas_flags::SasFlags;
 
 /// Arguments of `wristpass campaign`.
 #[derive(Args, Debug)]
@@ -68,9 +69,12 @@ pub struct CampaignArgs {
     /// the star directions as tangents, instead of straight lines (docs/campaign.md).
     #[arg(long = "arc-radius", value_name = "M")]
     pub arc_radius: Option<f64>,
-    /// γ of the SAS (rad): the ellipsoid axis turned by γ about the tool z axis.
-    #[arg(long, value_name = "RAD", default_value_t = 0.85)]
-    pub gamma: f64,
+    /// γ of the SAS (rad): the ellipsoid axis turned by γ about the tool z axis (default: the preset's).
+    #[arg(long, value_name = "RAD")]
+    pub gamma: Option<f64>,
+    /// The SAS choices of the fidelity study (docs/sas.md).
+    #[command(flatten)]
+    pub sas: SasFlags,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -99,10 +103,10 @@ pub struct TuneArgs {
     #[arg(long, value_name = "LIST", default_value = "0.5,0.85,1.2,1.5707963267948966")]
     pub gammas: String,
     /// γ of the activation-distance tuning (rad), or `sweep` for the γ chosen by the static sweep (the
-    /// protocol's literal step 3). Default: the paper's 0.85, because the static sweep prefers π/2, with which
+    /// protocol's literal step 3). Default: the SAS's γ (the paper's 0.85 in preset v1), because the static sweep prefers π/2, with which
     /// the dynamic SAS is mostly infeasible (docs/campaign.md).
-    #[arg(long = "activation-gamma", value_name = "RAD|sweep", default_value = "0.85")]
-    pub activation_gamma: String,
+    #[arg(long = "activation-gamma", value_name = "RAD|sweep")]
+    pub activation_gamma: Option<String>,
     /// θ step of the static search (rad).
     #[arg(long = "theta-step", value_name = "RAD", default_value_t = 0.005)]
     pub theta_step: f64,
@@ -124,6 +128,9 @@ pub struct TuneArgs {
     /// Worker threads (default: one per core).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+    /// The SAS choices of the fidelity study (docs/sas.md); the laws being tuned are replaced.
+    #[command(flatten)]
+    pub sas: SasFlags,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -286,10 +293,13 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
         Some(0) => return Err("--limit-lines: 0 is not a line count".into()),
         other => other,
     };
-    if !args.gamma.is_finite() {
-        return Err(format!("--gamma: {} must be finite", args.gamma));
+    config.runner.sas = args.sas.config()?;
+    if let Some(gamma) = args.gamma {
+        if !gamma.is_finite() {
+            return Err(format!("--gamma: {gamma} must be finite"));
+        }
+        config.runner.sas.gamma = gamma;
     }
-    config.runner.sas.gamma = args.gamma;
     config.runner.paper_lookahead.enabled = args.prediction;
     if args.samples_per_cycle == 0 {
         return Err("--samples-per-cycle: 0 would never finish the look-ahead (expected >= 1)".into());
@@ -382,6 +392,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
 pub fn tune(args: &TuneArgs) -> Result<(), String> {
     let robot = robot("--robot", &args.robot)?;
     let mut config = TuneConfig::paper(robot);
+    config.sas = args.sas.config()?;
     let one = |flag: &str, v: f64| -> Result<f64, String> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
@@ -406,7 +417,8 @@ pub fn tune(args: &TuneArgs) -> Result<(), String> {
         config.activation_speeds.push(config.reference_speed);
     }
     config.gammas = numbers("--gammas", &args.gammas)?;
-    config.activation_gamma = match args.activation_gamma.trim() {
+    config.activation_gamma = match args.activation_gamma.as_deref().map(str::trim).unwrap_or("") {
+        "" => Some(config.sas.gamma),
         "sweep" => None,
         text => {
             let g: f64 =

@@ -18,6 +18,7 @@ pub mod kin;
 pub mod numbers;
 pub mod plots;
 pub mod run;
+pub mod sas_flags;
 pub mod spec;
 
 use std::path::PathBuf;

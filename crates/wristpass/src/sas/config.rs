@@ -76,6 +76,42 @@ impl ActivationLaw {
     }
 }
 
+/// How the detector places s* before the singular point (the paper: "a position along the path located
+/// just before the singular configuration"; the distance is not given). See `docs/sas.md`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum StarDistance {
+    /// s* = s_sing − δ (reconstruction v1).
+    #[default]
+    Fixed,
+    /// s* = s_sing − δ·‖v_T‖/`reference_speed`, with ‖v_T‖ the planned speed at s_sing: the same lead
+    /// time at every speed.
+    SpeedScaled {
+        /// Speed at which the distance is δ (m/s).
+        reference_speed: f64,
+    },
+    /// s* = s_sing − (δ + `factor`·w), with w = |q5|_min / m the half-width of the rounded minimum of |q5(s)|
+    /// of a near miss (m the asymptote slope measured at s_sing − δ; w = 0 for a crossing). s* then lies
+    /// on the straight flank of the minimum for any offset.
+    WidthScaled {
+        /// Multiple of the half-width w added to δ (dimensionless).
+        factor: f64,
+    },
+}
+
+/// How the detector measures |q5′(s*)|, the abscissa of eqs. 23 and 25.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SlopeMeasure {
+    /// The local slope at s*, by central differences with step `slope_step` (reconstruction v1).
+    #[default]
+    CentralDifference,
+    /// The slope of the asymptote of |q5(s)| near the singular point. Near the minimum |q5(s)| is close to
+    /// the hyperbola √(m²(s − s_sing)² + |q5|²_min); from |q5(s*)| and |q5|_min,
+    /// m = √(q5(s*)² − q5²_min) / (s_sing − s*). For a crossing (q5_min = 0) this is the secant slope
+    /// |q5(s*)|/(s_sing − s*); for a near miss it is the slope of the crossing line the near miss
+    /// perturbs, where the local slope collapses on the rounded minimum.
+    Asymptote,
+}
+
 /// Singularity detector settings (spec §4.1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DetectorConfig {
@@ -83,17 +119,36 @@ pub struct DetectorConfig {
     pub step: f64,
     /// Only minima of |q5| below this are singularities to manage (rad). Spec: 0.2.
     pub threshold: f64,
-    /// δ: s* = s_sing − δ (m). Spec: 10 mm.
+    /// δ: s* = s_sing − δ (m), scaled by `star_distance`. Reconstruction v1: 10 mm.
     pub delta: f64,
+    /// How δ is scaled.
+    pub star_distance: StarDistance,
+    /// How |q5′(s*)| is measured.
+    pub slope: SlopeMeasure,
     /// h of the central difference for q5′(s*) (m). Spec: 1e-4.
     pub slope_step: f64,
     /// Golden-section refinement tolerance on s_sing (m). Spec: 1e-7.
     pub refine_tolerance: f64,
 }
 
+impl DetectorConfig {
+    /// The reconstruction's first choices: δ = 10 mm, fixed; the local slope at s*.
+    pub fn reconstruction_v1() -> Self {
+        Self {
+            step: 1e-3,
+            threshold: 0.2,
+            delta: 0.010,
+            star_distance: StarDistance::Fixed,
+            slope: SlopeMeasure::CentralDifference,
+            slope_step: 1e-4,
+            refine_tolerance: 1e-7,
+        }
+    }
+}
+
 impl Default for DetectorConfig {
     fn default() -> Self {
-        Self { step: 1e-3, threshold: 0.2, delta: 0.010, slope_step: 1e-4, refine_tolerance: 1e-7 }
+        Self::reconstruction_v1()
     }
 }
 
@@ -119,6 +174,18 @@ pub enum GammaSign {
     /// Fig. 5a suggests). One IK per sign at planning time.
     #[default]
     AwayFromSingularity,
+}
+
+/// How the rotation axis ᵀk̂ is built before it is turned by γ (the paper refers to its ref. [30]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum AxisRule {
+    /// The major axis of the wrist-only angular ellipse in the tool xy-plane, ᵀẑ5(s*) (reconstruction v1).
+    #[default]
+    WristEllipsoid,
+    /// The major axis, in the tool xy-plane, of the angular manipulability ellipsoid of the whole arm at
+    /// q(s*) with the TCP position held: the ω of unit norm that needs the smallest ‖q̇‖ = ‖J⁻¹[0; ω]‖.
+    /// Unlike ᵀẑ5 it accounts for the arm motion that keeps the TCP still while the tool turns about it.
+    ArmJacobian,
 }
 
 /// What the SAS does.
@@ -147,6 +214,8 @@ pub struct SasConfig {
     pub gamma: f64,
     /// How the sign of γ is chosen.
     pub gamma_sign: GammaSign,
+    /// How the axis ᵀk̂ is built before the turn by γ.
+    pub axis: AxisRule,
     /// Safety margin μ ∈ (0, 1] on the joint bounds in the continuous evaluator (spec §4.6). Default 0.97.
     pub margin: f64,
     /// Margin on the joint bounds used by the discrete clamp (dimensionless, ∈ (0, 1]). Default 0.999.
@@ -163,19 +232,40 @@ pub struct SasConfig {
 
 impl Default for SasConfig {
     fn default() -> Self {
+        Self::reconstruction_v1()
+    }
+}
+
+/// Names accepted by [`SasConfig::preset`].
+pub const PRESETS: [&str; 1] = ["v1"];
+
+impl SasConfig {
+    /// The reconstruction's first set of choices (`preset = "v1"`): δ = 10 mm fixed, local slope, the
+    /// wrist ellipse axis, γ = 0.85, the paper's coefficients. Kept so that results of that version stay
+    /// reproducible after the defaults change.
+    pub fn reconstruction_v1() -> Self {
         Self {
             sample_time: 0.002,
             max_deviation: 0.18,
             theta_law: ThetaLaw::default(),
             activation_law: ActivationLaw::default(),
             gamma: 0.85,
-            gamma_sign: GammaSign::default(),
+            gamma_sign: GammaSign::AwayFromSingularity,
+            axis: AxisRule::WristEllipsoid,
             margin: 0.97,
             discrete_margin: 0.999,
-            detector: DetectorConfig::default(),
+            detector: DetectorConfig::reconstruction_v1(),
             filter_law: FilterLaw::default(),
             bound_evaluation: BoundEvaluation::default(),
             mode: SasMode::default(),
+        }
+    }
+
+    /// The preset called `name` (one of [`PRESETS`]), or `None`.
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "v1" => Some(Self::reconstruction_v1()),
+            _ => None,
         }
     }
 }
@@ -271,7 +361,22 @@ impl SasConfig {
         let d = &c.detector;
         range("detector.step", d.step, d.step > 0.0 && d.step <= 0.1, "in (0, 0.1] m")?;
         range("detector.threshold", d.threshold, d.threshold > 0.0 && d.threshold < 1.5, "in (0, 1.5) rad")?;
-        range("detector.delta", d.delta, d.delta >= 0.0, ">= 0 m")?;
+        range("detector.delta", d.delta, (0.0..=0.5).contains(&d.delta), "in [0, 0.5] m")?;
+        match d.star_distance {
+            StarDistance::Fixed => {}
+            StarDistance::SpeedScaled { reference_speed } => range(
+                "detector.star_distance.reference_speed",
+                reference_speed,
+                reference_speed > 0.0 && reference_speed <= 10.0,
+                "in (0, 10] m/s",
+            )?,
+            StarDistance::WidthScaled { factor } => range(
+                "detector.star_distance.factor",
+                factor,
+                (0.0..=100.0).contains(&factor),
+                "in [0, 100]",
+            )?,
+        }
         range(
             "detector.slope_step",
             d.slope_step,

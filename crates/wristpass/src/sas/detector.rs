@@ -3,10 +3,10 @@
 //! give s*, |q5′(s*)|, the planned speed there and q(s*).
 
 use crate::kinematics::{IkError, Joints, Robot};
-use crate::math::abs;
+use crate::math::{abs, sqrt};
 use crate::trajectory::Segment;
 
-use super::config::DetectorConfig;
+use super::config::{DetectorConfig, SlopeMeasure, StarDistance};
 
 /// Most singular points handled per segment (further ones are counted and reported, not managed).
 pub const MAX_SINGULARITIES: usize = 4;
@@ -198,29 +198,96 @@ fn characterise(
     }
     let s_singular = 0.5 * (a + b);
     let (min_abs_q5, q_singular) = mu(s_singular)?;
-    let s_star = (s_singular - config.delta).max(0.0);
-
-    // q(s*): restart from the newest ring sample at or before s*, else from the segment start.
     let (ring_s, ring_q, newest) = ring;
-    let mut from = (0.0, *q_start, true);
-    for back in 0..RING.min(newest + 1) {
-        let idx = (newest - back) % RING;
-        if ring_s[idx] <= s_star {
-            from = (ring_s[idx], ring_q[idx], false);
-            break;
-        }
-    }
-    let q_star = if from.2 {
-        let q0 = tracker.ik(0.0, q_start)?;
-        tracker.march(0.0, &q0, s_star, config.step)?
-    } else {
-        tracker.march(from.0, &from.1, s_star, config.step)?
-    };
-    let h = config.slope_step;
-    let (s_minus, s_plus) = ((s_star - h).max(0.0), s_star + h);
-    let q_minus = tracker.ik(s_minus, &q_star)?;
-    let q_plus = tracker.ik(s_plus, &q_star)?;
-    let q5_slope = abs(q_plus[4] - q_minus[4]) / (s_plus - s_minus);
+    let at = |s: f64| -> Result<Joints, DetectorError> { joints_at(tracker, config, (ring_s, ring_q, newest), q_start, s) };
+    let speed_singular = tracker.segment.time_law.speed_at_s(s_singular);
+    let (s_star, q_star) = locate_star(config, s_singular, min_abs_q5, speed_singular, at)?;
+    let q5_slope = measure_slope(tracker, config, s_singular, min_abs_q5, s_star, &q_star)?;
     let speed = tracker.segment.time_law.speed_at_s(s_star);
     Ok(Singularity { s_singular, min_abs_q5, s_star, q5_slope, speed, q_star, q_singular, at_segment_end: at_end })
+}
+
+/// Nominal joints at `s` on the branch of the march: restart from the newest ring sample at or before `s`,
+/// else from the segment start.
+fn joints_at(
+    tracker: &Tracker<'_>,
+    config: &DetectorConfig,
+    ring: (&[f64; RING], &[Joints; RING], usize),
+    q_start: &Joints,
+    s: f64,
+) -> Result<Joints, DetectorError> {
+    let (ring_s, ring_q, newest) = ring;
+    for back in 0..RING.min(newest + 1) {
+        let idx = (newest - back) % RING;
+        if ring_s[idx] <= s {
+            return tracker.march(ring_s[idx], &ring_q[idx], s, config.step);
+        }
+    }
+    let q0 = tracker.ik(0.0, q_start)?;
+    tracker.march(0.0, &q0, s, config.step)
+}
+
+/// s* and q(s*) by the configured [`StarDistance`] rule.
+fn locate_star(
+    config: &DetectorConfig,
+    s_singular: f64,
+    min_abs_q5: f64,
+    speed_singular: f64,
+    at: impl Fn(f64) -> Result<Joints, DetectorError>,
+) -> Result<(f64, Joints), DetectorError> {
+    let base = (s_singular - config.delta).max(0.0);
+    let distance = match config.star_distance {
+        StarDistance::Fixed => config.delta,
+        StarDistance::SpeedScaled { reference_speed } => config.delta * abs(speed_singular) / reference_speed,
+        StarDistance::WidthScaled { factor } => {
+            let q_base = at(base)?;
+            let slope = asymptote_slope(abs(q_base[4]), min_abs_q5, s_singular - base);
+            let width = if slope > 0.0 { min_abs_q5 / slope } else { 0.0 };
+            // A flat |q5| (no asymptote found) gives no width information: keep δ.
+            if !width.is_finite() || factor * width <= 0.0 {
+                return Ok((base, q_base));
+            }
+            config.delta + factor * width
+        }
+    };
+    let s_star = (s_singular - distance).max(0.0);
+    Ok((s_star, at(s_star)?))
+}
+
+/// m = √(q5(s*)² − q5²_min)/(s_sing − s*): the asymptote slope of the hyperbola through both points, 0 when
+/// the two points coincide.
+fn asymptote_slope(abs_q5_star: f64, min_abs_q5: f64, distance: f64) -> f64 {
+    if distance <= 0.0 {
+        return 0.0;
+    }
+    let rise = abs_q5_star * abs_q5_star - min_abs_q5 * min_abs_q5;
+    if rise > 0.0 {
+        sqrt(rise) / distance
+    } else {
+        0.0
+    }
+}
+
+/// |q5′(s*)| by the configured [`SlopeMeasure`].
+fn measure_slope(
+    tracker: &Tracker<'_>,
+    config: &DetectorConfig,
+    s_singular: f64,
+    min_abs_q5: f64,
+    s_star: f64,
+    q_star: &Joints,
+) -> Result<f64, DetectorError> {
+    let h = config.slope_step;
+    let central = || -> Result<f64, DetectorError> {
+        let (s_minus, s_plus) = ((s_star - h).max(0.0), s_star + h);
+        let q_minus = tracker.ik(s_minus, q_star)?;
+        let q_plus = tracker.ik(s_plus, q_star)?;
+        Ok(abs(q_plus[4] - q_minus[4]) / (s_plus - s_minus))
+    };
+    match config.slope {
+        SlopeMeasure::CentralDifference => central(),
+        // With s* at s_sing (δ = 0, or clipped at the segment start there) there is no secant: fall back.
+        SlopeMeasure::Asymptote if s_singular - s_star <= h => central(),
+        SlopeMeasure::Asymptote => Ok(asymptote_slope(abs(q_star[4]), min_abs_q5, s_singular - s_star)),
+    }
 }

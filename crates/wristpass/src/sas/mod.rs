@@ -62,7 +62,8 @@ use nalgebra::{Matrix3, Unit, Vector3};
 
 pub use checker::{StrictChecker, Violation};
 pub use config::{
-    ActivationLaw, BoundEvaluation, ConfigError, DetectorConfig, GammaSign, JointBounds, SasConfig, SasMode, ThetaLaw,
+    ActivationLaw, AxisRule, BoundEvaluation, ConfigError, DetectorConfig, GammaSign, JointBounds, SasConfig, SasMode,
+    SlopeMeasure, StarDistance, ThetaLaw, PRESETS,
 };
 pub use detector::{Detection, DetectorError, Singularity, MAX_SINGULARITIES};
 pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};
@@ -92,8 +93,8 @@ pub(crate) fn plan_all(
         let (g, ts, ds) = if i == 0 { (gamma, theta_scale, distance_scale) } else { (config.gamma, 1.0, 1.0) };
         let mut p = orientation_modifier::plan(robot, singularity, config, g, ts, ds);
         if (auto_sign || i > 0) && config.gamma_sign == GammaSign::AwayFromSingularity {
-            let g = orientation_modifier::gamma_away_from_singularity(robot, segment, singularity, g, p.theta);
-            p.axis_tool = orientation_modifier::rotation_axis(robot, singularity, g);
+            let g = orientation_modifier::gamma_away_from_singularity(robot, segment, singularity, config, g, p.theta);
+            p.axis_tool = orientation_modifier::rotation_axis_with(robot, singularity, g, config.axis);
         }
         if let Some(prev) = n.checked_sub(1).and_then(|j| plans[j].as_mut()) {
             // The return transient of the previous window needs about a window half-width.

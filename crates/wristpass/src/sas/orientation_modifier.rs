@@ -3,10 +3,10 @@
 
 use nalgebra::{Unit, Vector3};
 
-use super::config::SasConfig;
+use super::config::{AxisRule, SasConfig};
 use super::detector::Singularity;
 use crate::kinematics::Robot;
-use crate::math::{abs, axis_angle, sin_cos};
+use crate::math::{abs, atan2, axis_angle, hypot, sin_cos};
 use crate::trajectory::Segment;
 
 /// The planned orientation change for one singular point.
@@ -49,19 +49,65 @@ pub fn rotation_axis(robot: &Robot, singularity: &Singularity, gamma: f64) -> Un
     Unit::new_normalize(robot.six_to_tcp().rotation.inverse() * in_frame6)
 }
 
+/// The rotation axis in the TCP frame by `rule` (see [`AxisRule`]): the rule's axis in frame 6's
+/// xy-plane, oriented so that a positive rotation increases |q5|, turned by γ about ᵀẑ6.
+pub fn rotation_axis_with(robot: &Robot, singularity: &Singularity, gamma: f64, rule: AxisRule) -> Unit<Vector3<f64>> {
+    match rule {
+        AxisRule::WristEllipsoid => rotation_axis(robot, singularity, gamma),
+        AxisRule::ArmJacobian => match arm_ellipsoid_axis_frame6(robot, singularity) {
+            Some(base) => {
+                let (s, c) = sin_cos(gamma);
+                let in_frame6 = Vector3::new(c * base.x - s * base.y, s * base.x + c * base.y, 0.0);
+                Unit::new_normalize(robot.six_to_tcp().rotation.inverse() * in_frame6)
+            }
+            // Exactly singular Jacobian or a round ellipse: no preferred direction, keep the wrist's.
+            None => rotation_axis(robot, singularity, gamma),
+        },
+    }
+}
+
+/// Major axis, in frame 6's xy-plane, of the angular manipulability ellipsoid at q(s*) with the TCP
+/// position held: minimises ‖J⁻¹[0; ω]‖ over unit ω in that plane (the smaller eigenvalue of the 2×2
+/// restriction of BᵀB, B = J⁻¹'s angular columns). Oriented along sgn(q5*)·ẑ5 (increasing |q5|).
+fn arm_ellipsoid_axis_frame6(robot: &Robot, singularity: &Singularity) -> Option<Vector3<f64>> {
+    let q = &singularity.q_star;
+    let j_inv = robot.jacobian(q).try_inverse()?;
+    let b = j_inv.fixed_view::<6, 3>(0, 3).into_owned();
+    let m = b.transpose() * b;
+    // Frame 6 in the world: R_tcp = R_6·R_6tcp.
+    let r6 = robot.forward(q).rotation.to_rotation_matrix() * robot.six_to_tcp().rotation.to_rotation_matrix().inverse();
+    let (ex, ey) = (r6 * Vector3::x(), r6 * Vector3::y());
+    let (p11, p12, p22) = ((ex.transpose() * m * ex)[0], (ex.transpose() * m * ey)[0], (ey.transpose() * m * ey)[0]);
+    let spread = hypot(p11 - p22, 2.0 * p12);
+    if !spread.is_finite() || spread <= 1e-12 * (abs(p11) + abs(p22)) {
+        return None;
+    }
+    // Eigenvector of the larger eigenvalue at angle φ; the cheapest direction is φ + π/2.
+    let phi = 0.5 * atan2(2.0 * p12, p11 - p22) + core::f64::consts::FRAC_PI_2;
+    let (s, c) = sin_cos(phi);
+    let mut axis = Vector3::new(c, s, 0.0);
+    let branch = if q[4] < 0.0 { -1.0 } else { 1.0 };
+    let (s6, c6) = sin_cos(q[5]);
+    if axis.dot(&Vector3::new(-s6, -c6, 0.0)) * branch < 0.0 {
+        axis = -axis;
+    }
+    Some(axis)
+}
+
 /// The sign of γ that tilts the tool away from the singularity: the one whose constant tilt by `theta`
-/// about ᵀk̂(±γ) gives the larger |q5| at s_sing (spec §4.2 leaves the sign open; see `docs/sas.md`).
-/// Returns `gamma` unchanged if neither tilted pose can be solved.
+/// about ᵀk̂(±γ) (built by `config.axis`) gives the larger |q5| at s_sing (spec §4.2 leaves the sign
+/// open; see `docs/sas.md`). Returns `gamma` unchanged if neither tilted pose can be solved.
 pub fn gamma_away_from_singularity(
     robot: &Robot,
     segment: &Segment,
     singularity: &Singularity,
+    config: &SasConfig,
     gamma: f64,
     theta: f64,
 ) -> f64 {
     let (p, r) = segment.pose_at_s(singularity.s_singular);
     let miss = |g: f64| -> f64 {
-        let axis = rotation_axis(robot, singularity, g);
+        let axis = rotation_axis_with(robot, singularity, g, config.axis);
         let tilted = r.matrix() * axis_angle(&axis, theta).matrix();
         robot.inverse_near_matrix(&p, &tilted, &singularity.q_singular).map_or(-1.0, |q| abs(q[4]))
     };
@@ -71,7 +117,6 @@ pub fn gamma_away_from_singularity(
         gamma
     }
 }
-
 /// Plans the orientation change for `singularity` with the laws and settings of `config`, scaled by
 /// `theta_scale` and `distance_scale` (1, 1 for the paper's SAS) and with rotation `gamma` (rad).
 pub fn plan(
@@ -89,7 +134,7 @@ pub fn plan(
         (config.activation_law.activation_distance(singularity.q5_slope, singularity.speed) * distance_scale).max(0.0);
     let start = singularity.s_star - activation_distance;
     ActivationPlan {
-        axis_tool: rotation_axis(robot, singularity, gamma),
+        axis_tool: rotation_axis_with(robot, singularity, gamma, config.axis),
         theta,
         activation_distance,
         s_activate: start.max(0.0),

@@ -1,0 +1,198 @@
+//! The SAS choices the fidelity study varies (docs/sas.md, "Fidelity study"), as flags shared by
+//! `wristpass campaign` and `wristpass tune`, and the parsers the trajectory file's `[sas]` table reuses.
+
+use clap::Args;
+use wristpass::sas::{AxisRule, GammaSign, SasConfig, SlopeMeasure, StarDistance, PRESETS};
+
+use crate::numbers::parse_list;
+
+/// SAS options of `campaign` and `tune`. Unset flags keep the preset's value.
+#[derive(Args, Debug, Default, Clone)]
+pub struct SasFlags {
+    /// Start from a named set of SAS choices instead of the defaults: `v1` (the reconstruction's first
+    /// choices: δ = 10 mm fixed, local slope, wrist-ellipse axis, γ = 0.85, the paper's coefficients).
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
+    /// δ of the detector (mm): s* lies δ before the singular point (scaled by --star-distance).
+    #[arg(long = "delta-mm", value_name = "MM")]
+    pub delta_mm: Option<f64>,
+    /// How δ is scaled: `fixed`, `speed:V_REF` (δ·v/V_REF) or `width:F` (δ + F × half-width of the
+    /// |q5| minimum).
+    #[arg(long = "star-distance", value_name = "RULE")]
+    pub star_distance: Option<String>,
+    /// How |q5′(s*)| is measured: `central` (local slope at s*) or `asymptote` (slope of the hyperbola's
+    /// asymptote through |q5(s*)| and the minimum).
+    #[arg(long, value_name = "RULE")]
+    pub slope: Option<String>,
+    /// Rotation axis before the turn by γ: `wrist` (ᵀẑ5, the wrist ellipse) or `arm-jacobian` (the angular
+    /// manipulability ellipsoid of the whole arm with the TCP held).
+    #[arg(long, value_name = "RULE")]
+    pub axis: Option<String>,
+    /// Sign of γ: `away` (per singular point, the side that tilts away from it) or `fixed`.
+    #[arg(long = "gamma-sign", value_name = "RULE")]
+    pub gamma_sign: Option<String>,
+    /// Margin μ ∈ (0, 1] on the joint bounds in the continuous bound evaluator.
+    #[arg(long, value_name = "MU")]
+    pub margin: Option<f64>,
+    /// Eqs. 23–24 coefficients `a,b,c,theta0` (rad, rad per rad/m, rad/m, rad), as `tune` fits them.
+    #[arg(long = "theta-law", value_name = "A,B,C,THETA0")]
+    pub theta_law: Option<String>,
+    /// Eqs. 25–26 coefficients `k,d0,d1,q_bar` (m·rad/m, m, m, rad/m), as `tune` fits them.
+    #[arg(long = "activation-law", value_name = "K,D0,D1,QBAR")]
+    pub activation_law: Option<String>,
+}
+
+/// The preset called `name`, or an error listing the names.
+///
+/// # Errors
+/// An unknown name.
+pub fn preset(name: &str) -> Result<SasConfig, String> {
+    SasConfig::preset(name).ok_or_else(|| format!("unknown preset `{name}` (expected one of {})", PRESETS.join(", ")))
+}
+
+/// Parses a [`StarDistance`] rule: `fixed`, `speed:V_REF`, `width:F`.
+///
+/// # Errors
+/// A malformed rule or a non-finite number.
+pub fn star_distance(text: &str) -> Result<StarDistance, String> {
+    let (name, arg) = text.trim().split_once(':').map_or((text.trim(), None), |(n, a)| (n, Some(a)));
+    let value = |what: &str| -> Result<f64, String> {
+        let a = arg.ok_or_else(|| format!("`{text}`: `{name}` needs `:{what}`"))?;
+        match a.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(format!("`{text}`: `{a}` is not a finite number")),
+        }
+    };
+    match name {
+        "fixed" if arg.is_none() => Ok(StarDistance::Fixed),
+        "speed" => Ok(StarDistance::SpeedScaled { reference_speed: value("V_REF")? }),
+        "width" => Ok(StarDistance::WidthScaled { factor: value("F")? }),
+        _ => Err(format!("`{text}` is not a rule (expected fixed, speed:V_REF or width:F)")),
+    }
+}
+
+/// Parses a [`SlopeMeasure`]: `central` or `asymptote`.
+///
+/// # Errors
+/// Any other name.
+pub fn slope(text: &str) -> Result<SlopeMeasure, String> {
+    match text.trim() {
+        "central" => Ok(SlopeMeasure::CentralDifference),
+        "asymptote" => Ok(SlopeMeasure::Asymptote),
+        other => Err(format!("`{other}` is not a slope measure (expected central or asymptote)")),
+    }
+}
+
+/// Parses an [`AxisRule`]: `wrist` or `arm-jacobian`.
+///
+/// # Errors
+/// Any other name.
+pub fn axis(text: &str) -> Result<AxisRule, String> {
+    match text.trim() {
+        "wrist" => Ok(AxisRule::WristEllipsoid),
+        "arm-jacobian" => Ok(AxisRule::ArmJacobian),
+        other => Err(format!("`{other}` is not an axis rule (expected wrist or arm-jacobian)")),
+    }
+}
+
+/// Parses a [`GammaSign`]: `away` or `fixed`.
+///
+/// # Errors
+/// Any other name.
+pub fn gamma_sign(text: &str) -> Result<GammaSign, String> {
+    match text.trim() {
+        "away" => Ok(GammaSign::AwayFromSingularity),
+        "fixed" => Ok(GammaSign::Fixed),
+        other => Err(format!("`{other}` is not a γ sign rule (expected away or fixed)")),
+    }
+}
+
+fn four(flag: &str, text: &str) -> Result<[f64; 4], String> {
+    parse_list::<4>(flag, text).map_err(|e| e.message)
+}
+
+impl SasFlags {
+    /// The configuration these flags select: the preset (or [`SasConfig::default`]) with each given flag
+    /// applied, validated.
+    ///
+    /// # Errors
+    /// A one-line message naming the flag and value.
+    pub fn config(&self) -> Result<SasConfig, String> {
+        let mut c = match &self.preset {
+            Some(name) => preset(name).map_err(|e| format!("--preset: {e}"))?,
+            None => SasConfig::default(),
+        };
+        if let Some(d) = self.delta_mm {
+            if !(d.is_finite() && (0.0..=500.0).contains(&d)) {
+                return Err(format!("--delta-mm: {d} must lie in [0, 500] mm"));
+            }
+            c.detector.delta = d * 1e-3;
+        }
+        if let Some(t) = &self.star_distance {
+            c.detector.star_distance = star_distance(t).map_err(|e| format!("--star-distance: {e}"))?;
+        }
+        if let Some(t) = &self.slope {
+            c.detector.slope = slope(t).map_err(|e| format!("--slope: {e}"))?;
+        }
+        if let Some(t) = &self.axis {
+            c.axis = axis(t).map_err(|e| format!("--axis: {e}"))?;
+        }
+        if let Some(t) = &self.gamma_sign {
+            c.gamma_sign = gamma_sign(t).map_err(|e| format!("--gamma-sign: {e}"))?;
+        }
+        if let Some(m) = self.margin {
+            c.margin = m;
+        }
+        if let Some(t) = &self.theta_law {
+            let [a, b, cc, theta0] = four("--theta-law", t)?;
+            c.theta_law = wristpass::sas::ThetaLaw { a, b, c: cc, theta0, ..c.theta_law };
+        }
+        if let Some(t) = &self.activation_law {
+            let [k, d0, d1, q_bar] = four("--activation-law", t)?;
+            c.activation_law = wristpass::sas::ActivationLaw { k, d0, d1, q_bar, ..c.activation_law };
+        }
+        c.validate().map_err(|e| {
+            let flag = match &e {
+                wristpass::sas::ConfigError::NonFinite { field, .. }
+                | wristpass::sas::ConfigError::OutOfRange { field, .. }
+                | wristpass::sas::ConfigError::InconsistentBounds { field, .. } => *field,
+            };
+            format!("SAS option `{flag}`: {e}")
+        })?;
+        Ok(c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rules_parse_and_bad_ones_name_the_value() {
+        assert_eq!(star_distance("fixed"), Ok(StarDistance::Fixed));
+        assert_eq!(star_distance("width:2"), Ok(StarDistance::WidthScaled { factor: 2.0 }));
+        assert_eq!(star_distance("speed:0.4"), Ok(StarDistance::SpeedScaled { reference_speed: 0.4 }));
+        assert!(star_distance("width").unwrap_err().contains("needs"));
+        assert!(star_distance("width:nan").unwrap_err().contains("nan"));
+        assert!(slope("steep").unwrap_err().contains("steep"));
+        assert!(axis("z").unwrap_err().contains("`z`"));
+        assert!(gamma_sign("up").unwrap_err().contains("up"));
+    }
+
+    #[test]
+    fn flags_apply_over_the_preset_and_are_validated() {
+        let f = SasFlags { preset: Some("v1".into()), ..SasFlags::default() };
+        assert_eq!(f.config().unwrap(), SasConfig::reconstruction_v1());
+        let f = SasFlags { delta_mm: Some(30.0), slope: Some("asymptote".into()), ..f };
+        let c = f.config().unwrap();
+        assert_eq!(c.detector.delta, 0.03);
+        assert_eq!(c.detector.slope, SlopeMeasure::Asymptote);
+        assert!(SasFlags { preset: Some("v9".into()), ..SasFlags::default() }.config().unwrap_err().contains("v9"));
+        assert!(SasFlags { margin: Some(1.5), ..SasFlags::default() }.config().unwrap_err().contains("margin"));
+        assert!(SasFlags { delta_mm: Some(-1.0), ..SasFlags::default() }.config().unwrap_err().contains("--delta-mm"));
+        let bad = SasFlags { star_distance: Some("width:-1".into()), ..SasFlags::default() };
+        assert!(bad.config().unwrap_err().contains("factor"));
+        let bad = SasFlags { theta_law: Some("1,2".into()), ..SasFlags::default() };
+        assert!(bad.config().unwrap_err().contains("--theta-law"));
+    }
+}
