@@ -268,8 +268,22 @@ struct InitialSpec {
 struct SasSpec {
     enabled: Option<Spanned<bool>>,
     predictive: Option<Spanned<bool>>,
+    /// A named set of SAS choices (`SasConfig::preset`), applied before the other keys.
+    preset: Option<Spanned<String>>,
     max_deviation_rad: Option<Num>,
     gamma: Option<Num>,
+    /// δ of the detector (mm).
+    delta_mm: Option<Num>,
+    /// `fixed`, `speed:V_REF`, `width:F` (`sas_flags::star_distance`).
+    star_distance: Option<Spanned<String>>,
+    /// `central` or `asymptote`.
+    slope: Option<Spanned<String>>,
+    /// `wrist` or `arm-jacobian`.
+    axis: Option<Spanned<String>>,
+    /// `away` or `fixed`.
+    gamma_sign: Option<Spanned<String>>,
+    /// μ of the continuous bound evaluator.
+    margin: Option<Num>,
     coefficients: Option<Spanned<CoefficientsSpec>>,
 }
 
@@ -820,6 +834,12 @@ impl Builder<'_> {
         if let Some(s) = spec {
             enabled = s.enabled.as_ref().is_none_or(|e| *e.get_ref());
             predictive = s.predictive.as_ref().is_some_and(|p| *p.get_ref());
+            if let Some(name) = &s.preset {
+                let preset =
+                    crate::sas_flags::preset(name.get_ref()).map_err(|e| self.err(&name.span(), "sas.preset", e))?;
+                config = SasConfig { sample_time, ..preset };
+            }
+            self.study_choices(s, &mut config)?;
             if let Some(d) = &s.max_deviation_rad {
                 let v = self.positive(d, "sas.max_deviation_rad", "rad")?;
                 if v > 1.5 {
@@ -877,6 +897,41 @@ impl Builder<'_> {
             CliError::input(format!("{}: `sas`: invalid setting `{field}`: {detail}", self.src.name))
         })?;
         Ok((config, enabled, predictive && enabled, coefficients))
+    }
+
+    /// The `[sas]` keys of the fidelity study (docs/sas.md): δ, the s* rule, the slope measure, the axis,
+    /// the γ sign rule and μ.
+    fn study_choices(&self, s: &SasSpec, config: &mut SasConfig) -> Result<(), CliError> {
+        use crate::sas_flags as f;
+        if let Some(d) = &s.delta_mm {
+            let v = self.finite(d, "sas.delta_mm")?;
+            if !(0.0..=500.0).contains(&v) {
+                return Err(self.err(&d.span(), "sas.delta_mm", format!("must lie in [0, 500] mm, got {v}")));
+            }
+            config.detector.delta = v * 1e-3;
+        }
+        let text = |t: &Option<Spanned<String>>| t.as_ref().map(|t| (t.get_ref().clone(), t.span()));
+        if let Some((t, span)) = text(&s.star_distance) {
+            config.detector.star_distance =
+                f::star_distance(&t).map_err(|e| self.err(&span, "sas.star_distance", e))?;
+        }
+        if let Some((t, span)) = text(&s.slope) {
+            config.detector.slope = f::slope(&t).map_err(|e| self.err(&span, "sas.slope", e))?;
+        }
+        if let Some((t, span)) = text(&s.axis) {
+            config.axis = f::axis(&t).map_err(|e| self.err(&span, "sas.axis", e))?;
+        }
+        if let Some((t, span)) = text(&s.gamma_sign) {
+            config.gamma_sign = f::gamma_sign(&t).map_err(|e| self.err(&span, "sas.gamma_sign", e))?;
+        }
+        if let Some(m) = &s.margin {
+            let v = self.finite(m, "sas.margin")?;
+            if !(v > 0.0 && v <= 1.0) {
+                return Err(self.err(&m.span(), "sas.margin", format!("must lie in (0, 1], got {v}")));
+            }
+            config.margin = v;
+        }
+        Ok(())
     }
 
     /// Validates a coefficients table; `prefix` is prepended to field paths (`sas.coefficients.` inline).

@@ -425,3 +425,41 @@ fn missing_file_is_an_input_error() {
     assert_input_error(&o, &["does/not/exist.toml", "cannot read"]);
     assert!(!out.exists());
 }
+
+#[test]
+fn sas_study_keys_and_preset_in_the_trajectory_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = replaced(
+        "max_deviation_rad = 0.18",
+        "preset = \"v1\"\nmax_deviation_rad = 0.18\ndelta_mm = 20\nslope = \"asymptote\"\nstar_distance = \"width:1\"\n\
+         axis = \"arm-jacobian\"\ngamma_sign = \"fixed\"\nmargin = 0.95",
+    );
+    let file = tmp.path().join("study.toml");
+    fs::write(&file, &text).unwrap();
+    let s = run_ok(&["run", file.to_str().unwrap(), "--out", tmp.path().join("o").to_str().unwrap()]);
+    assert_eq!(s["sas_enabled"], true);
+    assert_bad_input(
+        "bad_preset",
+        &replaced("enabled = true", "enabled = true\npreset = \"v0\""),
+        "preset",
+        &["sas.preset", "v0"],
+    );
+    assert_bad_input(
+        "bad_slope",
+        &replaced("enabled = true", "enabled = true\nslope = \"steep\""),
+        "slope",
+        &["sas.slope", "steep"],
+    );
+    assert_bad_input(
+        "bad_delta",
+        &replaced("enabled = true", "enabled = true\ndelta_mm = -3"),
+        "delta_mm",
+        &["sas.delta_mm", "-3"],
+    );
+    assert_bad_input(
+        "bad_margin",
+        &replaced("enabled = true", "enabled = true\nmargin = 2.0"),
+        "margin",
+        &["sas.margin", "2"],
+    );
+}

@@ -370,12 +370,9 @@ impl SasConfig {
                 reference_speed > 0.0 && reference_speed <= 10.0,
                 "in (0, 10] m/s",
             )?,
-            StarDistance::WidthScaled { factor } => range(
-                "detector.star_distance.factor",
-                factor,
-                (0.0..=100.0).contains(&factor),
-                "in [0, 100]",
-            )?,
+            StarDistance::WidthScaled { factor } => {
+                range("detector.star_distance.factor", factor, (0.0..=100.0).contains(&factor), "in [0, 100]")?
+            }
         }
         range(
             "detector.slope_step",

@@ -199,7 +199,8 @@ fn characterise(
     let s_singular = 0.5 * (a + b);
     let (min_abs_q5, q_singular) = mu(s_singular)?;
     let (ring_s, ring_q, newest) = ring;
-    let at = |s: f64| -> Result<Joints, DetectorError> { joints_at(tracker, config, (ring_s, ring_q, newest), q_start, s) };
+    let at =
+        |s: f64| -> Result<Joints, DetectorError> { joints_at(tracker, config, (ring_s, ring_q, newest), q_start, s) };
     let speed_singular = tracker.segment.time_law.speed_at_s(s_singular);
     let (s_star, q_star) = locate_star(config, s_singular, min_abs_q5, speed_singular, at)?;
     let q5_slope = measure_slope(tracker, config, s_singular, min_abs_q5, s_star, &q_star)?;

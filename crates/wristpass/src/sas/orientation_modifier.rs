@@ -75,7 +75,8 @@ fn arm_ellipsoid_axis_frame6(robot: &Robot, singularity: &Singularity) -> Option
     let b = j_inv.fixed_view::<6, 3>(0, 3).into_owned();
     let m = b.transpose() * b;
     // Frame 6 in the world: R_tcp = R_6·R_6tcp.
-    let r6 = robot.forward(q).rotation.to_rotation_matrix() * robot.six_to_tcp().rotation.to_rotation_matrix().inverse();
+    let r6 =
+        robot.forward(q).rotation.to_rotation_matrix() * robot.six_to_tcp().rotation.to_rotation_matrix().inverse();
     let (ex, ey) = (r6 * Vector3::x(), r6 * Vector3::y());
     let (p11, p12, p22) = ((ex.transpose() * m * ex)[0], (ex.transpose() * m * ey)[0], (ey.transpose() * m * ey)[0]);
     let spread = hypot(p11 - p22, 2.0 * p12);
