@@ -9,8 +9,9 @@ use crate::numbers::parse_list;
 /// SAS options of `campaign` and `tune`. Unset flags keep the preset's value.
 #[derive(Args, Debug, Default, Clone)]
 pub struct SasFlags {
-    /// Start from a named set of SAS choices instead of the defaults: `v1` (the reconstruction's first
-    /// choices: δ = 10 mm fixed, local slope, wrist-ellipse axis, γ = 0.85, the paper's coefficients).
+    /// Start from a named set of SAS choices: `v1` (the reconstruction's first choices: δ = 10 mm fixed,
+    /// local slope, wrist-ellipse axis, γ = 0.85, the paper's coefficients) or `v2` (the default: v1 with
+    /// s* moved out of a near miss's rounded minimum; docs/sas.md).
     #[arg(long, value_name = "NAME")]
     pub preset: Option<String>,
     /// δ of the detector (mm): s* lies δ before the singular point (scaled by --star-distance).

@@ -210,7 +210,7 @@ pub struct SasConfig {
     /// Eqs. 25–26.
     pub activation_law: ActivationLaw,
     /// γ (rad): the rotation axis is the ellipsoid axis ᵀẑ5(s*) turned by γ about ᵀẑ6 (spec §4.2).
-    /// Paper: 0.8–0.9; default 0.85.
+    /// Paper: 0.8–0.9; preset v1: 0.85; default (v2): 1.15.
     pub gamma: f64,
     /// How the sign of γ is chosen.
     pub gamma_sign: GammaSign,
@@ -231,13 +231,14 @@ pub struct SasConfig {
 }
 
 impl Default for SasConfig {
+    /// [`SasConfig::fidelity_v2`].
     fn default() -> Self {
-        Self::reconstruction_v1()
+        Self::fidelity_v2()
     }
 }
 
 /// Names accepted by [`SasConfig::preset`].
-pub const PRESETS: [&str; 1] = ["v1"];
+pub const PRESETS: [&str; 2] = ["v1", "v2"];
 
 impl SasConfig {
     /// The reconstruction's first set of choices (`preset = "v1"`): δ = 10 mm fixed, local slope, the
@@ -261,10 +262,22 @@ impl SasConfig {
         }
     }
 
+    /// The choices of the fidelity study (`preset = "v2"`, the default; docs/sas.md, "Fidelity study"):
+    /// [`reconstruction_v1`](Self::reconstruction_v1) with s* moved out of the rounded minimum of a near
+    /// miss, s* = s_sing − (δ + 2w) ([`StarDistance::WidthScaled`]), and γ = 1.15 rad (the best γ of the
+    /// dynamic SAS on the d = 0 lines; the paper's coefficients are kept, re-tuning them lowered the rates).
+    pub fn fidelity_v2() -> Self {
+        let mut c = Self::reconstruction_v1();
+        c.detector.star_distance = StarDistance::WidthScaled { factor: 2.0 };
+        c.gamma = 1.15;
+        c
+    }
+
     /// The preset called `name` (one of [`PRESETS`]), or `None`.
     pub fn preset(name: &str) -> Option<Self> {
         match name {
             "v1" => Some(Self::reconstruction_v1()),
+            "v2" => Some(Self::fidelity_v2()),
             _ => None,
         }
     }
