@@ -61,8 +61,8 @@ pub struct TuneConfig {
     /// Resolution of the d_a bisection (m). Default 1 mm.
     pub activation_tolerance: f64,
     /// γ of the activation-distance tuning (rad); None: the γ chosen by the static sweep (the protocol's
-    /// literal step 3). Default: the paper's 0.85 (the static sweep prefers π/2, with which the dynamic SAS
-    /// is mostly infeasible).
+    /// literal step 3). Default: the default SAS's γ (the static sweep prefers π/2, with which the dynamic
+    /// SAS is mostly infeasible).
     pub activation_gamma: Option<f64>,
     /// Worker threads (0: one per core).
     pub threads: usize,
