@@ -450,7 +450,7 @@ pub struct RunSpec {
     pub sas_enabled: bool,
     /// Predictive look-ahead.
     pub predictive: bool,
-    /// Where the coefficients come from: `paper`, `inline` or the file path.
+    /// Where the coefficients come from: `paper` (preset v1), the default preset, `inline` or the file path.
     pub coefficients: String,
     /// Initial joints (rad, Table-I convention).
     pub initial: Joints,
@@ -830,7 +830,7 @@ impl Builder<'_> {
         let mut config = SasConfig { sample_time, ..SasConfig::default() };
         let mut enabled = true;
         let mut predictive = false;
-        let mut coefficients = "paper".to_string();
+        let mut coefficients = String::new();
         if let Some(s) = spec {
             enabled = s.enabled.as_ref().is_none_or(|e| *e.get_ref());
             predictive = s.predictive.as_ref().is_some_and(|p| *p.get_ref());
@@ -879,6 +879,10 @@ impl Builder<'_> {
                 config.activation_law = activation;
                 coefficients = origin;
             }
+        }
+        if coefficients.is_empty() {
+            let paper = config.theta_law == ThetaLaw::default() && config.activation_law == ActivationLaw::default();
+            coefficients = if paper { "paper" } else { "default (preset v2, docs/sas.md)" }.to_string();
         }
         if overrides.no_sas {
             enabled = false;

@@ -221,7 +221,8 @@ fn output_directory_is_replaced_but_never_clobbered() {
 #[test]
 fn coefficients_file_in_the_tune_format() {
     let tmp = tempfile::tempdir().unwrap();
-    let coefficients = "[theta_law]\na = 0.0147\nb = 0.1033\nc = 1.6\ntheta0 = 0.009\nreference_speed = 0.4\n\n\
+    // The default preset's coefficients (v2: the paper's, with a = 0.04 and theta0 = 0.08).
+    let coefficients = "[theta_law]\na = 0.04\nb = 0.1033\nc = 1.6\ntheta0 = 0.08\nreference_speed = 0.4\n\n\
                         [activation_law]\nk = 0.1\nd0 = -0.027\nd1 = 0.147\nq_bar = -0.8\nreference_speed = 0.4\n";
     fs::write(tmp.path().join("tuned.toml"), coefficients).unwrap();
     let fig10 = fs::read_to_string(repo_root().join("examples/fig10.toml")).unwrap();
@@ -234,7 +235,7 @@ fn coefficients_file_in_the_tune_format() {
     let s = run_ok(&["run", trajectory.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(s["coefficients"].as_str().unwrap().ends_with("tuned.toml"), "{}", s["coefficients"]);
     assert_eq!(s["feasible"], true);
-    // Same coefficients as the paper's defaults: the same run.
+    // Same coefficients as the defaults: the same run.
     let reference = run_ok(&["run", "examples/fig10.toml", "--out", tmp.path().join("r").to_str().unwrap()]);
     assert_eq!(s["max_deviation_rad"], reference["max_deviation_rad"]);
 

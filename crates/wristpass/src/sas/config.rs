@@ -264,12 +264,16 @@ impl SasConfig {
 
     /// The choices of the fidelity study (`preset = "v2"`, the default; docs/sas.md, "Fidelity study"):
     /// [`reconstruction_v1`](Self::reconstruction_v1) with s* moved out of the rounded minimum of a near
-    /// miss, s* = s_sing − (δ + 2w) ([`StarDistance::WidthScaled`]), and γ = 1.15 rad (the best γ of the
-    /// dynamic SAS on the d = 0 lines; the paper's coefficients are kept, re-tuning them lowered the rates).
+    /// miss, s* = s_sing − (δ + 2w) ([`StarDistance::WidthScaled`]), γ = 1.15 rad, and in eqs. 23–24
+    /// a = 0.04 rad and θ̄0 = 0.08 rad (b, c and the activation law are the paper's). γ, a and θ̄0 were
+    /// chosen by the dynamic SAS's success on the d = 0 lines only (the paper's tuning set); the fits of
+    /// `wristpass tune` gave lower rates.
     pub fn fidelity_v2() -> Self {
         let mut c = Self::reconstruction_v1();
         c.detector.star_distance = StarDistance::WidthScaled { factor: 2.0 };
         c.gamma = 1.15;
+        c.theta_law.a = 0.04;
+        c.theta_law.theta0 = 0.08;
         c
     }
 
