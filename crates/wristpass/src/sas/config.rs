@@ -176,7 +176,7 @@ pub enum GammaSign {
     AwayFromSingularity,
 }
 
-/// How the rotation axis ᵀk̂ is built before it is turned by γ (the paper refers to its ref. [30]).
+/// How the rotation axis ᵀk̂ is built before it is turned by γ (the paper refers to its ref. \[30\]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum AxisRule {
     /// The major axis of the wrist-only angular ellipse in the tool xy-plane, ᵀẑ5(s*) (reconstruction v1).

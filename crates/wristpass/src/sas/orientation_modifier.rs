@@ -96,7 +96,7 @@ fn arm_ellipsoid_axis_frame6(robot: &Robot, singularity: &Singularity) -> Option
 }
 
 /// The sign of γ that tilts the tool away from the singularity: the one whose constant tilt by `theta`
-/// about ᵀk̂(±γ) (built by `config.axis`) gives the larger |q5| at s_sing (spec §4.2 leaves the sign
+/// about ᵀk̂(±γ) (built by `config.axis`) gives the larger |q5| at s_sing (the paper leaves the sign
 /// open; see `docs/sas.md`). Returns `gamma` unchanged if neither tilted pose can be solved.
 pub fn gamma_away_from_singularity(
     robot: &Robot,
