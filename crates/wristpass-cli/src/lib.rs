@@ -24,6 +24,7 @@ pub mod plots;
 pub mod rsi_emulator;
 pub mod run;
 pub mod serve;
+pub mod sas_flags;
 pub mod spec;
 pub mod text;
 
