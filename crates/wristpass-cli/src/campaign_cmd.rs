@@ -9,7 +9,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use wristpass::kinematics::{presets, Robot};
-use wristpass_campaign::campaign::{run_campaign, CampaignConfig, Progress, MAX_SPEED, MIN_SPEED};
+use wristpass_campaign::campaign::{run_campaign, CampaignConfig, CampaignResult, Progress, MAX_SPEED, MIN_SPEED};
 use wristpass_campaign::run::{CeilingConfig, Method, Record, DEFAULT_SPREAD_SAMPLES_PER_CYCLE};
 use wristpass_campaign::tables::{self, paper};
 use wristpass_campaign::tune::{coefficients_toml, run_tune, TuneConfig, TuneResult};
@@ -255,11 +255,12 @@ fn write_csv<T: serde::Serialize>(path: &Path, rows: &[T]) -> Result<(), String>
     w.flush().map_err(|e| fail(e.to_string()))
 }
 
-/// `wristpass campaign`.
+/// The campaign configuration and the methods (`paper` first) of `args`, validated; `args.out` is not
+/// touched. The Python package builds its campaigns with it too.
 ///
 /// # Errors
-/// A one-line message naming the bad flag and value, or the file that could not be written.
-pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
+/// A one-line message naming the bad flag and value.
+pub fn campaign_config(args: &CampaignArgs) -> Result<(CampaignConfig, Vec<Method>), String> {
     let robot = robot("--robot", &args.robot)?;
     let mut methods = vec![Method::Paper];
     for name in args.methods.split(',') {
@@ -304,6 +305,42 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
         config.runner.ceiling = Some(CeilingConfig::default());
     }
     config.validate()?;
+    Ok((config, methods))
+}
+
+/// The content of `table2.json` for a campaign run with `args` (`config` and `methods` from
+/// [`campaign_config`]); of `result.timing` only the trajectory count is used.
+pub fn table2_value(
+    args: &CampaignArgs,
+    config: &CampaignConfig,
+    methods: &[Method],
+    cells: &[tables::Cell],
+    result: &CampaignResult,
+) -> serde_json::Value {
+    let t = &result.timing;
+    let extra = json!({
+        "methods": methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
+        "ceiling": args.ceiling,
+        "prediction": args.prediction,
+        "speeds": config.speeds,
+        "offsets_mm": config.offsets_mm,
+        "poses": if config.poses.is_empty() { (1..=config.testset.pose_count()).collect() } else { config.poses.clone() },
+        "limit_lines": config.limit_lines,
+        "lines_run": result.lines_run,
+        "trajectories": t.trajectories,
+        "half_length": config.testset.half_length,
+        "arc_radius": config.testset.arc_radius,
+        "gamma": config.runner.sas.gamma,
+    });
+    tables::table2_json(cells, &result.workspace, &args.robot, extra)
+}
+
+/// `wristpass campaign`.
+///
+/// # Errors
+/// A one-line message naming the bad flag and value, or the file that could not be written.
+pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
+    let (config, methods) = campaign_config(args)?;
     out_dir("--out", &args.out)?;
 
     let bar = Bar::new(args.quiet);
@@ -349,21 +386,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
     );
 
     write_csv(&args.out.join("records.csv"), records)?;
-    let extra = json!({
-        "methods": methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
-        "ceiling": args.ceiling,
-        "prediction": args.prediction,
-        "speeds": config.speeds,
-        "offsets_mm": config.offsets_mm,
-        "poses": if config.poses.is_empty() { (1..=config.testset.pose_count()).collect() } else { config.poses.clone() },
-        "limit_lines": config.limit_lines,
-        "lines_run": result.lines_run,
-        "trajectories": t.trajectories,
-        "half_length": config.testset.half_length,
-        "arc_radius": config.testset.arc_radius,
-        "gamma": config.runner.sas.gamma,
-    });
-    write_json(&args.out.join("table2.json"), &tables::table2_json(&cells, &result.workspace, &args.robot, extra))?;
+    write_json(&args.out.join("table2.json"), &table2_value(args, &config, &methods, &cells, &result))?;
     write_json(&args.out.join("timing.json"), &serde_json::to_value(t).unwrap_or(serde_json::Value::Null))?;
     if baselines {
         write(&args.out.join("baselines.md"), &format!("# Baselines ({})\n\n{md}", args.robot))?;

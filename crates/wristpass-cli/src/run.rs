@@ -269,7 +269,8 @@ pub fn simulate(spec: &RunSpec, spread: Option<usize>) -> Result<RunResult, CliE
 // Summary
 // ---------------------------------------------------------------------------------------------------------
 
-fn status_name(status: &SasStatus) -> &'static str {
+/// The status name used in `joints.csv` and `summary.json`.
+pub fn status_name(status: &SasStatus) -> &'static str {
     match status {
         SasStatus::Nominal => "nominal",
         SasStatus::Active => "active",
@@ -464,6 +465,11 @@ fn manageability(m: &Manageability) -> (&'static str, Option<String>) {
             }),
         ),
     }
+}
+
+/// The content of `summary.json` for a run of `spec`.
+pub fn summary_value(spec: &RunSpec, result: &RunResult) -> serde_json::Value {
+    serde_json::to_value(summary(spec, result)).unwrap_or(serde_json::Value::Null)
 }
 
 fn summary(spec: &RunSpec, result: &RunResult) -> SummaryJson {

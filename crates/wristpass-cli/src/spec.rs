@@ -464,6 +464,23 @@ pub fn load(source: Source, overrides: Overrides) -> Result<RunSpec, CliError> {
     Builder { src: &source }.build(&file, overrides)
 }
 
+/// A document holding only a `robot` entry (`robot = "preset"` or a `[robot]` table), or a whole trajectory
+/// file, whose other keys are then ignored: what the Python package's `Robot.from_toml` reads.
+#[derive(Deserialize, Debug)]
+struct RobotOnly {
+    robot: Spanned<RobotSpec>,
+}
+
+/// Parses and validates the robot of a trajectory file (or of a document with only its `robot` entry), with
+/// the same schema and messages as [`load`].
+///
+/// # Errors
+/// A one-line input error naming the file, line, column and field.
+pub fn load_robot(source: &Source) -> Result<(String, Robot), CliError> {
+    let file: RobotOnly = toml::from_str(&source.text).map_err(|e| source.toml_error(&e))?;
+    Builder { src: source }.robot(&file.robot)
+}
+
 /// Validation against one source file.
 struct Builder<'a> {
     src: &'a Source,
