@@ -161,6 +161,23 @@ pub fn build_lines(config: &CampaignConfig) -> (Vec<Vec<TestLine>>, Vec<Workspac
     (lines, counts)
 }
 
+/// The trajectories of the campaign in run (and record) order: offset, speed, then line, after the
+/// `limit_lines` subsample; and the lines run per offset. `lines` is [`build_lines`]'s.
+pub fn trajectories(config: &CampaignConfig, lines: &[Vec<TestLine>]) -> (Vec<Trajectory>, Vec<(f64, usize)>) {
+    let mut trajectories = Vec::new();
+    let mut lines_run = Vec::new();
+    for (o, offset_lines) in lines.iter().enumerate() {
+        let chosen = subsample(offset_lines, config.limit_lines);
+        lines_run.push((config.offsets_mm[o], chosen.len()));
+        for &speed in &config.speeds {
+            for line in &chosen {
+                trajectories.push(Trajectory { line: *line, speed });
+            }
+        }
+    }
+    (trajectories, lines_run)
+}
+
 /// Runs the campaign.
 ///
 /// # Errors
@@ -177,17 +194,7 @@ pub fn run_campaign(config: &CampaignConfig, progress: &dyn Progress) -> Result<
     progress.finish();
     let testset_s = t0.elapsed().as_secs_f64();
 
-    let mut trajectories = Vec::new();
-    let mut lines_run = Vec::new();
-    for (o, offset_lines) in lines.iter().enumerate() {
-        let chosen = subsample(offset_lines, config.limit_lines);
-        lines_run.push((config.offsets_mm[o], chosen.len()));
-        for &speed in &config.speeds {
-            for line in &chosen {
-                trajectories.push(Trajectory { line: *line, speed });
-            }
-        }
-    }
+    let (trajectories, lines_run) = trajectories(config, &lines);
     let t1 = Instant::now();
     progress.start("trajectories", trajectories.len() as u64);
     let per: Vec<Vec<Record>> = pool.install(|| {

@@ -1,0 +1,211 @@
+"""The paper's Table II campaign (``wristpass campaign``), in this process or on a
+``concurrent.futures.Executor``: a ``dask.distributed.Client``, a ``ProcessPoolExecutor``, ...
+
+With an executor, the test set is built here once; its trajectories, as rows of plain numbers, are split
+into chunks of ``chunk_size`` and each chunk runs in :func:`run_chunk` (a module-level function of plain
+data, so it pickles by reference). The chunks come back in submission order, so the records are the CLI's
+records in the CLI's order whatever the executor and the chunking.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass
+from typing import Any, Dict, List, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _native
+
+Numbers = Union[str, float, Sequence[float]]
+
+#: Trajectories per executor task by default: a few seconds of work for the paper SAS.
+DEFAULT_CHUNK_SIZE = 64
+
+
+@dataclass(frozen=True)
+class CampaignResult:
+    """A campaign's output.
+
+    Attributes:
+        records: one numpy array per ``records.csv`` column, in its order (``RECORD_COLUMNS``); one row per
+            trajectory and method. Text columns (``id``, ``method``, ``failure``) are str arrays (``""``: no
+            failure); ``failure_sample`` is int64 with -1 for none; ``predicted_manageable`` int8: 1 yes,
+            0 no, -1 not predicted; missing numbers are NaN.
+        table2: the same dict as ``table2.json`` (rates in [0, 1]; ``paper_*_percent`` are the paper's).
+        table2_text: Table II as ``wristpass campaign`` prints it.
+        baselines_markdown: the per-method statistics as ``baselines.md``.
+        timing: the same dict as ``timing.json`` in-process; None with an executor.
+    """
+
+    records: Dict[str, np.ndarray]
+    table2: Dict[str, Any]
+    table2_text: str
+    baselines_markdown: str
+    timing: Optional[Dict[str, Any]]
+
+    def rates(self) -> Dict[str, np.ndarray]:
+        """Success rates (%) per cell, as columns: ``offset_mm``, ``speed`` (m/s), one column per method,
+        and the paper's published ``paper_ntp`` and ``paper_otp`` (NaN where the paper has no cell). Ready
+        for ``pandas.DataFrame(result.rates())`` or ``polars.DataFrame(...)``."""
+        cells = self.table2["cells"]
+        methods: List[str] = []
+        for m in self.records["method"]:
+            if m not in methods:
+                methods.append(str(m))
+        out: Dict[str, np.ndarray] = {
+            "offset_mm": np.array([c["offset_mm"] for c in cells], dtype=float),
+            "speed": np.array([c["speed"] for c in cells], dtype=float),
+        }
+        for m in methods:
+            out[m] = np.array([100.0 * (c["rate"] if m == "paper" else c[m]["rate"]) for c in cells])
+        for key, col in (("paper_ntp_percent", "paper_ntp"), ("paper_otp_percent", "paper_otp")):
+            out[col] = np.array([np.nan if c[key] is None else c[key] for c in cells], dtype=float)
+        return out
+
+
+def _numbers(value: Numbers) -> str:
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return repr(float(value))
+    return ",".join(repr(float(v)) for v in value)
+
+
+def _options(**given: Any) -> Dict[str, Any]:
+    """The options dict of the native functions: the CLI's defaults, overridden by ``given`` (not None)."""
+    options = dict(_native.campaign_defaults())
+    for key, value in given.items():
+        if value is None:
+            continue
+        if key in ("speeds", "offsets_mm"):
+            value = _numbers(value)
+        elif key == "poses":
+            value = value if isinstance(value, str) else ",".join(str(int(p)) for p in np.atleast_1d(value))
+        elif key == "methods":
+            value = value if isinstance(value, str) else ",".join(value)
+        elif key in ("threads", "lookahead_samples", "samples_per_cycle", "limit_lines"):
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+                raise ValueError(f"{key}: expected an int >= 0, got {value!r}")
+            value = int(value)
+        elif key in ("half_length", "arc_radius", "gamma"):
+            value = float(value)
+        options[key] = value
+    return options
+
+
+_FLAG = re.compile(r"--([a-z][a-z0-9-]*)")
+
+
+def _renamed(e: ValueError) -> ValueError:
+    """The CLI's message with its flags (``--offsets-mm``) named as the keywords (``offsets_mm``)."""
+    return ValueError(_FLAG.sub(lambda m: m.group(1).replace("-", "_"), str(e)))
+
+
+def _native_call(f: Any, *args: Any) -> Any:
+    try:
+        return f(*args)
+    except ValueError as e:
+        raise _renamed(e) from None
+
+
+def _as_arrays(columns: Dict[str, Any]) -> Dict[str, np.ndarray]:
+    return {k: (np.array(v, dtype=str) if isinstance(v, list) else v) for k, v in columns.items()}
+
+
+def run_chunk(options: Dict[str, Any], rows: np.ndarray) -> Dict[str, Any]:
+    """Runs trajectory rows of a campaign plan (plain data in, plain data out); what executors run.
+
+    ``options`` is the options dict of :func:`campaign`; ``rows`` a slice of the plan's rows. Returns the
+    records of those trajectories as columns (text columns as lists of str).
+    """
+    return _native_call(_native.campaign_chunk, options, np.ascontiguousarray(rows, dtype=np.float64))
+
+
+def campaign(
+    robot: Optional[str] = None,
+    poses: Optional[Union[str, Sequence[int]]] = None,
+    offsets_mm: Optional[Numbers] = None,
+    speeds: Optional[Numbers] = None,
+    methods: Optional[Union[str, Sequence[str]]] = None,
+    limit_lines: Optional[int] = None,
+    executor: Any = None,
+    *,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    threads: Optional[int] = None,
+    lookahead_samples: Optional[int] = None,
+    samples_per_cycle: Optional[int] = None,
+    ceiling: Optional[bool] = None,
+    prediction: Optional[bool] = None,
+    half_length: Optional[float] = None,
+    arc_radius: Optional[float] = None,
+    gamma: Optional[float] = None,
+) -> CampaignResult:
+    """The paper's Sec. IV evaluation campaign (Table II), with every option of ``wristpass campaign``
+    (``docs/campaign.md``); None takes the CLI's default.
+
+    Args:
+        robot: robot preset (default ``comau-smart-six``).
+        poses: singular poses, 1-based (default all 12).
+        offsets_mm: offsets d of the star centres (mm), a list or ``"0,1,2,5,10"`` (the default).
+        speeds: tool speeds (m/s), default 0.1, 0.2, 0.3, 0.4.
+        methods: ``paper`` (always run), ``predictive``, ``predictive-spread``, ``bypass``, ``dls``,
+            ``static``.
+        limit_lines: at most this many lines per offset (deterministic stride subsample).
+        executor: None runs here on a thread pool (``threads``). Any ``concurrent.futures.Executor``
+            (``dask.distributed.Client``, ``ProcessPoolExecutor``) runs chunks of ``chunk_size``
+            trajectories there (each chunk on ``threads`` threads, default 1); the workers need
+            ``wristpass`` installed.
+        chunk_size: trajectories per executor task.
+        threads: worker threads (here: default one per core; per chunk: default 1). Results do not depend on
+            it.
+        lookahead_samples: look-ahead budget of ``predictive``/``predictive-spread`` (samples).
+        samples_per_cycle: ``predictive-spread``: most look-ahead samples per 2 ms cycle (default 500).
+        ceiling: also run the offline ceiling search on every trajectory the paper SAS fails (slow).
+        prediction: also run the paper SAS's look-ahead (``predicted_manageable``).
+        half_length: half-length h of every line (m, default 0.29).
+        arc_radius: the arc test set, arcs of this radius (m) instead of lines.
+        gamma: γ of the SAS (rad, default 0.85).
+
+    Returns:
+        A :class:`CampaignResult`: the records as numpy columns, and Table II.
+
+    Bad options raise ``ValueError`` naming the keyword and value.
+    """
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
+        raise ValueError(f"chunk_size: expected an int >= 1, got {chunk_size!r}")
+    options = _options(
+        robot=robot,
+        poses=poses,
+        offsets_mm=offsets_mm,
+        speeds=speeds,
+        methods=methods,
+        limit_lines=limit_lines,
+        threads=threads,
+        lookahead_samples=lookahead_samples,
+        samples_per_cycle=samples_per_cycle,
+        ceiling=ceiling,
+        prediction=prediction,
+        half_length=half_length,
+        arc_radius=arc_radius,
+        gamma=gamma,
+    )
+    if executor is None:
+        columns, table, text, md, timing = _native_call(_native.campaign, options)
+        return CampaignResult(_as_arrays(columns), json.loads(table), text, md, json.loads(timing))
+
+    rows, workspace, lines_run = _native_call(_native.campaign_plan, options)
+    chunk_options = dict(options, threads=1 if threads is None else threads)
+    futures = [
+        executor.submit(run_chunk, chunk_options, rows[a : a + chunk_size]) for a in range(0, len(rows), chunk_size)
+    ]
+    # No trajectory: one empty chunk here, for columns of the right types.
+    parts = [f.result() for f in futures] or [run_chunk(chunk_options, rows)]
+    columns: Dict[str, Any] = {}
+    for name in _native.RECORD_COLUMNS:
+        pieces = [p[name] for p in parts]
+        columns[name] = [v for piece in pieces for v in piece] if isinstance(pieces[0], list) else np.concatenate(pieces)
+    table, text, md = _native_call(_native.campaign_table, options, columns, workspace, lines_run, len(rows))
+    return CampaignResult(_as_arrays(columns), json.loads(table), text, md, None)
+

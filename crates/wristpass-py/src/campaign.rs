@@ -1,0 +1,283 @@
+//! The Table II campaign (`wristpass campaign`), whole or split for an executor.
+//!
+//! * [`campaign`] runs it in this process on a rayon pool, as the CLI does ([`run_campaign`]).
+//! * [`campaign_plan`] builds the test set once and returns every trajectory as a row of plain numbers
+//!   ([`ROW_WIDTH`] float64: the test line and the speed, exactly, so a worker rebuilds the same
+//!   trajectory bit for bit); [`campaign_chunk`] runs any slice of those rows (on any machine) and returns
+//!   its records as columns; [`campaign_table`] turns the gathered columns into Table II.
+//!
+//! The records of a trajectory depend only on the trajectory and the options, so any split gives the
+//! CLI's records, in the CLI's order once the chunks are concatenated in plan order.
+//!
+//! The options are the CLI's `campaign` flags as a dict (keys with `_` for `-`), built into the CLI's own
+//! [`CampaignArgs`] and validated by [`campaign_config`], so every check and message is the CLI's.
+
+use std::path::PathBuf;
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rayon::prelude::*;
+use wristpass::kinematics::Joints;
+use wristpass_campaign::campaign::{
+    build_lines, pool, run_campaign, trajectories, CampaignConfig, CampaignResult, NoProgress, Timing,
+};
+use wristpass_campaign::run::{Record, Runner, Trajectory};
+use wristpass_campaign::tables;
+use wristpass_campaign::testset::{Direction, TestLine, WorkspaceCount};
+use wristpass_cli::campaign_cmd::{campaign_config, table2_value, CampaignArgs};
+
+use crate::errors::value_error;
+use crate::records::{from_columns, to_columns};
+
+/// Numbers per trajectory row of [`campaign_plan`].
+pub const ROW_WIDTH: usize = 38;
+
+/// The CLI's campaign arguments from the options dict.
+fn args(options: &Bound<'_, PyDict>) -> PyResult<CampaignArgs> {
+    fn get<'py, T: FromPyObjectOwned<'py>>(options: &Bound<'py, PyDict>, key: &str) -> PyResult<T> {
+        let value = options.get_item(key)?.ok_or_else(|| value_error(format!("options: `{key}` is missing")))?;
+        value.extract().map_err(|e| value_error(format!("{key}: {}", Into::<PyErr>::into(e))))
+    }
+    for key in options.keys() {
+        let key: String = key.extract()?;
+        if !OPTIONS.contains(&key.as_str()) {
+            return Err(value_error(format!("options: unknown option `{key}` (known: {})", OPTIONS.join(", "))));
+        }
+    }
+    Ok(CampaignArgs {
+        out: PathBuf::new(),
+        robot: get(options, "robot")?,
+        speeds: get(options, "speeds")?,
+        offsets_mm: get(options, "offsets_mm")?,
+        poses: get(options, "poses")?,
+        threads: get(options, "threads")?,
+        methods: get(options, "methods")?,
+        lookahead_samples: get(options, "lookahead_samples")?,
+        samples_per_cycle: get(options, "samples_per_cycle")?,
+        ceiling: get(options, "ceiling")?,
+        limit_lines: get(options, "limit_lines")?,
+        prediction: get(options, "prediction")?,
+        half_length: get(options, "half_length")?,
+        arc_radius: get(options, "arc_radius")?,
+        gamma: get(options, "gamma")?,
+        quiet: true,
+    })
+}
+
+/// The CLI's default for every option, as the CLI parses them (`wristpass campaign --help`).
+#[pyfunction]
+pub fn campaign_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    #[derive(clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: CampaignArgs,
+    }
+    let a = <Cli as clap::Parser>::try_parse_from(["campaign", "--out", "unused"])
+        .map_err(|e| value_error(e.to_string()))?
+        .args;
+    let d = PyDict::new(py);
+    d.set_item("robot", a.robot)?;
+    d.set_item("speeds", a.speeds)?;
+    d.set_item("offsets_mm", a.offsets_mm)?;
+    d.set_item("poses", a.poses)?;
+    d.set_item("threads", a.threads)?;
+    d.set_item("methods", a.methods)?;
+    d.set_item("lookahead_samples", a.lookahead_samples)?;
+    d.set_item("samples_per_cycle", a.samples_per_cycle)?;
+    d.set_item("ceiling", a.ceiling)?;
+    d.set_item("limit_lines", a.limit_lines)?;
+    d.set_item("prediction", a.prediction)?;
+    d.set_item("half_length", a.half_length)?;
+    d.set_item("arc_radius", a.arc_radius)?;
+    d.set_item("gamma", a.gamma)?;
+    Ok(d)
+}
+
+/// The option keys, as the CLI's `campaign` flags (without `--out` and `--quiet`).
+pub const OPTIONS: [&str; 14] = [
+    "robot",
+    "speeds",
+    "offsets_mm",
+    "poses",
+    "threads",
+    "methods",
+    "lookahead_samples",
+    "samples_per_cycle",
+    "ceiling",
+    "limit_lines",
+    "prediction",
+    "half_length",
+    "arc_radius",
+    "gamma",
+];
+
+fn config(args: &CampaignArgs) -> PyResult<CampaignConfig> {
+    campaign_config(args).map(|(c, _)| c).map_err(value_error)
+}
+
+/// Table II of `records`: `(table2.json text, Table II as text, baselines markdown)`.
+fn tables_of(args: &CampaignArgs, result: &CampaignResult) -> PyResult<(String, String, String)> {
+    let (config, methods) = campaign_config(args).map_err(value_error)?;
+    let cells = tables::cells(&result.records);
+    let json = table2_value(args, &config, &methods, &cells, result).to_string();
+    Ok((json, tables::table2_text(&cells), tables::baselines_markdown(&cells)))
+}
+
+/// The workspace counts as plain tuples `(offset_mm, candidates, inside, per_pose, unreachable, limits)`.
+type WorkspaceTuple = (f64, usize, usize, Vec<usize>, usize, usize);
+
+fn workspace_tuples(w: &[WorkspaceCount]) -> Vec<WorkspaceTuple> {
+    w.iter().map(|w| (w.offset_mm, w.candidates, w.inside, w.per_pose.clone(), w.unreachable, w.limits)).collect()
+}
+
+/// The whole campaign in this process: `(records as columns, table2.json text, Table II text, baselines
+/// markdown, timing.json text)`.
+#[pyfunction]
+pub fn campaign<'py>(
+    py: Python<'py>,
+    options: &Bound<'py, PyDict>,
+) -> PyResult<(Bound<'py, PyDict>, String, String, String, String)> {
+    let args = args(options)?;
+    let config = config(&args)?;
+    let result = py.detach(|| run_campaign(&config, &NoProgress)).map_err(value_error)?;
+    let (json, text, md) = tables_of(&args, &result)?;
+    let timing = serde_json_text(&result.timing);
+    Ok((to_columns(py, &result.records)?, json, text, md, timing))
+}
+
+fn serde_json_text(t: &Timing) -> String {
+    serde_json::json!({
+        "testset_s": t.testset_s, "runs_s": t.runs_s, "threads": t.threads,
+        "trajectories": t.trajectories, "per_trajectory_ms": t.per_trajectory_ms,
+    })
+    .to_string()
+}
+
+/// The plan: every trajectory as a row `(n, ROW_WIDTH)` in record order, the workspace counts and the
+/// lines run per offset.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+pub fn campaign_plan<'py>(
+    py: Python<'py>,
+    options: &Bound<'py, PyDict>,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<WorkspaceTuple>, Vec<(f64, usize)>)> {
+    let config = config(&args(options)?)?;
+    let (rows, workspace, lines_run) = py
+        .detach(|| -> Result<_, String> {
+            let (lines, workspace) = pool(config.threads)?.install(|| build_lines(&config));
+            let (trajectories, lines_run) = trajectories(&config, &lines);
+            Ok((trajectories.iter().flat_map(encode).collect::<Vec<f64>>(), workspace, lines_run))
+        })
+        .map_err(value_error)?;
+    let n = rows.len() / ROW_WIDTH;
+    Ok((rows.into_pyarray(py).reshape([n, ROW_WIDTH])?, workspace_tuples(&workspace), lines_run))
+}
+
+/// Runs the trajectory rows `rows` (a slice of [`campaign_plan`]'s) and returns their records as columns.
+#[pyfunction]
+pub fn campaign_chunk<'py>(
+    py: Python<'py>,
+    options: &Bound<'py, PyDict>,
+    rows: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let config = config(&args(options)?)?;
+    if rows.shape()[1] != ROW_WIDTH {
+        return Err(value_error(format!("rows: expected {ROW_WIDTH} columns, got {}", rows.shape()[1])));
+    }
+    let rows = rows.as_slice().map_err(|e| value_error(format!("rows: {e}")))?;
+    let records = py
+        .detach(|| -> Result<Vec<Record>, String> {
+            let trajectories =
+                rows.chunks_exact(ROW_WIDTH).enumerate().map(|(i, r)| decode(r, i)).collect::<Result<Vec<_>, _>>()?;
+            let runner = Runner::new(config.runner.clone())?;
+            let per: Vec<Vec<Record>> = pool(config.threads)?
+                .install(|| trajectories.par_iter().with_max_len(16).map(|t| runner.run(t)).collect());
+            Ok(per.into_iter().flatten().collect())
+        })
+        .map_err(value_error)?;
+    to_columns(py, &records)
+}
+
+/// Table II of gathered records (`columns`, in plan order) with the plan's workspace counts and lines run:
+/// `(table2.json text, Table II text, baselines markdown)`.
+#[pyfunction]
+pub fn campaign_table(
+    options: &Bound<'_, PyDict>,
+    columns: &Bound<'_, PyDict>,
+    workspace: Vec<WorkspaceTuple>,
+    lines_run: Vec<(f64, usize)>,
+    trajectories: usize,
+) -> PyResult<(String, String, String)> {
+    let args = args(options)?;
+    let records = from_columns(columns)?;
+    let workspace = workspace
+        .into_iter()
+        .map(|(offset_mm, candidates, inside, per_pose, unreachable, limits)| WorkspaceCount {
+            offset_mm,
+            candidates,
+            inside,
+            per_pose,
+            unreachable,
+            limits,
+        })
+        .collect();
+    let result = CampaignResult { records, workspace, lines_run, timing: Timing { trajectories, ..Timing::default() } };
+    tables_of(&args, &result)
+}
+
+/// One trajectory as a row: pose, direction index, azimuth (deg), elevation (deg), offset (mm), centre,
+/// start (3), end (3), has-via flag, via (3), rotation (9, row-major), q_start (6), q_pose (6), speed.
+fn encode(t: &Trajectory) -> Vec<f64> {
+    let l = &t.line;
+    let mut row = Vec::with_capacity(ROW_WIDTH);
+    row.extend([
+        l.pose as f64,
+        l.direction.index as f64,
+        l.direction.azimuth_deg,
+        l.direction.elevation_deg,
+        l.offset_mm,
+        l.centre as f64,
+    ]);
+    row.extend(l.start.iter().chain(l.end.iter()));
+    row.push(f64::from(u8::from(l.via.is_some())));
+    row.extend(l.via.unwrap_or_else(Vector3::zeros).iter());
+    let m = l.rotation.matrix();
+    for a in 0..3 {
+        row.extend([m[(a, 0)], m[(a, 1)], m[(a, 2)]]);
+    }
+    row.extend(l.q_start.iter().chain(l.q_pose.iter()));
+    row.push(t.speed);
+    row
+}
+
+/// The inverse of [`encode`] (row `i`, named in messages).
+fn decode(r: &[f64], i: usize) -> Result<Trajectory, String> {
+    if let Some(j) = r.iter().position(|v| !v.is_finite()) {
+        return Err(format!("rows[{i}, {j}]: {} is not finite", r[j]));
+    }
+    let index = |j: usize| -> Result<usize, String> {
+        let v = r[j];
+        if v >= 0.0 && v.fract() == 0.0 && v < 1e9 {
+            Ok(v as usize)
+        } else {
+            Err(format!("rows[{i}, {j}]: {v} is not an index"))
+        }
+    };
+    let v3 = |j: usize| Vector3::new(r[j], r[j + 1], r[j + 2]);
+    let rotation = Rotation3::from_matrix_unchecked(Matrix3::from_row_slice(&r[16..25]));
+    let line = TestLine {
+        pose: index(0)?,
+        direction: Direction { index: index(1)?, azimuth_deg: r[2], elevation_deg: r[3] },
+        offset_mm: r[4],
+        centre: index(5)?,
+        start: v3(6),
+        end: v3(9),
+        via: (r[12] != 0.0).then(|| v3(13)),
+        rotation,
+        q_start: Joints::from_row_slice(&r[25..31]),
+        q_pose: Joints::from_row_slice(&r[31..37]),
+    };
+    Ok(Trajectory { line, speed: r[37] })
+}
