@@ -8,6 +8,7 @@
 use nalgebra::{Matrix3, Vector3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::prelude::*;
+use rayon::prelude::*;
 use wristpass::kinematics::{presets, IkSolutions, Joints, Robot as Model};
 use wristpass::tolerances::{IK_VERIFY_ORIENTATION_RAD, IK_VERIFY_POSITION_M, ORTHONORMAL};
 use wristpass_cli::spec::{self, Source};
@@ -35,14 +36,27 @@ pub struct Robot {
     model: Model,
 }
 
-/// `name[i]` for a batch, `name` for a single value.
-fn label(name: &str, single: bool, i: usize) -> String {
-    if single {
-        name.to_string()
-    } else {
-        format!("{name}[{i}]")
+/// How messages name value `i` of argument `arg`: `arg[i]` in a batch, `arg` for a single value. Formatted
+/// only for a message, so that the batch loops do not allocate.
+#[derive(Clone, Copy)]
+struct Name {
+    arg: &'static str,
+    single: bool,
+    i: usize,
+}
+
+impl std::fmt::Display for Name {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.single {
+            f.write_str(self.arg)
+        } else {
+            write!(f, "{}[{}]", self.arg, self.i)
+        }
     }
 }
+
+/// Poses per parallel task of the batched IK.
+const BATCH_TASK: usize = 2048;
 
 /// A validated pose: position (m), rotation and how far the rotation is from orthonormal.
 struct Pose {
@@ -54,7 +68,7 @@ struct Pose {
 
 /// Reads the row-major 4×4 transform `t` (named `name` in messages): finite, last row `[0, 0, 0, 1]`,
 /// rotation orthonormal within [`ORTHONORMAL`] and proper (det > 0).
-fn pose(t: &[f64], name: &str) -> Result<Pose, String> {
+fn pose(t: &[f64], name: Name) -> Result<Pose, String> {
     if let Some((k, v)) = t.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(format!("{name}: element [{}, {}] is {v}, expected a finite number", k / 4, k % 4));
     }
@@ -66,7 +80,7 @@ fn pose(t: &[f64], name: &str) -> Result<Pose, String> {
     }
     let rotation = Matrix3::new(t[0], t[1], t[2], t[4], t[5], t[6], t[8], t[9], t[10]);
     let skew = (rotation.transpose() * rotation - Matrix3::identity()).abs().max();
-    if !(skew <= ORTHONORMAL) {
+    if skew > ORTHONORMAL {
         return Err(format!(
             "{name}: the rotation part is not orthonormal (max |R^T R - I| = {skew:e} > {ORTHONORMAL:e})"
         ));
@@ -78,7 +92,7 @@ fn pose(t: &[f64], name: &str) -> Result<Pose, String> {
 }
 
 /// Finite joints of `q` (named `name`), each |q| ≤ `max_abs`.
-fn joints(q: &[f64], name: &str, max_abs: f64) -> Result<Joints, String> {
+fn joints(q: &[f64], name: Name, max_abs: f64) -> Result<Joints, String> {
     if let Some((j, v)) = q.iter().enumerate().find(|(_, v)| !(v.is_finite() && v.abs() <= max_abs)) {
         return Err(if v.is_finite() {
             format!("{name}: joint {} is {v} rad, not a usable hint (|q| <= {max_abs} rad)", j + 1)
@@ -105,7 +119,7 @@ impl Robot {
     }
 
     /// The continuity solution of one pose near `hint`, verified.
-    fn nearest(&self, t: &[f64], hint: &Joints, name: &str) -> Result<Joints, PyErrKind> {
+    fn nearest(&self, t: &[f64], hint: &Joints, name: Name) -> Result<Joints, PyErrKind> {
         let pose = pose(t, name).map_err(PyErrKind::Value)?;
         let q = self
             .model
@@ -169,7 +183,7 @@ impl Robot {
             .detach(|| -> Result<Vec<f64>, String> {
                 let mut out = Vec::with_capacity(16 * n);
                 for (i, row) in q.chunks_exact(6).enumerate() {
-                    let q = joints(row, &label("q", single, i), f64::INFINITY)?;
+                    let q = joints(row, Name { arg: "q", single, i }, f64::INFINITY)?;
                     let (p, r) = self.model.forward_matrix(&q);
                     let m = r.matrix();
                     for a in 0..3 {
@@ -183,9 +197,9 @@ impl Robot {
         out.into_pyarray(py).reshape([n, 4, 4])
     }
 
-    /// Every IK solution of `t` `(n, 4, 4)`: `(n, 8, 6)` padded with NaN, and the count of each pose.
-    /// Solutions are verified by FK; `within_limits` keeps only those inside the joint limits.
-    /// `nan_on_error`: a pose without solution gets count 0 instead of raising `IkError`.
+    /// Every IK solution of `t` `(n, 4, 4)`: `(n, 8, 6)`, padded with NaN rows. Solutions are verified by
+    /// FK; `within_limits` keeps only those inside the joint limits. `nan_on_error`: a pose without
+    /// solution gets only NaN rows instead of raising `IkError`.
     fn ik_all_batch<'py>(
         &self,
         py: Python<'py>,
@@ -193,21 +207,19 @@ impl Robot {
         within_limits: bool,
         nan_on_error: bool,
         single: bool,
-    ) -> PyResult<(Bound<'py, PyArray3<f64>>, Bound<'py, PyArray1<i64>>)> {
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let t = t.as_slice().map_err(|e| value_error(format!("T: {e}")))?;
         let n = t.len() / 16;
-        let (out, counts) = py.detach(|| -> Result<(Vec<f64>, Vec<i64>), PyErrKind> {
-            let mut out = vec![f64::NAN; n * MAX_SOLUTIONS * 6];
-            let mut counts = vec![0i64; n];
-            let mut all = IkSolutions::new();
-            for (i, m) in t.chunks_exact(16).enumerate() {
-                let name = label("T", single, i);
-                let pose = pose(m, &name).map_err(PyErrKind::Value)?;
+        let out = py.detach(|| {
+            batched(t, MAX_SOLUTIONS * 6, |i, m, out| {
+                let name = Name { arg: "T", single, i };
+                let pose = pose(m, name).map_err(PyErrKind::Value)?;
+                let mut all = IkSolutions::new();
                 let found = self.model.inverse_matrix(&pose.position, &pose.rotation, &mut all);
                 let mut k = 0;
                 if found.is_ok() {
                     for q in all.iter().filter(|q| !within_limits || self.model.limits().check(q).is_ok()) {
-                        out[(i * MAX_SOLUTIONS + k) * 6..][..6].copy_from_slice(q.as_slice());
+                        out[6 * k..6 * k + 6].copy_from_slice(q.as_slice());
                         k += 1;
                     }
                 }
@@ -217,11 +229,10 @@ impl Robot {
                         Ok(()) => format!("{name}: every solution is outside the joint limits of {}", self.name),
                     }));
                 }
-                counts[i] = k as i64;
-            }
-            Ok((out, counts))
+                Ok(())
+            })
         })?;
-        Ok((out.into_pyarray(py).reshape([n, MAX_SOLUTIONS, 6])?, counts.into_pyarray(py)))
+        out.into_pyarray(py).reshape([n, MAX_SOLUTIONS, 6])
     }
 
     /// The continuity IK solution of each pose of `t` `(n, 4, 4)`, `(n, 6)`, verified by FK.
@@ -230,7 +241,6 @@ impl Robot {
     /// with `chain`, pose 0 uses `near[0]` and pose i the solution of pose i − 1 (a path). Hints must be
     /// finite with |q| ≤ [`MAX_HINT_RAD`]. `nan_on_error`: a pose without solution gives a NaN row (and a
     /// chain keeps its last hint) instead of raising `IkError`.
-    #[allow(clippy::too_many_arguments)]
     fn ik_near_batch<'py>(
         &self,
         py: Python<'py>,
@@ -247,28 +257,39 @@ impl Robot {
         if !shared && near.len() != 6 * n {
             return Err(value_error(format!("near: expected 6 or {n}×6 joint values, got {}", near.len())));
         }
-        let out = py.detach(|| -> Result<Vec<f64>, PyErrKind> {
-            let mut out = Vec::with_capacity(6 * n);
-            let mut hint =
-                joints(&near[..6], &label("near", single || shared, 0), MAX_HINT_RAD).map_err(PyErrKind::Value)?;
-            for (i, m) in t.chunks_exact(16).enumerate() {
-                if !shared && !chain && i > 0 {
-                    hint = joints(&near[6 * i..6 * i + 6], &label("near", single, i), MAX_HINT_RAD)
-                        .map_err(PyErrKind::Value)?;
+        let solve = |i: usize, m: &[f64], hint: &Joints, out: &mut [f64]| -> Result<Option<Joints>, PyErrKind> {
+            match self.nearest(m, hint, Name { arg: "T", single, i }) {
+                Ok(q) => {
+                    out.copy_from_slice(q.as_slice());
+                    Ok(Some(q))
                 }
-                let name = label("T", single, i);
-                match self.nearest(m, &hint, &name) {
-                    Ok(q) => {
-                        out.extend_from_slice(q.as_slice());
-                        if chain {
-                            hint = q;
-                        }
-                    }
-                    Err(PyErrKind::Ik(_)) if nan_on_error => out.extend([f64::NAN; 6]),
-                    Err(e) => return Err(e),
-                }
+                Err(PyErrKind::Ik(_)) if nan_on_error => Ok(None),
+                Err(e) => Err(e),
             }
-            Ok(out)
+        };
+        let out = py.detach(|| -> Result<Vec<f64>, PyErrKind> {
+            let first = joints(&near[..6], Name { arg: "near", single: single || shared, i: 0 }, MAX_HINT_RAD)
+                .map_err(PyErrKind::Value)?;
+            if chain {
+                // A path: each solution is the next hint, so this one runs in order.
+                let mut out = vec![f64::NAN; 6 * n];
+                let mut hint = first;
+                for (i, (m, o)) in t.chunks_exact(16).zip(out.chunks_exact_mut(6)).enumerate() {
+                    if let Some(q) = solve(i, m, &hint, o)? {
+                        hint = q;
+                    }
+                }
+                return Ok(out);
+            }
+            batched(t, 6, |i, m, o| {
+                let hint = if shared {
+                    first
+                } else {
+                    joints(&near[6 * i..6 * i + 6], Name { arg: "near", single, i }, MAX_HINT_RAD)
+                        .map_err(PyErrKind::Value)?
+                };
+                solve(i, m, &hint, o).map(|_| ())
+            })
         })?;
         out.into_pyarray(py).reshape([n, 6])
     }
@@ -276,6 +297,30 @@ impl Robot {
     fn __repr__(&self) -> String {
         format!("Robot({:?})", self.name)
     }
+}
+
+/// Runs `solve(i, pose i, output row i)` on every 4×4 pose of `t` (row-major, 16 numbers each) with
+/// outputs of `width` numbers (NaN-filled beforehand), in parallel tasks of [`BATCH_TASK`] poses. The error
+/// is that of the lowest failing index, whatever the scheduling.
+fn batched<F>(t: &[f64], width: usize, solve: F) -> Result<Vec<f64>, PyErrKind>
+where
+    F: Fn(usize, &[f64], &mut [f64]) -> Result<(), PyErrKind> + Sync,
+{
+    let n = t.len() / 16;
+    let mut out = vec![f64::NAN; width * n];
+    let results: Vec<Result<(), PyErrKind>> = t
+        .par_chunks(16 * BATCH_TASK)
+        .zip(out.par_chunks_mut(width * BATCH_TASK))
+        .enumerate()
+        .map(|(task, (poses, outs))| {
+            for (j, (m, o)) in poses.chunks_exact(16).zip(outs.chunks_exact_mut(width)).enumerate() {
+                solve(task * BATCH_TASK + j, m, o)?;
+            }
+            Ok(())
+        })
+        .collect();
+    results.into_iter().collect::<Result<(), _>>()?;
+    Ok(out)
 }
 
 /// An error computed without the GIL, turned into the right exception after.

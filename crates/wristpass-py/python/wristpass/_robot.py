@@ -123,7 +123,7 @@ class Robot:
         if near is None:
             if chain:
                 raise ValueError("chain: needs a hint `near` for the first pose")
-            sol = self._native.ik_all_batch(t, bool(within_limits), nan, single)[0]
+            sol = self._native.ik_all_batch(t, bool(within_limits), nan, single)
             if single:
                 return sol[0][np.isfinite(sol[0][:, 0])]
             return sol
