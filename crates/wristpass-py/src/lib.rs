@@ -4,6 +4,7 @@
 //!
 //! * [`robot`]: presets, custom robots from TOML, batched FK and IK on numpy arrays;
 //! * [`run`]: a trajectory file through the SAS, as `wristpass run` does;
+//! * [`controller`]: the per-cycle controller of a trajectory file, one `update` per call;
 //! * [`campaign`]: the Table II campaign, whole or as a plan of plain-data chunks;
 //! * [`records`]: campaign records as numpy columns and back.
 //!
@@ -13,6 +14,7 @@
 use pyo3::prelude::*;
 
 pub mod campaign;
+pub mod controller;
 pub mod errors;
 pub mod records;
 pub mod robot;
@@ -22,6 +24,7 @@ pub mod run;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("IkError", m.py().get_type::<errors::IkError>())?;
     m.add_class::<robot::Robot>()?;
+    m.add_class::<controller::Controller>()?;
     m.add_function(wrap_pyfunction!(robot::robots, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(run::examples, m)?)?;

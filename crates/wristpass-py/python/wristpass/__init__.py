@@ -6,6 +6,7 @@ Table I). Poses are 4x4 homogeneous TCP transforms in the world frame.
 
 * :func:`robots`, :class:`Robot`: presets and custom robots; batched FK and IK on numpy arrays.
 * :func:`run`: a TOML trajectory file through the SAS, as ``wristpass run`` does.
+* :class:`Controller`: the same SAS driven by one ``update()`` per control cycle, for your own loop.
 * :func:`campaign`: the paper's Table II campaign, in this process or on any
   ``concurrent.futures.Executor`` (a ``dask.distributed.Client``, a ``ProcessPoolExecutor``).
 
@@ -13,12 +14,15 @@ See ``docs/python.md`` in the repository.
 """
 
 from ._campaign import CampaignResult, campaign, run_chunk
+from ._controller import Controller, ControllerStep
 from ._native import IkError
 from ._robot import Robot, robots
 from ._run import RunResult, example, examples, run
 
 __all__ = [
     "CampaignResult",
+    "Controller",
+    "ControllerStep",
     "IkError",
     "Robot",
     "RunResult",

@@ -1,0 +1,138 @@
+"""The per-cycle SAS controller (``wristpass::Controller``): one :meth:`Controller.update` per control cycle,
+for people who drive their own loop or simulator."""
+
+from __future__ import annotations
+
+from typing import Iterator, NamedTuple, Optional
+
+import numpy as np
+
+from . import _native
+from ._arrays import TomlSource, toml_path
+
+
+class ControllerStep(NamedTuple):
+    """What one control cycle commanded.
+
+    Attributes:
+        status: ``nominal`` (the nominal IK), ``active`` (orientation being modified),
+            ``bounds-infeasible`` (degraded: the joint bounds may be exceeded this cycle), ``ik-failed`` or
+            ``invalid-sample`` (the joints are held; see ``error``), ``finished`` (the final joints, again).
+        k: program sample index.
+        t: time of the sample (s).
+        s: arc length on its segment (m).
+        segment: segment index.
+        q: commanded joints (rad), ``(6,)``.
+        qd: joint velocities, backward difference (rad/s), ``(6,)``.
+        qdd: joint accelerations (rad/s²), ``(6,)``.
+        theta: orientation deviation θ̃ applied (rad).
+        active: the SAS modified the orientation.
+        started_segment: this cycle planned a segment (detector, orientation modifier, look-ahead).
+        lookahead_running: a spread look-ahead is still under way.
+        error: the message of ``ik-failed`` / ``invalid-sample``, else None.
+    """
+
+    status: str
+    k: int
+    t: float
+    s: float
+    segment: int
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    theta: float
+    active: bool
+    started_segment: bool
+    lookahead_running: bool
+    error: Optional[str]
+
+
+class Controller:
+    """The SAS of one trajectory file, driven by one :meth:`update` per control cycle (every
+    :attr:`sample_time` seconds), as a robot controller or a simulator would.
+
+    ``source``, ``predictive``, ``sas`` and ``samples_per_cycle`` are those of :func:`wristpass.run`
+    (``samples_per_cycle=N``: the look-ahead runs at most N simulated samples per cycle, spread over the
+    cycles after a segment starts). The whole program through :meth:`update` gives the joints of
+    :func:`wristpass.run`. Each call releases the GIL.
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(
+        self,
+        source: TomlSource,
+        predictive: bool = False,
+        *,
+        sas: bool = True,
+        samples_per_cycle: Optional[int] = None,
+    ) -> None:
+        path = toml_path(source, "source")
+        if samples_per_cycle is not None and (
+            isinstance(samples_per_cycle, bool) or not isinstance(samples_per_cycle, int) or samples_per_cycle < 1
+        ):
+            raise ValueError(f"samples_per_cycle: expected an int >= 1, got {samples_per_cycle!r}")
+        self._native = _native.Controller(
+            None if path is None else str(path),
+            str(source) if path is None else None,
+            "<toml text>",
+            bool(sas),
+            bool(predictive),
+            samples_per_cycle,
+        )
+
+    def update(self) -> ControllerStep:
+        """One control cycle: the next sample of the program through the SAS.
+
+        Raises ``ValueError`` only if the controller has stopped (a segment that cannot be started).
+        """
+        status, k, t, s, segment, (q, qd, qdd), theta, active, started, running, error = self._native.update()
+        return ControllerStep(status, k, t, s, segment, q, qd, qdd, theta, active, started, running, error)
+
+    def __iter__(self) -> Iterator[ControllerStep]:
+        """:meth:`update` until the program is finished (the ``finished`` step is not yielded)."""
+        while True:
+            step = self.update()
+            if step.status == "finished":
+                return
+            yield step
+
+    @property
+    def sample_time(self) -> float:
+        """The control cycle: the program's sample time (s)."""
+        return self._native.sample_time
+
+    @property
+    def sample_count(self) -> int:
+        """Samples (cycles) in the program."""
+        return self._native.sample_count
+
+    @property
+    def sample_index(self) -> int:
+        """Program sample index of the next cycle."""
+        return self._native.sample_index
+
+    @property
+    def finished(self) -> bool:
+        """Every sample has been commanded."""
+        return self._native.finished
+
+    @property
+    def joints(self) -> np.ndarray:
+        """The last commanded joints (rad), ``(6,)``."""
+        return self._native.joints
+
+    @property
+    def lookahead_segment(self) -> Optional[int]:
+        """The segment whose spread look-ahead is under way, or None."""
+        return self._native.lookahead_segment
+
+    def prediction(self, index: int) -> Optional[dict]:
+        """The prediction of segment ``index`` once started, else None: ``manageability``
+        (``no-singularity``, ``manageable``, ``unmanageable``, ``not-checked``), the plan's ``theta`` (rad)
+        and ``activation_distance`` (m) (None without a singularity), and the look-ahead's ``cycles``."""
+        p = self._native.prediction(index)
+        if p is None:
+            return None
+        manageability, theta, activation, cycles = p
+        return {"manageability": manageability, "theta": theta, "activation_distance": activation, "cycles": cycles}
