@@ -27,7 +27,8 @@ class ControllerStep(NamedTuple):
         qdd: joint accelerations (rad/s²), ``(6,)``.
         theta: orientation deviation θ̃ applied (rad).
         active: the SAS modified the orientation.
-        started_segment: this cycle planned a segment (detector, orientation modifier, look-ahead).
+        started_segment: this cycle planned a segment (detector, orientation modifier, look-ahead); the
+            first segment is planned by the constructor.
         lookahead_running: a spread look-ahead is still under way.
         error: the message of ``ik-failed`` / ``invalid-sample``, else None.
     """
