@@ -1,4 +1,5 @@
-"""Input checks shared by the wrappers: every array goes to the native module as C-contiguous float64."""
+"""Input checks shared by the wrappers: every array goes to the native module as C-contiguous, aligned
+float64 (arrays unpickled by Dask can be misaligned)."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ TomlSource = Union[str, "os.PathLike[str]"]
 def as_f64(value: Any, name: str) -> np.ndarray:
     """``value`` as a C-contiguous float64 array, or a ValueError naming ``name``."""
     try:
-        return np.ascontiguousarray(value, dtype=np.float64)
+        return np.require(value, np.float64, ["C", "A"])
     except (TypeError, ValueError) as e:
         raise ValueError(f"{name}: expected an array of numbers: {e}") from None
 

@@ -120,7 +120,7 @@ def run_chunk(options: Dict[str, Any], rows: np.ndarray) -> Dict[str, Any]:
     ``options`` is the options dict of :func:`campaign`; ``rows`` a slice of the plan's rows. Returns the
     records of those trajectories as columns (text columns as lists of str).
     """
-    return _native_call(_native.campaign_chunk, options, np.ascontiguousarray(rows, dtype=np.float64))
+    return _native_call(_native.campaign_chunk, options, np.require(rows, np.float64, ["C", "A"]))
 
 
 def campaign(

@@ -1,0 +1,134 @@
+"""`campaign`: the records and Table II equal `wristpass campaign`'s, in process, on a ProcessPoolExecutor and
+on a real two-process Dask cluster, whatever the chunking; bad options name the keyword."""
+
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
+
+import numpy as np
+import pytest
+
+import wristpass as wp
+from wristpass import _native
+
+from conftest import SUBSET, assert_same_records, csv_columns
+
+
+@pytest.fixture(scope="module")
+def in_process():
+    return wp.campaign(**SUBSET)
+
+
+def test_in_process_records_equal_the_cli(cli_campaign, in_process):
+    rows, table2 = cli_campaign
+    want = csv_columns(rows)
+    assert list(in_process.records) == list(_native.RECORD_COLUMNS) == list(rows[0].keys())
+    assert len(in_process.records["id"]) == len(rows) == 2 * 6 * 2
+    assert_same_records(in_process.records, want)
+    assert in_process.table2 == table2
+    assert in_process.timing["trajectories"] == 12
+
+
+def test_table2_and_rates(in_process):
+    t = in_process.table2
+    assert [(c["offset_mm"], c["speed"]) for c in t["cells"]] == [(0.0, 0.4), (5.0, 0.4)]
+    assert "paper" in in_process.table2_text and "bypass" in in_process.baselines_markdown
+    rates = in_process.rates()
+    assert list(rates) == ["offset_mm", "speed", "paper", "bypass", "paper_ntp", "paper_otp"]
+    r = in_process.records
+    for i, d in enumerate((0.0, 5.0)):
+        paper = (r["method"] == "paper") & (r["offset_mm"] == d)
+        assert rates["paper"][i] == pytest.approx(100.0 * r["success"][paper].mean())
+    assert rates["paper_ntp"][0] == 92.3  # the paper's published Table II cell at d = 0, 0.4 m/s
+
+
+def test_process_pool_in_chunks_equals_in_process(in_process):
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        chunked = wp.campaign(**SUBSET, executor=pool, chunk_size=5)
+    assert_same_records(chunked.records, in_process.records)
+    assert chunked.table2 == in_process.table2
+    assert chunked.table2_text == in_process.table2_text and chunked.timing is None
+
+
+def test_dask_local_cluster_equals_the_cli(cli_campaign):
+    distributed = pytest.importorskip("distributed")
+    rows, table2 = cli_campaign
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+    ) as cluster, distributed.Client(cluster) as client:
+        result = wp.campaign(**SUBSET, executor=client, chunk_size=4)
+    assert_same_records(result.records, csv_columns(rows))
+    assert result.table2 == table2
+
+
+def test_plan_rows_round_trip_and_chunks_are_independent(in_process):
+    options = wp._campaign._options(**SUBSET)
+    rows, workspace, lines_run = _native.campaign_plan(options)
+    assert rows.shape == (12, _native.TRAJECTORY_ROW_WIDTH)
+    assert lines_run == [(0.0, 6), (5.0, 6)]
+    # Any single trajectory alone gives its records of the whole run.
+    one = wp.run_chunk(options, rows[7:8])
+    ids = list(in_process.records["id"])
+    first = ids.index(one["id"][0])
+    for name, col in one.items():
+        whole = in_process.records[name][first : first + 2]
+        assert list(col) == list(whole) or np.array_equal(col, whole, equal_nan=True), name
+
+
+class InlineExecutor(Executor):
+    """The smallest Executor: runs each task at submission."""
+
+    def __init__(self):
+        self.tasks = 0
+
+    def submit(self, fn, /, *args, **kwargs):
+        self.tasks += 1
+        future = Future()
+        future.set_result(fn(*args, **kwargs))
+        return future
+
+
+def test_any_executor_and_column_types(in_process):
+    ex = InlineExecutor()
+    result = wp.campaign(**SUBSET, executor=ex, chunk_size=12)
+    assert ex.tasks == 1
+    assert_same_records(result.records, in_process.records)
+    r = result.records
+    assert r["pose"].dtype == np.int64 and r["success"].dtype == bool and r["theta"].dtype == np.float64
+    assert r["predicted_manageable"].dtype == np.int8 and set(r["predicted_manageable"]) <= {-1, 0, 1}
+    assert r["id"].dtype.kind == "U" and (r["failure"][r["success"]] == "").all()
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(speeds=[0.4, 0.0]), r"^speeds: 0(\.0)? must be > 0"),
+        (dict(speeds=[99.0]), r"^speeds: 99 m/s must lie in"),
+        (dict(offsets_mm=[-1]), r"^offsets_mm: -1 must lie in \[0, 1000\] mm"),
+        (dict(poses=[13]), r"^poses: pose 13 is not in 1..=12"),
+        (dict(methods=["paper", "magic"]), r"^methods: unknown method `magic`"),
+        (dict(robot="nope"), r"^robot: unknown robot `nope`"),
+        (dict(limit_lines=0), r"^limit_lines: 0 is not a line count"),
+        (dict(samples_per_cycle=0), r"^samples_per_cycle: 0 would never finish"),
+        (dict(lookahead_samples=0), r"^lookahead_samples: 0 would check nothing"),
+        (dict(threads=0), r"^threads: 0 is not a thread count"),
+        (dict(half_length=-1.0), r"^half_length: -1 must lie in \(0, 5\] m"),
+        (dict(gamma=float("nan")), r"^gamma: NaN must be finite"),
+        (dict(limit_lines=-3), r"^limit_lines: expected an int >= 0"),
+        (dict(threads=1.5), r"^threads: expected an int >= 0"),
+        (dict(chunk_size=0), r"^chunk_size: expected an int >= 1"),
+    ],
+)
+def test_bad_options_name_the_keyword(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        wp.campaign(**kwargs)
+
+
+def test_bad_rows_and_columns_are_value_errors():
+    options = wp._campaign._options(**SUBSET)
+    with pytest.raises(ValueError, match=r"rows: expected 38 columns"):
+        wp.run_chunk(options, np.zeros((2, 5)))
+    with pytest.raises(ValueError, match=r"rows\[0, 0\]: nan is not finite|rows\[0, 0\]: NaN is not finite"):
+        wp.run_chunk(options, np.full((1, _native.TRAJECTORY_ROW_WIDTH), np.nan))
+    with pytest.raises(ValueError, match=r"unknown option `colour`"):
+        _native.campaign_plan(dict(options, colour="red"))
+    with pytest.raises(ValueError, match=r"the column `id` is missing"):
+        _native.campaign_table(options, {}, [], [], 0)
