@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Every test of the repository, on a fresh machine with only Rust and Python 3 (>= 3.9) installed:
+#   1. a virtualenv (target/venv) with the pinned tools of crates/wristpass-py/requirements-test.txt, from PyPI;
+#   2. cargo test --workspace --locked;
+#   3. the Python package: a wheel built by maturin and installed in the virtualenv;
+#   4. its pytest suite (python/tests), which compares it with the CLI built in step 2.
+# Exits non-zero if any step fails, including a pytest run that collects no test (pytest's exit code 5).
+#
+# Environment: PYTHON (default python3) creates the virtualenv; WRISTPASS_VENV (default target/venv).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PYTHON=${PYTHON:-python3}
+VENV=${WRISTPASS_VENV:-target/venv}
+
+echo "== python tools ($VENV)"
+if [ ! -x "$VENV/bin/python" ]; then
+    "$PYTHON" -m venv "$VENV"
+fi
+VENV="$(cd "$VENV" && pwd)"
+"$VENV/bin/python" -m pip install --disable-pip-version-check --quiet -r crates/wristpass-py/requirements-test.txt
+
+echo "== cargo test"
+cargo test --workspace --locked
+
+echo "== wheel (maturin)"
+rm -rf target/wheels
+"$VENV/bin/maturin" build --release --locked --manifest-path crates/wristpass-py/Cargo.toml --out target/wheels
+"$VENV/bin/python" -m pip install --disable-pip-version-check --quiet --force-reinstall --no-deps target/wheels/wristpass-*.whl
+
+echo "== pytest"
+# The tests import the installed wheel (not the source tree) and compare with the CLI of `cargo test`.
+export WRISTPASS_CLI="$PWD/target/debug/wristpass"
+status=0
+(cd crates/wristpass-py/python/tests && "$VENV/bin/python" -m pytest -q -p no:cacheprovider .) || status=$?
+if [ "$status" -eq 5 ]; then
+    echo "pytest collected no test: failing" >&2
+    exit 1
+fi
+exit "$status"
