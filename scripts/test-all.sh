@@ -6,12 +6,14 @@
 #   4. its pytest suite (python/tests), which compares it with the CLI built in step 2.
 # Exits non-zero if any step fails, including a pytest run that collects no test (pytest's exit code 5).
 #
-# Environment: PYTHON (default python3) creates the virtualenv; WRISTPASS_VENV (default target/venv).
+# Environment: PYTHON (default python3) creates the virtualenv; WRISTPASS_VENV (default target/venv);
+# CARGO_TARGET_DIR is honoured.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PYTHON=${PYTHON:-python3}
 VENV=${WRISTPASS_VENV:-target/venv}
+TARGET=${CARGO_TARGET_DIR:-target}
 
 echo "== python tools ($VENV)"
 if [ ! -x "$VENV/bin/python" ]; then
@@ -30,7 +32,7 @@ rm -rf target/wheels
 
 echo "== pytest"
 # The tests import the installed wheel (not the source tree) and compare with the CLI of `cargo test`.
-export WRISTPASS_CLI="$PWD/target/debug/wristpass"
+export WRISTPASS_CLI="$(cd "$TARGET" && pwd)/debug/wristpass"
 status=0
 (cd crates/wristpass-py/python/tests && "$VENV/bin/python" -m pytest -q -p no:cacheprovider .) || status=$?
 if [ "$status" -eq 5 ]; then

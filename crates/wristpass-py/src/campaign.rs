@@ -21,7 +21,8 @@ use pyo3::types::PyDict;
 use rayon::prelude::*;
 use wristpass::kinematics::Joints;
 use wristpass_campaign::campaign::{
-    build_lines, pool, run_campaign, trajectories, CampaignConfig, CampaignResult, NoProgress, Timing,
+    build_lines, pool, run_campaign, trajectories, CampaignConfig, CampaignResult, NoProgress, Timing, MAX_SPEED,
+    MIN_SPEED,
 };
 use wristpass_campaign::run::{Record, Runner, Trajectory};
 use wristpass_campaign::tables;
@@ -266,6 +267,14 @@ fn decode(r: &[f64], i: usize) -> Result<Trajectory, String> {
         }
     };
     let v3 = |j: usize| Vector3::new(r[j], r[j + 1], r[j + 2]);
+    // Bounds of the CLI's options (speeds, half-length ≤ 5 m), so that a hand-made row cannot ask for
+    // billions of samples.
+    if !(MIN_SPEED..=MAX_SPEED).contains(&r[37]) {
+        return Err(format!("rows[{i}, 37]: speed {} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s", r[37]));
+    }
+    if (v3(9) - v3(6)).norm() > 10.0 || (r[12] != 0.0 && (v3(13) - v3(6)).norm() > 10.0) {
+        return Err(format!("rows[{i}]: the line is longer than 10 m (twice the largest half-length)"));
+    }
     let rotation = Rotation3::from_matrix_unchecked(Matrix3::from_row_slice(&r[16..25]));
     let line = TestLine {
         pose: index(0)?,

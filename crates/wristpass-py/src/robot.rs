@@ -253,6 +253,9 @@ impl Robot {
         let t = t.as_slice().map_err(|e| value_error(format!("T: {e}")))?;
         let near = near.as_slice().map_err(|e| value_error(format!("near: {e}")))?;
         let n = t.len() / 16;
+        if n == 0 {
+            return Ok(PyArray2::zeros(py, [0, 6], false));
+        }
         let shared = near.len() == 6;
         if !shared && near.len() != 6 * n {
             return Err(value_error(format!("near: expected 6 or {n}×6 joint values, got {}", near.len())));

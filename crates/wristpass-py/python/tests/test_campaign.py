@@ -128,6 +128,15 @@ def test_bad_rows_and_columns_are_value_errors():
         wp.run_chunk(options, np.zeros((2, 5)))
     with pytest.raises(ValueError, match=r"rows\[0, 0\]: nan is not finite|rows\[0, 0\]: NaN is not finite"):
         wp.run_chunk(options, np.full((1, _native.TRAJECTORY_ROW_WIDTH), np.nan))
+    rows = _native.campaign_plan(options)[0]
+    slow = rows[:1].copy()
+    slow[0, 37] = 1e-300
+    with pytest.raises(ValueError, match=r"rows\[0, 37\]: speed 1e-300 m/s must lie in"):
+        wp.run_chunk(options, slow)
+    far = rows[:1].copy()
+    far[0, 9] = 1e6
+    with pytest.raises(ValueError, match=r"rows\[0\]: the line is longer than 10 m"):
+        wp.run_chunk(options, far)
     with pytest.raises(ValueError, match=r"unknown option `colour`"):
         _native.campaign_plan(dict(options, colour="red"))
     with pytest.raises(ValueError, match=r"the column `id` is missing"):

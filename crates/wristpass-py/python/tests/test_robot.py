@@ -196,6 +196,7 @@ def test_empty_batches():
     r = wp.Robot("comau-smart-six")
     assert r.fk(np.zeros((0, 6))).shape == (0, 4, 4)
     assert r.ik(np.zeros((0, 4, 4)), near=Q).shape == (0, 6)
+    assert r.ik(np.zeros((0, 4, 4)), near=np.zeros((0, 6))).shape == (0, 6)
     assert r.ik(np.zeros((0, 4, 4))).shape == (0, 8, 6)
 
 
