@@ -28,6 +28,7 @@ use wristpass_campaign::run::{Record, Runner, Trajectory};
 use wristpass_campaign::tables;
 use wristpass_campaign::testset::{Direction, TestLine, WorkspaceCount};
 use wristpass_cli::campaign_cmd::{campaign_config, table2_value, CampaignArgs};
+use wristpass_cli::run::num;
 
 use crate::errors::value_error;
 use crate::records::{from_columns, to_columns};
@@ -270,7 +271,7 @@ fn decode(r: &[f64], i: usize) -> Result<Trajectory, String> {
     // Bounds of the CLI's options (speeds, half-length ≤ 5 m), so that a hand-made row cannot ask for
     // billions of samples.
     if !(MIN_SPEED..=MAX_SPEED).contains(&r[37]) {
-        return Err(format!("rows[{i}, 37]: speed {} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s", r[37]));
+        return Err(format!("rows[{i}, 37]: speed {} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s", num(r[37])));
     }
     if (v3(9) - v3(6)).norm() > 10.0 || (r[12] != 0.0 && (v3(13) - v3(6)).norm() > 10.0) {
         return Err(format!("rows[{i}]: the line is longer than 10 m (twice the largest half-length)"));
