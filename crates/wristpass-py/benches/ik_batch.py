@@ -7,7 +7,7 @@ overhead per call.
 repeats of one process:
 
 * ``robot.ik(T, near=Q)`` with T ``(n, 4, 4)`` and per-pose hints, the number of issue #16;
-* the same with ``chain=True`` (a path: sequential) and every solution ``robot.ik(T)``;
+* ``chain=True`` along a smooth path of n poses (sequential, one core), and every solution ``robot.ik(T)``;
 * ``robot.fk(Q)`` of the same joints;
 * one-pose calls ``robot.ik(T[i], near=q)`` and an empty batch: the per-call cost that is not IK.
 
@@ -56,8 +56,13 @@ def main() -> None:
     rows = []
     t_near = median_seconds(lambda: robot.ik(T, near=hints), args.repeats)
     rows.append((f"ik(T, near=Q), {n} poses", t_near, t_near / n))
-    t_chain = median_seconds(lambda: robot.ik(T, near=hints[0], chain=True), args.repeats)
-    rows.append((f"ik(T, near=q0, chain=True), {n} poses", t_chain, t_chain / n))
+    # A chain follows a path: a smooth joint motion of n samples (random poses would unwrap the joints by
+    # 2π again and again, beyond the ±1000 rad that a hint may have).
+    s = np.linspace(0.0, 2.0 * np.pi, n)[:, None]
+    path_q = 0.5 * (lo + hi).clip(-1, 1) + 0.6 * np.sin(s * np.array([1.0, 0.7, 1.3, 2.0, 1.1, 2.5]))
+    path_T = robot.fk(path_q)
+    t_chain = median_seconds(lambda: robot.ik(path_T, near=path_q[0], chain=True), args.repeats)
+    rows.append((f"ik(T, near=q0, chain=True) along a path, {n} poses", t_chain, t_chain / n))
     t_all = median_seconds(lambda: robot.ik(T), args.repeats)
     rows.append((f"ik(T) all solutions, {n} poses", t_all, t_all / n))
     t_fk = median_seconds(lambda: robot.fk(q), args.repeats)
