@@ -80,10 +80,10 @@ impl std::error::Error for RobotError {}
 pub enum IkError {
     /// The requested pose contains NaN or infinite values.
     NonFinitePose,
-    /// The requested rotation matrix is not orthonormal: ‖RᵀR − I‖_F exceeds
-    /// [`crate::tolerances::IK_ROTATION_ORTHONORMAL`].
+    /// The requested rotation matrix is not a rotation: ‖RᵀR − I‖_F exceeds
+    /// [`crate::tolerances::IK_ROTATION_ORTHONORMAL`], or it is a reflection (det R = −1).
     NotARotation {
-        /// ‖RᵀR − I‖_F (dimensionless).
+        /// ‖RᵀR − I‖_F, or |det R − 1| for a reflection (dimensionless).
         error: f64,
     },
     /// A continuity hint (previous joints) is beyond [`crate::tolerances::IK_HINT_MAX_RAD`] in magnitude.
@@ -96,7 +96,7 @@ pub enum IkError {
     /// The wrist centre is out of reach of the arm: `reach_cosine` is the cosine of the elbow angle that
     /// the pose would need (|D| > 1, dimensionless), `wrist_distance` the distance from joint 2 (m).
     Unreachable {
-        /// D of the spec §2.3 step 4; out of [−1, 1].
+        /// D of `docs/kinematics.md`, IK step 4; out of [−1, 1].
         reach_cosine: f64,
         /// Distance of the wrist centre from the shoulder (joint 2) axis point in the arm plane (m).
         wrist_distance: f64,
@@ -124,7 +124,7 @@ impl fmt::Display for IkError {
         match *self {
             Self::NonFinitePose => write!(f, "the pose contains NaN or infinite values"),
             Self::NotARotation { error } => {
-                write!(f, "the rotation is not orthonormal (‖RᵀR − I‖ = {error:e})")
+                write!(f, "the rotation is not orthonormal or is a reflection (distance {error:e})")
             }
             Self::HintOutOfRange { joint, value } => write!(
                 f,
