@@ -308,15 +308,15 @@ pub fn campaign_config(args: &CampaignArgs) -> Result<(CampaignConfig, Vec<Metho
     let mut config = CampaignConfig::paper(robot, methods.clone());
     config.speeds = positive("--speeds", &args.speeds)?;
     if let Some(v) = config.speeds.iter().find(|v| !(MIN_SPEED..=MAX_SPEED).contains(*v)) {
-        return Err(format!("--speeds: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s").into());
+        return Err(format!("--speeds: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s"));
     }
     config.offsets_mm = numbers("--offsets-mm", &args.offsets_mm)?;
     if let Some(d) = config.offsets_mm.iter().find(|d| **d < 0.0 || **d > 1000.0) {
-        return Err(format!("--offsets-mm: {d} must lie in [0, 1000] mm").into());
+        return Err(format!("--offsets-mm: {d} must lie in [0, 1000] mm"));
     }
     config.testset.half_length = half_length("--half-length", args.half_length)?;
     if let Some(r) = args.arc_radius.filter(|r| !(r.is_finite() && *r <= MAX_ARC_RADIUS)) {
-        return Err(format!("--arc-radius: {r} m must be at most {MAX_ARC_RADIUS} m").into());
+        return Err(format!("--arc-radius: {r} m must be at most {MAX_ARC_RADIUS} m"));
     }
     config.testset.arc_radius = args.arc_radius;
     config.testset.validate().map_err(|e| format!("--arc-radius / --half-length: {e}"))?;
@@ -335,7 +335,7 @@ pub fn campaign_config(args: &CampaignArgs) -> Result<(CampaignConfig, Vec<Metho
     match args.lookahead_samples {
         Some(0) => return Err("--lookahead-samples: 0 would check nothing (expected >= 1)".into()),
         Some(n) if n > MAX_LOOKAHEAD_SAMPLES => {
-            return Err(format!("--lookahead-samples: {n} is more than {MAX_LOOKAHEAD_SAMPLES}").into())
+            return Err(format!("--lookahead-samples: {n} is more than {MAX_LOOKAHEAD_SAMPLES}"))
         }
         Some(n) => config.runner.predictive_lookahead.max_samples = n,
         None => {}
