@@ -76,18 +76,21 @@ def main() -> None:
             robot.ik(T1[i], near=h1[i])
 
     t_single = median_seconds(singles, max(3, args.repeats // 3)) / calls
-    rows.append(("ik(T[i], near=q) one pose per call", t_single, t_single))
+    rows.append(("ik(T[i], near=q) one pose per call", None, t_single))
     empty, e6 = np.zeros((0, 4, 4)), np.zeros(6)
     t_empty = median_seconds(lambda: [robot.ik(empty, near=e6) for _ in range(calls)], max(3, args.repeats // 3)) / calls
-    rows.append(("ik(empty batch, near=q): call overhead", t_empty, t_empty))
+    rows.append(("ik(empty batch, near=q): call overhead", None, t_empty))
 
     threads = os.environ.get("RAYON_NUM_THREADS", f"all {os.cpu_count()}")
-    print(f"robot {args.robot}, {n} random reachable poses, median of {args.repeats} repeats, threads: {threads}")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"robot {args.robot}, {n} random reachable poses, median of {args.repeats} repeats, threads: {threads}, "
+          f"load average at the end {load:.1f}")
     print()
-    print("| call | median | per pose |")
+    print("| call | median of the call | per pose (per call for single calls) |")
     print("|---|---|---|")
     for name, total, per in rows:
-        print(f"| {name} | {total * 1e3:.2f} ms | {per * 1e6:.3f} µs |")
+        call = "" if total is None else f"{total * 1e3:.1f} ms"
+        print(f"| {name} | {call} | {per * 1e6:.2f} µs |")
     print()
     # The chained batch runs on one core, as a single call does: its per-pose time is the IK itself.
     print(f"Python overhead of one single-pose call, beyond its IK (one-core chained batch per pose): "

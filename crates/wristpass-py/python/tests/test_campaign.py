@@ -111,7 +111,7 @@ def test_any_executor_and_column_types(in_process):
         (dict(lookahead_samples=0), r"^lookahead_samples: 0 would check nothing"),
         (dict(threads=0), r"^threads: 0 is not a thread count"),
         (dict(half_length=-1.0), r"^half_length: -1 must lie in \(0, 5\] m"),
-        (dict(gamma=float("nan")), r"^gamma: NaN must be finite"),
+        (dict(gamma=float("nan")), r"^gamma: NaN rad must lie in"),
         (dict(limit_lines=-3), r"^limit_lines: expected an int >= 0"),
         (dict(threads=1.5), r"^threads: expected an int >= 0"),
         (dict(chunk_size=0), r"^chunk_size: expected an int >= 1"),
