@@ -9,7 +9,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use wristpass::kinematics::{presets, Robot};
-use wristpass_campaign::campaign::{run_campaign, CampaignConfig, Progress, MAX_SPEED, MIN_SPEED};
+use wristpass_campaign::campaign::{run_campaign, CampaignConfig, CampaignResult, Progress, MAX_SPEED, MIN_SPEED};
 use wristpass_campaign::run::{CeilingConfig, Method, Record, DEFAULT_SPREAD_SAMPLES_PER_CYCLE};
 use wristpass_campaign::tables::{self, paper};
 use wristpass_campaign::tune::{coefficients_toml, run_tune, TuneConfig, TuneResult};
@@ -298,12 +298,12 @@ fn write_csv<T: serde::Serialize>(path: &Path, rows: &[T]) -> Result<(), String>
     w.flush().map_err(|e| fail(e.to_string()))
 }
 
-/// `wristpass campaign`.
+/// The campaign configuration and the methods (`paper` first) of `args`, validated; `args.out` is not
+/// touched. The Python package builds its campaigns with it too.
 ///
 /// # Errors
-/// A one-line input error (exit 2) naming the bad flag and value, or an I/O error (exit 1) naming the file
-/// that could not be written (the previous result in `--out` is then kept).
-pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
+/// A one-line message naming the bad flag and value.
+pub fn campaign_config(args: &CampaignArgs) -> Result<(CampaignConfig, Vec<Method>), String> {
     let robot = robot("--robot", &args.robot)?;
     let mut methods = vec![Method::Paper];
     for name in args.methods.split(',') {
@@ -315,15 +315,15 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
     let mut config = CampaignConfig::paper(robot, methods.clone());
     config.speeds = positive("--speeds", &args.speeds)?;
     if let Some(v) = config.speeds.iter().find(|v| !(MIN_SPEED..=MAX_SPEED).contains(*v)) {
-        return Err(format!("--speeds: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s").into());
+        return Err(format!("--speeds: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s"));
     }
     config.offsets_mm = numbers("--offsets-mm", &args.offsets_mm)?;
     if let Some(d) = config.offsets_mm.iter().find(|d| **d < 0.0 || **d > 1000.0) {
-        return Err(format!("--offsets-mm: {d} must lie in [0, 1000] mm").into());
+        return Err(format!("--offsets-mm: {d} must lie in [0, 1000] mm"));
     }
     config.testset.half_length = half_length("--half-length", args.half_length)?;
     if let Some(r) = args.arc_radius.filter(|r| !(r.is_finite() && *r <= MAX_ARC_RADIUS)) {
-        return Err(format!("--arc-radius: {r} m must be at most {MAX_ARC_RADIUS} m").into());
+        return Err(format!("--arc-radius: {r} m must be at most {MAX_ARC_RADIUS} m"));
     }
     config.testset.arc_radius = args.arc_radius;
     config.testset.validate().map_err(|e| format!("--arc-radius / --half-length: {e}"))?;
@@ -345,7 +345,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
     match args.lookahead_samples {
         Some(0) => return Err("--lookahead-samples: 0 would check nothing (expected >= 1)".into()),
         Some(n) if n > MAX_LOOKAHEAD_SAMPLES => {
-            return Err(format!("--lookahead-samples: {n} is more than {MAX_LOOKAHEAD_SAMPLES}").into())
+            return Err(format!("--lookahead-samples: {n} is more than {MAX_LOOKAHEAD_SAMPLES}"))
         }
         Some(n) => config.runner.predictive_lookahead.max_samples = n,
         None => {}
@@ -354,6 +354,43 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
         config.runner.ceiling = Some(CeilingConfig::default());
     }
     config.validate()?;
+    Ok((config, methods))
+}
+
+/// The content of `table2.json` for a campaign run with `args` (`config` and `methods` from
+/// [`campaign_config`]); of `result.timing` only the trajectory count is used.
+pub fn table2_value(
+    args: &CampaignArgs,
+    config: &CampaignConfig,
+    methods: &[Method],
+    cells: &[tables::Cell],
+    result: &CampaignResult,
+) -> serde_json::Value {
+    let t = &result.timing;
+    let extra = json!({
+        "methods": methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
+        "ceiling": args.ceiling,
+        "prediction": args.prediction,
+        "speeds": config.speeds,
+        "offsets_mm": config.offsets_mm,
+        "poses": if config.poses.is_empty() { (1..=config.testset.pose_count()).collect() } else { config.poses.clone() },
+        "limit_lines": config.limit_lines,
+        "lines_run": result.lines_run,
+        "trajectories": t.trajectories,
+        "half_length": config.testset.half_length,
+        "arc_radius": config.testset.arc_radius,
+        "gamma": config.runner.sas.gamma,
+    });
+    tables::table2_json(cells, &result.workspace, &args.robot, extra)
+}
+
+/// `wristpass campaign`.
+///
+/// # Errors
+/// A one-line input error (exit 2) naming the bad flag and value, or an I/O error (exit 1) naming the file
+/// that could not be written (the previous result in `--out` is then kept).
+pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
+    let (config, methods) = campaign_config(args)?;
     outdir::check("--out", &args.out, CAMPAIGN_OUTPUTS)?;
 
     let bar = Bar::new(args.quiet);
@@ -401,22 +438,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
     let out = OutputDir::begin("--out", &args.out, CAMPAIGN_OUTPUTS)?;
     let io = |e: String| out.failure(e);
     write_csv(&out.file("records.csv"), records).map_err(io)?;
-    let extra = json!({
-        "methods": methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
-        "ceiling": args.ceiling,
-        "prediction": args.prediction,
-        "speeds": config.speeds,
-        "offsets_mm": config.offsets_mm,
-        "poses": if config.poses.is_empty() { (1..=config.testset.pose_count()).collect() } else { config.poses.clone() },
-        "limit_lines": config.limit_lines,
-        "lines_run": result.lines_run,
-        "trajectories": t.trajectories,
-        "half_length": config.testset.half_length,
-        "arc_radius": config.testset.arc_radius,
-        "gamma": config.runner.sas.gamma,
-    });
-    write_json(&out.file("table2.json"), &tables::table2_json(&cells, &result.workspace, &args.robot, extra))
-        .map_err(io)?;
+    write_json(&out.file("table2.json"), &table2_value(args, &config, &methods, &cells, &result)).map_err(io)?;
     write_json(&out.file("timing.json"), &serde_json::to_value(t).unwrap_or(serde_json::Value::Null)).map_err(io)?;
     if baselines {
         write(&out.file("baselines.md"), &format!("# Baselines ({})\n\n{md}", args.robot)).map_err(io)?;

@@ -279,7 +279,8 @@ pub fn controller_error(spec: &RunSpec, e: ControllerError) -> CliError {
 // Summary
 // ---------------------------------------------------------------------------------------------------------
 
-fn status_name(status: &SasStatus) -> &'static str {
+/// The status name used in `joints.csv` and `summary.json`.
+pub fn status_name(status: &SasStatus) -> &'static str {
     match status {
         SasStatus::Nominal => "nominal",
         SasStatus::Active => "active",
@@ -473,6 +474,11 @@ fn manageability(m: &Manageability) -> (&'static str, Option<String>) {
             }),
         ),
     }
+}
+
+/// The content of `summary.json` for a run of `spec`.
+pub fn summary_value(spec: &RunSpec, result: &RunResult) -> serde_json::Value {
+    serde_json::to_value(summary(spec, result)).unwrap_or(serde_json::Value::Null)
 }
 
 fn summary(spec: &RunSpec, result: &RunResult) -> SummaryJson {
