@@ -142,6 +142,46 @@ struct ArmSolution {
     elbow: i8,
 }
 
+/// The front shoulder's q1 (ε_s = +1) with its trig and the wrist centre's radial coordinate along it.
+struct FrontShoulder {
+    q1: f64,
+    s1: f64,
+    c1: f64,
+    radial: f64,
+}
+
+/// One shoulder branch: q1 with its trig, and the elbow angle β shared by both elbows.
+struct ShoulderBranch {
+    q1: f64,
+    s1: f64,
+    c1: f64,
+    shoulder: i8,
+    /// β = acos of the reach cosine, in [0, π]; q3 = ε_e β − φ.
+    beta: f64,
+    sb: f64,
+    cb: f64,
+    /// atan2(−z, x) of the wrist centre in the arm plane.
+    towards_wrist: f64,
+}
+
+/// How many wrist solutions `wrist_solutions` wrote, and sin, cos of q2 + q3 it computed on the way.
+struct WristSolutions {
+    n: usize,
+    s23: f64,
+    c23: f64,
+}
+
+/// The continuity solver's choice with the trig the verification reuses.
+#[derive(Clone, Copy)]
+struct NearChoice {
+    q: Joints,
+    d2: f64,
+    s1: f64,
+    c1: f64,
+    s23: f64,
+    c23: f64,
+}
+
 impl Robot {
     fn arm_target(&self, position: &Vector3<f64>, rotation: &Matrix3<f64>) -> ArmTarget {
         // World TCP → Table-I frame 6: ⁰T₆ = base⁻¹ · T · (six_to_tcp)⁻¹.
@@ -159,6 +199,53 @@ impl Robot {
         ArmTarget { flange: pos, r06: rot }
     }
 
+    /// q1 of the front shoulder (ε_s = +1), its sine and cosine, and the wrist centre's radial coordinate
+    /// along it. `q1_on_axis` is used when the wrist centre is on the shoulder axis.
+    fn front_shoulder(wrist: &Vector3<f64>, q1_on_axis: f64) -> FrontShoulder {
+        let q1 = if hypot(wrist.x, wrist.y) <= SHOULDER_AXIS_M { q1_on_axis } else { atan2(wrist.y, wrist.x) };
+        let (s1, c1) = sin_cos(q1);
+        FrontShoulder { q1, s1, c1, radial: c1 * wrist.x + s1 * wrist.y }
+    }
+
+    /// The elbow angle β of one shoulder branch (shared by both elbows), or the reach cosine and distance
+    /// when the wrist centre is out of reach for that shoulder.
+    fn shoulder_branch(&self, front: &FrontShoulder, z: f64, shoulder: i8) -> Result<ShoulderBranch, (f64, f64)> {
+        let p = &self.p;
+        // q1 + π has (sin, cos) = −(sin, cos) of q1; both elbows share atan2(−z, x) and sin/cos of ±β.
+        let (q1, sign) = if shoulder > 0 { (front.q1, 1.0) } else { (front.q1 + PI, -1.0) };
+        let x = sign * front.radial - p.l1;
+        let dist2 = x * x + z * z;
+        let d = (dist2 - p.l2 * p.l2 - self.rho * self.rho) / (2.0 * p.l2 * self.rho);
+        if abs(d) > 1.0 + REACH_COSINE_SLACK {
+            return Err((d, crate::math::sqrt(dist2)));
+        }
+        let beta = acos_clamped(d);
+        let (sb, cb) = sin_cos(beta);
+        Ok(ShoulderBranch {
+            q1,
+            s1: sign * front.s1,
+            c1: sign * front.c1,
+            shoulder,
+            beta,
+            sb,
+            cb,
+            towards_wrist: atan2(-z, x),
+        })
+    }
+
+    /// q3 of one elbow (before unwrapping).
+    fn elbow_q3(&self, branch: &ShoulderBranch, elbow: i8) -> f64 {
+        f64::from(elbow) * branch.beta - self.phi
+    }
+
+    /// The arm solution of one shoulder branch and one elbow.
+    fn arm_solution(&self, branch: &ShoulderBranch, elbow: i8) -> ArmSolution {
+        let e = f64::from(elbow);
+        let q3 = self.elbow_q3(branch, elbow);
+        let q2 = branch.towards_wrist - atan2(self.rho * branch.sb * e, self.p.l2 + self.rho * branch.cb);
+        ArmSolution { q: [branch.q1, q2, q3], s1: branch.s1, c1: branch.c1, shoulder: branch.shoulder, elbow }
+    }
+
     /// Arm solutions (up to 4). `q1_on_axis` is used when the wrist centre is on the shoulder axis.
     fn arm_solutions(
         &self,
@@ -166,32 +253,21 @@ impl Robot {
         q1_on_axis: f64,
         out: &mut [ArmSolution; 4],
     ) -> Result<usize, IkError> {
-        let p = &self.p;
-        let q1_front = if hypot(wrist.x, wrist.y) <= SHOULDER_AXIS_M { q1_on_axis } else { atan2(wrist.y, wrist.x) };
+        let front = Self::front_shoulder(wrist, q1_on_axis);
         let mut n = 0;
         let mut worst = (0.0, 0.0);
-        // q1 + π has (sin, cos) = −(sin, cos) of q1; both elbows share atan2(−z, x) and sin/cos of ±β.
-        let (s1f, c1f) = sin_cos(q1_front);
-        let radial = c1f * wrist.x + s1f * wrist.y;
-        for (shoulder, q1, sign) in [(1i8, q1_front, 1.0), (-1i8, q1_front + PI, -1.0)] {
-            let x = sign * radial - p.l1;
-            let z = wrist.z;
-            let dist2 = x * x + z * z;
-            let d = (dist2 - p.l2 * p.l2 - self.rho * self.rho) / (2.0 * p.l2 * self.rho);
-            if abs(d) > 1.0 + REACH_COSINE_SLACK {
-                worst = (d, crate::math::sqrt(dist2));
-                continue;
-            }
-            let beta = acos_clamped(d);
-            let (sb, cb) = sin_cos(beta);
-            let towards_wrist = atan2(-z, x);
+        for shoulder in [1i8, -1i8] {
+            let branch = match self.shoulder_branch(&front, wrist.z, shoulder) {
+                Ok(b) => b,
+                Err(w) => {
+                    worst = w;
+                    continue;
+                }
+            };
             for elbow in [1i8, -1i8] {
-                let e = f64::from(elbow);
-                let q3 = e * beta - self.phi;
-                let q2 = towards_wrist - atan2(self.rho * sb * e, p.l2 + self.rho * cb);
-                out[n] = ArmSolution { q: [q1, q2, q3], s1: sign * s1f, c1: sign * c1f, shoulder, elbow };
+                out[n] = self.arm_solution(&branch, elbow);
                 n += 1;
-                if beta == 0.0 || beta == PI {
+                if branch.beta == 0.0 || branch.beta == PI {
                     break; // both elbows coincide at full stretch / fold
                 }
             }
@@ -209,7 +285,7 @@ impl Robot {
         r06: &Matrix3<f64>,
         q4_singular: f64,
         out: &mut [(Joints, Branch); 2],
-    ) -> usize {
+    ) -> WristSolutions {
         let (s1, c1) = (arm.s1, arm.c1);
         let (s23, c23) = sin_cos(arm.q[1] + arm.q[2]);
         let r03 = Matrix3::new(c1 * c23, -c1 * s23, -s1, s1 * c23, -s1 * s23, c1, -s23, -c23, 0.0);
@@ -241,14 +317,14 @@ impl Robot {
             } else {
                 out[0] = mk(q4_singular, PI, q4_singular - atan2(m13, -m11), 1);
             }
-            return 1;
+            return WristSolutions { n: 1, s23, c23 };
         }
         let q5 = atan2(w, m22);
         let q4 = atan2(m32, -m12);
         let q6 = if m22 > 0.0 { wrap_to_pi(sum46 - q4) } else { atan2(m23, m21) };
         out[0] = mk(q4, q5, q6, 1);
         out[1] = mk(q4 + if q4 > 0.0 { -PI } else { PI }, -q5, q6 + if q6 > 0.0 { -PI } else { PI }, -1);
-        2
+        WristSolutions { n: 2, s23, c23 }
     }
 
     fn verify(&self, q: &Joints, target: &ArmTarget) -> (f64, f64) {
@@ -318,7 +394,7 @@ impl Robot {
         let mut best = f64::INFINITY;
         let mut wr = [(Joints::zeros(), Branch::default()); 2];
         for arm in &arms[..n_arm] {
-            let n_wr = Self::wrist_solutions(arm, &target.r06, 0.0, &mut wr);
+            let n_wr = Self::wrist_solutions(arm, &target.r06, 0.0, &mut wr).n;
             for (q, b) in &wr[..n_wr] {
                 let v = visit(*q, *b, &target, self);
                 if v < best {
@@ -347,6 +423,11 @@ impl Robot {
     /// block of the SAS: no allocation, bounded work (at most eight candidates; the chosen one's wrist centre is
     /// verified by forward kinematics).
     ///
+    /// It first solves only the shoulder and elbow branch of `near` and keeps that solution when every other
+    /// branch is provably farther (the usual case between two control samples); otherwise it enumerates
+    /// every branch ([`Robot::inverse_near_matrix_enumerated`], same result bit for bit). Worst case: the fast
+    /// attempt plus the enumeration, about 1.5 enumerations.
+    ///
     /// # Errors
     /// As [`Robot::inverse_near`].
     pub fn inverse_near_matrix(
@@ -359,55 +440,137 @@ impl Robot {
         validate_pose(position, rotation)?;
         let target = self.arm_target(position, rotation);
         let wrist = target.flange - target.r06.column(2) * self.p.l5;
+        let choice = match self.near_on_previous_branch(&target, &wrist, near) {
+            Some(c) => c,
+            None => self.near_by_enumeration(&target, &wrist, near)?,
+        };
+        self.verify_wrist(&choice, &wrist)
+    }
+
+    /// As [`Robot::inverse_near_matrix`], always by the full enumeration of the branches (no
+    /// branch-tracking fast path). Same result bit for bit; slower. The reference for tests and benchmarks.
+    ///
+    /// # Errors
+    /// As [`Robot::inverse_near`].
+    pub fn inverse_near_matrix_enumerated(
+        &self,
+        position: &Vector3<f64>,
+        rotation: &Matrix3<f64>,
+        near: &Joints,
+    ) -> Result<Joints, IkError> {
+        validate_hint(near)?;
+        validate_pose(position, rotation)?;
+        let target = self.arm_target(position, rotation);
+        let wrist = target.flange - target.r06.column(2) * self.p.l5;
+        let choice = self.near_by_enumeration(&target, &wrist, near)?;
+        self.verify_wrist(&choice, &wrist)
+    }
+
+    /// The nearest of the wrist solutions of one (already unwrapped) arm solution, if nearer than `best`.
+    fn nearest_wrist(
+        arm: &ArmSolution,
+        target: &ArmTarget,
+        near: &Joints,
+        best: &mut Option<NearChoice>,
+        wr: &mut [(Joints, Branch); 2],
+    ) {
+        let sols = Self::wrist_solutions(arm, &target.r06, near[3], wr);
+        for (q, _) in &wr[..sols.n] {
+            let mut u = *q;
+            for j in 3..6 {
+                u[j] = unwrap_near(q[j], near[j]);
+            }
+            let d2 = (u - near).norm_squared();
+            if d2 < best.map_or(f64::INFINITY, |b| b.d2) {
+                *best = Some(NearChoice { q: u, d2, s1: arm.s1, c1: arm.c1, s23: sols.s23, c23: sols.c23 });
+            }
+        }
+    }
+
+    /// Unwraps the arm joints of `arm` to `near` and returns the arm part of ‖q − near‖².
+    fn unwrap_arm(arm: &mut ArmSolution, near: &Joints) -> f64 {
+        let mut d = 0.0;
+        for j in 0..3 {
+            arm.q[j] = unwrap_near(arm.q[j], near[j]);
+            let e = arm.q[j] - near[j];
+            d += e * e;
+        }
+        d
+    }
+
+    /// Fast path of the continuity solver: solve only the shoulder and elbow branch of `near` (both wrist
+    /// branches), and accept it only with a certificate that every other arm solution is strictly farther
+    /// from `near`: ‖q − near‖² of the other elbow is at least e₁² + e₃², of the other shoulder at least
+    /// e₁², with e the unwrapped joint errors computed exactly as the enumeration computes them. The
+    /// enumeration then returns the same solution bit for bit (it keeps the strict minimum). `None` when no
+    /// certificate (branch switch, shoulder axis, out of reach): the caller enumerates.
+    fn near_on_previous_branch(&self, target: &ArmTarget, wrist: &Vector3<f64>, near: &Joints) -> Option<NearChoice> {
+        if hypot(wrist.x, wrist.y) <= SHOULDER_AXIS_M {
+            return None;
+        }
+        let front = Self::front_shoulder(wrist, near[0]);
+        let e1_front = unwrap_near(front.q1, near[0]) - near[0];
+        let e1_back = unwrap_near(front.q1 + PI, near[0]) - near[0];
+        let shoulder = if abs(e1_front) <= abs(e1_back) { 1i8 } else { -1i8 };
+        let e1_other = if shoulder > 0 { e1_back } else { e1_front };
+        let branch = self.shoulder_branch(&front, wrist.z, shoulder).ok()?;
+        let e3 = |elbow: i8| unwrap_near(self.elbow_q3(&branch, elbow), near[2]) - near[2];
+        let (e3_plus, e3_minus) = (e3(1), e3(-1));
+        let (elbow, e3_other) = if abs(e3_plus) <= abs(e3_minus) { (1i8, e3_minus) } else { (-1i8, e3_plus) };
+        let mut arm = self.arm_solution(&branch, elbow);
+        Self::unwrap_arm(&mut arm, near);
+        let mut best = None;
+        let mut wr = [(Joints::zeros(), Branch::default()); 2];
+        Self::nearest_wrist(&arm, target, near, &mut best, &mut wr);
+        let best = best?;
+        let e1 = arm.q[0] - near[0];
+        let other_elbow = e1 * e1 + e3_other * e3_other;
+        let other_shoulder = e1_other * e1_other;
+        (other_elbow > best.d2 && other_shoulder > best.d2).then_some(best)
+    }
+
+    /// The continuity solver by enumeration: every arm solution, nearest first, pruned by the arm part of
+    /// the distance (a lower bound of the whole).
+    fn near_by_enumeration(
+        &self,
+        target: &ArmTarget,
+        wrist: &Vector3<f64>,
+        near: &Joints,
+    ) -> Result<NearChoice, IkError> {
         let mut arms = [ArmSolution { q: [0.0; 3], s1: 0.0, c1: 1.0, shoulder: 1, elbow: 1 }; 4];
-        let n_arm = self.arm_solutions(&wrist, near[0], &mut arms)?;
-        // The arm part of the distance is a lower bound of the whole: visit the arm solutions nearest
-        // first and stop as soon as an arm alone is farther than the best full solution.
+        let n_arm = self.arm_solutions(wrist, near[0], &mut arms)?;
         let mut arm_d = [f64::INFINITY; 4];
         for (i, arm) in arms[..n_arm].iter_mut().enumerate() {
-            let mut d = 0.0;
-            for j in 0..3 {
-                arm.q[j] = unwrap_near(arm.q[j], near[j]);
-                let e = arm.q[j] - near[j];
-                d += e * e;
-            }
-            arm_d[i] = d;
+            arm_d[i] = Self::unwrap_arm(arm, near);
         }
         let mut order = [0usize, 1, 2, 3];
         order[..n_arm].sort_unstable_by(|a, b| arm_d[*a].total_cmp(&arm_d[*b]));
-        let mut best = Joints::zeros();
-        let mut best_d = f64::INFINITY;
+        let mut best: Option<NearChoice> = None;
         let mut wr = [(Joints::zeros(), Branch::default()); 2];
         for &i in &order[..n_arm] {
-            if arm_d[i] >= best_d {
+            if best.is_some_and(|b| arm_d[i] >= b.d2) {
                 break;
             }
-            let n_wr = Self::wrist_solutions(&arms[i], &target.r06, near[3], &mut wr);
-            for (q, _) in &wr[..n_wr] {
-                let mut u = *q;
-                for j in 3..6 {
-                    u[j] = unwrap_near(q[j], near[j]);
-                }
-                let d = (u - near).norm_squared();
-                if d < best_d {
-                    best_d = d;
-                    best = u;
-                }
-            }
+            Self::nearest_wrist(&arms[i], target, near, &mut best, &mut wr);
         }
-        // Hot path: verify the wrist centre (hence the TCP position, which the SAS must keep to 1e-9 m) by
-        // the arm's forward kinematics; `inverse` verifies position and orientation of every branch.
+        best.ok_or(IkError::VerificationFailed { position_error: f64::INFINITY })
+    }
+
+    /// Hot-path verification: the wrist centre (hence the TCP position, which the SAS must keep to 1e-9 m)
+    /// by the arm's forward kinematics, reusing the solver's sin, cos of q1 and q2 + q3; `inverse`
+    /// verifies position and orientation of every branch.
+    fn verify_wrist(&self, choice: &NearChoice, wrist: &Vector3<f64>) -> Result<Joints, IkError> {
         let p = &self.p;
-        let (s1, c1) = sin_cos(best[0]);
-        let (s2, c2) = sin_cos(best[1]);
-        let (s23, c23) = sin_cos(best[1] + best[2]);
+        let q = choice.q;
+        let (s1, c1, s23, c23) = (choice.s1, choice.c1, choice.s23, choice.c23);
+        let (s2, c2) = sin_cos(q[1]);
         let radial = p.l1 + p.l2 * c2 + p.l3 * c23 - p.l4 * s23;
         let fk_wrist = Vector3::new(c1 * radial, s1 * radial, -p.l2 * s2 - p.l3 * s23 - p.l4 * c23);
         let pe = (fk_wrist - wrist).norm();
-        if !(pe <= IK_VERIFY_POSITION_M) || !best.iter().all(|v| v.is_finite()) {
+        if !(pe <= IK_VERIFY_POSITION_M) || !q.iter().all(|v| v.is_finite()) {
             return Err(IkError::VerificationFailed { position_error: pe });
         }
-        Ok(best)
+        Ok(q)
     }
 
     /// As [`Robot::inverse_near_matrix`] for a [`Rotation3`].
