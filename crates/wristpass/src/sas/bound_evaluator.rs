@@ -123,3 +123,96 @@ pub fn minimize_convex(f: impl Fn(f64) -> f64, lower: f64, upper: f64) -> f64 {
     }
     0.5 * (a + b)
 }
+
+/// Most lines a [`RatioLines`] holds: two bounds (upper, lower) × six joints × velocity and acceleration.
+pub const RATIO_LINES_MAX: usize = 24;
+
+/// The worst bound ratio w(x) = maxᵢ (aᵢ + bᵢ·x) of affine joint quantities (base + slope·x) over their
+/// bounds: the piecewise-linear convex function whose minimum is the least-violating filter acceleration
+/// of the discrete enforcement (docs/sas.md). Fixed capacity, no allocation.
+#[derive(Clone, Copy, Debug)]
+pub struct RatioLines {
+    lines: [(f64, f64); RATIO_LINES_MAX],
+    len: usize,
+}
+
+impl Default for RatioLines {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl RatioLines {
+    /// No line (w = −∞).
+    pub const fn new() -> Self {
+        Self { lines: [(0.0, 0.0); RATIO_LINES_MAX], len: 0 }
+    }
+
+    /// Adds the ratios (baseᵢ + slopeᵢ·x)/upperᵢ and (baseᵢ + slopeᵢ·x)/lowerᵢ of the six joints (upper > 0 >
+    /// lower, as [`JointBounds`] validates). Lines beyond [`RATIO_LINES_MAX`] are ignored.
+    pub fn push_bounds(&mut self, base: &Joints, slope: &Joints, lower: &[f64; 6], upper: &[f64; 6]) {
+        for i in 0..6 {
+            for bound in [upper[i], lower[i]] {
+                if self.len < RATIO_LINES_MAX {
+                    self.lines[self.len] = (base[i] / bound, slope[i] / bound);
+                    self.len += 1;
+                }
+            }
+        }
+    }
+
+    /// w(x) = maxᵢ (aᵢ + bᵢ·x) (−∞ without lines).
+    pub fn value(&self, x: f64) -> f64 {
+        self.lines[..self.len].iter().fold(f64::NEG_INFINITY, |w, (a, b)| w.max(a + b * x))
+    }
+
+    /// The exact minimiser of w on [`lower`, `upper`], by walking the upper envelope from `lower`: from the
+    /// line on top, the next breakpoint is the nearest intersection with a steeper line; the walk stops at
+    /// the first line that does not descend. Where w is flat at its minimum, the point of the flat part
+    /// nearest to `prefer`. Bounded work: at most [`RATIO_LINES_MAX`] steps of [`RATIO_LINES_MAX`] lines;
+    /// the result is always in [`lower`, `upper`] (`lower` if the interval is empty or w has no line).
+    pub fn minimize(&self, lower: f64, upper: f64, prefer: f64) -> f64 {
+        let lines = &self.lines[..self.len];
+        if lines.is_empty() || !(lower <= upper) {
+            return lower;
+        }
+        let flat = |from: f64, to: f64| if prefer.is_nan() { from } else { prefer.clamp(from, to) };
+        // The line on top at `lower` (ties: the steeper, which stays on top to the right).
+        let mut cur = 0;
+        for (j, (a, b)) in lines.iter().enumerate() {
+            let (ca, cb) = lines[cur];
+            let (v, cv) = (a + b * lower, ca + cb * lower);
+            if v > cv || (v == cv && *b > cb) {
+                cur = j;
+            }
+        }
+        let mut x = lower;
+        for _ in 0..lines.len() {
+            let (a, b) = lines[cur];
+            if !(b <= 0.0) {
+                return x; // ascending (or NaN slope): x is the minimum
+            }
+            // The steeper line that overtakes the current one first.
+            let mut next: Option<(usize, f64)> = None;
+            for (j, (aj, bj)) in lines.iter().enumerate() {
+                if *bj > b {
+                    let xj = ((a - aj) / (bj - b)).max(x);
+                    if next.is_none_or(|(k, xk)| xj < xk || (xj == xk && *bj > lines[k].1)) {
+                        next = Some((j, xj));
+                    }
+                }
+            }
+            match next {
+                Some((j, xj)) if xj < upper => {
+                    if b == 0.0 {
+                        return flat(x, xj);
+                    }
+                    cur = j;
+                    x = xj;
+                }
+                _ => return if b == 0.0 { flat(x, upper) } else { upper },
+            }
+        }
+        x
+    }
+}

@@ -685,21 +685,14 @@ impl Sas {
                 u_wish.clamp(lo, hi)
             } else {
                 // Empty: the least-violating u (spec §4.5.2 step 7), within the deviation cap.
+                // Exact minimum of the worst ratio; where it is flat, the point nearest the wish.
                 let b = &self.bounds;
-                let use_acc = self.history >= 2;
-                let worst = |x: f64| -> f64 {
-                    let mut w = f64::NEG_INFINITY;
-                    for i in 0..6 {
-                        let v = base_v[i] + slope_v[i] * x;
-                        w = w.max(v / b.velocity_max[i]).max(v / b.velocity_min[i]);
-                        if use_acc {
-                            let a = base_a[i] + slope_a[i] * x;
-                            w = w.max(a / b.acceleration_max[i]).max(a / b.acceleration_min[i]);
-                        }
-                    }
-                    w
-                };
-                bound_evaluator::minimize_convex(worst, cap.0, cap.1)
+                let mut lines = bound_evaluator::RatioLines::new();
+                lines.push_bounds(&base_v, &slope_v, &b.velocity_min, &b.velocity_max);
+                if self.history >= 2 {
+                    lines.push_bounds(&base_a, &slope_a, &b.acceleration_min, &b.acceleration_max);
+                }
+                lines.minimize(cap.0, cap.1, u_wish)
             };
             let q = self.ik_at(sample, rotation, predicted + c * u)?;
             let ratio = self.discrete_ratio(&q);
