@@ -4,32 +4,15 @@
 
 use std::hint::black_box;
 
-use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::Vector3;
-use wristpass::kinematics::{presets, Joints};
-use wristpass::sas::{JointBounds, LookaheadConfig, Sas, SasConfig, SasOutput};
-use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
+#[path = "common/fig10.rs"]
+mod fig10;
 
-fn setup() -> (Sas, Segment, Joints, Program<1>) {
-    let robot = presets::comau_smart_six();
-    let q_sing = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0);
-    let (centre, rotation) = robot.forward_matrix(&q_sing);
-    let centre = centre + Vector3::new(0.0, 0.0, 1e-4);
-    let d = Vector3::new(0.0, 1.0, 0.0);
-    let line = Line::new(centre - d * 0.29, centre + d * 0.29).unwrap();
-    let segment =
-        Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap())
-            .unwrap();
-    let (p0, r0) = segment.pose_at_s(0.0);
-    let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap();
-    let sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default()).unwrap();
-    let mut program = Program::<1>::new(0.002).unwrap();
-    program.push(segment).unwrap();
-    (sas, segment, q0, program)
-}
+use criterion::{criterion_group, criterion_main, Criterion};
+use wristpass::sas::{LookaheadConfig, SasOutput};
+use wristpass::trajectory::Sample;
 
 fn bench(c: &mut Criterion) {
-    let (sas0, segment, q0, program) = setup();
+    let (sas0, segment, q0, program) = fig10::setup();
     let mut samples = Vec::new();
     let mut s = Sample::default();
     let mut k = 0;

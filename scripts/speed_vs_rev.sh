@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Speed of this checkout against another revision (default: main), measured in one script, alternating
+# runs so that both see the same machine load:
+#   - `Sas::step` tail latency (benches/step_latency.rs), twice each;
+#   - the IK criterion benches (benches/kinematics.rs, groups ik_all and ik_near), once each.
+# The revision is exported with `git archive` (the repository is not changed); this checkout's benchmark
+# sources are copied into it, so both sides run the same benchmark code on their own library.
+# Usage: scripts/speed_vs_rev.sh [REV] [WORKDIR]   (WORKDIR default: a new temporary directory)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+rev="${1:-main}"
+work="${2:-$(mktemp -d)}"
+mkdir -p "$work/src"
+git archive "$rev" | tar -x -C "$work/src"
+cp -r crates/wristpass/benches/. "$work/src/crates/wristpass/benches/"
+cp crates/wristpass/Cargo.toml "$work/src/crates/wristpass/Cargo.toml"
+cp Cargo.lock "$work/src/Cargo.lock"
+
+bench_bins() { # $1 = source dir, $2 = target dir → prints the kinematics and step_latency executables
+  (cd "$1" && CARGO_TARGET_DIR="$2" cargo bench -p wristpass --no-run --locked --message-format=json 2>/dev/null) |
+    python3 -c 'import json,sys
+for l in sys.stdin:
+    m=json.loads(l)
+    if m.get("reason")=="compiler-artifact" and m["target"]["name"] in ("kinematics","step_latency") and m.get("executable"):
+        print(m["target"]["name"], m["executable"])'
+}
+declare -A base mine
+while read -r n e; do base[$n]="$e"; done < <(bench_bins "$work/src" "$work/target")
+while read -r n e; do mine[$n]="$e"; done < <(bench_bins "$PWD" "${CARGO_TARGET_DIR:-$PWD/target}")
+
+echo "load: $(uptime)"
+for round in 1 2; do
+  for side in base mine; do
+    if [ "$side" = base ]; then exe="${base[step_latency]}"; else exe="${mine[step_latency]}"; fi
+    echo "== step_latency, $side ($rev = base), round $round"
+    "$exe" --bench | tail -n 3
+  done
+done
+for side in base mine; do
+  if [ "$side" = base ]; then exe="${base[kinematics]}"; else exe="${mine[kinematics]}"; fi
+  echo "== kinematics ik_all / ik_near, $side (median per 64 poses)"
+  "$exe" --bench ik_ --warm-up-time 1 --measurement-time 3 --noplot 2>&1 |
+    awk '/time:/ {print name, $(NF-3), $(NF-2)} {name=$1}'
+done
+echo "load: $(uptime)"
