@@ -6,6 +6,7 @@
 # The revision is exported with `git archive` (the repository is not changed); this checkout's benchmark
 # sources are copied into it, so both sides run the same benchmark code on their own library.
 # Usage: scripts/speed_vs_rev.sh [REV] [WORKDIR]   (WORKDIR default: a new temporary directory)
+# For a branch, REV is usually where it left main: scripts/speed_vs_rev.sh "$(git merge-base HEAD main)"
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rev="${1:-main}"
@@ -13,11 +14,20 @@ work="${2:-$(mktemp -d)}"
 mkdir -p "$work/src"
 git archive "$rev" | tar -x -C "$work/src"
 cp -r crates/wristpass/benches/. "$work/src/crates/wristpass/benches/"
-cp crates/wristpass/Cargo.toml "$work/src/crates/wristpass/Cargo.toml"
-cp Cargo.lock "$work/src/Cargo.lock"
+if ! grep -q step_latency "$work/src/crates/wristpass/Cargo.toml"; then
+  cat >> "$work/src/crates/wristpass/Cargo.toml" <<'TOML'
 
-bench_bins() { # $1 = source dir, $2 = target dir → prints the kinematics and step_latency executables
-  (cd "$1" && CARGO_TARGET_DIR="$2" cargo bench -p wristpass --no-run --locked --message-format=json 2>/dev/null) |
+[[bench]]
+name = "step_latency"
+harness = false
+
+[target.'cfg(target_os = "linux")'.dev-dependencies]
+libc = "0.2"
+TOML
+fi
+
+bench_bins() { # $1 = source dir, $2 = target dir, $3 = lock flag → the kinematics and step_latency executables
+  (cd "$1" && CARGO_TARGET_DIR="$2" cargo bench -p wristpass --no-run "$3" --message-format=json) |
     python3 -c 'import json,sys
 for l in sys.stdin:
     m=json.loads(l)
@@ -25,8 +35,8 @@ for l in sys.stdin:
         print(m["target"]["name"], m["executable"])'
 }
 declare -A base mine
-while read -r n e; do base[$n]="$e"; done < <(bench_bins "$work/src" "$work/target")
-while read -r n e; do mine[$n]="$e"; done < <(bench_bins "$PWD" "${CARGO_TARGET_DIR:-$PWD/target}")
+while read -r n e; do base[$n]="$e"; done < <(bench_bins "$work/src" "$work/target" --offline) # its lock may lack libc
+while read -r n e; do mine[$n]="$e"; done < <(bench_bins "$PWD" "${CARGO_TARGET_DIR:-$PWD/target}" --locked)
 
 echo "load: $(uptime)"
 for round in 1 2; do

@@ -51,10 +51,24 @@ pub fn abs(x: f64) -> f64 {
 pub fn floor(x: f64) -> f64 {
     Float::floor(x)
 }
-/// x rounded half away from zero.
+/// x rounded half away from zero. Bit for bit `f64::round`, without its library call for |x| < 2⁵²
+/// (every angle the solvers unwrap): the integer conversion truncates exactly there, and x − trunc x is exact.
 #[inline(always)]
 pub fn round(x: f64) -> f64 {
-    Float::round(x)
+    const EXACT: f64 = 4_503_599_627_370_496.0; // 2⁵²: beyond it every f64 is an integer
+    if Float::abs(x) < EXACT {
+        let t = x as i64 as f64;
+        let f = x - t;
+        if f >= 0.5 {
+            t + 1.0
+        } else if f <= -0.5 {
+            t - 1.0
+        } else {
+            Float::copysign(t, x) // keeps −0.0 for −0.5 < x ≤ −0.0
+        }
+    } else {
+        Float::round(x)
+    }
 }
 /// hypot(x, y) = √(x² + y²) without undue overflow.
 #[inline(always)]

@@ -202,7 +202,12 @@ impl Robot {
     /// q1 of the front shoulder (ε_s = +1), its sine and cosine, and the wrist centre's radial coordinate
     /// along it. `q1_on_axis` is used when the wrist centre is on the shoulder axis.
     fn front_shoulder(wrist: &Vector3<f64>, q1_on_axis: f64) -> FrontShoulder {
-        let q1 = if hypot(wrist.x, wrist.y) <= SHOULDER_AXIS_M { q1_on_axis } else { atan2(wrist.y, wrist.x) };
+        let on_axis = hypot(wrist.x, wrist.y) <= SHOULDER_AXIS_M;
+        Self::front_shoulder_at(wrist, if on_axis { q1_on_axis } else { atan2(wrist.y, wrist.x) })
+    }
+
+    /// [`Robot::front_shoulder`] for a known q1.
+    fn front_shoulder_at(wrist: &Vector3<f64>, q1: f64) -> FrontShoulder {
         let (s1, c1) = sin_cos(q1);
         FrontShoulder { q1, s1, c1, radial: c1 * wrist.x + s1 * wrist.y }
     }
@@ -508,7 +513,7 @@ impl Robot {
         if hypot(wrist.x, wrist.y) <= SHOULDER_AXIS_M {
             return None;
         }
-        let front = Self::front_shoulder(wrist, near[0]);
+        let front = Self::front_shoulder_at(wrist, atan2(wrist.y, wrist.x));
         let e1_front = unwrap_near(front.q1, near[0]) - near[0];
         let e1_back = unwrap_near(front.q1 + PI, near[0]) - near[0];
         let shoulder = if abs(e1_front) <= abs(e1_back) { 1i8 } else { -1i8 };
