@@ -43,13 +43,15 @@ for round in 1 2; do
   for side in base mine; do
     if [ "$side" = base ]; then exe="${base[step_latency]}"; else exe="${mine[step_latency]}"; fi
     echo "== step_latency, $side ($rev = base), round $round"
-    "$exe" --bench | tail -n 3
+    "$exe" --bench | tail -n 5
   done
 done
 for side in base mine; do
   if [ "$side" = base ]; then exe="${base[kinematics]}"; else exe="${mine[kinematics]}"; fi
   echo "== kinematics ik_all / ik_near, $side (median per 64 poses)"
   "$exe" --bench ik_ --warm-up-time 1 --measurement-time 3 --noplot 2>&1 |
-    awk '/time:/ {print name, $(NF-3), $(NF-2)} {name=$1}'
+    awk '/change:/ {skip = 1; next}
+         /time:/ {if (skip) skip = 0; else print ($1 == "time:" ? name : $1), $(NF-3), $(NF-2); next}
+         NF == 1 {name = $1}'
 done
 echo "load: $(uptime)"
