@@ -43,7 +43,7 @@ for round in 1 2; do
   for side in base mine; do
     if [ "$side" = base ]; then exe="${base[step_latency]}"; else exe="${mine[step_latency]}"; fi
     echo "== step_latency, $side ($rev = base), round $round"
-    "$exe" --bench | tail -n 5
+    "$exe" --bench | tail -n 4
   done
 done
 for side in base mine; do

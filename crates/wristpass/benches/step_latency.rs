@@ -120,30 +120,23 @@ fn main() {
     });
     report("noise floor (empty call)", &mut ns);
 
-    // The continuity IK alone along the same samples (each solve hinted by the previous one): the fast path
-    // against the full enumeration, so that the step's IK share and the fast path's gain show in one run.
+    // The continuity IK alone along the same samples (each solve hinted by the previous one): the step's
+    // IK share, in the same run.
     let robot = *sas0.robot();
-    for (name, enumerate) in [("continuity IK (fast path)", false), ("continuity IK (enumeration)", true)] {
-        let mut q = q0;
-        let mut k = 0;
-        time_calls(steps, &mut ns, |_| {
-            if k == first_active {
-                q = q0;
-                k = 0;
-            }
-            let x = black_box(&samples[k]);
-            let r = if enumerate {
-                robot.inverse_near_matrix_enumerated(&x.position, x.rotation.matrix(), &q)
-            } else {
-                robot.inverse_near_matrix(&x.position, x.rotation.matrix(), &q)
-            };
-            if let Ok(n) = r {
-                q = n;
-            }
-            k += 1;
-        });
-        report(name, &mut ns);
-    }
+    let mut q = q0;
+    let mut k = 0;
+    time_calls(steps, &mut ns, |_| {
+        if k == first_active {
+            q = q0;
+            k = 0;
+        }
+        let x = black_box(&samples[k]);
+        if let Ok(n) = robot.inverse_near_matrix(&x.position, x.rotation.matrix(), &q) {
+            q = n;
+        }
+        k += 1;
+    });
+    report("continuity IK alone (same samples)", &mut ns);
 
     // Idle: the samples before the window, restarting from the segment start (a plain copy) when they run out.
     let mut cur: Sas = start;
