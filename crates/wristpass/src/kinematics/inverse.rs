@@ -531,7 +531,9 @@ impl Robot {
         let e1 = arm.q[0] - near[0];
         let other_elbow = e1 * e1 + e3_other * e3_other;
         let other_shoulder = e1_other * e1_other;
-        (other_elbow > best.d2 && other_shoulder > best.d2).then_some(best)
+        // A relative margin of 1e-12 keeps the proof valid whatever order the enumeration sums the squares in.
+        let beaten = best.d2 * (1.0 + 1e-12);
+        (other_elbow > beaten && other_shoulder > beaten).then_some(best)
     }
 
     /// The continuity solver by enumeration: every arm solution, nearest first, pruned by the arm part of
