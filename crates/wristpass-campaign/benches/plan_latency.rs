@@ -1,0 +1,155 @@
+//! Distribution of the planning time, `Sas::begin_segment`, over the paper's test set (issue #14).
+//!
+//! Criterion (the `lookahead` bench) times two chosen lines; this binary gives the whole distribution that
+//! the 2 ms control period has to hold: p50, p90, p99 and max over a deterministic subsample of the test set
+//! (every offset of the default campaign, [`subsample`] of its lines, × the 4 speeds). Each trajectory is
+//! planned `REPEATS` times and the fastest repeat is kept, so that a busy machine inflates the tail less. The
+//! predictive look-ahead ([`LookaheadConfig::predictive`]) and the paper's single-plan look-ahead
+//! ([`LookaheadConfig::default`]) are timed in the same process, interleaved per trajectory, and their ratio
+//! is printed.
+//!
+//! ```text
+//! cargo bench -p wristpass-campaign --bench plan_latency                          # 8 lines per offset
+//! WRISTPASS_PLAN_LINES=all cargo bench -p wristpass-campaign --bench plan_latency # the full test set
+//! ```
+//! `WRISTPASS_PLAN_LINES` is the number of lines per offset (or `all`), `WRISTPASS_PLAN_REPEATS` the repeats
+//! per trajectory (default 3).
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use wristpass::kinematics::presets;
+use wristpass::sas::{LookaheadConfig, Sas};
+use wristpass::trajectory::Segment;
+use wristpass_campaign::campaign::CampaignConfig;
+use wristpass_campaign::run::Method;
+use wristpass_campaign::testset::{lines_for_offset, subsample, TestLine};
+
+const DEFAULT_LINES_PER_OFFSET: usize = 8;
+const DEFAULT_REPEATS: usize = 3;
+
+/// `Some(n)` lines per offset, `None` for all, from `WRISTPASS_PLAN_LINES`.
+fn lines_per_offset() -> Result<Option<usize>, String> {
+    match std::env::var("WRISTPASS_PLAN_LINES") {
+        Err(_) => Ok(Some(DEFAULT_LINES_PER_OFFSET)),
+        Ok(v) if v == "all" => Ok(None),
+        Ok(v) => match v.parse::<usize>() {
+            Ok(n) if n > 0 => Ok(Some(n)),
+            _ => Err(format!("WRISTPASS_PLAN_LINES: {v:?} is neither a positive count nor \"all\"")),
+        },
+    }
+}
+
+fn repeats() -> Result<usize, String> {
+    match std::env::var("WRISTPASS_PLAN_REPEATS") {
+        Err(_) => Ok(DEFAULT_REPEATS),
+        Ok(v) => match v.parse::<usize>() {
+            Ok(n) if (1..=1000).contains(&n) => Ok(n),
+            _ => Err(format!("WRISTPASS_PLAN_REPEATS: {v:?} is not a count in 1..=1000")),
+        },
+    }
+}
+
+/// The trajectories of the default campaign (its offsets and speeds), `limit` lines per offset.
+fn trajectories(campaign: &CampaignConfig, limit: Option<usize>) -> Vec<(TestLine, Segment)> {
+    let mut out = Vec::new();
+    for &offset in &campaign.offsets_mm {
+        let (lines, _) = lines_for_offset(&campaign.runner.robot, &campaign.testset, &[], offset);
+        for line in subsample(&lines, limit) {
+            for &speed in &campaign.speeds {
+                if let Ok(segment) = line.segment(speed, campaign.testset.sample_time) {
+                    out.push((line, segment));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The fastest of `repeats` plans of `segment` from `line`'s start (seconds); the reset is not timed.
+fn fastest_plan(sas0: &Sas, line: &TestLine, segment: &Segment, repeats: usize) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..repeats {
+        let mut sas = *sas0;
+        if sas.reset(&line.q_start).is_err() {
+            return f64::NAN;
+        }
+        let t0 = Instant::now();
+        let prediction = black_box(sas.begin_segment(black_box(segment)));
+        best = best.min(t0.elapsed().as_secs_f64());
+        black_box(prediction.map(|p| p.manageable).ok());
+    }
+    best
+}
+
+/// The value at quantile `q` of sorted `v` (nearest rank).
+fn quantile(v: &[f64], q: f64) -> f64 {
+    let rank = (q * v.len() as f64).ceil() as usize;
+    v[rank.clamp(1, v.len()) - 1]
+}
+
+fn summary(name: &str, times: &mut [f64]) -> [f64; 4] {
+    times.sort_by(f64::total_cmp);
+    let s = [quantile(times, 0.5), quantile(times, 0.9), quantile(times, 0.99), times[times.len() - 1]];
+    println!(
+        "{name:<12} p50 {:>8.3} ms   p90 {:>8.3} ms   p99 {:>8.3} ms   max {:>8.3} ms",
+        s[0] * 1e3,
+        s[1] * 1e3,
+        s[2] * 1e3,
+        s[3] * 1e3
+    );
+    s
+}
+
+fn main() {
+    let (limit, repeats) = match (lines_per_offset(), repeats()) {
+        (Ok(l), Ok(r)) => (l, r),
+        (Err(e), _) | (_, Err(e)) => {
+            eprintln!("plan_latency: {e}");
+            std::process::exit(2);
+        }
+    };
+    let campaign = CampaignConfig::paper(presets::comau_smart_six(), vec![Method::Paper, Method::Predictive]);
+    let runner = &campaign.runner;
+    let sas = |lookahead: LookaheadConfig| {
+        Sas::new(runner.robot, runner.bounds, runner.sas)
+            .and_then(|s| s.with_lookahead(lookahead))
+            .expect("valid configuration")
+    };
+    let predictive = sas(runner.predictive_lookahead);
+    let paper = sas(runner.paper_lookahead);
+
+    let cases = trajectories(&campaign, limit);
+    let mut times_predictive = Vec::with_capacity(cases.len());
+    let mut times_paper = Vec::with_capacity(cases.len());
+    for (line, segment) in &cases {
+        times_paper.push(fastest_plan(&paper, line, segment, repeats));
+        times_predictive.push(fastest_plan(&predictive, line, segment, repeats));
+    }
+    times_paper.retain(|t| t.is_finite());
+    times_predictive.retain(|t| t.is_finite());
+    if times_paper.is_empty() || times_predictive.is_empty() {
+        eprintln!("plan_latency: no trajectory could be planned");
+        std::process::exit(1);
+    }
+    println!(
+        "begin_segment over {} test-set trajectories ({} lines per offset × {} offsets × {} speeds), fastest of {} repeats:",
+        times_predictive.len(),
+        limit.map_or("all".to_string(), |n| n.to_string()),
+        campaign.offsets_mm.len(),
+        campaign.speeds.len(),
+        repeats
+    );
+    let p = summary("predictive", &mut times_predictive);
+    let b = summary("paper", &mut times_paper);
+    println!(
+        "ratio predictive/paper: p50 {:.2}   p90 {:.2}   p99 {:.2}   max {:.2}",
+        p[0] / b[0],
+        p[1] / b[1],
+        p[2] / b[2],
+        p[3] / b[3]
+    );
+    let cycle = campaign.testset.sample_time;
+    let over = times_predictive.iter().filter(|t| **t > cycle).count();
+    println!("predictive plans longer than one {:.0} ms cycle: {over} of {}", cycle * 1e3, times_predictive.len());
+}
