@@ -66,20 +66,24 @@ fn trajectories(campaign: &CampaignConfig, limit: Option<usize>) -> Vec<(TestLin
     out
 }
 
-/// The fastest of `repeats` plans of `segment` from `line`'s start (seconds); the reset is not timed.
-fn fastest_plan(sas0: &Sas, line: &TestLine, segment: &Segment, repeats: usize) -> f64 {
-    let mut best = f64::INFINITY;
+/// The fastest of `repeats` plans of `segment` from `line`'s start (seconds; the reset is not timed), and
+/// the work of the plan: simulated samples and candidates tried (deterministic, unlike the time).
+fn fastest_plan(sas0: &Sas, line: &TestLine, segment: &Segment, repeats: usize) -> (f64, f64, f64) {
+    let (mut best, mut samples, mut candidates) = (f64::INFINITY, f64::NAN, f64::NAN);
     for _ in 0..repeats {
         let mut sas = *sas0;
         if sas.reset(&line.q_start).is_err() {
-            return f64::NAN;
+            return (f64::NAN, f64::NAN, f64::NAN);
         }
         let t0 = Instant::now();
         let prediction = black_box(sas.begin_segment(black_box(segment)));
         best = best.min(t0.elapsed().as_secs_f64());
-        black_box(prediction.map(|p| p.manageable).ok());
+        if let Ok(p) = prediction {
+            samples = p.lookahead.samples_simulated as f64;
+            candidates = p.lookahead.candidates_tried as f64;
+        }
     }
-    best
+    (best, samples, candidates)
 }
 
 /// The value at quantile `q` of sorted `v` (nearest rank).
@@ -88,15 +92,18 @@ fn quantile(v: &[f64], q: f64) -> f64 {
     v[rank.clamp(1, v.len()) - 1]
 }
 
-fn summary(name: &str, times: &mut [f64]) -> [f64; 4] {
-    times.sort_by(f64::total_cmp);
-    let s = [quantile(times, 0.5), quantile(times, 0.9), quantile(times, 0.99), times[times.len() - 1]];
+/// Prints and returns p50, p90, p99 and max of the finite values in `v`, scaled by `scale`.
+fn summary(name: &str, unit: &str, scale: f64, v: &[f64]) -> [f64; 4] {
+    let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        println!("{name:<24} (none)");
+        return [f64::NAN; 4];
+    }
+    v.sort_by(f64::total_cmp);
+    let s = [quantile(&v, 0.5), quantile(&v, 0.9), quantile(&v, 0.99), v[v.len() - 1]].map(|x| x * scale);
     println!(
-        "{name:<12} p50 {:>8.3} ms   p90 {:>8.3} ms   p99 {:>8.3} ms   max {:>8.3} ms",
-        s[0] * 1e3,
-        s[1] * 1e3,
-        s[2] * 1e3,
-        s[3] * 1e3
+        "{name:<24} p50 {:>9.3} {unit}   p90 {:>9.3} {unit}   p99 {:>9.3} {unit}   max {:>9.3} {unit}",
+        s[0], s[1], s[2], s[3]
     );
     s
 }
@@ -120,14 +127,13 @@ fn main() {
     let paper = sas(runner.paper_lookahead);
 
     let cases = trajectories(&campaign, limit);
-    let mut times_predictive = Vec::with_capacity(cases.len());
-    let mut times_paper = Vec::with_capacity(cases.len());
+    let (mut predictive_runs, mut paper_runs) = (Vec::with_capacity(cases.len()), Vec::with_capacity(cases.len()));
     for (line, segment) in &cases {
-        times_paper.push(fastest_plan(&paper, line, segment, repeats));
-        times_predictive.push(fastest_plan(&predictive, line, segment, repeats));
+        paper_runs.push(fastest_plan(&paper, line, segment, repeats));
+        predictive_runs.push(fastest_plan(&predictive, line, segment, repeats));
     }
-    times_paper.retain(|t| t.is_finite());
-    times_predictive.retain(|t| t.is_finite());
+    let times_paper: Vec<f64> = paper_runs.iter().map(|r| r.0).filter(|t| t.is_finite()).collect();
+    let times_predictive: Vec<f64> = predictive_runs.iter().map(|r| r.0).filter(|t| t.is_finite()).collect();
     if times_paper.is_empty() || times_predictive.is_empty() {
         eprintln!("plan_latency: no trajectory could be planned");
         std::process::exit(1);
@@ -140,8 +146,8 @@ fn main() {
         campaign.speeds.len(),
         repeats
     );
-    let p = summary("predictive", &mut times_predictive);
-    let b = summary("paper", &mut times_paper);
+    let p = summary("predictive", "ms", 1e3, &times_predictive);
+    let b = summary("paper", "ms", 1e3, &times_paper);
     println!(
         "ratio predictive/paper: p50 {:.2}   p90 {:.2}   p99 {:.2}   max {:.2}",
         p[0] / b[0],
@@ -152,4 +158,9 @@ fn main() {
     let cycle = campaign.testset.sample_time;
     let over = times_predictive.iter().filter(|t| **t > cycle).count();
     println!("predictive plans longer than one {:.0} ms cycle: {over} of {}", cycle * 1e3, times_predictive.len());
+    let samples: Vec<f64> = predictive_runs.iter().map(|r| r.1).collect();
+    let candidates: Vec<f64> = predictive_runs.iter().map(|r| r.2).collect();
+    summary("predictive samples", "  ", 1.0, &samples);
+    summary("predictive candidates", "  ", 1.0, &candidates);
+    summary("paper samples", "  ", 1.0, &paper_runs.iter().map(|r| r.1).collect::<Vec<_>>());
 }
