@@ -9,7 +9,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use wristpass::kinematics::{presets, Robot};
-use wristpass_campaign::campaign::{run_campaign, CampaignConfig, Progress, MAX_SPEED, MIN_SPEED};
+use wristpass_campaign::campaign::{run_campaign, CampaignConfig, CampaignResult, Progress, MAX_SPEED, MIN_SPEED};
 use wristpass_campaign::run::{CeilingConfig, Method, Record, DEFAULT_SPREAD_SAMPLES_PER_CYCLE};
 use wristpass_campaign::tables::{self, paper};
 use wristpass_campaign::tune::{coefficients_toml, run_tune, TuneConfig, TuneResult};
@@ -17,6 +17,7 @@ use wristpass_campaign::tune::{coefficients_toml, run_tune, TuneConfig, TuneResu
 use crate::campaign_plots;
 use crate::error::CliError;
 use crate::outdir::{self, OutputDir, Outputs};
+use crate::sas_flags::SasFlags;
 
 /// Arguments of `wristpass campaign`.
 #[derive(Args, Debug)]
@@ -70,9 +71,12 @@ pub struct CampaignArgs {
     /// the star directions as tangents, instead of straight lines (docs/campaign.md).
     #[arg(long = "arc-radius", value_name = "M")]
     pub arc_radius: Option<f64>,
-    /// γ of the SAS (rad): the ellipsoid axis turned by γ about the tool z axis.
-    #[arg(long, value_name = "RAD", default_value_t = 0.85)]
-    pub gamma: f64,
+    /// γ of the SAS (rad): the ellipsoid axis turned by γ about the tool z axis (default: the preset's).
+    #[arg(long, value_name = "RAD")]
+    pub gamma: Option<f64>,
+    /// The SAS choices of the fidelity study (docs/sas.md).
+    #[command(flatten)]
+    pub sas: SasFlags,
     /// The wrist-start variant (docs/campaign.md): q4 and q6 of every singular pose (deg), e.g. `200,0`
     /// to start q4 near its +210° limit. The protocol's poses have q4 = q6 = 0.
     #[arg(long = "wrist-start-deg", value_name = "Q4,Q6")]
@@ -105,10 +109,10 @@ pub struct TuneArgs {
     #[arg(long, value_name = "LIST", default_value = "0.5,0.85,1.2,1.5707963267948966")]
     pub gammas: String,
     /// γ of the activation-distance tuning (rad), or `sweep` for the γ chosen by the static sweep (the
-    /// protocol's literal step 3). Default: the paper's 0.85, because the static sweep prefers π/2, with which
+    /// protocol's literal step 3). Default: the SAS's γ (the paper's 0.85 in preset v1), because the static sweep prefers π/2, with which
     /// the dynamic SAS is mostly infeasible (docs/campaign.md).
-    #[arg(long = "activation-gamma", value_name = "RAD|sweep", default_value = "0.85")]
-    pub activation_gamma: String,
+    #[arg(long = "activation-gamma", value_name = "RAD|sweep")]
+    pub activation_gamma: Option<String>,
     /// θ step of the static search (rad).
     #[arg(long = "theta-step", value_name = "RAD", default_value_t = 0.005)]
     pub theta_step: f64,
@@ -130,6 +134,9 @@ pub struct TuneArgs {
     /// Worker threads (default: one per core).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+    /// The SAS choices of the fidelity study (docs/sas.md); the laws being tuned are replaced.
+    #[command(flatten)]
+    pub sas: SasFlags,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -306,12 +313,12 @@ fn write_csv<T: serde::Serialize>(path: &Path, rows: &[T]) -> Result<(), String>
     w.flush().map_err(|e| fail(e.to_string()))
 }
 
-/// `wristpass campaign`.
+/// The campaign configuration and the methods (`paper` first) of `args`, validated; `args.out` is not
+/// touched. The Python package builds its campaigns with it too.
 ///
 /// # Errors
-/// A one-line input error (exit 2) naming the bad flag and value, or an I/O error (exit 1) naming the file
-/// that could not be written (the previous result in `--out` is then kept).
-pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
+/// A one-line message naming the bad flag and value.
+pub fn campaign_config(args: &CampaignArgs) -> Result<(CampaignConfig, Vec<Method>), String> {
     let robot = robot("--robot", &args.robot)?;
     let mut methods = vec![Method::Paper];
     for name in args.methods.split(',') {
@@ -323,15 +330,15 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
     let mut config = CampaignConfig::paper(robot, methods.clone());
     config.speeds = positive("--speeds", &args.speeds)?;
     if let Some(v) = config.speeds.iter().find(|v| !(MIN_SPEED..=MAX_SPEED).contains(*v)) {
-        return Err(format!("--speeds: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s").into());
+        return Err(format!("--speeds: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s"));
     }
     config.offsets_mm = numbers("--offsets-mm", &args.offsets_mm)?;
     if let Some(d) = config.offsets_mm.iter().find(|d| **d < 0.0 || **d > 1000.0) {
-        return Err(format!("--offsets-mm: {d} must lie in [0, 1000] mm").into());
+        return Err(format!("--offsets-mm: {d} must lie in [0, 1000] mm"));
     }
     config.testset.half_length = half_length("--half-length", args.half_length)?;
     if let Some(r) = args.arc_radius.filter(|r| !(r.is_finite() && *r <= MAX_ARC_RADIUS)) {
-        return Err(format!("--arc-radius: {r} m must be at most {MAX_ARC_RADIUS} m").into());
+        return Err(format!("--arc-radius: {r} m must be at most {MAX_ARC_RADIUS} m"));
     }
     config.testset.arc_radius = args.arc_radius;
     if let Some(text) = &args.wrist_start_deg {
@@ -344,7 +351,10 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
         Some(0) => return Err("--limit-lines: 0 is not a line count".into()),
         other => other,
     };
-    config.runner.sas.gamma = gamma("--gamma", args.gamma)?;
+    config.runner.sas = args.sas.config()?;
+    if let Some(g) = args.gamma {
+        config.runner.sas.gamma = gamma("--gamma", g)?;
+    }
     config.runner.paper_lookahead.enabled = args.prediction;
     if args.samples_per_cycle == 0 {
         return Err("--samples-per-cycle: 0 would never finish the look-ahead (expected >= 1)".into());
@@ -353,7 +363,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
     match args.lookahead_samples {
         Some(0) => return Err("--lookahead-samples: 0 would check nothing (expected >= 1)".into()),
         Some(n) if n > MAX_LOOKAHEAD_SAMPLES => {
-            return Err(format!("--lookahead-samples: {n} is more than {MAX_LOOKAHEAD_SAMPLES}").into())
+            return Err(format!("--lookahead-samples: {n} is more than {MAX_LOOKAHEAD_SAMPLES}"))
         }
         Some(n) => config.runner.predictive_lookahead.max_samples = n,
         None => {}
@@ -362,6 +372,44 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
         config.runner.ceiling = Some(CeilingConfig::default());
     }
     config.validate()?;
+    Ok((config, methods))
+}
+
+/// The content of `table2.json` for a campaign run with `args` (`config` and `methods` from
+/// [`campaign_config`]); of `result.timing` only the trajectory count is used.
+pub fn table2_value(
+    args: &CampaignArgs,
+    config: &CampaignConfig,
+    methods: &[Method],
+    cells: &[tables::Cell],
+    result: &CampaignResult,
+) -> serde_json::Value {
+    let t = &result.timing;
+    let extra = json!({
+        "methods": methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
+        "ceiling": args.ceiling,
+        "prediction": args.prediction,
+        "speeds": config.speeds,
+        "offsets_mm": config.offsets_mm,
+        "poses": if config.poses.is_empty() { (1..=config.testset.pose_count()).collect() } else { config.poses.clone() },
+        "limit_lines": config.limit_lines,
+        "lines_run": result.lines_run,
+        "trajectories": t.trajectories,
+        "half_length": config.testset.half_length,
+        "arc_radius": config.testset.arc_radius,
+        "wrist_start_deg": [config.testset.q1_q4_q6_deg[1], config.testset.q1_q4_q6_deg[2]],
+        "gamma": config.runner.sas.gamma,
+    });
+    tables::table2_json(cells, &result.workspace, &args.robot, extra)
+}
+
+/// `wristpass campaign`.
+///
+/// # Errors
+/// A one-line input error (exit 2) naming the bad flag and value, or an I/O error (exit 1) naming the file
+/// that could not be written (the previous result in `--out` is then kept).
+pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
+    let (config, methods) = campaign_config(args)?;
     outdir::check("--out", &args.out, CAMPAIGN_OUTPUTS)?;
 
     let bar = Bar::new(args.quiet);
@@ -409,23 +457,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
     let out = OutputDir::begin("--out", &args.out, CAMPAIGN_OUTPUTS)?;
     let io = |e: String| out.failure(e);
     write_csv(&out.file("records.csv"), records).map_err(io)?;
-    let extra = json!({
-        "methods": methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
-        "ceiling": args.ceiling,
-        "prediction": args.prediction,
-        "speeds": config.speeds,
-        "offsets_mm": config.offsets_mm,
-        "poses": if config.poses.is_empty() { (1..=config.testset.pose_count()).collect() } else { config.poses.clone() },
-        "limit_lines": config.limit_lines,
-        "lines_run": result.lines_run,
-        "trajectories": t.trajectories,
-        "half_length": config.testset.half_length,
-        "arc_radius": config.testset.arc_radius,
-        "wrist_start_deg": [config.testset.q1_q4_q6_deg[1], config.testset.q1_q4_q6_deg[2]],
-        "gamma": config.runner.sas.gamma,
-    });
-    write_json(&out.file("table2.json"), &tables::table2_json(&cells, &result.workspace, &args.robot, extra))
-        .map_err(io)?;
+    write_json(&out.file("table2.json"), &table2_value(args, &config, &methods, &cells, &result)).map_err(io)?;
     write_json(&out.file("timing.json"), &serde_json::to_value(t).unwrap_or(serde_json::Value::Null)).map_err(io)?;
     if baselines {
         write(&out.file("baselines.md"), &format!("# Baselines ({})\n\n{md}", args.robot)).map_err(io)?;
@@ -446,6 +478,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
 pub fn tune(args: &TuneArgs) -> Result<(), CliError> {
     let robot = robot("--robot", &args.robot)?;
     let mut config = TuneConfig::paper(robot);
+    config.sas = args.sas.config()?;
     let one = |flag: &str, v: f64| -> Result<f64, String> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
@@ -473,7 +506,8 @@ pub fn tune(args: &TuneArgs) -> Result<(), CliError> {
     for g in &config.gammas {
         gamma("--gammas", *g)?;
     }
-    config.activation_gamma = match args.activation_gamma.trim() {
+    config.activation_gamma = match args.activation_gamma.as_deref().map(str::trim).unwrap_or("") {
+        "" => Some(config.sas.gamma),
         "sweep" => None,
         text => {
             let g: f64 =

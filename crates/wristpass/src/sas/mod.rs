@@ -64,7 +64,8 @@ use nalgebra::{Matrix3, Unit, Vector3};
 pub use bound_evaluator::{SampledJointBounds, DISCRETE_ITERATIONS};
 pub use checker::{StrictChecker, Violation};
 pub use config::{
-    ActivationLaw, BoundEvaluation, ConfigError, DetectorConfig, GammaSign, JointBounds, SasConfig, SasMode, ThetaLaw,
+    ActivationLaw, AxisRule, BoundEvaluation, ConfigError, DetectorConfig, GammaSign, JointBounds, SasConfig, SasMode,
+    SlopeMeasure, StarDistance, ThetaLaw, PRESETS,
 };
 pub use detector::{Detection, DetectorError, Singularity, MAX_SINGULARITIES};
 pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};
