@@ -2,12 +2,18 @@
 //! results of that version stay reproducible after the defaults change: its records equal, byte for byte,
 //! those written by the binary built from main at 817627e (before the fidelity study), with
 //! `wristpass campaign --poses 6,9 --limit-lines 12 --offsets-mm 0,2,10 --speeds 0.1,0.4
-//! --methods paper,static --prediction` (`tests/data/records_main_817627e_v1.csv`).
+//! --methods paper,static --prediction` (`tests/data/records_main_817627e_v1.csv`), except the outcome of a
+//! run that now fails by the joint position limits, which that version did not check.
 
 use wristpass::kinematics::presets;
 use wristpass::sas::SasConfig;
 use wristpass_campaign::campaign::{run_campaign, CampaignConfig, NoProgress};
 use wristpass_campaign::run::Method;
+
+/// 0-based columns of records.csv: `failure`, and those of the run's outcome: `success` … `max_position_error`
+/// (9–19), `lookahead_samples` (27) and `samples` (33).
+const FAILURE: usize = 10;
+const OUTCOME_COLUMNS: [usize; 13] = [9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 27, 33];
 
 #[test]
 fn preset_v1_reproduces_the_records_of_main_before_the_study() {
@@ -27,6 +33,18 @@ fn preset_v1_reproduces_the_records_of_main_before_the_study() {
     let expected = include_str!("data/records_main_817627e_v1.csv");
     assert_eq!(ours.lines().count(), expected.lines().count());
     for (i, (a, b)) in ours.lines().zip(expected.lines()).enumerate() {
-        assert_eq!(a, b, "records.csv line {}", i + 1);
+        let (ours, theirs): (Vec<&str>, Vec<&str>) = (a.split(',').collect(), b.split(',').collect());
+        if ours.get(FAILURE) == Some(&"limits") {
+            // The success criterion has checked the joint position limits since then (docs/sas.md, A21),
+            // and a run (and its look-ahead) stops where the SAS holds at a limit: such a run differs in its
+            // outcome columns only; the SAS's choices (θ, d_a, the detection, the candidates) are the same.
+            let same = |j: &usize| !OUTCOME_COLUMNS.contains(j);
+            let keep = |row: &[&str]| -> Vec<String> {
+                row.iter().enumerate().filter(|(j, _)| same(j)).map(|(_, c)| c.to_string()).collect()
+            };
+            assert_eq!(keep(&ours), keep(&theirs), "records.csv line {}", i + 1);
+        } else {
+            assert_eq!(a, b, "records.csv line {}", i + 1);
+        }
     }
 }

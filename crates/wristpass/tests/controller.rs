@@ -160,6 +160,9 @@ fn controller_run(
             Ok(Status::Active) => SasStatus::Active,
             Ok(Status::BoundsInfeasible) => SasStatus::BoundsInfeasible,
             Err(ControllerError::IkFailed { error, .. }) => SasStatus::IkFailed(error),
+            Err(ControllerError::OutOfLimits { joint, value, lower, upper, .. }) => {
+                SasStatus::OutOfLimits { joint, value, lower, upper }
+            }
             Err(e) => panic!("{e}"),
         };
         assert_eq!(out.k + 1, controller.sample_index());
