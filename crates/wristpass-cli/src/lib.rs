@@ -23,8 +23,8 @@ pub mod outdir;
 pub mod plots;
 pub mod rsi_emulator;
 pub mod run;
-pub mod serve;
 pub mod sas_flags;
+pub mod serve;
 pub mod spec;
 pub mod text;
 

@@ -2,7 +2,7 @@
 //! `wristpass campaign` and `wristpass tune`, and the parsers the trajectory file's `[sas]` table reuses.
 
 use clap::Args;
-use wristpass::sas::{AxisRule, GammaSign, SasConfig, SlopeMeasure, StarDistance, PRESETS};
+use wristpass::sas::{AxisRule, GammaSign, LeastViolation, SasConfig, SlopeMeasure, StarDistance, PRESETS};
 
 use crate::numbers::parse_list;
 
@@ -41,6 +41,10 @@ pub struct SasFlags {
     /// Eqs. 25–26 coefficients `k,d0,d1,q_bar` (m·rad/m, m, m, rad/m), as `tune` fits them.
     #[arg(long = "activation-law", value_name = "K,D0,D1,QBAR")]
     pub activation_law: Option<String>,
+    /// How the least-violating filter acceleration is found when no u meets every joint bound: `exact`
+    /// (the envelope's minimum, preset v2) or `golden` (80-step golden-section search, preset v1).
+    #[arg(long = "least-violation", value_name = "RULE")]
+    pub least_violation: Option<String>,
 }
 
 /// The preset called `name`, or an error listing the names.
@@ -108,6 +112,18 @@ pub fn gamma_sign(text: &str) -> Result<GammaSign, String> {
     }
 }
 
+/// Parses a [`LeastViolation`] rule: `exact` or `golden`.
+///
+/// # Errors
+/// Any other name.
+pub fn least_violation(text: &str) -> Result<LeastViolation, String> {
+    match text.trim() {
+        "exact" => Ok(LeastViolation::Exact),
+        "golden" => Ok(LeastViolation::GoldenSection),
+        other => Err(format!("`{other}` is not a least-violation rule (expected exact or golden)")),
+    }
+}
+
 fn four(flag: &str, text: &str) -> Result<[f64; 4], String> {
     parse_list::<4>(flag, text).map_err(|e| e.message)
 }
@@ -144,6 +160,9 @@ impl SasFlags {
         if let Some(m) = self.margin {
             c.margin = m;
         }
+        if let Some(t) = &self.least_violation {
+            c.least_violation = least_violation(t).map_err(|e| format!("--least-violation: {e}"))?;
+        }
         if let Some(t) = &self.theta_law {
             let [a, b, cc, theta0] = four("--theta-law", t)?;
             c.theta_law = wristpass::sas::ThetaLaw { a, b, c: cc, theta0, ..c.theta_law };
@@ -178,6 +197,8 @@ mod tests {
         assert!(slope("steep").unwrap_err().contains("steep"));
         assert!(axis("z").unwrap_err().contains("`z`"));
         assert!(gamma_sign("up").unwrap_err().contains("up"));
+        assert_eq!(least_violation("golden"), Ok(LeastViolation::GoldenSection));
+        assert!(least_violation("fast").unwrap_err().contains("fast"));
     }
 
     #[test]

@@ -75,6 +75,7 @@ fn args(options: &Bound<'_, PyDict>) -> PyResult<CampaignArgs> {
             margin: get(options, "margin")?,
             theta_law: get(options, "theta_law")?,
             activation_law: get(options, "activation_law")?,
+            least_violation: get(options, "least_violation")?,
         },
         quiet: true,
     })
@@ -115,11 +116,12 @@ pub fn campaign_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("margin", a.sas.margin)?;
     d.set_item("theta_law", a.sas.theta_law)?;
     d.set_item("activation_law", a.sas.activation_law)?;
+    d.set_item("least_violation", a.sas.least_violation)?;
     Ok(d)
 }
 
 /// The option keys, as the CLI's `campaign` flags (without `--out` and `--quiet`).
-pub const OPTIONS: [&str; 23] = [
+pub const OPTIONS: [&str; 24] = [
     "robot",
     "speeds",
     "offsets_mm",
@@ -143,6 +145,7 @@ pub const OPTIONS: [&str; 23] = [
     "margin",
     "theta_law",
     "activation_law",
+    "least_violation",
 ];
 
 fn config(args: &CampaignArgs) -> PyResult<CampaignConfig> {

@@ -16,7 +16,6 @@ use wristpass::sas::{LookaheadConfig, SasOutput};
 use wristpass::trajectory::Sample;
 use wristpass::{Controller, ControllerConfig, ControllerOutput, InitialState, Mode, Status};
 
-
 fn bench(c: &mut Criterion) {
     let (sas0, segment, q0, program) = fig10::setup();
     let mut samples = Vec::new();

@@ -150,6 +150,7 @@ def campaign(
     margin: Optional[float] = None,
     theta_law: Optional[str] = None,
     activation_law: Optional[str] = None,
+    least_violation: Optional[str] = None,
 ) -> CampaignResult:
     """The paper's Sec. IV evaluation campaign (Table II), with every option of ``wristpass campaign``
     (``docs/campaign.md``); None takes the CLI's default.
@@ -185,6 +186,8 @@ def campaign(
         margin: margin μ in (0, 1] on the joint bounds (continuous bound evaluator).
         theta_law: eqs. 23–24 coefficients ``"a,b,c,theta0"`` (rad, rad per rad/m, rad/m, rad).
         activation_law: eqs. 25–26 coefficients ``"k,d0,d1,q_bar"``.
+        least_violation: ``exact`` (preset ``v2``) or ``golden`` (``v1``): how the least-violating filter
+            acceleration is found when no acceleration meets every joint bound.
 
     Returns:
         A :class:`CampaignResult`: the records as numpy columns, and Table II.
@@ -217,6 +220,7 @@ def campaign(
         margin=margin,
         theta_law=theta_law,
         activation_law=activation_law,
+        least_violation=least_violation,
     )
     if executor is None:
         columns, table, text, md, timing = _native_call(_native.campaign, options)

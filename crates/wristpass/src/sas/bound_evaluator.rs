@@ -4,7 +4,7 @@
 
 use nalgebra::{Cholesky, Matrix6, Vector3, Vector6};
 
-use super::config::JointBounds;
+use super::config::{JointBounds, LeastViolation};
 use super::filter::FilterBounds;
 use super::joint_history::JointHistory;
 use crate::kinematics::{IkError, Joints, Robot};
@@ -140,6 +140,8 @@ pub struct SampledJointBounds<'a> {
     pub sample_time: f64,
     /// Margin on the bounds of the intervals (`SasConfig::discrete_margin`).
     pub margin: f64,
+    /// How the least-violating u is found (`SasConfig::least_violation`).
+    pub least_violation: LeastViolation,
 }
 
 impl SampledJointBounds<'_> {
@@ -210,12 +212,33 @@ impl SampledJointBounds<'_> {
             } else {
                 // Empty: the least-violating u (docs/sas.md, A11), within the deviation cap: the exact
                 // minimum of the worst ratio; where it is flat, the point nearest the wish.
-                let mut lines = RatioLines::new();
-                lines.push_bounds(&base_v, &slope_v, &bounds.velocity_min, &bounds.velocity_max);
-                if history.has_acceleration() {
-                    lines.push_bounds(&base_a, &slope_a, &bounds.acceleration_min, &bounds.acceleration_max);
+                match self.least_violation {
+                    LeastViolation::Exact => {
+                        let mut lines = RatioLines::new();
+                        lines.push_bounds(&base_v, &slope_v, &bounds.velocity_min, &bounds.velocity_max);
+                        if history.has_acceleration() {
+                            lines.push_bounds(&base_a, &slope_a, &bounds.acceleration_min, &bounds.acceleration_max);
+                        }
+                        lines.minimize(cap.0, cap.1, u_wish)
+                    }
+                    LeastViolation::GoldenSection => {
+                        // The ratios evaluated as before issue #14, so preset v1 keeps its records bit for bit.
+                        let use_acc = history.has_acceleration();
+                        let worst = |x: f64| -> f64 {
+                            let mut w = f64::NEG_INFINITY;
+                            for i in 0..6 {
+                                let v = base_v[i] + slope_v[i] * x;
+                                w = w.max(v / bounds.velocity_max[i]).max(v / bounds.velocity_min[i]);
+                                if use_acc {
+                                    let a = base_a[i] + slope_a[i] * x;
+                                    w = w.max(a / bounds.acceleration_max[i]).max(a / bounds.acceleration_min[i]);
+                                }
+                            }
+                            w
+                        };
+                        minimize_convex(worst, cap.0, cap.1)
+                    }
                 }
-                lines.minimize(cap.0, cap.1, u_wish)
             };
             let q = ik(predicted + c * u)?;
             let ratio = self.ratio(&q);

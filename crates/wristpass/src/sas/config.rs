@@ -226,8 +226,22 @@ pub struct SasConfig {
     pub filter_law: FilterLaw,
     /// Bound evaluator.
     pub bound_evaluation: BoundEvaluation,
+    /// How the discrete enforcement finds the least-violating u when no u meets every bound.
+    pub least_violation: LeastViolation,
     /// Mode.
     pub mode: SasMode,
+}
+
+/// How the discrete enforcement finds the least-violating filter acceleration u when no u meets every
+/// joint bound (`docs/sas.md`, least-violating acceleration). Both minimise the same convex worst ratio;
+/// they differ only on the last digits, and only on samples that violate a bound anyway.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum LeastViolation {
+    /// An 80-step golden-section search (preset `v1`, the records before issue #14).
+    GoldenSection,
+    /// The exact minimum of the upper envelope of the ratio lines (`bound_evaluator::RatioLines`).
+    #[default]
+    Exact,
 }
 
 impl Default for SasConfig {
@@ -258,6 +272,7 @@ impl SasConfig {
             detector: DetectorConfig::reconstruction_v1(),
             filter_law: FilterLaw::default(),
             bound_evaluation: BoundEvaluation::default(),
+            least_violation: LeastViolation::GoldenSection,
             mode: SasMode::default(),
         }
     }
@@ -274,6 +289,7 @@ impl SasConfig {
         c.gamma = 1.15;
         c.theta_law.a = 0.04;
         c.theta_law.theta0 = 0.08;
+        c.least_violation = LeastViolation::Exact;
         c
     }
 

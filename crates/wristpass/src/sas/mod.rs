@@ -64,8 +64,8 @@ use nalgebra::{Matrix3, Unit, Vector3};
 pub use bound_evaluator::{SampledJointBounds, DISCRETE_ITERATIONS};
 pub use checker::{StrictChecker, Violation};
 pub use config::{
-    ActivationLaw, AxisRule, BoundEvaluation, ConfigError, DetectorConfig, GammaSign, JointBounds, SasConfig, SasMode,
-    SlopeMeasure, StarDistance, ThetaLaw, PRESETS,
+    ActivationLaw, AxisRule, BoundEvaluation, ConfigError, DetectorConfig, GammaSign, JointBounds, LeastViolation,
+    SasConfig, SasMode, SlopeMeasure, StarDistance, ThetaLaw, PRESETS,
 };
 pub use detector::{Detection, DetectorError, Singularity, MAX_SINGULARITIES};
 pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};
@@ -541,6 +541,7 @@ impl Sas {
                 history: &self.joints,
                 sample_time: t,
                 margin: self.config.discrete_margin,
+                least_violation: self.config.least_violation,
             };
             sampled.enforce(&model.g, predicted, u_filter, cap, |theta| self.ik_at(sample, rotation, theta))
         } else {
