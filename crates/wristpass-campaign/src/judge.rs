@@ -1,4 +1,4 @@
-//! The success criterion of the evaluation protocol §5.4, applied sample by sample to a commanded joint
+//! The success criterion of `docs/campaign.md`, applied sample by sample to a commanded joint
 //! sequence: the strict joint-bound checker (backward differences, ratio ≤ 1 + 1e-9), the position kept
 //! (‖p_FK(q_k) − p_k‖ ≤ [`POSITION_KEPT_M`]) and the orientation deviation within the maximum
 //! (angle(R_kᵀ R_FK(q_k)) ≤ max + [`DEVIATION_SLACK_RAD`]), and the IK existing everywhere.

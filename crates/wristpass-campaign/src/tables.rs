@@ -10,7 +10,7 @@ use serde_json::{json, Map, Value};
 use crate::run::Record;
 use crate::testset::WorkspaceCount;
 
-/// The paper's numbers (Guarino Lo Bianco & Raineri, Sec. IV–V; evaluation protocol §5.6). **These are the
+/// The paper's numbers (Guarino Lo Bianco & Raineri, Sec. IV–V, Tables II–III). **These are the
 /// paper's published values, not ours.**
 pub mod paper {
     /// Table II / III speeds (m/s).
@@ -43,9 +43,9 @@ pub mod paper {
     ];
     /// The paper's count of d = 0 lines inside the workspace.
     pub const WORKSPACE_COUNT_D0: usize = 3110;
-    /// The spec prototype's count (h = 0.29 m) and per-pose counts (evaluation protocol §5.2).
+    /// Our count of lines inside the workspace (h = 0.29 m) and per-pose counts (`docs/campaign.md`, workspace filter).
     pub const PROTOTYPE_WORKSPACE_COUNT_D0: usize = 3108;
-    /// Per-pose counts of the spec prototype.
+    /// Per-pose counts (`docs/campaign.md`, workspace filter).
     pub const PROTOTYPE_PER_POSE_D0: [usize; 12] = [70, 95, 94, 55, 359, 360, 356, 257, 370, 370, 370, 352];
     /// Fig. 7: percentage of θ̄ points below the eq. 23 line at 0.4 m/s.
     pub const FIG7_BELOW_PERCENT_04: f64 = 91.0;
@@ -69,7 +69,7 @@ pub const NEAR_MISS_RATIO: f64 = 1.05;
 /// Statistics of one method in one cell.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct MethodStats {
-    /// Successes (protocol §5.4).
+    /// Successes (`docs/campaign.md`, success criterion).
     pub successes: usize,
     /// Trajectories (lines inside the workspace).
     pub total: usize,
@@ -323,7 +323,7 @@ pub fn baselines_markdown(cells: &[Cell]) -> String {
         }
     }
     let mut s = String::new();
-    let _ = writeln!(s, "## Success rate per method (strict criterion, evaluation protocol §5.4)\n");
+    let _ = writeln!(s, "## Success rate per method (strict criterion, docs/campaign.md)\n");
     let _ = write!(s, "| d (mm) | v (m/s) | lines |");
     for m in &methods {
         let _ = write!(s, " {m} |");

@@ -1,4 +1,4 @@
-//! The tuning procedure of the evaluation protocol §5.5 (paper Figs. 7–8): θ̄ per crossing line by static
+//! The tuning procedure of `docs/campaign.md` (paper Sec. IV, Figs. 7–8): θ̄ per crossing line by static
 //! constant-θ runs, the γ sweep, the fit of (a, b, c, θ̄0), the minimum activation distance per line by
 //! bisection with [`Sas::override_plan`], and the fit of (k, d0, d1, q̄).
 //!
@@ -707,7 +707,7 @@ pub fn coefficients_toml(r: &TuneResult) -> String {
     let t = &r.theta_law;
     let a = &r.activation_law;
     format!(
-        "# Coefficients fitted by `wristpass tune` (evaluation protocol §5.5) for robot {robot}\n\
+        "# Coefficients fitted by `wristpass tune` (paper Sec. IV, docs/campaign.md) for robot {robot}\n\
          # {lines} crossing lines; gamma = {gamma} rad (minimum mean theta_bar of the sweep); activation tuned at gamma = {ag} rad\n\
          # theta_law {tl}; activation_law {al}\n\
          # paper: a = 0.0147, b = 0.1033, c = 1.6, theta0 = 0.009; k = 0.1, d0 = -0.027, d1 = 0.147, q_bar = -0.8\n\

@@ -45,7 +45,7 @@ fn test_set_matches_the_protocol() {
             assert!((c - p.centre).dot(&p.tangent).abs() < 1e-12);
         }
     }
-    // Workspace filter at d = 0: the spec prototype's per-pose counts (total 3108, paper 3110).
+    // Workspace filter at d = 0: the per-pose counts of docs/campaign.md (total 3108, paper 3110).
     let (lines, count) = lines_for_offset(&robot, &cfg, &[], 0.0);
     assert_eq!(count.candidates, 4440);
     assert_eq!(count.per_pose, paper::PROTOTYPE_PER_POSE_D0.to_vec());

@@ -1,5 +1,5 @@
 //! `wristpass campaign` (the paper's Section IV test campaign, Table II) and `wristpass tune` (the
-//! coefficient tuning of the evaluation protocol §5.5, Figs. 7–8). See `docs/campaign.md`.
+//! coefficient tuning of the paper's Sec. IV, Figs. 7–8). See `docs/campaign.md`.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -398,7 +398,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
     let records = &result.records;
     let cells = tables::cells(records);
 
-    println!("robot {}: lines inside the workspace per offset (workspace filter, protocol §5.2):", args.robot);
+    println!("robot {}: lines inside the workspace per offset (workspace filter, docs/campaign.md):", args.robot);
     for w in &result.workspace {
         println!(
             "  d = {:>4} mm: {:>6} of {:>6} candidates (per pose {:?})",
@@ -408,7 +408,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
     if let Some(w) = result.workspace.iter().find(|w| w.offset_mm == 0.0) {
         if config.poses.is_empty() && args.robot == "comau-smart-six" {
             println!(
-                "  d = 0: ours {} vs the paper's {} and the spec prototype's {} {:?}",
+                "  d = 0: ours {} vs the paper's {} and the reference count {} {:?}",
                 w.inside,
                 paper::WORKSPACE_COUNT_D0,
                 paper::PROTOTYPE_WORKSPACE_COUNT_D0,

@@ -38,7 +38,7 @@ pub const IK_ROTATION_ORTHONORMAL: f64 = 1e-10;
 /// far beyond any real joint's range.
 pub const IK_HINT_MAX_RAD: f64 = 1e3;
 
-/// Strict feasibility checker (evaluation protocol §5.4): a joint rate or acceleration is within its bound
+/// Strict feasibility checker (`docs/campaign.md`, success criterion): a joint rate or acceleration is within its bound
 /// when `|value| ≤ bound · (1 + STRICT_BOUND_RATIO)`; this is floating-point noise only.
 pub const STRICT_BOUND_RATIO: f64 = 1e-9;
 

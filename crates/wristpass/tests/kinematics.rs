@@ -246,7 +246,7 @@ fn validation_names_the_field() {
 }
 
 #[test]
-fn comau_convention_matches_the_spec() {
+fn comau_convention_matches_docs_kinematics() {
     let robot = presets::comau_smart_six();
     let c = robot.parameters().convention;
     // Comau q2 = 0, q3 = −90° is the upper arm vertical and the forearm horizontal: Table-I q2 = −π/2, q3 = 0.

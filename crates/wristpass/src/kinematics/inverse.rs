@@ -1,4 +1,4 @@
-//! Closed-form inverse kinematics with all branches and branch continuity (spec §2.3).
+//! Closed-form inverse kinematics with all branches and branch continuity (`docs/kinematics.md`, inverse kinematics).
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Vector3};
 
@@ -321,7 +321,7 @@ impl Robot {
             )
         };
         if w <= WRIST_SINGULAR_SIN_Q5 {
-            // Only q4 ± q6 is defined: keep q4 (spec §2.3 step 7).
+            // Only q4 ± q6 is defined: keep q4 (docs/kinematics.md, IK step 7).
             if m22 >= 0.0 {
                 out[0] = mk(q4_singular, 0.0, sum46 - q4_singular, 1);
             } else {
@@ -415,7 +415,7 @@ impl Robot {
         Ok(best)
     }
 
-    /// The IK solution nearest to the previous joints `near` (continuity solver, spec §2.3 step 8).
+    /// The IK solution nearest to the previous joints `near` (continuity solver, `docs/kinematics.md`, IK step 8).
     ///
     /// Every joint is unwrapped by a multiple of 2π to the value nearest to `near`, and the solution with
     /// the smallest ‖q − near‖ is returned. At q5 ≈ 0 only q4 + q6 is defined: q4 keeps its previous value.

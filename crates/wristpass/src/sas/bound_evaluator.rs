@@ -1,4 +1,4 @@
-//! Equivalent bound evaluator (paper Fig. 4, eqs. 20–21; spec §4.6): turns the joint bounds (18)–(19)
+//! Equivalent bound evaluator (paper Fig. 4, eqs. 20–21; `docs/sas.md`): turns the joint bounds (18)–(19)
 //! into intervals on θ̃̇ and θ̃̈, and (our addition) into an exact interval on the filter's acceleration for
 //! the sampled joint positions.
 
@@ -46,7 +46,7 @@ fn solve(robot_axes: &crate::kinematics::Axes, rhs: &Vector6<f64>, singular: &mu
 }
 
 /// Builds the affine model at configuration `q` for the nominal twist `[v; ω]`, acceleration `[a; α]`,
-/// base-frame axis `axis_world` and current θ̃̇ (spec §4.6).
+/// base-frame axis `axis_world` and current θ̃̇ (`docs/sas.md`, equivalent bound evaluator).
 #[allow(clippy::too_many_arguments)]
 pub fn joint_rate_model(
     robot: &Robot,
@@ -100,7 +100,7 @@ pub fn equivalent_bounds(model: &JointRateModel, bounds: &JointBounds, margin: f
 }
 
 /// Minimises a convex function of one variable on [`lower`, `upper`] by golden-section search (bounded
-/// work: 80 iterations, interval shrinks by 0.618⁸⁰). Used for the minimax fallback of spec §4.5.2 step 7.
+/// work: 80 iterations, interval shrinks by 0.618⁸⁰). For the least-violating u (`docs/sas.md`, A11).
 pub fn minimize_convex(f: impl Fn(f64) -> f64, lower: f64, upper: f64) -> f64 {
     const G: f64 = 0.618_033_988_749_894_8;
     let (mut a, mut b) = (lower, upper);

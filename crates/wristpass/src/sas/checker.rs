@@ -1,4 +1,4 @@
-//! The strict feasibility checker of the evaluation protocol §5.4, as a streaming, allocation-free
+//! The strict feasibility checker of the success criterion (`docs/campaign.md`), as a streaming, allocation-free
 //! object: backward differences of the commanded joint positions, no tolerance beyond floating-point
 //! noise ([`STRICT_BOUND_RATIO`]).
 

@@ -1,5 +1,5 @@
 //! Configuration of the SAS: every coefficient of the paper's laws (eqs. 23–26) and every choice the
-//! paper leaves open (spec §8), with the paper's values as defaults.
+//! paper leaves open (`docs/sas.md`, register of assumptions), with the paper's values as defaults.
 
 use core::fmt;
 
@@ -112,12 +112,12 @@ pub enum SlopeMeasure {
     Asymptote,
 }
 
-/// Singularity detector settings (spec §4.1).
+/// Singularity detector settings (`docs/sas.md`, singularity detector; A3, A4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DetectorConfig {
-    /// Sampling step Δs along the path (m). Spec: 1 mm.
+    /// Sampling step Δs along the path (m). Default 1 mm (A4).
     pub step: f64,
-    /// Only minima of |q5| below this are singularities to manage (rad). Spec: 0.2.
+    /// Only minima of |q5| below this are singularities to manage (rad). Default 0.2 (A4).
     pub threshold: f64,
     /// δ: s* = s_sing − δ (m), scaled by `star_distance`. Reconstruction v1: 10 mm.
     pub delta: f64,
@@ -125,9 +125,9 @@ pub struct DetectorConfig {
     pub star_distance: StarDistance,
     /// How |q5′(s*)| is measured.
     pub slope: SlopeMeasure,
-    /// h of the central difference for q5′(s*) (m). Spec: 1e-4.
+    /// h of the central difference for q5′(s*) (m). Default 1e-4.
     pub slope_step: f64,
-    /// Golden-section refinement tolerance on s_sing (m). Spec: 1e-7.
+    /// Golden-section refinement tolerance on s_sing (m). Default 1e-7.
     pub refine_tolerance: f64,
 }
 
@@ -152,10 +152,10 @@ impl Default for DetectorConfig {
     }
 }
 
-/// Which equivalent bound evaluator feeds the filter (spec §4.6).
+/// Which equivalent bound evaluator feeds the filter (`docs/sas.md`, equivalent bound evaluator).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BoundEvaluation {
-    /// The spec's continuous-time evaluator only (instantaneous J⁻¹, margin μ).
+    /// The continuous-time evaluator only (instantaneous J⁻¹, margin μ).
     Continuous,
     /// The continuous evaluator for the filter, then the filter's acceleration clamped to the interval that
     /// keeps the *sampled* joint positions' backward differences inside the bounds (what a drive and the
@@ -164,7 +164,7 @@ pub enum BoundEvaluation {
     ContinuousThenDiscrete,
 }
 
-/// How the sign of γ is chosen (the tilt side; spec §4.2 leaves it open).
+/// How the sign of γ is chosen (the tilt side; the paper leaves it open: `docs/sas.md`, A6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum GammaSign {
     /// Use `gamma` as given.
@@ -198,7 +198,7 @@ pub enum SasMode {
     Bypass,
 }
 
-/// Every setting of the SAS. `Default` gives the paper's values and the spec's choices.
+/// Every setting of the SAS. `Default` gives the paper's values and our choices (`docs/sas.md`, A1–A21).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SasConfig {
     /// Sample time T (s). Paper: 2 ms.
@@ -209,20 +209,20 @@ pub struct SasConfig {
     pub theta_law: ThetaLaw,
     /// Eqs. 25–26.
     pub activation_law: ActivationLaw,
-    /// γ (rad): the rotation axis is the ellipsoid axis ᵀẑ5(s*) turned by γ about ᵀẑ6 (spec §4.2).
+    /// γ (rad): the rotation axis is the ellipsoid axis ᵀẑ5(s*) turned by γ about ᵀẑ6 (`docs/sas.md`, rotation axis).
     /// Paper: 0.8–0.9; preset v1: 0.85; default (v2): 1.15.
     pub gamma: f64,
     /// How the sign of γ is chosen.
     pub gamma_sign: GammaSign,
     /// How the axis ᵀk̂ is built before the turn by γ.
     pub axis: AxisRule,
-    /// Safety margin μ ∈ (0, 1] on the joint bounds in the continuous evaluator (spec §4.6). Default 0.97.
+    /// Safety margin μ ∈ (0, 1] on the joint bounds in the continuous evaluator (`docs/sas.md`, A10). Default 0.97.
     pub margin: f64,
     /// Margin on the joint bounds used by the discrete clamp (dimensionless, ∈ (0, 1]). Default 0.999.
     pub discrete_margin: f64,
     /// Detector settings.
     pub detector: DetectorConfig,
-    /// Filter law (spec §4.5).
+    /// Filter law (`docs/filter.md`; `docs/sas.md`, A9).
     pub filter_law: FilterLaw,
     /// Bound evaluator.
     pub bound_evaluation: BoundEvaluation,

@@ -1,4 +1,4 @@
-//! Singularity detector (paper Fig. 4; spec §4.1): once per segment, at planning time, find where the
+//! Singularity detector (paper Fig. 4; `docs/sas.md`): once per segment, at planning time, find where the
 //! path comes close to the wrist singularity (local minima of |q5(s)| on the branch-continuous IK), and
 //! give s*, |q5′(s*)|, the planned speed there and q(s*).
 
@@ -166,7 +166,7 @@ fn characterise(
     ring: (&[f64; RING], &[Joints; RING], usize),
     q_start: &Joints,
 ) -> Result<Singularity, DetectorError> {
-    // Golden-section search of |q5(s)| on [lo, hi] (spec §4.1 step 3).
+    // Golden-section search of |q5(s)| on [lo, hi] (`docs/sas.md`, detector step 3).
     const G: f64 = 0.618_033_988_749_894_8; // (√5 − 1)/2
     let g = G;
     let (mut a, mut b) = (lo, hi);

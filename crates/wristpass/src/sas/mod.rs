@@ -249,7 +249,7 @@ impl Sas {
     pub fn new(robot: Robot, bounds: JointBounds, config: SasConfig) -> Result<Self, SasError> {
         config.validate()?;
         bounds.validate()?;
-        // ṙ ≡ 0 (spec A8): the reference is a step, and a backward difference would make small steps overshoot.
+        // ṙ ≡ 0 (docs/sas.md, A8): the reference is a step, and a backward difference would make small steps overshoot.
         let filter = SecondOrderFilter::new(config.sample_time, config.filter_law)
             .map_err(|_| ConfigError::OutOfRange {
                 field: "sample_time",

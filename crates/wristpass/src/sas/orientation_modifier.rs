@@ -1,4 +1,4 @@
-//! Orientation modifier (paper Fig. 4, eqs. 22–26; spec §4.2–4.4): the rotation axis ᵀk̂, the target
+//! Orientation modifier (paper Fig. 4, eqs. 22–26; `docs/sas.md`): the rotation axis ᵀk̂, the target
 //! angle θ and the activation window [s_a, s_d] of one singular point.
 
 use nalgebra::{Unit, Vector3};
@@ -37,7 +37,7 @@ impl ActivationPlan {
 }
 
 /// The rotation axis in the TCP frame: ᵀk̂ = Rz(γ)·sgn(q5*)·ᵀẑ5(q*), i.e.
-/// sgn(q5*)·[−sin(q6 − γ), −cos(q6 − γ), 0] in frame 6 (spec §4.2), turned into the TCP frame.
+/// sgn(q5*)·[−sin(q6 − γ), −cos(q6 − γ), 0] in frame 6 (docs/sas.md, rotation axis), turned into the TCP frame.
 ///
 /// The factor sgn(q5(s*)) makes the axis independent of the wrist branch (the other branch has
 /// (q4 + π, −q5, q6 + π) and hence −ᵀẑ5): a positive rotation about sgn(q5)·ᵀẑ5 increases |q5|, i.e. its
