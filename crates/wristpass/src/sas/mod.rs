@@ -64,8 +64,8 @@ use nalgebra::{Matrix3, Unit, Vector3};
 pub use bound_evaluator::{SampledJointBounds, DISCRETE_ITERATIONS};
 pub use checker::{StrictChecker, Violation};
 pub use config::{
-    ActivationLaw, AxisRule, BoundEvaluation, ConfigError, DetectorConfig, GammaSign, JointBounds, SasConfig, SasMode,
-    SlopeMeasure, StarDistance, ThetaLaw, PRESETS,
+    ActivationLaw, AxisRule, BoundEvaluation, ConfigError, DetectorConfig, GammaSign, JointBounds, LeastViolation,
+    SasConfig, SasMode, SlopeMeasure, StarDistance, ThetaLaw, PRESETS,
 };
 pub use detector::{Detection, DetectorError, Singularity, MAX_SINGULARITIES};
 pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};
@@ -263,7 +263,7 @@ impl Sas {
     pub fn new(robot: Robot, bounds: JointBounds, config: SasConfig) -> Result<Self, SasError> {
         config.validate()?;
         bounds.validate()?;
-        // ṙ ≡ 0 (spec A8): the reference is a step, and a backward difference would make small steps overshoot.
+        // ṙ ≡ 0 (docs/sas.md, A8): the reference is a step, and a backward difference would make small steps overshoot.
         let filter = SecondOrderFilter::new(config.sample_time, config.filter_law)
             .map_err(|_| ConfigError::OutOfRange {
                 field: "sample_time",
@@ -559,6 +559,7 @@ impl Sas {
                 history: &self.joints,
                 sample_time: t,
                 margin: self.config.discrete_margin,
+                least_violation: self.config.least_violation,
             };
             sampled.enforce(&model.g, predicted, u_filter, cap, |theta| self.ik_at(sample, rotation, theta))
         } else {
