@@ -136,6 +136,11 @@ pub struct RunnerConfig {
     pub methods: Vec<Method>,
     /// The ceiling grid, when requested.
     pub ceiling: Option<CeilingConfig>,
+    /// Enforce the robot's joint position limits (the default; docs/sas.md, "Joint position limits"). Off:
+    /// the SAS, the look-ahead and the judge run on the robot with its limits removed, which is the paper's
+    /// success criterion (velocity and acceleration bounds only), for comparisons with its Table II. The
+    /// test set is built with the limits either way.
+    pub position_limits: bool,
 }
 
 impl RunnerConfig {
@@ -151,6 +156,7 @@ impl RunnerConfig {
             dls: DlsConfig::default(),
             methods,
             ceiling: None,
+            position_limits: true,
         }
     }
 }
@@ -407,8 +413,14 @@ impl Runner {
     ///
     /// # Errors
     /// A message naming the bad setting.
-    pub fn new(config: RunnerConfig) -> Result<Self, String> {
+    pub fn new(mut config: RunnerConfig) -> Result<Self, String> {
         config.dls.validate()?;
+        if !config.position_limits {
+            config.robot = config
+                .robot
+                .with_limits(wristpass::kinematics::JointLimits::unlimited())
+                .map_err(|e| format!("robot without limits: {e}"))?;
+        }
         let build = |mode: Mode, lookahead: LookaheadConfig, samples_per_cycle: Option<usize>| {
             let c = ControllerConfig { mode, samples_per_cycle, sas: config.sas, lookahead };
             c.validate().map(|()| c).map_err(|e| format!("SAS settings: {e}"))

@@ -81,6 +81,10 @@ pub struct CampaignArgs {
     /// to start q4 near its +210° limit. The protocol's poses have q4 = q6 = 0.
     #[arg(long = "wrist-start-deg", value_name = "Q4,Q6")]
     pub wrist_start_deg: Option<String>,
+    /// Judge as the paper does: joint velocity and acceleration bounds only, the joint position limits not
+    /// enforced (by the SAS, the look-ahead or the judge). For comparisons with the paper's Table II.
+    #[arg(long = "ignore-position-limits")]
+    pub ignore_position_limits: bool,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -345,6 +349,7 @@ pub fn campaign_config(args: &CampaignArgs) -> Result<(CampaignConfig, Vec<Metho
         config.testset.q1_q4_q6_deg = wrist_start("--wrist-start-deg", text, config.testset.q1_q4_q6_deg[0])?;
     }
     config.testset.validate().map_err(|e| format!("--arc-radius / --half-length: {e}"))?;
+    config.runner.position_limits = !args.ignore_position_limits;
     config.poses = pose_list("--poses", args.poses.as_deref(), config.testset.pose_count())?;
     config.threads = threads("--threads", args.threads)?;
     config.limit_lines = match args.limit_lines {
@@ -398,6 +403,7 @@ pub fn table2_value(
         "half_length": config.testset.half_length,
         "arc_radius": config.testset.arc_radius,
         "wrist_start_deg": [config.testset.q1_q4_q6_deg[1], config.testset.q1_q4_q6_deg[2]],
+        "position_limits_enforced": config.runner.position_limits,
         "gamma": config.runner.sas.gamma,
     });
     tables::table2_json(cells, &result.workspace, &args.robot, extra)

@@ -67,6 +67,7 @@ fn args(options: &Bound<'_, PyDict>) -> PyResult<CampaignArgs> {
         gamma: get(options, "gamma")?,
         // The wrist-start variant is a CLI flag only (docs/campaign.md); Python runs the protocol's poses.
         wrist_start_deg: None,
+        ignore_position_limits: get(options, "ignore_position_limits")?,
         sas: SasFlags {
             preset: get(options, "preset")?,
             delta_mm: get(options, "delta_mm")?,
@@ -119,11 +120,12 @@ pub fn campaign_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("theta_law", a.sas.theta_law)?;
     d.set_item("activation_law", a.sas.activation_law)?;
     d.set_item("least_violation", a.sas.least_violation)?;
+    d.set_item("ignore_position_limits", a.ignore_position_limits)?;
     Ok(d)
 }
 
 /// The option keys, as the CLI's `campaign` flags (without `--out` and `--quiet`).
-pub const OPTIONS: [&str; 24] = [
+pub const OPTIONS: [&str; 25] = [
     "robot",
     "speeds",
     "offsets_mm",
@@ -148,6 +150,7 @@ pub const OPTIONS: [&str; 24] = [
     "theta_law",
     "activation_law",
     "least_violation",
+    "ignore_position_limits",
 ];
 
 fn config(args: &CampaignArgs) -> PyResult<CampaignConfig> {

@@ -151,6 +151,7 @@ def campaign(
     theta_law: Optional[str] = None,
     activation_law: Optional[str] = None,
     least_violation: Optional[str] = None,
+    ignore_position_limits: Optional[bool] = None,
 ) -> CampaignResult:
     """The paper's Sec. IV evaluation campaign (Table II), with every option of ``wristpass campaign``
     (``docs/campaign.md``); None takes the CLI's default.
@@ -188,6 +189,8 @@ def campaign(
         activation_law: eqs. 25–26 coefficients ``"k,d0,d1,q_bar"``.
         least_violation: ``exact`` (preset ``v2``) or ``golden`` (``v1``): how the least-violating filter
             acceleration is found when no acceleration meets every joint bound.
+        ignore_position_limits: judge as the paper does (velocity and acceleration bounds only; the joint
+            position limits not enforced), for comparisons with its Table II.
 
     Returns:
         A :class:`CampaignResult`: the records as numpy columns, and Table II.
@@ -221,6 +224,7 @@ def campaign(
         theta_law=theta_law,
         activation_law=activation_law,
         least_violation=least_violation,
+        ignore_position_limits=ignore_position_limits,
     )
     if executor is None:
         columns, table, text, md, timing = _native_call(_native.campaign, options)
