@@ -36,3 +36,38 @@ fn the_wrist_start_variant_runs_and_is_recorded() {
     let records = fs::read_to_string(out.join("records.csv")).unwrap();
     assert_eq!(records.lines().count(), 1 + 2 * 4, "4 lines × 2 methods");
 }
+
+/// `--ignore-position-limits` judges as the paper does: the paper SAS's runs that fail only by the q4 limit
+/// in the wrist-start variant succeed or fail on the bounds instead, and table2.json says which criterion.
+#[test]
+fn ignore_position_limits_removes_the_limit_failures_and_is_recorded() {
+    let tmp = tempfile::tempdir().unwrap();
+    let args = [
+        "--poses",
+        "9",
+        "--offsets-mm",
+        "0",
+        "--speeds",
+        "0.1",
+        "--limit-lines",
+        "12",
+        "-q",
+        "--wrist-start-deg",
+        "200,0",
+    ];
+    let run = |name: &str, extra: &[&str]| -> (String, serde_json::Value) {
+        let out = tmp.path().join(name);
+        let o = wristpass(["campaign", "--out", out.to_str().unwrap()].iter().chain(&args).chain(extra));
+        assert!(o.status.success(), "{}", stderr(&o));
+        let json = serde_json::from_str(&fs::read_to_string(out.join("table2.json")).unwrap()).unwrap();
+        (fs::read_to_string(out.join("records.csv")).unwrap(), json)
+    };
+    let (enforced, json_enforced) = run("enforced", &[]);
+    let (ignored, json_ignored) = run("ignored", &["--ignore-position-limits"]);
+    assert_eq!(json_enforced["position_limits_enforced"], serde_json::json!(true));
+    assert_eq!(json_ignored["position_limits_enforced"], serde_json::json!(false));
+    let limit_failures = |records: &str| records.lines().filter(|l| l.split(',').nth(10) == Some("limits")).count();
+    assert!(limit_failures(&enforced) > 0, "the variant should hit the q4 limit: {enforced}");
+    assert_eq!(limit_failures(&ignored), 0);
+    assert_eq!(enforced.lines().count(), ignored.lines().count(), "the same test set either way");
+}
