@@ -1,40 +1,14 @@
 //! `Sas::step` and `Sas::begin_segment` allocate nothing, and `step` reports (never panics on) NaN/inf.
 //! Runs in debug and in release (`.ci/run` runs this file with `--release` too).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use nalgebra::Vector3;
 use wristpass::kinematics::{presets, Joints};
 use wristpass::sas::{JointBounds, LookaheadConfig, Sas, SasConfig, SasOutput, SasStatus};
 use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
 
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(Cell::get)
-}
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
 fn crossing_segment(offset: f64) -> (Segment, Joints) {
     let robot = presets::comau_smart_six();
