@@ -37,6 +37,15 @@ pub enum Failure {
 }
 
 impl Failure {
+    /// Every failure, in the order of the enum.
+    pub const ALL: [Failure; 6] =
+        [Self::Ik, Self::Position, Self::Deviation, Self::Velocity, Self::Acceleration, Self::Limits];
+
+    /// The failure called `name` (as in the records), if any.
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|f| f.name() == name)
+    }
+
     /// Lower-case name, as in the records.
     pub fn name(self) -> &'static str {
         match self {

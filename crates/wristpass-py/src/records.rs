@@ -202,9 +202,7 @@ pub fn from_columns(columns: &Bound<'_, PyDict>) -> PyResult<Vec<Record>> {
         let failure = match failure[i].as_str() {
             "" => None,
             name => Some(
-                [Failure::Ik, Failure::Position, Failure::Deviation, Failure::Velocity, Failure::Acceleration]
-                    .into_iter()
-                    .find(|f| f.name() == name)
+                Failure::parse(name)
                     .ok_or_else(|| value_error(format!("records[\"failure\"][{i}]: unknown failure `{name}`")))?,
             ),
         };
