@@ -446,10 +446,7 @@ impl Robot {
         rotation: &Matrix3<f64>,
         near: &Joints,
     ) -> Result<Joints, IkError> {
-        validate_hint(near)?;
-        validate_pose(position, rotation)?;
-        let target = self.arm_target(position, rotation);
-        let wrist = target.flange - target.r06.column(2) * self.p.l5;
+        let (target, wrist) = self.near_target(position, rotation, near)?;
         let choice = match self.near_on_previous_branch(&target, &wrist, near) {
             Some(c) => c,
             None => self.near_by_enumeration(&target, &wrist, near)?,
@@ -468,12 +465,24 @@ impl Robot {
         rotation: &Matrix3<f64>,
         near: &Joints,
     ) -> Result<Joints, IkError> {
+        let (target, wrist) = self.near_target(position, rotation, near)?;
+        let choice = self.near_by_enumeration(&target, &wrist, near)?;
+        self.verify_wrist(&choice, &wrist)
+    }
+
+    /// The checks and the Table-I target of both continuity solvers: the hint and the pose validated, the
+    /// frame-6 target and its wrist centre.
+    fn near_target(
+        &self,
+        position: &Vector3<f64>,
+        rotation: &Matrix3<f64>,
+        near: &Joints,
+    ) -> Result<(ArmTarget, Vector3<f64>), IkError> {
         validate_hint(near)?;
         validate_pose(position, rotation)?;
         let target = self.arm_target(position, rotation);
         let wrist = target.flange - target.r06.column(2) * self.p.l5;
-        let choice = self.near_by_enumeration(&target, &wrist, near)?;
-        self.verify_wrist(&choice, &wrist)
+        Ok((target, wrist))
     }
 
     /// The nearest of the wrist solutions of one (already unwrapped) arm solution, if nearer than `best`.
