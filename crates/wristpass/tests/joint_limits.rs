@@ -21,11 +21,16 @@ fn bounds() -> JointBounds {
 
 /// The segment, its program and the start joints (q4 ≈ 135°).
 fn case() -> (Segment, Program<1>, Joints) {
+    line_case(150.0, Vector3::new(1.0, 1.0, 0.0).normalize())
+}
+
+/// A 0.4 m/s line along `d` through a point 1 mm above the singular pose with q4 = `q4_deg`: its segment,
+/// program and start joints (IK near that pose).
+fn line_case(q4_deg: f64, d: Vector3<f64>) -> (Segment, Program<1>, Joints) {
     let robot = presets::comau_smart_six();
-    let q_pose = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 150f64.to_radians(), 0.0, 0.0);
+    let q_pose = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, q4_deg.to_radians(), 0.0, 0.0);
     let (centre, rotation) = robot.forward_matrix(&q_pose);
     let centre = centre + Vector3::new(0.0, 0.0, 0.001);
-    let d = Vector3::new(1.0, 1.0, 0.0).normalize();
     let line = Line::new(centre - d * 0.29, centre + d * 0.29).unwrap();
     let segment =
         Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap())
@@ -159,18 +164,7 @@ fn the_controller_reports_the_limit_and_holds_the_joints() {
 fn initial_joints_outside_the_limits_are_refused_at_construction() {
     let robot = presets::comau_smart_six();
     // The pose with q4 at 170° puts this line's start at q4 ≈ 252°, past +210°.
-    let q_pose = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 170f64.to_radians(), 0.0, 0.0);
-    let (centre, rotation) = robot.forward_matrix(&q_pose);
-    let d = Vector3::new(0.0, 1.0, 0.0);
-    let centre = centre + Vector3::new(0.0, 0.0, 0.001);
-    let line = Line::new(centre - d * 0.29, centre + d * 0.29).unwrap();
-    let segment =
-        Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap())
-            .unwrap();
-    let mut program = Program::<1>::new(0.002).unwrap();
-    program.push(segment).unwrap();
-    let (p0, r0) = segment.pose_at_s(0.0);
-    let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &q_pose).unwrap();
+    let (_, program, q0) = line_case(170.0, Vector3::new(0.0, 1.0, 0.0));
     assert!(q0[3] > robot.limits().upper[3]);
     let built = Controller::new(robot, bounds(), ControllerConfig::new(Mode::Paper), program, InitialState::Joints(q0));
     assert!(matches!(
