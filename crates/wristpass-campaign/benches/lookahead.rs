@@ -50,7 +50,7 @@ fn sas(lookahead: LookaheadConfig) -> Sas {
 }
 
 fn plan(sas0: &Sas, line: &TestLine, segment: &Segment) -> usize {
-    let mut s = *sas0;
+    let mut s = sas0.clone();
     s.reset(&line.q_start).expect("finite joints");
     s.begin_segment(segment).map_or(0, |p| p.lookahead.samples_simulated)
 }
@@ -81,7 +81,7 @@ fn bench(c: &mut Criterion) {
         for (mode, sas0) in [("detector_only", &detector_only), ("paper", &paper), ("predictive", &predictive)] {
             group.bench_function(format!("{name}/{mode}"), |b| {
                 b.iter(|| {
-                    let mut s = *sas0;
+                    let mut s = sas0.clone();
                     s.reset(&line.q_start).expect("finite joints");
                     black_box(s.begin_segment(black_box(segment)).map(|p| p.manageable))
                 })
@@ -106,7 +106,7 @@ fn slices(cases: &[(TestLine, Segment)], predictive: &Sas) -> Vec<(f64, SliceSta
     let per_cycle = DEFAULT_SPREAD_SAMPLES_PER_CYCLE;
     let mut out = Vec::new();
     for (line, segment) in cases {
-        let mut sas = *predictive;
+        let mut sas = predictive.clone();
         sas.reset(&line.q_start).expect("finite joints");
         let Ok((_, mut search)) = sas.begin_segment_deferred(segment, 0.0) else { continue };
         let mut program = Program::<1>::new(SAMPLE_TIME).expect("valid sample time");
@@ -114,7 +114,7 @@ fn slices(cases: &[(TestLine, Segment)], predictive: &Sas) -> Vec<(f64, SliceSta
         let (mut sample, mut output) = (Sample::default(), SasOutput::default());
         let mut k = 0;
         while search.outcome().is_none() {
-            let state = SliceState { sas, search: search.clone() };
+            let state = SliceState { sas: sas.clone(), search: search.clone() };
             // The fastest of three replays: a selection less sensitive to a busy machine.
             let mut best = f64::INFINITY;
             for _ in 0..3 {

@@ -71,7 +71,7 @@ fn trajectories(campaign: &CampaignConfig, limit: Option<usize>) -> Vec<(TestLin
 fn fastest_plan(sas0: &Sas, line: &TestLine, segment: &Segment, repeats: usize) -> (f64, f64, f64) {
     let (mut best, mut samples, mut candidates) = (f64::INFINITY, f64::NAN, f64::NAN);
     for _ in 0..repeats {
-        let mut sas = *sas0;
+        let mut sas = sas0.clone();
         if sas.reset(&line.q_start).is_err() {
             return (f64::NAN, f64::NAN, f64::NAN);
         }

@@ -634,7 +634,7 @@ impl Runner {
         }
         r.failure = paper.failure;
         r.failure_sample = paper.failure_sample;
-        let mut sas = self.plain;
+        let mut sas = self.plain.clone();
         if sas.reset(&t.line.q_start).is_err() {
             return r;
         }
@@ -657,7 +657,7 @@ impl Runner {
         }
         // No modification at all (θ = 0) belongs to the family too: it is where the predictive SAS starts.
         r.lookahead_candidates += 1;
-        let mut sim = sas;
+        let mut sim = sas.clone();
         sim.clear_plans();
         let (mut jj, mut kk) = (judge, k);
         simulate(&mut sim, program, &mut kk, &mut jj, None, true);
@@ -671,7 +671,7 @@ impl Runner {
         }
         for (cand, p) in &plans {
             r.lookahead_candidates += 1;
-            let mut sim = sas;
+            let mut sim = sas.clone();
             sim.override_plan(0, *p);
             let mut jj = judge;
             let mut kk = k;

@@ -24,7 +24,7 @@ fn reference_run_sas(
     method: Method,
 ) -> crate::run::Record {
     let mut r = empty_record(t, method.name());
-    let mut sas = *template;
+    let mut sas = template.clone();
     let mut judge = runner.new_judge();
     if sas.reset(&t.line.q_start).is_err() {
         r.failure = Some(Failure::Ik);
@@ -44,7 +44,7 @@ fn reference_run_sas(
         });
         prediction.manageable = search.outcome().unwrap_or(Manageability::NotChecked);
         prediction.lookahead = *search.report();
-        prediction.plan = sas.current_plans()[0];
+        prediction.plan = sas.current_plans().first().copied();
         fill_prediction(&mut r, &prediction);
     } else {
         match sas.begin_segment(segment) {

@@ -412,7 +412,7 @@ fn activation_min(
     speed: f64,
 ) -> Option<(f64, f64, Option<f64>)> {
     let (segment, program) = line.program(speed, config.sample_time).ok()?;
-    let mut base = *sas;
+    let mut base = sas.clone();
     base.reset(&line.q_start).ok()?;
     let prediction = base.begin_segment(&segment).ok()?;
     let singularity = *prediction.detection.get(0)?;
@@ -423,7 +423,7 @@ fn activation_min(
         p.s_activate = (singularity.s_star - d).max(0.0);
         p.s_deactivate = singularity.s_star + d;
         p.clipped = singularity.s_star - d < 0.0;
-        let mut sim = base;
+        let mut sim = base.clone();
         if !sim.override_plan(0, p) {
             return false;
         }

@@ -155,7 +155,7 @@ proptest! {
         for r in &result.records {
             let r: &Record = r;
             let line = by_id.get(&r.id).unwrap_or_else(|| panic!("no line for {}", r.id));
-            let sas = if r.method == "paper" { paper } else { bypass };
+            let sas = if r.method == "paper" { paper.clone() } else { bypass.clone() };
             let v = recheck(&cfg, sas, line, r.speed);
             let recorded = Verdict {
                 failure: r.failure.zip(r.failure_sample).map(|(f, k)| (k, f)),

@@ -45,7 +45,7 @@ pub struct Record {
 }
 
 /// One segment's planning result.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Planned {
     /// The controller's prediction for the segment, as it stood at the end of the run.
     pub prediction: Prediction,
@@ -266,7 +266,7 @@ pub fn simulate(spec: &RunSpec, spread: Option<usize>) -> Result<RunResult, CliE
     let planned = (0..planning_ns.len())
         .filter_map(|i| {
             controller.prediction(i).map(|prediction| Planned {
-                prediction: *prediction,
+                prediction: prediction.clone(),
                 planning_ns: planning_ns[i],
                 slice_max_ns: slice_max_ns[i],
             })

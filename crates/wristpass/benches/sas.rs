@@ -26,7 +26,7 @@ fn bench(c: &mut Criterion) {
         k += 1;
     }
     // Record which samples are idle and which active in the paper SAS run.
-    let mut sas = sas0;
+    let mut sas = sas0.clone();
     sas.reset(&q0).unwrap();
     let plan = sas.begin_segment(&segment).unwrap().plan.unwrap();
     let first_active = samples.iter().position(|x| plan.contains(x.s)).unwrap();
@@ -47,7 +47,7 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("step_idle", |b| {
         let mut out = SasOutput::default();
-        let mut sas = sas0;
+        let mut sas = sas0.clone();
         sas.reset(&q0).unwrap();
         sas.begin_segment(&segment).unwrap();
         let mut i = 0;
@@ -59,20 +59,20 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("step_active", |b| {
         // Snapshot at the window start, then step through the transient (restart from the snapshot).
-        let mut sas = sas0;
+        let mut sas = sas0.clone();
         sas.reset(&q0).unwrap();
         sas.begin_segment(&segment).unwrap();
         let mut out = SasOutput::default();
         for x in &samples[..first_active] {
             sas.step(x, &mut out);
         }
-        let snapshot = sas;
+        let snapshot = sas.clone();
         let span = 150;
-        let mut cur = snapshot;
+        let mut cur = snapshot.clone();
         let mut i = 0;
         b.iter(|| {
             if i == span {
-                cur = snapshot;
+                cur = snapshot.clone();
                 i = 0;
             }
             let st = cur.step(black_box(&samples[first_active + i]), &mut out);
@@ -82,15 +82,15 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("begin_segment_paper", |b| {
         b.iter(|| {
-            let mut sas = sas0;
+            let mut sas = sas0.clone();
             sas.reset(&q0).unwrap();
             black_box(sas.begin_segment(black_box(&segment)).unwrap())
         })
     });
-    let predictive = sas0.with_lookahead(LookaheadConfig::predictive()).unwrap();
+    let predictive = sas0.clone().with_lookahead(LookaheadConfig::predictive()).unwrap();
     group.bench_function("begin_segment_predictive", |b| {
         b.iter(|| {
-            let mut sas = predictive;
+            let mut sas = predictive.clone();
             sas.reset(&q0).unwrap();
             black_box(sas.begin_segment(black_box(&segment)).unwrap())
         })
@@ -105,12 +105,12 @@ fn bench(c: &mut Criterion) {
         Controller::new(robot, bounds, config, program.clone(), InitialState::Joints(q0)).unwrap()
     };
     group.bench_function("program_through_sas_step", |b| {
-        let mut planned = sas0;
+        let mut planned = sas0.clone();
         planned.reset(&q0).unwrap();
         planned.begin_segment(&segment).unwrap();
         let (mut out, mut x) = (SasOutput::default(), Sample::default());
         b.iter_batched(
-            || planned,
+            || planned.clone(),
             |mut sas| {
                 // Sampled on the fly, as the controller does.
                 let mut k = 0;

@@ -84,10 +84,10 @@ fn main() {
         samples.push(s);
     }
     // One reference run: which samples are idle before the window, and which are active.
-    let mut sas = sas0;
+    let mut sas = sas0.clone();
     sas.reset(&q0).unwrap();
     let _ = sas.begin_segment(&segment).unwrap();
-    let start = sas;
+    let start = sas.clone();
     let mut out = SasOutput::default();
     let statuses: Vec<SasStatus> = samples.iter().map(|x| sas.step(x, &mut out)).collect();
     let first_active = statuses.iter().position(|st| !matches!(st, SasStatus::Nominal)).expect("no active sample");
@@ -98,7 +98,7 @@ fn main() {
             .all(|st| matches!(st, SasStatus::Active | SasStatus::BoundsInfeasible)),
         "unexpected status in the window"
     );
-    let mut at_window = start;
+    let mut at_window = start.clone();
     for x in &samples[..first_active] {
         let _ = at_window.step(x, &mut out);
     }
@@ -138,12 +138,12 @@ fn main() {
     });
     report("continuity IK alone (same samples)", &mut ns);
 
-    // Idle: the samples before the window, restarting from the segment start (a plain copy) when they run out.
-    let mut cur: Sas = start;
+    // Idle: the samples before the window, restarting from the segment start (a plain clone) when they run out.
+    let mut cur: Sas = start.clone();
     let mut k = 0;
     time_calls(steps, &mut ns, |_| {
         if k == first_active {
-            cur = start;
+            cur = start.clone();
             k = 0;
         }
         black_box(cur.step(black_box(&samples[k]), &mut out));
@@ -152,11 +152,11 @@ fn main() {
     report(&format!("step idle ({first_active} samples, repeated)"), &mut ns);
 
     // Active: the transient, restarting from the state at the window start.
-    let mut cur: Sas = at_window;
+    let mut cur: Sas = at_window.clone();
     let mut k = 0;
     time_calls(steps, &mut ns, |_| {
         if k == active_len {
-            cur = at_window;
+            cur = at_window.clone();
             k = 0;
         }
         black_box(cur.step(black_box(&samples[first_active + k]), &mut out));

@@ -291,7 +291,8 @@ pub struct Controller<const N: usize> {
     started: usize,
     /// The spread look-ahead under way: (segment index, search).
     search: Option<(usize, LookaheadSearch)>,
-    predictions: [Option<Prediction>; N],
+    /// One per segment started so far.
+    predictions: heapless::Vec<Prediction, N>,
     /// The error that stopped the controller (a segment that cannot be started).
     stopped: Option<ControllerError>,
     last_sample: Sample,
@@ -358,7 +359,7 @@ impl<const N: usize> Controller<N> {
             k: 0,
             started: 0,
             search: None,
-            predictions: [None; N],
+            predictions: heapless::Vec::new(),
             stopped: None,
             last_sample: first,
         };
@@ -419,7 +420,7 @@ impl<const N: usize> Controller<N> {
     /// The prediction of segment `index`, once it has been started: detection, plan, manageability and
     /// the look-ahead's report, kept up to date while a spread look-ahead runs.
     pub fn prediction(&self, index: usize) -> Option<&Prediction> {
-        self.predictions.get(index).and_then(Option::as_ref)
+        self.predictions.get(index)
     }
 
     /// The settings.
@@ -503,8 +504,11 @@ impl<const N: usize> Controller<N> {
                 prediction
             }
         };
+        // Segments start in order, each once: `index` is the next slot, and there are at most N.
         if let Some(slot) = self.predictions.get_mut(index) {
-            *slot = Some(prediction);
+            *slot = prediction;
+        } else {
+            let _ = self.predictions.push(prediction);
         }
         Ok(())
     }
@@ -515,7 +519,7 @@ impl<const N: usize> Controller<N> {
             return;
         };
         let verdict = search.advance(&mut self.sas, share);
-        if let Some(prediction) = self.predictions.get_mut(*index).and_then(Option::as_mut) {
+        if let Some(prediction) = self.predictions.get_mut(*index) {
             Self::refresh(prediction, &self.sas, search, verdict);
         }
         if verdict.is_some() {
@@ -526,7 +530,7 @@ impl<const N: usize> Controller<N> {
     /// The prediction as the search left it: its report, the plan the SAS follows, and the verdict.
     fn refresh(prediction: &mut Prediction, sas: &Sas, search: &LookaheadSearch, verdict: Option<Manageability>) {
         prediction.lookahead = *search.report();
-        prediction.plan = sas.current_plans()[0];
+        prediction.plan = sas.current_plans().first().copied();
         if let Some(m) = verdict {
             prediction.manageable = m;
         }

@@ -25,6 +25,10 @@ pub mod sas;
 pub mod tolerances;
 pub mod trajectory;
 
+/// The fixed-capacity vector of the API (plans, detections, IK solutions, programs), re-exported so that
+/// callers need not depend on it themselves.
+pub use heapless;
+
 pub use controller::{Controller, ControllerConfig, ControllerError, ControllerOutput, InitialState, Mode, Status};
 
 /// The README's code, compiled and run as a doctest.

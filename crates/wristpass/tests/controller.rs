@@ -93,7 +93,7 @@ fn reference_run(
                         Some(m) => prediction.manageable = m,
                         None => search = Some((index, deferred.clone())),
                     }
-                    prediction.plan = sas.current_plans()[0];
+                    prediction.plan = sas.current_plans().first().copied();
                     prediction.lookahead = *deferred.report();
                     prediction
                 }
@@ -106,7 +106,7 @@ fn reference_run(
             let verdict = deferred.advance(&mut sas, n);
             let p = &mut predictions[*index];
             p.lookahead = *deferred.report();
-            p.plan = sas.current_plans()[0];
+            p.plan = sas.current_plans().first().copied();
             if let Some(m) = verdict {
                 p.manageable = m;
                 search = None;
@@ -142,7 +142,7 @@ fn controller_run(
         assert_eq!(out.k + 1, controller.sample_index());
         trace.push((status, out.command));
     }
-    let predictions = (0..2).map(|i| *controller.prediction(i).unwrap()).collect();
+    let predictions = (0..2).map(|i| controller.prediction(i).unwrap().clone()).collect();
     (trace, predictions)
 }
 

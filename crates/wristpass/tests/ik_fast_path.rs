@@ -53,7 +53,7 @@ fn hint_joints(robot: &Robot, q: &Joints, pose: &Isometry3<f64>, h: &Hint) -> Jo
         Hint::Between { branch, t, noise } => {
             let mut sols = IkSolutions::new();
             let other = match robot.inverse(pose, &mut sols) {
-                Ok(()) => sols.as_slice()[branch % sols.len()],
+                Ok(()) => sols.as_slice()[branch % sols.len()].0,
                 Err(_) => *q,
             };
             q + (other - q) * *t + Joints::from_row_slice(noise)

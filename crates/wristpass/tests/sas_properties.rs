@@ -7,8 +7,7 @@ use proptest::prelude::*;
 use wristpass::kinematics::{presets, Joints};
 use wristpass::math::rotation_angle_between;
 use wristpass::sas::{
-    ActivationPlan, JointBounds, LookaheadConfig, Manageability, Sas, SasConfig, SasOutput, SasStatus, StrictChecker,
-    MAX_SINGULARITIES,
+    JointBounds, LookaheadConfig, Manageability, Plans, Sas, SasConfig, SasOutput, SasStatus, StrictChecker,
 };
 use wristpass::tolerances::POSITION_KEPT_M;
 use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
@@ -90,15 +89,14 @@ fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
     let mut advance = |sas: &mut Sas, s_now: f64| {
         if let (Some(search), Mode::Spread(slice)) = (search.as_mut(), mode) {
             let before = search.report().samples_simulated;
-            let plans_before = sas.current_plans();
+            let plans_before = sas.current_plans().clone();
             if let Some(m) = search.advance(sas, slice) {
                 manageable = m;
             }
             assert!(search.report().samples_simulated - before <= slice, "a slice exceeded its share");
-            let plans = sas.current_plans();
+            let plans = sas.current_plans().clone();
             if plans != plans_before {
-                let start =
-                    |p: &[Option<ActivationPlan>; MAX_SINGULARITIES]| p[0].map_or(f64::INFINITY, |p| p.s_activate);
+                let start = |p: &Plans| p.first().map_or(f64::INFINITY, |p| p.s_activate);
                 // docs/sas.md: a choice is committed only while the real SAS has reached neither its window
                 // nor the window of the plan it follows (the paper's until the first commit).
                 assert!(s_now < start(&plans) && s_now < start(&plans_before), "switched inside a window");
@@ -107,7 +105,7 @@ fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
     };
     advance(&mut sas, f64::NEG_INFINITY);
     // θ of every plan the SAS has followed (a spread search may commit a new one on the way).
-    let plans_theta = |sas: &Sas| sas.current_plans().iter().flatten().map(|p| p.theta).fold(0.0, f64::max);
+    let plans_theta = |sas: &Sas| sas.current_plans().iter().map(|p| p.theta).fold(0.0, f64::max);
     let mut max_theta = plans_theta(&sas);
     let mut program = Program::<1>::new(0.002).unwrap();
     program.push(segment).unwrap();
@@ -292,6 +290,6 @@ fn spread_search_with_enough_lead_time_commits_the_blocking_choice() {
     assert_eq!(sas.current_plans(), blocking.current_plans());
     assert_eq!(search.report().expired, 0);
     assert!(search.report().cycles > 10, "spread over {} cycles", search.report().cycles);
-    let window = blocking.current_plans()[0].map_or(f64::INFINITY, |p| p.s_activate);
+    let window = blocking.current_plans().first().map_or(f64::INFINITY, |p| p.s_activate);
     assert!(decided_at.unwrap() < window, "decided at s = {decided_at:?}, window at {window}");
 }

@@ -55,54 +55,42 @@ pub struct Branch {
     pub wrist: i8,
 }
 
-/// Up to eight IK solutions in a fixed-capacity container (no allocation).
-#[derive(Clone, Copy, Debug)]
+/// Up to eight IK solutions, each with its branch flags, in a fixed-capacity vector (no allocation).
+#[derive(Clone, Debug, Default)]
 pub struct IkSolutions {
-    solutions: [Joints; 8],
-    branches: [Branch; 8],
-    len: usize,
-}
-
-impl Default for IkSolutions {
-    fn default() -> Self {
-        Self::new()
-    }
+    solutions: heapless::Vec<(Joints, Branch), 8>,
 }
 
 impl IkSolutions {
     /// An empty container.
     pub const fn new() -> Self {
-        Self {
-            solutions: [Joints::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0); 8],
-            branches: [Branch { shoulder: 1, elbow: 1, wrist: 1 }; 8],
-            len: 0,
-        }
+        Self { solutions: heapless::Vec::new() }
     }
     /// Number of solutions (0..=8).
     pub fn len(&self) -> usize {
-        self.len
+        self.solutions.len()
     }
     /// True when there is no solution.
     pub fn is_empty(&self) -> bool {
-        self.len == 0
+        self.solutions.is_empty()
     }
-    /// The solutions.
-    pub fn as_slice(&self) -> &[Joints] {
-        &self.solutions[..self.len]
+    /// The solutions with their branch flags.
+    pub fn as_slice(&self) -> &[(Joints, Branch)] {
+        &self.solutions
     }
     /// Iterator over the solutions.
-    pub fn iter(&self) -> core::slice::Iter<'_, Joints> {
-        self.as_slice().iter()
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = &Joints> + '_ {
+        self.solutions.iter().map(|(q, _)| q)
     }
     /// Solution `i` with its branch flags.
     pub fn get(&self, i: usize) -> Option<(Joints, Branch)> {
-        (i < self.len).then(|| (self.solutions[i], self.branches[i]))
+        self.solutions.get(i).copied()
     }
     /// Index of the solution nearest (Euclidean) to `reference`.
     pub fn nearest_index(&self, reference: &Joints) -> Option<usize> {
         let mut best = None;
         let mut best_d = f64::INFINITY;
-        for (i, s) in self.as_slice().iter().enumerate() {
+        for (i, s) in self.iter().enumerate() {
             let d = (s - reference).norm_squared();
             if d < best_d {
                 best_d = d;
@@ -113,20 +101,16 @@ impl IkSolutions {
     }
     /// Moves solution `i` to the front (keeps the others in order).
     pub fn move_to_front(&mut self, i: usize) {
-        if i < self.len {
+        if i < self.solutions.len() {
             self.solutions[..=i].rotate_right(1);
-            self.branches[..=i].rotate_right(1);
         }
     }
+    /// Adds a solution; a ninth is ignored (there are at most eight).
     fn push(&mut self, q: Joints, b: Branch) {
-        if self.len < 8 {
-            self.solutions[self.len] = q;
-            self.branches[self.len] = b;
-            self.len += 1;
-        }
+        let _ = self.solutions.push((q, b));
     }
     fn clear(&mut self) {
-        self.len = 0;
+        self.solutions.clear();
     }
 }
 

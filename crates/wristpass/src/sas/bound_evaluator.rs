@@ -266,22 +266,16 @@ pub const RATIO_LINES_MAX: usize = 24;
 /// The worst bound ratio w(x) = maxᵢ (aᵢ + bᵢ·x) of affine joint quantities (base + slope·x) over their
 /// bounds: the piecewise-linear convex function whose minimum is the least-violating filter acceleration
 /// of the discrete enforcement (docs/sas.md). Fixed capacity, no allocation.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct RatioLines {
-    lines: [(f64, f64); RATIO_LINES_MAX],
-    len: usize,
-}
-
-impl Default for RatioLines {
-    fn default() -> Self {
-        Self::new()
-    }
+    /// (aᵢ, bᵢ) of each line.
+    lines: heapless::Vec<(f64, f64), RATIO_LINES_MAX>,
 }
 
 impl RatioLines {
     /// No line (w = −∞).
     pub const fn new() -> Self {
-        Self { lines: [(0.0, 0.0); RATIO_LINES_MAX], len: 0 }
+        Self { lines: heapless::Vec::new() }
     }
 
     /// Adds the ratios (baseᵢ + slopeᵢ·x)/upperᵢ and (baseᵢ + slopeᵢ·x)/lowerᵢ of the six joints (upper > 0 >
@@ -289,17 +283,15 @@ impl RatioLines {
     pub fn push_bounds(&mut self, base: &Joints, slope: &Joints, lower: &[f64; 6], upper: &[f64; 6]) {
         for i in 0..6 {
             for bound in [upper[i], lower[i]] {
-                if self.len < RATIO_LINES_MAX {
-                    self.lines[self.len] = (base[i] / bound, slope[i] / bound);
-                    self.len += 1;
-                }
+                // Full: the line is ignored, as documented.
+                let _ = self.lines.push((base[i] / bound, slope[i] / bound));
             }
         }
     }
 
     /// w(x) = maxᵢ (aᵢ + bᵢ·x) (−∞ without lines).
     pub fn value(&self, x: f64) -> f64 {
-        self.lines[..self.len].iter().fold(f64::NEG_INFINITY, |w, (a, b)| w.max(a + b * x))
+        self.lines.iter().fold(f64::NEG_INFINITY, |w, (a, b)| w.max(a + b * x))
     }
 
     /// The exact minimiser of w on [`lower`, `upper`], by walking the upper envelope from `lower`: from the
@@ -308,7 +300,7 @@ impl RatioLines {
     /// nearest to `prefer`. Bounded work: at most [`RATIO_LINES_MAX`] steps of [`RATIO_LINES_MAX`] lines;
     /// the result is always in [`lower`, `upper`] (`lower` if the interval is empty or w has no line).
     pub fn minimize(&self, lower: f64, upper: f64, prefer: f64) -> f64 {
-        let lines = &self.lines[..self.len];
+        let lines = &self.lines[..];
         if lines.is_empty() || !(lower <= upper) {
             return lower;
         }

@@ -36,10 +36,9 @@ pub struct Singularity {
 }
 
 /// What the detector found on one segment.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Detection {
-    items: [Option<Singularity>; MAX_SINGULARITIES],
-    len: usize,
+    items: heapless::Vec<Singularity, MAX_SINGULARITIES>,
     /// Minima below the threshold, including any beyond [`MAX_SINGULARITIES`].
     pub minima_found: usize,
     /// Smallest |q5| met on the whole segment (rad).
@@ -49,19 +48,19 @@ pub struct Detection {
 impl Detection {
     /// The managed singular points, in path order.
     pub fn iter(&self) -> impl Iterator<Item = &Singularity> {
-        self.items[..self.len].iter().flatten()
+        self.items.iter()
     }
     /// Number of managed singular points.
     pub fn len(&self) -> usize {
-        self.len
+        self.items.len()
     }
     /// True when the segment stays clear of the wrist singularity.
     pub fn is_empty(&self) -> bool {
-        self.len == 0
+        self.items.is_empty()
     }
     /// Singular point `i`.
     pub fn get(&self, i: usize) -> Option<&Singularity> {
-        self.items.get(i).and_then(Option::as_ref)
+        self.items.get(i)
     }
 }
 
@@ -112,8 +111,7 @@ pub fn detect(
     let ds = length / n as f64;
     let mut ring_s = [0.0f64; RING];
     let mut ring_q = [Joints::zeros(); RING];
-    let mut detection =
-        Detection { items: [None; MAX_SINGULARITIES], len: 0, minima_found: 0, min_abs_q5: f64::INFINITY };
+    let mut detection = Detection { items: heapless::Vec::new(), minima_found: 0, min_abs_q5: f64::INFINITY };
 
     let mut q = tracker.ik(0.0, q_start)?;
     let (mut mu_prev2, mut mu_prev) = (f64::INFINITY, abs(q[4]));
@@ -137,14 +135,14 @@ pub fn detect(
         // nothing ahead to avoid (and no room for a window), so it is not managed.
         if i >= 2 && mu_prev < config.threshold && mu_prev <= mu_prev2 && mu_prev < mu {
             detection.minima_found += 1;
-            if detection.len < MAX_SINGULARITIES {
+            if !detection.items.is_full() {
                 let centre = ds * (i - 1) as f64;
                 let lo = (centre - ds).max(0.0);
                 let hi = (centre + ds).min(length);
                 let item =
                     characterise(&tracker, config, lo, hi, &q_prev2, i == n + 1, (&ring_s, &ring_q, i - 1), q_start)?;
-                detection.items[detection.len] = Some(item);
-                detection.len += 1;
+                // Not full (checked above): the push cannot fail.
+                let _ = detection.items.push(item);
             }
         }
         mu_prev2 = mu_prev;

@@ -188,7 +188,7 @@ pub enum Unmanageable {
 }
 
 /// The outcome of [`Sas::begin_segment`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Prediction {
     /// What the detector found.
     pub detection: Detection,
@@ -233,18 +233,48 @@ impl From<ConfigError> for SasError {
     }
 }
 
-/// The Singularity Avoidance System. `Copy`: the look-ahead simulates on a copy.
+/// The plans of one segment's singular points, in path order (the windows do not overlap).
+pub type Plans = heapless::Vec<ActivationPlan, MAX_SINGULARITIES>;
+
+/// The fixed part of a [`Sas`], as Pinocchio keeps a `Model` apart from its `Data`: the robot, the joint
+/// bounds and the settings. [`SasState::step`] only reads it.
 #[derive(Clone, Copy, Debug)]
-pub struct Sas {
+pub struct SasModel {
     robot: Robot,
     bounds: JointBounds,
     config: SasConfig,
     lookahead: LookaheadConfig,
+}
+
+impl SasModel {
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+    /// The configuration.
+    pub fn config(&self) -> &SasConfig {
+        &self.config
+    }
+    /// The joint bounds.
+    pub fn bounds(&self) -> &JointBounds {
+        &self.bounds
+    }
+    /// The look-ahead settings.
+    pub fn lookahead(&self) -> &LookaheadConfig {
+        &self.lookahead
+    }
+}
+
+/// The per-sample state of a [`Sas`] (Pinocchio's `Data` beside [`SasModel`]): the filter, the last two
+/// commanded joints, the segment's plans and the transient under way. The look-ahead simulates a candidate
+/// on a copy of this alone.
+#[derive(Clone, Debug)]
+pub struct SasState {
     filter: SecondOrderFilter,
     /// q_{k−1}, q_{k−2}: the last two commanded positions, for the backward differences.
     joints: JointHistory,
     ready: bool,
-    plans: [Option<ActivationPlan>; MAX_SINGULARITIES],
+    plans: Plans,
     current_plan: usize,
     /// Axis of the transient under way (kept until θ̃ is back to exactly 0).
     axis_tool: Unit<Vector3<f64>>,
@@ -253,6 +283,13 @@ pub struct Sas {
     /// s of the last valid sample stepped since `begin_segment` (−∞ before the first one): tells a
     /// deferred look-ahead which windows have been reached.
     last_s: f64,
+}
+
+/// The Singularity Avoidance System: its [`SasModel`] (fixed) and its [`SasState`] (per sample).
+#[derive(Clone, Debug)]
+pub struct Sas {
+    model: SasModel,
+    state: SasState,
 }
 
 impl Sas {
@@ -272,18 +309,17 @@ impl Sas {
             })?
             .with_reference_derivative(filter::ReferenceDerivative::Zero);
         Ok(Self {
-            robot,
-            bounds,
-            config,
-            lookahead: LookaheadConfig::default(),
-            filter,
-            joints: JointHistory::at_rest(Joints::zeros()),
-            ready: false,
-            plans: [None; MAX_SINGULARITIES],
-            current_plan: 0,
-            axis_tool: Vector3::x_axis(),
-            theta_cap: 0.0,
-            last_s: f64::NEG_INFINITY,
+            model: SasModel { robot, bounds, config, lookahead: LookaheadConfig::default() },
+            state: SasState {
+                filter,
+                joints: JointHistory::at_rest(Joints::zeros()),
+                ready: false,
+                plans: Plans::new(),
+                current_plan: 0,
+                axis_tool: Vector3::x_axis(),
+                theta_cap: 0.0,
+                last_s: f64::NEG_INFINITY,
+            },
         })
     }
 
@@ -293,21 +329,29 @@ impl Sas {
     /// [`SasError::Config`] naming the bad field.
     pub fn with_lookahead(mut self, lookahead: LookaheadConfig) -> Result<Self, SasError> {
         lookahead.validate()?;
-        self.lookahead = lookahead;
+        self.model.lookahead = lookahead;
         Ok(self)
     }
 
+    /// The fixed part: robot, bounds, settings.
+    pub fn model(&self) -> &SasModel {
+        &self.model
+    }
+    /// The per-sample state.
+    pub fn state(&self) -> &SasState {
+        &self.state
+    }
     /// The robot.
     pub fn robot(&self) -> &Robot {
-        &self.robot
+        &self.model.robot
     }
     /// The configuration.
     pub fn config(&self) -> &SasConfig {
-        &self.config
+        &self.model.config
     }
     /// The joint bounds.
     pub fn bounds(&self) -> &JointBounds {
-        &self.bounds
+        &self.model.bounds
     }
 
     /// Changes the joint bounds (e.g. per sample, paper: "bounds may also be time-varying").
@@ -316,7 +360,7 @@ impl Sas {
     /// [`SasError::Config`] for non-finite or inconsistent bounds; the old bounds are kept.
     pub fn set_bounds(&mut self, bounds: JointBounds) -> Result<(), SasError> {
         bounds.validate()?;
-        self.bounds = bounds;
+        self.model.bounds = bounds;
         Ok(())
     }
 
@@ -329,18 +373,19 @@ impl Sas {
         if !q.iter().all(|v| v.is_finite()) {
             return Err(SasError::NonFiniteJoints);
         }
-        self.joints = JointHistory::at_rest(*q);
-        self.ready = true;
-        self.plans = [None; MAX_SINGULARITIES];
-        self.current_plan = 0;
-        self.last_s = f64::NEG_INFINITY;
-        self.filter.reset(0.0, 0.0);
+        let state = &mut self.state;
+        state.joints = JointHistory::at_rest(*q);
+        state.ready = true;
+        state.plans.clear();
+        state.current_plan = 0;
+        state.last_s = f64::NEG_INFINITY;
+        state.filter.reset(0.0, 0.0);
         Ok(())
     }
 
     /// The last commanded joints.
     pub fn joints(&self) -> &Joints {
-        self.joints.last()
+        self.state.joints()
     }
 
     /// Planning time, once per segment: detects the singular points ahead, plans θ, ᵀk̂ and the window for
@@ -366,7 +411,7 @@ impl Sas {
         // The total budget (`LookaheadConfig::max_samples`) bounds the search: it ends within this call.
         prediction.manageable = search.advance(self, usize::MAX).unwrap_or(Manageability::NotChecked);
         prediction.lookahead = *search.report();
-        prediction.plan = self.plans[0];
+        prediction.plan = self.state.plans.first().copied();
         Ok(prediction)
     }
 
@@ -383,35 +428,37 @@ impl Sas {
         segment: &Segment,
         first_sample_offset: f64,
     ) -> Result<(Prediction, LookaheadSearch), SasError> {
-        if !(first_sample_offset >= 0.0 && first_sample_offset < self.config.sample_time) {
+        let model = &self.model;
+        if !(first_sample_offset >= 0.0 && first_sample_offset < model.config.sample_time) {
             return Err(SasError::Config(ConfigError::OutOfRange {
                 field: "first_sample_offset",
                 value: first_sample_offset,
                 expected: "in [0, sample_time) s",
             }));
         }
-        if !self.ready {
+        if !self.state.ready {
             return Err(SasError::NotReady);
         }
-        let detection = detector::detect(&self.robot, segment, self.joints.last(), &self.config.detector)
+        let detection = detector::detect(&model.robot, segment, self.state.joints.last(), &model.config.detector)
             .map_err(SasError::Detector)?;
-        self.plans = [None; MAX_SINGULARITIES];
-        self.current_plan = 0;
-        self.last_s = f64::NEG_INFINITY;
-        if self.config.mode != SasMode::Bypass {
-            self.plans = orientation_modifier::plan_all(
-                &self.robot,
+        let plans = if model.config.mode == SasMode::Bypass {
+            Plans::new()
+        } else {
+            orientation_modifier::plan_all(
+                &model.robot,
                 segment,
                 &detection,
-                &self.config,
-                self.config.gamma,
+                &model.config,
+                model.config.gamma,
                 1.0,
                 1.0,
                 true,
-            );
-        }
+            )
+        };
+        self.state.set_plans(plans);
+        self.state.last_s = f64::NEG_INFINITY;
         let mut search = LookaheadSearch::new(self, segment, first_sample_offset, &detection);
-        if self.config.mode == SasMode::Bypass {
+        if self.model.config.mode == SasMode::Bypass {
             search.disable();
         }
         let manageable = if detection.minima_found > MAX_SINGULARITIES {
@@ -419,47 +466,82 @@ impl Sas {
         } else {
             Manageability::NotChecked
         };
-        let prediction =
-            Prediction { detection, plan: self.plans[0], manageable, lookahead: LookaheadReport::default() };
+        let plan = self.state.plans.first().copied();
+        let prediction = Prediction { detection, plan, manageable, lookahead: LookaheadReport::default() };
         Ok((prediction, search))
     }
 
     /// Replaces the plan of singular point `index` (0-based, in path order) after [`Sas::begin_segment`],
-    /// e.g. for the tuning procedure (constant θ, shorter d_a) or an offline search. It may be called at
-    /// any sample: the new window is read from the next `step` on, and a transient already under way keeps
-    /// its axis until θ̃ is back at 0. The prediction of `begin_segment` no longer applies. Returns false
-    /// (and changes nothing) if `index` is out of range.
+    /// or adds one right after the last, e.g. for the tuning procedure (constant θ, shorter d_a) or an
+    /// offline search. It may be called at any sample: the new window is read from the next `step` on,
+    /// and a transient already under way keeps its axis until θ̃ is back at 0. The prediction of
+    /// `begin_segment` no longer applies. Returns false (and changes nothing) if `index` is past the
+    /// last plan + 1 or [`MAX_SINGULARITIES`] plans are already there.
     pub fn override_plan(&mut self, index: usize, plan: ActivationPlan) -> bool {
-        if index >= MAX_SINGULARITIES || (index > 0 && self.plans[index - 1].is_none()) {
-            return false;
+        let plans = &mut self.state.plans;
+        match plans.get_mut(index) {
+            Some(slot) => {
+                *slot = plan;
+                true
+            }
+            None => index == plans.len() && plans.push(plan).is_ok(),
         }
-        self.plans[index] = Some(plan);
-        true
     }
 
     /// Drops every plan: the orientation is not modified for the rest of the segment (a transient under way
     /// still returns to θ̃ = 0). The prediction of `begin_segment` no longer applies.
     pub fn clear_plans(&mut self) {
-        self.plans = [None; MAX_SINGULARITIES];
-        self.current_plan = 0;
+        self.state.set_plans(Plans::new());
     }
 
     /// The current plans, in path order.
-    pub fn current_plans(&self) -> [Option<ActivationPlan>; MAX_SINGULARITIES] {
-        self.plans
+    pub fn current_plans(&self) -> &Plans {
+        &self.state.plans
     }
 
-    pub(crate) fn set_plans(&mut self, plans: [Option<ActivationPlan>; MAX_SINGULARITIES]) {
+    pub(crate) fn set_plans(&mut self, plans: Plans) {
+        self.state.set_plans(plans);
+    }
+
+    /// One control sample: from the nominal sample `{p, v, a, R, ω, α}` to the commanded joints.
+    /// Bounded work, no allocation, no panic.
+    pub fn step(&mut self, sample: &Sample, out: &mut SasOutput) -> SasStatus {
+        self.state.step(&self.model, sample, out)
+    }
+
+    pub(crate) fn hold(&mut self, out: &mut SasOutput) {
+        self.state.hold(&self.model, out);
+    }
+}
+
+impl SasState {
+    /// The last commanded joints.
+    pub fn joints(&self) -> &Joints {
+        self.joints.last()
+    }
+
+    /// The current plans, in path order.
+    pub fn plans(&self) -> &Plans {
+        &self.plans
+    }
+
+    pub(crate) fn set_plans(&mut self, plans: Plans) {
         self.plans = plans;
         self.current_plan = 0;
     }
 
-    pub(crate) fn plans(&self) -> [Option<ActivationPlan>; MAX_SINGULARITIES] {
-        self.plans
-    }
-
     pub(crate) fn history(&self) -> JointHistory {
         self.joints
+    }
+
+    /// s of the last valid sample stepped since the segment began (−∞ before the first one).
+    pub(crate) fn last_s(&self) -> f64 {
+        self.last_s
+    }
+
+    /// The plans from the one under way on (those not passed yet).
+    pub(crate) fn plans_ahead(&self) -> &[ActivationPlan] {
+        self.plans.get(self.current_plan..).unwrap_or(&[])
     }
 
     fn filter_at_rest(&self) -> bool {
@@ -467,28 +549,26 @@ impl Sas {
         s.position == 0.0 && s.velocity == 0.0
     }
 
-    /// One control sample: from the nominal sample `{p, v, a, R, ω, α}` to the commanded joints.
-    /// Bounded work, no allocation, no panic.
-    pub fn step(&mut self, sample: &Sample, out: &mut SasOutput) -> SasStatus {
+    /// [`Sas::step`] on this state with the fixed part `model`: what the look-ahead runs on its copies.
+    pub fn step(&mut self, model: &SasModel, sample: &Sample, out: &mut SasOutput) -> SasStatus {
         if !self.ready {
             return SasStatus::NotReady;
         }
         if !sample_is_finite(sample) {
-            self.hold(out);
+            self.hold(model, out);
             return SasStatus::InvalidSample;
         }
         self.last_s = sample.s;
         let rotation = *sample.rotation.matrix();
         let mut reference = 0.0;
-        if self.config.mode != SasMode::Bypass {
-            while self.current_plan + 1 < MAX_SINGULARITIES
-                && self.plans[self.current_plan].is_some_and(|p| sample.s > p.s_deactivate)
-                && self.plans[self.current_plan + 1].is_some()
+        if model.config.mode != SasMode::Bypass {
+            while self.current_plan + 1 < self.plans.len()
+                && self.plans.get(self.current_plan).is_some_and(|p| sample.s > p.s_deactivate)
                 && self.filter_at_rest()
             {
                 self.current_plan += 1;
             }
-            if let Some(plan) = self.plans[self.current_plan] {
+            if let Some(plan) = self.plans.get(self.current_plan) {
                 if plan.contains(sample.s) {
                     reference = plan.theta;
                     if self.filter_at_rest() {
@@ -499,13 +579,13 @@ impl Sas {
             }
         }
         if reference == 0.0 && self.filter_at_rest() {
-            return match self.robot.inverse_near_matrix(&sample.position, &rotation, self.joints.last()) {
+            return match model.robot.inverse_near_matrix(&sample.position, &rotation, self.joints.last()) {
                 Ok(q) => {
-                    if let Err(status) = self.within_limits(&q) {
-                        self.hold(out);
+                    if let Err(status) = within_limits(model, &q) {
+                        self.hold(model, out);
                         return status;
                     }
-                    self.commit(q, out);
+                    self.commit(model, q, out);
                     out.theta = 0.0;
                     out.theta_rate = 0.0;
                     out.theta_acceleration = 0.0;
@@ -516,16 +596,17 @@ impl Sas {
                     SasStatus::Nominal
                 }
                 Err(e) => {
-                    self.hold(out);
+                    self.hold(model, out);
                     SasStatus::IkFailed(e)
                 }
             };
         }
-        self.active_step(sample, &rotation, reference, out)
+        self.active_step(model, sample, &rotation, reference, out)
     }
 
     fn active_step(
         &mut self,
+        model: &SasModel,
         sample: &Sample,
         rotation: &Matrix3<f64>,
         reference: f64,
@@ -533,8 +614,8 @@ impl Sas {
     ) -> SasStatus {
         let axis_world = rotation * self.axis_tool.as_ref();
         let state = self.filter.state();
-        let model = bound_evaluator::joint_rate_model(
-            &self.robot,
+        let rate_model = bound_evaluator::joint_rate_model(
+            &model.robot,
             self.joints.last(),
             &sample.velocity,
             &sample.angular_velocity,
@@ -543,34 +624,34 @@ impl Sas {
             &axis_world,
             state.velocity,
         );
-        let fb = bound_evaluator::equivalent_bounds(&model, &self.bounds, self.config.margin);
+        let fb = bound_evaluator::equivalent_bounds(&rate_model, &model.bounds, model.config.margin);
         let (u_filter, fstatus) = self.filter.peek_acceleration(reference, &fb);
         // The deviation bound comes first: θ̃_{k+1} = θ̃ + Tθ̃̇ + (T²/2)u must stay in [−θ, θ]
         // (the deviation angle is |θ̃|).
-        let t = self.config.sample_time;
+        let t = model.config.sample_time;
         let c = 0.5 * t * t;
         let predicted = state.position + t * state.velocity;
         let cap = ((-self.theta_cap - predicted) / c, (self.theta_cap - predicted) / c);
         let discrete =
-            self.config.bound_evaluation == BoundEvaluation::ContinuousThenDiscrete && self.joints.has_velocity();
+            model.config.bound_evaluation == BoundEvaluation::ContinuousThenDiscrete && self.joints.has_velocity();
         let step = if discrete {
             let sampled = SampledJointBounds {
-                bounds: &self.bounds,
+                bounds: &model.bounds,
                 history: &self.joints,
                 sample_time: t,
-                margin: self.config.discrete_margin,
-                least_violation: self.config.least_violation,
+                margin: model.config.discrete_margin,
+                least_violation: model.config.least_violation,
             };
-            sampled.enforce(&model.g, predicted, u_filter, cap, |theta| self.ik_at(sample, rotation, theta))
+            sampled.enforce(&rate_model.g, predicted, u_filter, cap, |theta| self.ik_at(model, sample, rotation, theta))
         } else {
             let u = u_filter.clamp(cap.0, cap.1);
-            self.ik_at(sample, rotation, predicted + c * u)
+            self.ik_at(model, sample, rotation, predicted + c * u)
                 .map(|q| (u, q, matches!(fstatus, FilterStatus::AccelerationIntervalEmpty)))
         };
         let (u, q, infeasible) = match step {
             Ok(x) => x,
             Err(e) => {
-                self.hold(out);
+                self.hold(model, out);
                 return SasStatus::IkFailed(e);
             }
         };
@@ -581,21 +662,21 @@ impl Sas {
         let q = if new_state.position == predicted + c * u {
             q
         } else {
-            match self.robot.inverse_near_matrix(&sample.position, &r_mod, self.joints.last()) {
+            match model.robot.inverse_near_matrix(&sample.position, &r_mod, self.joints.last()) {
                 Ok(q) => q,
                 Err(e) => {
-                    self.hold(out);
+                    self.hold(model, out);
                     return SasStatus::IkFailed(e);
                 }
             }
         };
-        if let Err(status) = self.within_limits(&q) {
+        if let Err(status) = within_limits(model, &q) {
             // Not commanded: the filter stays where the held joints are.
             self.filter = filter_before;
-            self.hold(out);
+            self.hold(model, out);
             return status;
         }
-        self.commit(q, out);
+        self.commit(model, q, out);
         out.theta = new_state.position;
         out.theta_rate = new_state.velocity;
         out.theta_acceleration = new_state.acceleration;
@@ -615,40 +696,41 @@ impl Sas {
         synthesizer::modified_rotation(rotation, &self.axis_tool, theta)
     }
 
-    fn ik_at(&self, sample: &Sample, rotation: &Matrix3<f64>, theta: f64) -> Result<Joints, IkError> {
-        self.robot.inverse_near_matrix(&sample.position, &self.modified_rotation(rotation, theta), self.joints.last())
+    fn ik_at(&self, model: &SasModel, sample: &Sample, rotation: &Matrix3<f64>, theta: f64) -> Result<Joints, IkError> {
+        model.robot.inverse_near_matrix(&sample.position, &self.modified_rotation(rotation, theta), self.joints.last())
     }
 
-    /// [`SasStatus::OutOfLimits`] for the first joint of `q` outside the robot's position limits.
-    fn within_limits(&self, q: &Joints) -> Result<(), SasStatus> {
-        match self.robot.limits().check(q) {
-            Ok(()) => Ok(()),
-            Err(IkError::OutOfLimits { joint, value, lower, upper }) => {
-                Err(SasStatus::OutOfLimits { joint, value, lower, upper })
-            }
-            Err(e) => Err(SasStatus::IkFailed(e)),
-        }
-    }
-
-    fn commit(&mut self, q: Joints, out: &mut SasOutput) {
-        let t = self.config.sample_time;
+    fn commit(&mut self, model: &SasModel, q: Joints, out: &mut SasOutput) {
+        let t = model.config.sample_time;
+        let bounds = &model.bounds;
         out.q = q;
         let h = &self.joints;
         out.qd = if h.has_velocity() { h.velocity(&q, t) } else { Joints::zeros() };
         out.qdd = if h.has_acceleration() { h.acceleration(&q, t) } else { Joints::zeros() };
         for i in 0..6 {
             let (v, a) = (out.qd[i], out.qdd[i]);
-            let vb = if v >= 0.0 { self.bounds.velocity_max[i] } else { -self.bounds.velocity_min[i] };
-            let ab = if a >= 0.0 { self.bounds.acceleration_max[i] } else { -self.bounds.acceleration_min[i] };
+            let vb = if v >= 0.0 { bounds.velocity_max[i] } else { -bounds.velocity_min[i] };
+            let ab = if a >= 0.0 { bounds.acceleration_max[i] } else { -bounds.acceleration_min[i] };
             out.velocity_margin[i] = 1.0 - crate::math::abs(v) / vb;
             out.acceleration_margin[i] = 1.0 - crate::math::abs(a) / ab;
         }
         self.joints.push(q);
     }
 
-    pub(crate) fn hold(&mut self, out: &mut SasOutput) {
+    fn hold(&mut self, model: &SasModel, out: &mut SasOutput) {
         let q = *self.joints.last();
-        self.commit(q, out);
+        self.commit(model, q, out);
+    }
+}
+
+/// [`SasStatus::OutOfLimits`] for the first joint of `q` outside the robot's position limits.
+fn within_limits(model: &SasModel, q: &Joints) -> Result<(), SasStatus> {
+    match model.robot.limits().check(q) {
+        Ok(()) => Ok(()),
+        Err(IkError::OutOfLimits { joint, value, lower, upper }) => {
+            Err(SasStatus::OutOfLimits { joint, value, lower, upper })
+        }
+        Err(e) => Err(SasStatus::IkFailed(e)),
     }
 }
 

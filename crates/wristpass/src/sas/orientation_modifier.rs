@@ -4,7 +4,8 @@
 use nalgebra::{Unit, Vector3};
 
 use super::config::{AxisRule, GammaSign, SasConfig};
-use super::detector::{Detection, Singularity, MAX_SINGULARITIES};
+use super::detector::{Detection, Singularity};
+use super::Plans;
 use crate::kinematics::Robot;
 use crate::math::{abs, atan2, axis_angle, hypot, sin_cos};
 use crate::trajectory::Segment;
@@ -159,9 +160,8 @@ pub(crate) fn plan_all(
     theta_scale: f64,
     distance_scale: f64,
     auto_sign: bool,
-) -> [Option<ActivationPlan>; MAX_SINGULARITIES] {
-    let mut plans: [Option<ActivationPlan>; MAX_SINGULARITIES] = [None; MAX_SINGULARITIES];
-    let mut n = 0usize;
+) -> Plans {
+    let mut plans = Plans::new();
     for (i, singularity) in detection.iter().enumerate() {
         let (g, ts, ds) = if i == 0 { (gamma, theta_scale, distance_scale) } else { (config.gamma, 1.0, 1.0) };
         let mut p = plan(robot, singularity, config, g, ts, ds);
@@ -169,7 +169,7 @@ pub(crate) fn plan_all(
             let g = gamma_away_from_singularity(robot, segment, singularity, config, g, p.theta);
             p.axis_tool = rotation_axis_with(robot, singularity, g, config.axis);
         }
-        if let Some(prev) = n.checked_sub(1).and_then(|j| plans[j].as_mut()) {
+        if let Some(prev) = plans.last_mut() {
             // The return transient of the previous window needs about a window half-width.
             if p.s_activate <= prev.s_deactivate + prev.activation_distance {
                 prev.s_deactivate = prev.s_deactivate.max(p.s_deactivate);
@@ -177,8 +177,8 @@ pub(crate) fn plan_all(
                 continue;
             }
         }
-        plans[n] = Some(p);
-        n += 1;
+        // At most one plan per singular point: there is room.
+        let _ = plans.push(p);
     }
     plans
 }

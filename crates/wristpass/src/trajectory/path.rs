@@ -48,11 +48,6 @@ impl Line {
         Ok(Self { start, end, direction: chord / length, length })
     }
 
-    /// The unit line along x from the origin, built without validation (filler for empty slots).
-    pub(crate) fn filler() -> Self {
-        Self { start: Vector3::zeros(), end: Vector3::x(), direction: Vector3::x(), length: 1.0 }
-    }
-
     /// Start point (m).
     pub fn start(&self) -> Vector3<f64> {
         self.start

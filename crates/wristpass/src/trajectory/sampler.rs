@@ -4,7 +4,7 @@ use nalgebra::{Rotation3, Vector3};
 
 use super::orientation::check_rotation;
 use super::{
-    check_positive, Line, Orientation, Path, TimeLaw, TrajectoryError, JUNCTION_ORIENTATION_RAD, JUNCTION_POSITION_M,
+    check_positive, Orientation, Path, TimeLaw, TrajectoryError, JUNCTION_ORIENTATION_RAD, JUNCTION_POSITION_M,
     JUNCTION_SPEED_RELATIVE, LENGTH_AGREEMENT_RELATIVE, SAMPLE_SNAP_RELATIVE,
 };
 use crate::math;
@@ -147,9 +147,9 @@ impl Segment {
 /// its end instant) and is evaluated at local time `t − start_j`.
 #[derive(Clone, Debug)]
 pub struct Program<const N: usize> {
-    segments: [Segment; N],
-    starts: [f64; N],
-    len: usize,
+    segments: heapless::Vec<Segment, N>,
+    /// Program time at which each segment starts (one per segment).
+    starts: heapless::Vec<f64, N>,
     sample_time: f64,
     duration: f64,
     sample_count: usize,
@@ -163,9 +163,8 @@ impl<const N: usize> Program<N> {
     pub fn new(sample_time: f64) -> Result<Self, TrajectoryError> {
         check_positive("sample_time", sample_time)?;
         Ok(Self {
-            segments: [placeholder_segment(); N],
-            starts: [0.0; N],
-            len: 0,
+            segments: heapless::Vec::new(),
+            starts: heapless::Vec::new(),
             sample_time,
             duration: 0.0,
             sample_count: 0,
@@ -183,8 +182,8 @@ impl<const N: usize> Program<N> {
     /// [`JUNCTION_SPEED_RELATIVE`](super::JUNCTION_SPEED_RELATIVE) of the larger speed) when it does not continue
     /// the previous segment.
     pub fn push(&mut self, segment: Segment) -> Result<(), TrajectoryError> {
-        let index = self.len;
-        if index >= N {
+        let index = self.segments.len();
+        if self.segments.is_full() {
             return Err(TrajectoryError::ProgramFull { capacity: N });
         }
         segment.check()?;
@@ -203,19 +202,17 @@ impl<const N: usize> Program<N> {
                 return Err(discontinuity(index, "speed", gap, tolerance));
             }
         }
-        let (Some(slot), Some(start)) = (self.segments.get_mut(index), self.starts.get_mut(index)) else {
+        // Both have room: they always hold as many entries, and `segments` is not full.
+        if self.segments.push(segment).is_err() || self.starts.push(self.duration).is_err() {
             return Err(TrajectoryError::ProgramFull { capacity: N });
-        };
-        *slot = segment;
-        *start = self.duration;
+        }
         self.duration += segment.duration();
-        self.len += 1;
         self.sample_count = self.count_samples();
         Ok(())
     }
 
     fn count_samples(&self) -> usize {
-        if self.len == 0 {
+        if self.segments.is_empty() {
             return 0;
         }
         let (m, snapped) = self.grid();
@@ -247,7 +244,7 @@ impl<const N: usize> Program<N> {
 
     /// The segments pushed so far.
     pub fn segments(&self) -> &[Segment] {
-        self.segments.get(..self.len).unwrap_or(&[])
+        &self.segments
     }
 
     /// Sample time `Ts` (s).
@@ -262,7 +259,7 @@ impl<const N: usize> Program<N> {
 
     /// Program time (s) at which segment `index` starts, `None` past the last segment.
     pub fn segment_start_time(&self, index: usize) -> Option<f64> {
-        self.starts.get(..self.len).and_then(|starts| starts.get(index)).copied()
+        self.starts.get(index).copied()
     }
 
     /// Time (s) from the start of segment `index` to its first sample on the program's grid, in `[0, Ts)`:
@@ -320,7 +317,7 @@ impl<const N: usize> Program<N> {
     /// `out` untouched) for an empty program. No allocation, no panic.
     pub fn sample_at_time(&self, t: f64, out: &mut Sample) -> bool {
         let segments = self.segments();
-        let starts = self.starts.get(..self.len).unwrap_or(&[]);
+        let starts = &self.starts[..];
         let Some(last) = segments.len().checked_sub(1) else {
             return false;
         };
@@ -383,13 +380,4 @@ impl<const N: usize> Iterator for Sampler<'_, N> {
 
 fn discontinuity(segment: usize, field: &'static str, gap: f64, tolerance: f64) -> TrajectoryError {
     TrajectoryError::Discontinuity { segment, field, gap, tolerance }
-}
-
-/// Filler for the unused slots of a [`Program`] (never sampled nor exposed).
-fn placeholder_segment() -> Segment {
-    Segment {
-        path: Path::Line(Line::filler()),
-        orientation: Orientation::Constant(Rotation3::identity()),
-        time_law: TimeLaw::filler(),
-    }
 }

@@ -219,11 +219,6 @@ impl TimeLaw {
         }
     }
 
-    /// 1 m at 1 m/s, built without validation (filler for empty slots).
-    pub(crate) fn filler() -> Self {
-        Self::ConstantSpeed(ConstantSpeed { length: 1.0, speed: 1.0 })
-    }
-
     /// Duration `T` (s).
     pub fn duration(&self) -> f64 {
         match self {

@@ -11,18 +11,13 @@ use crate::kinematics::Robot;
 /// One entry: the candidate, and the θ (rad) and d_a (m) of its plan.
 pub(super) type Entry = (Candidate, f64, f64);
 
-/// The candidate list and its length (the rest of the array is unused).
-pub(super) type List = ([Entry; MAX_CANDIDATES], usize);
-
-/// No candidate (the paper's SAS, or no singular point).
-pub(super) fn empty() -> List {
-    ([(Candidate::default(), f64::INFINITY, f64::INFINITY); MAX_CANDIDATES], 0)
-}
+/// The candidate list.
+pub(super) type List = heapless::Vec<Entry, MAX_CANDIDATES>;
 
 /// The candidates for the first singular point `singularity` (no allocation, bounded by
 /// [`MAX_CANDIDATES`]; planning time only).
 pub(super) fn list(robot: &Robot, singularity: &Singularity, config: &SasConfig, la: &LookaheadConfig) -> List {
-    let (mut candidates, mut n) = empty();
+    let mut candidates = List::new();
     // The factors apply to the capped θ: as a factor on eq. 24 that is ts · θ_paper / θ_law.
     let theta_law = config.theta_law.theta(singularity.q5_slope, singularity.speed);
     let theta_paper = theta_law.min(config.max_deviation);
@@ -34,25 +29,22 @@ pub(super) fn list(robot: &Robot, singularity: &Singularity, config: &SasConfig,
                 let p = orientation_modifier::plan(robot, singularity, config, gamma, candidate.theta_scale, ds);
                 // Factors that meet at the cap give the same plan: try it once.
                 let same = |(c, t, d): &Entry| c.gamma == gamma && *t == p.theta && *d == p.activation_distance;
-                if candidates[..n].iter().any(same) {
+                if candidates.iter().any(same) {
                     continue;
                 }
-                // Always a free slot: at most MAX_CANDIDATES combinations.
-                if let Some(slot) = candidates.get_mut(n) {
-                    *slot = (candidate, p.theta, p.activation_distance);
-                    n += 1;
-                }
+                // Always room: at most MAX_CANDIDATES combinations.
+                let _ = candidates.push((candidate, p.theta, p.activation_distance));
             }
         }
     }
     // Stable insertion sort (no allocation; n ≤ MAX_CANDIDATES, at planning time): smallest θ first, then
     // the shortest window, ties in generation order.
-    for i in 1..n {
+    for i in 1..candidates.len() {
         let mut j = i;
         while j > 0 && (candidates[j].1, candidates[j].2) < (candidates[j - 1].1, candidates[j - 1].2) {
             candidates.swap(j, j - 1);
             j -= 1;
         }
     }
-    (candidates, n)
+    candidates
 }

@@ -3,10 +3,10 @@
 
 use super::super::checker::StrictChecker;
 use super::super::detector::{Detection, MAX_SINGULARITIES};
-use super::super::{Manageability, Sas, Unmanageable};
+use super::super::{Manageability, Plans, Sas, SasModel, Unmanageable};
 use super::candidates;
-use super::simulation::{verdict, Checkpoints, LimitGuard, Plans, Progress, Run, Samples, SimError, Stop};
-use super::{Candidate, LookaheadConfig, LookaheadReport, MAX_CANDIDATES};
+use super::simulation::{verdict, Checkpoints, LimitGuard, Progress, Run, Samples, SimError, Stop};
+use super::{Candidate, LookaheadConfig, LookaheadReport};
 use crate::trajectory::{Program, Segment};
 
 /// Where the search is.
@@ -81,8 +81,7 @@ pub struct LookaheadSearch {
     samples: Option<Samples>,
     detection: Detection,
     paper_plans: Plans,
-    candidates: [(Candidate, f64, f64); MAX_CANDIDATES],
-    candidate_count: usize,
+    candidates: candidates::List,
     segment: Segment,
     predictive: bool,
     phase: Phase,
@@ -120,76 +119,77 @@ pub struct LookaheadSearch {
 }
 
 fn start_of(plans: &Plans) -> f64 {
-    plans[0].map_or(f64::INFINITY, |p| p.s_activate)
+    plans.first().map_or(f64::INFINITY, |p| p.s_activate)
 }
 
 impl LookaheadSearch {
     /// Sets up the search for `sas`, whose plans are the paper's, at the start of `segment`.
     pub(crate) fn new(sas: &Sas, segment: &Segment, first_sample_offset: f64, detection: &Detection) -> Self {
-        let la = sas.lookahead;
-        let paper_plans = sas.plans();
+        let (model, state) = (sas.model(), sas.state());
+        let la = model.lookahead;
+        let paper_plans = state.plans().clone();
         let first = detection.get(0);
         let predictive = la.predictive && first.is_some();
-        let samples = Program::<1>::new(sas.config.sample_time)
+        let samples = Program::<1>::new(model.config.sample_time)
             .ok()
             .and_then(|mut program| program.push(*segment).ok().map(|()| program))
             .map(|program| Samples { program, offset: first_sample_offset });
-        let history = sas.history();
-        let checker = StrictChecker::new(&sas.robot, sas.bounds, sas.config.sample_time).with_history(
+        let history = state.history();
+        let checker = StrictChecker::new(&model.robot, model.bounds, model.config.sample_time).with_history(
             *history.last(),
             *history.before(),
             history.count().min(2),
         );
 
         // Candidate list, ordered by (θ, window) so that the first feasible one is the best.
-        let (candidates, n) = match (first, predictive) {
-            (Some(singularity), true) => candidates::list(&sas.robot, singularity, &sas.config, &la),
-            _ => candidates::empty(),
+        let candidates = match (first, predictive) {
+            (Some(singularity), true) => candidates::list(&model.robot, singularity, &model.config, &la),
+            _ => candidates::List::new(),
         };
 
         // Shared nominal prefix up to the earliest window start.
         let mut earliest = start_of(&paper_plans);
         if let (Some(s), true) = (first, predictive) {
-            for (_, _, d) in &candidates[..n] {
+            for (_, _, d) in &candidates {
                 earliest = earliest.min((s.s_star - d).max(0.0));
             }
         }
-        let mut prefix_sas = *sas;
-        prefix_sas.set_plans([None; MAX_SINGULARITIES]);
+        let mut prefix_state = state.clone();
+        prefix_state.set_plans(Plans::new());
         let prefix = Run {
-            sas: prefix_sas,
+            state: prefix_state,
             k: 0,
             checker,
             settled_for: 0,
             stop: Stop::AtS(earliest),
-            plans: [None; MAX_SINGULARITIES],
+            plans: Plans::new(),
             candidate: None,
             key: (0.0, 0.0),
             travel: [0.0; 6],
         };
         let enabled = la.enabled && samples.is_some();
+        let checkpoints = Checkpoints::new(
+            candidates
+                .iter()
+                .filter_map(|(_, _, d)| first.map(|s| (s.s_star - d).max(0.0)))
+                .chain(paper_plans.first().map(|p| p.s_activate)),
+        );
         Self {
             config: la,
             samples,
-            detection: *detection,
+            detection: detection.clone(),
+            installed: paper_plans.clone(),
             paper_plans,
             candidates,
-            candidate_count: n,
             segment: *segment,
             predictive,
             phase: if enabled { Phase::Prefix } else { Phase::Done },
             running: enabled,
-            run: prefix,
+            run: prefix.clone(),
             prefix,
-            checkpoints: Checkpoints::new(
-                candidates[..n]
-                    .iter()
-                    .filter_map(|(_, _, d)| first.map(|s| (s.s_star - d).max(0.0)))
-                    .chain(paper_plans[0].map(|p| p.s_activate)),
-            ),
+            checkpoints,
             budget: la.max_samples,
             report: LookaheadReport::default(),
-            installed: paper_plans,
             best: None,
             paper_failed: false,
             paper_done: false,
@@ -222,7 +222,7 @@ impl LookaheadSearch {
         let budget_before = self.budget;
         self.report.cycles += 1;
         loop {
-            if !self.locked && sas.last_s >= start_of(&self.installed) {
+            if !self.locked && sas.state().last_s() >= start_of(&self.installed) {
                 self.lock();
             }
             if !self.running {
@@ -236,7 +236,7 @@ impl LookaheadSearch {
                 break;
             }
             let checkpoints = (self.phase == Phase::Nominal).then_some(&mut self.checkpoints);
-            match self.run.go(&samples, &mut slice, &mut self.budget, checkpoints, &mut self.guard) {
+            match self.run.go(sas.model(), &samples, &mut slice, &mut self.budget, checkpoints, &mut self.guard) {
                 Progress::Paused => break,
                 Progress::Finished(Err(SimError::Budget)) => {
                     self.report.budget_exhausted = true;
@@ -294,11 +294,12 @@ impl LookaheadSearch {
 
     fn start_run(&mut self, plans: Plans, candidate: Option<Candidate>, stop: Stop) {
         let mut run = self.checkpoints.base_for(start_of(&plans), &self.prefix);
-        run.sas.set_plans(plans);
+        run.state.set_plans(plans.clone());
         run.stop = stop;
+        run.key = plans.first().map_or((0.0, 0.0), |p| (p.theta, p.activation_distance));
+        let planned = !plans.is_empty();
         run.plans = plans;
         run.candidate = candidate;
-        run.key = plans[0].map_or((0.0, 0.0), |p| (p.theta, p.activation_distance));
         run.settled_for = 0;
         // The base is a stretch of the nominal run, and a run stops settled only past the nominal's last
         // violation: what is left of the nominal travel after the later of the two.
@@ -308,7 +309,7 @@ impl LookaheadSearch {
         self.guard = LimitGuard { remaining, ..LimitGuard::default() };
         self.run = run;
         self.running = true;
-        if plans[0].is_some() || candidate.is_some() {
+        if planned || candidate.is_some() {
             self.report.candidates_tried += 1;
         }
     }
@@ -324,7 +325,7 @@ impl LookaheadSearch {
     /// Can the real SAS still be switched to `plans`? Only while it has reached neither their window nor
     /// the window of the plans it follows (up to there all of them give the nominal path).
     fn committable(&self, sas: &Sas, plans: &Plans) -> bool {
-        *plans == self.installed || sas.last_s < start_of(plans).min(start_of(&self.installed))
+        *plans == self.installed || sas.state().last_s() < start_of(plans).min(start_of(&self.installed))
     }
 
     fn commit(&mut self, sas: &mut Sas) {
@@ -334,8 +335,8 @@ impl LookaheadSearch {
         self.report.peak_acceleration_ratio = run.checker.peak_acceleration_ratio;
         // The plans the SAS already follows may be under way: leave them (and their index) alone.
         if run.plans != self.installed {
-            sas.set_plans(run.plans);
-            self.installed = run.plans;
+            sas.set_plans(run.plans.clone());
+            self.installed = run.plans.clone();
         }
         self.best = Some(run.key);
     }
@@ -348,11 +349,11 @@ impl LookaheadSearch {
                 self.running = true;
             }
             Phase::Nominal => {
-                self.start_run([None; MAX_SINGULARITIES], Some(Candidate::default()), Stop::EndRecording);
+                self.start_run(Plans::new(), Some(Candidate::default()), Stop::EndRecording);
             }
             Phase::Paper => {
                 let stop = if self.predictive { self.candidate_stop() } else { Stop::End };
-                self.start_run(self.paper_plans, None, stop);
+                self.start_run(self.paper_plans.clone(), None, stop);
             }
             Phase::Candidates { .. } => self.start_candidate(sas),
             Phase::Refine { .. } => self.start_refine(sas),
@@ -377,7 +378,7 @@ impl LookaheadSearch {
                     self.phase = Phase::Done;
                     return;
                 }
-                self.prefix = self.run;
+                self.prefix = self.run.clone();
                 let nominal_first = self.predictive && self.config.try_nominal && !self.locked;
                 self.phase = if nominal_first { Phase::Nominal } else { Phase::Paper };
             }
@@ -436,14 +437,12 @@ impl LookaheadSearch {
     }
 
     /// Every singular point planned with `candidate` for the first one.
-    fn plans_for(&self, candidate: &Candidate) -> Plans {
-        // The prefix is a copy of the SAS: its robot and settings.
-        let sas = &self.prefix.sas;
+    fn plans_for(&self, model: &SasModel, candidate: &Candidate) -> Plans {
         super::super::orientation_modifier::plan_all(
-            &sas.robot,
+            &model.robot,
             &self.segment,
             &self.detection,
-            &sas.config,
+            &model.config,
             candidate.gamma,
             candidate.theta_scale,
             candidate.distance_scale,
@@ -458,7 +457,7 @@ impl LookaheadSearch {
     /// any feasible one of which is better still. When the paper's plan passed, only smaller candidates can
     /// improve on it (one pass). Candidates whose window the real SAS has already reached are skipped.
     fn start_candidate(&mut self, sas: &Sas) {
-        let paper_key = self.paper_plans[0].map_or((0.0, 0.0), |p| (p.theta, p.activation_distance));
+        let paper_key = self.paper_plans.first().map_or((0.0, 0.0), |p| (p.theta, p.activation_distance));
         let passes = if self.paper_failed { 2 } else { 1 };
         while let Phase::Candidates { pass, index } = self.phase {
             if usize::from(pass) >= passes {
@@ -466,11 +465,10 @@ impl LookaheadSearch {
                 self.phase = if refine { Phase::Refine { level: 0, neighbour: 0 } } else { Phase::Done };
                 return;
             }
-            if index >= self.candidate_count {
+            let Some(&(cand, theta, distance)) = self.candidates.get(index) else {
                 self.phase = Phase::Candidates { pass: pass + 1, index: 0 };
                 continue;
-            }
-            let (cand, theta, distance) = self.candidates[index];
+            };
             let key = (theta, distance);
             let small = key < paper_key;
             let wanted = if self.paper_failed { small == (pass == 1) } else { small };
@@ -483,7 +481,7 @@ impl LookaheadSearch {
                 self.phase = Phase::Candidates { pass: pass + 1, index: 0 };
                 continue;
             }
-            let plans = self.plans_for(&cand);
+            let plans = self.plans_for(sas.model(), &cand);
             if !self.committable(sas, &plans) {
                 self.report.expired += 1;
                 self.phase = Phase::Candidates { pass, index: index + 1 };
@@ -526,7 +524,7 @@ impl LookaheadSearch {
                 4 => c.distance_scale *= factor,
                 _ => c.distance_scale /= factor,
             }
-            let plans = self.plans_for(&c);
+            let plans = self.plans_for(sas.model(), &c);
             let same_as_centre = self.run.candidate == Some(centre) && plans == self.run.plans;
             if same_as_centre || !self.committable(sas, &plans) {
                 self.phase = Phase::Refine { level, neighbour: neighbour + 1 };

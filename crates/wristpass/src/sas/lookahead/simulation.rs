@@ -2,9 +2,7 @@
 //! run of the SAS with its strict checker, and the snapshots of the nominal run.
 
 use super::super::checker::{StrictChecker, Violation};
-use super::super::detector::MAX_SINGULARITIES;
-use super::super::orientation_modifier::ActivationPlan;
-use super::super::{Manageability, Sas, SasOutput, SasStatus, Unmanageable};
+use super::super::{Manageability, Plans, SasModel, SasOutput, SasState, SasStatus, Unmanageable};
 use super::{Candidate, MAX_DISTANCE_SCALES};
 use crate::trajectory::{Program, Sample};
 
@@ -66,10 +64,11 @@ impl Samples {
     }
 }
 
-/// One simulated run of the SAS: a copy of it, where it is, and its checker. Resumable.
-#[derive(Clone, Copy, Debug)]
+/// One simulated run of the SAS: a copy of its state (the model is the real SAS's), where it is, and its
+/// checker. Resumable.
+#[derive(Clone, Debug)]
 pub(super) struct Run {
-    pub(super) sas: Sas,
+    pub(super) state: SasState,
     pub(super) k: usize,
     pub(super) checker: StrictChecker,
     pub(super) settled_for: usize,
@@ -95,8 +94,6 @@ pub(super) struct LimitGuard {
     pub(super) reached_end: bool,
 }
 
-pub(super) type Plans = [Option<ActivationPlan>; MAX_SINGULARITIES];
-
 /// How far a [`Run`] got in one slice.
 pub(super) enum Progress {
     /// The slice is used up; the run goes on at the next call.
@@ -106,9 +103,11 @@ pub(super) enum Progress {
 }
 
 impl Run {
-    /// Steps the run until it stops, the slice is used up or the total budget runs out.
+    /// Steps the run, on the SAS model `model`, until it stops, the slice is used up or the total budget
+    /// runs out.
     pub(super) fn go(
         &mut self,
+        model: &SasModel,
         samples: &Samples,
         slice: &mut usize,
         budget: &mut usize,
@@ -124,7 +123,7 @@ impl Run {
             match self.stop {
                 Stop::AtS(s) if sample.s >= s => return Progress::Finished(Ok(())),
                 Stop::SettledAfter(last) if self.settled_for >= 2 && last.is_none_or(|l| self.checker.count() > l) => {
-                    if self.clear_of_limits(guard.remaining.as_ref()) {
+                    if self.clear_of_limits(model, guard.remaining.as_ref()) {
                         return Progress::Finished(Ok(()));
                     }
                     // The rest could reach a position limit: judge it to the end.
@@ -141,9 +140,9 @@ impl Run {
             *budget -= 1;
             *slice -= 1;
             self.k += 1;
-            let sas = &mut self.sas;
-            let q_before = *sas.joints();
-            let status = sas.step(&sample, &mut out);
+            let state = &mut self.state;
+            let q_before = *state.joints();
+            let status = state.step(model, &sample, &mut out);
             match status {
                 SasStatus::IkFailed(e) => return Progress::Finished(Err(SimError::Fails(Unmanageable::Ik(e)))),
                 SasStatus::OutOfLimits { joint, value, .. } => {
@@ -157,8 +156,8 @@ impl Run {
                 SasStatus::NotReady => return Progress::Finished(Err(SimError::NotReady)),
                 _ => {}
             }
-            let done_with_plans = status == SasStatus::Nominal
-                && sas.plans[sas.current_plan..].iter().flatten().all(|p| sample.s > p.s_deactivate);
+            let done_with_plans =
+                status == SasStatus::Nominal && state.plans_ahead().iter().all(|p| sample.s > p.s_deactivate);
             self.settled_for = if done_with_plans { self.settled_for + 1 } else { 0 };
             for (travel, (q, q0)) in self.travel.iter_mut().zip(out.q.iter().zip(q_before.iter())) {
                 *travel += crate::math::abs(q - q0);
@@ -176,12 +175,12 @@ impl Run {
     }
 
     /// Can the joints, from here, move by the remaining travel without leaving the position limits?
-    fn clear_of_limits(&self, remaining: Option<&[f64; 6]>) -> bool {
+    fn clear_of_limits(&self, model: &SasModel, remaining: Option<&[f64; 6]>) -> bool {
         let Some(remaining) = remaining else {
             return false;
         };
-        let limits = self.sas.robot.limits();
-        let q = self.sas.joints();
+        let limits = model.robot().limits();
+        let q = self.state.joints();
         // A relative slack for the rounding of the travel sums.
         (0..6).all(|i| {
             let reach = remaining[i] * (1.0 + 1e-9) + 1e-12;
@@ -196,47 +195,45 @@ pub(super) const MAX_CHECKPOINTS: usize = MAX_DISTANCE_SCALES + 1;
 /// Snapshots of the no-modification run just before each distinct window start. Every plan gives the
 /// nominal path up to its window, so a run can start from the latest snapshot before its window instead of
 /// re-simulating the nominal stretch from the shared prefix: the same samples, bit for bit, at less cost.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub(super) struct Checkpoints {
-    /// Window starts, ascending; unused: +∞.
-    pub(super) starts: [f64; MAX_CHECKPOINTS],
-    pub(super) saved: [Option<Run>; MAX_CHECKPOINTS],
+    /// Each window start, ascending, with its snapshot once taken.
+    pub(super) saved: heapless::Vec<(f64, Option<Run>), MAX_CHECKPOINTS>,
 }
 
 impl Checkpoints {
     pub(super) fn new(starts_in: impl Iterator<Item = f64>) -> Self {
-        let mut starts = [f64::INFINITY; MAX_CHECKPOINTS];
-        let mut n = 0;
+        let mut saved = heapless::Vec::<(f64, Option<Run>), MAX_CHECKPOINTS>::new();
         for s in starts_in {
-            if n < MAX_CHECKPOINTS && !starts[..n].contains(&s) {
-                starts[n] = s;
-                n += 1;
+            if !saved.iter().any(|(start, _)| *start == s) {
+                // Full: the later starts get no snapshot of their own.
+                let _ = saved.push((s, None));
             }
         }
-        starts.sort_unstable_by(f64::total_cmp);
-        Self { starts, saved: [None; MAX_CHECKPOINTS] }
+        saved.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        Self { saved }
     }
 
     /// Before the nominal run steps the sample at `s`: snapshot it for every window that opens here.
     pub(super) fn offer(&mut self, run: &Run, s: f64) {
-        for (start, slot) in self.starts.iter().zip(self.saved.iter_mut()) {
+        for (start, slot) in self.saved.iter_mut() {
             if slot.is_none() && s >= *start {
-                *slot = Some(*run);
+                *slot = Some(run.clone());
             }
         }
     }
 
     /// The latest snapshot at or before a window starting at `start`, if any beats `base`.
     pub(super) fn base_for(&self, start: f64, base: &Run) -> Run {
-        let mut best = *base;
-        for (s, slot) in self.starts.iter().zip(self.saved.iter()) {
+        let mut best = base;
+        for (s, slot) in self.saved.iter() {
             if let Some(run) = slot {
                 if *s <= start && run.k > best.k {
-                    best = *run;
+                    best = run;
                 }
             }
         }
-        best
+        best.clone()
     }
 }
 
