@@ -103,3 +103,47 @@ pub const TIME_LAW_REACH_SLACK_RELATIVE: f64 = 1e-12;
 /// SAS, discrete enforcement: a secant through the exact IK is taken only when the two filter accelerations
 /// differ by more than this (rad/s²); closer, the slope is kept (a secant would divide rounding noise).
 pub const SECANT_MIN_STEP: f64 = 1e-12;
+
+/// Arc from centre and axis ([`Arc::from_center`](crate::trajectory::Arc::from_center)): an axis vector whose
+/// norm is at most this (m, or whatever unit the caller gives it in) is refused as having zero length. The axis
+/// is only normalised, so any larger finite norm gives a well-defined direction; the guard only keeps the
+/// division by the norm from overflowing (a subnormal norm).
+pub const ARC_AXIS_MIN_NORM: f64 = 1e-300;
+
+/// Bound evaluator (paper eq. 20): a joint i with |gᵢ| = |∂q̇ᵢ/∂θ̃̇| below this (rad per rad) does not depend on
+/// θ̃ and gives no constraint on it. Rounding of `J⁻¹[0; k₀]` for a joint that is truly independent of the turn
+/// is about 1e-15; a constraint with so small a gain would give an interval of width bound/|gᵢ| > 1e12, far
+/// beyond the evaluator's clamp, so ignoring it loses nothing.
+pub const G_NEGLIGIBLE: f64 = 1e-12;
+
+/// Bound evaluator: damping λ of the least-squares solve `Jᵀ(JJᵀ + λ²I)⁻¹` used when the Jacobian is singular
+/// (the decoupled solve fails). Large enough that `JJᵀ + λ²I` is well conditioned (λ² = 1e-6 against entries
+/// of order 1 m² for an industrial arm), small enough that away from the singular direction the result is the
+/// exact solve to about λ²/σ² of it.
+pub const FALLBACK_DAMPING: f64 = 1e-3;
+
+/// Second-order filter: guard on the braking capacity `U_b` (rad/s²) that normalises the switching curve
+/// (`docs/filter.md`, naive law step 2). When the bound on the braking side is zero or has the wrong sign
+/// (the acceleration interval does not contain 0), braking is impossible; the guard keeps the arithmetic
+/// finite and makes the law brake as hard as the bounds allow. 1e-9 rad/s² is the strict checker's noise
+/// level on a bound of 1 rad/s² ([`STRICT_BOUND_RATIO`]), far below any real joint's acceleration bound.
+pub const MIN_BRAKING_ACCELERATION: f64 = 1e-9;
+
+/// Orientation modifier, `arm-jacobian` axis rule: the joint-rate cost of a turn about the tool x/y axes is
+/// treated as isotropic (no cheapest direction; the rule falls back to the wrist axis) when the spread of the
+/// 2×2 cost matrix's eigenvalues is at most this fraction of its trace (dimensionless): below it the
+/// direction of the eigenvector is rounding noise.
+pub const ISOTROPIC_COST_RELATIVE: f64 = 1e-12;
+
+/// Look-ahead, joint position limits: a joint is clear of its limits when it can move by the remaining travel
+/// enlarged by this fraction (dimensionless) plus [`LIMIT_TRAVEL_SLACK_RAD`], which covers the rounding of the
+/// sums of per-sample travels the look-ahead accumulates.
+pub const LIMIT_TRAVEL_SLACK_RELATIVE: f64 = 1e-9;
+
+/// Look-ahead, joint position limits: absolute part of the travel slack (rad), for travels near zero.
+pub const LIMIT_TRAVEL_SLACK_RAD: f64 = 1e-12;
+
+/// IK, nearest solution: the fast path's solution is proven nearest only when every other branch is farther by
+/// more than this fraction of its squared distance (dimensionless), so that the proof holds whatever order the
+/// enumeration sums the squares in (a rounding of a few ulps).
+pub const NEAREST_PROOF_MARGIN_RELATIVE: f64 = 1e-12;

@@ -5,8 +5,8 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Vector3};
 use super::{IkError, Joints, Robot};
 use crate::math::{abs, acos_clamped, atan2, hypot, sin_cos, unwrap_near, wrap_to_pi, PI};
 use crate::tolerances::{
-    IK_HINT_MAX_RAD, IK_ROTATION_ORTHONORMAL, IK_VERIFY_ORIENTATION_RAD, IK_VERIFY_POSITION_M, REACH_COSINE_SLACK,
-    SHOULDER_AXIS_M, WRIST_SINGULAR_SIN_Q5,
+    IK_HINT_MAX_RAD, IK_ROTATION_ORTHONORMAL, IK_VERIFY_ORIENTATION_RAD, IK_VERIFY_POSITION_M, NEAREST_PROOF_MARGIN_RELATIVE,
+    REACH_COSINE_SLACK, SHOULDER_AXIS_M, WRIST_SINGULAR_SIN_Q5,
 };
 
 /// The checks every IK entry point makes on the requested pose: finite, and R orthonormal
@@ -545,8 +545,7 @@ impl Robot {
         let e1 = arm.q[0] - near[0];
         let other_elbow = e1 * e1 + e3_other * e3_other;
         let other_shoulder = e1_other * e1_other;
-        // A relative margin of 1e-12 keeps the proof valid whatever order the enumeration sums the squares in.
-        let beaten = best.d2 * (1.0 + 1e-12);
+        let beaten = best.d2 * (1.0 + NEAREST_PROOF_MARGIN_RELATIVE);
         (other_elbow > beaten && other_shoulder > beaten).then_some(best)
     }
 

@@ -9,13 +9,10 @@ use super::filter::FilterBounds;
 use super::joint_history::JointHistory;
 use crate::kinematics::{IkError, Joints, Robot};
 use crate::math::abs;
+use crate::tolerances::{FALLBACK_DAMPING, G_NEGLIGIBLE};
 
 /// Intervals are clamped to ±this (rad/s, rad/s²) so that ill-conditioned Jacobians never give ±∞.
 pub const INTERVAL_CLAMP: f64 = 1e3;
-/// |gᵢ| below this: joint i does not depend on θ (no constraint if it is within bounds).
-const G_NEGLIGIBLE: f64 = 1e-12;
-/// Damping λ of the fallback least-squares solve at a singular Jacobian.
-const FALLBACK_DAMPING: f64 = 1e-3;
 
 /// Affine joint-rate model of one sample: q̇ = q̇0 + g·θ̃̇, q̈ = h + g·θ̃̈.
 #[derive(Clone, Copy, Debug, PartialEq)]

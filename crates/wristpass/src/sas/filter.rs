@@ -69,13 +69,7 @@ use core::fmt;
 
 use crate::math;
 
-/// Guard on the braking capacity `U_b` (rad/s²) that normalises the switching curve (`docs/filter.md`,
-/// naive law step 2).
-///
-/// When the bound on the braking side is zero or has the wrong sign (the acceleration interval does not
-/// contain 0), braking is impossible; the guard keeps the arithmetic finite and makes the law brake as hard
-/// as the bounds allow.
-pub const MIN_BRAKING_ACCELERATION: f64 = 1e-9;
+pub use crate::tolerances::MIN_BRAKING_ACCELERATION;
 
 /// Arrival snap tolerance, as a multiple of the machine epsilon of the magnitudes involved in the last two
 /// updates (dimensionless). The correction actually made is a few ulps; its bound, expressed as an

@@ -7,6 +7,7 @@ use super::config::{AxisRule, GammaSign, SasConfig};
 use super::detector::{Detection, Singularity, MAX_SINGULARITIES};
 use crate::kinematics::Robot;
 use crate::math::{abs, atan2, axis_angle, hypot, sin_cos};
+use crate::tolerances::ISOTROPIC_COST_RELATIVE;
 use crate::trajectory::Segment;
 
 /// The planned orientation change for one singular point.
@@ -80,7 +81,7 @@ fn arm_ellipsoid_axis_frame6(robot: &Robot, singularity: &Singularity) -> Option
     let (ex, ey) = (r6 * Vector3::x(), r6 * Vector3::y());
     let (p11, p12, p22) = ((ex.transpose() * m * ex)[0], (ex.transpose() * m * ey)[0], (ey.transpose() * m * ey)[0]);
     let spread = hypot(p11 - p22, 2.0 * p12);
-    if !spread.is_finite() || spread <= 1e-12 * (abs(p11) + abs(p22)) {
+    if !spread.is_finite() || spread <= ISOTROPIC_COST_RELATIVE * (abs(p11) + abs(p22)) {
         return None;
     }
     // Eigenvector of the larger eigenvalue at angle φ; the cheapest direction is φ + π/2.

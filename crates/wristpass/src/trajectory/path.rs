@@ -177,7 +177,7 @@ impl Arc {
             });
         }
         let axis_norm = axis.norm();
-        if !axis_norm.is_finite() || axis_norm <= 1e-300 {
+        if !axis_norm.is_finite() || axis_norm <= crate::tolerances::ARC_AXIS_MIN_NORM {
             return Err(TrajectoryError::DegeneratePath { field: "arc.axis", reason: "has zero length" });
         }
         let mut axis = axis / axis_norm;

@@ -6,6 +6,7 @@ use super::super::detector::MAX_SINGULARITIES;
 use super::super::orientation_modifier::ActivationPlan;
 use super::super::{Manageability, Sas, SasOutput, SasStatus, Unmanageable};
 use super::{Candidate, MAX_DISTANCE_SCALES};
+use crate::tolerances::{LIMIT_TRAVEL_SLACK_RAD, LIMIT_TRAVEL_SLACK_RELATIVE};
 use crate::trajectory::{Program, Sample};
 
 /// Where a simulation may stop.
@@ -184,7 +185,7 @@ impl Run {
         let q = self.sas.joints();
         // A relative slack for the rounding of the travel sums.
         (0..6).all(|i| {
-            let reach = remaining[i] * (1.0 + 1e-9) + 1e-12;
+            let reach = remaining[i] * (1.0 + LIMIT_TRAVEL_SLACK_RELATIVE) + LIMIT_TRAVEL_SLACK_RAD;
             q[i] - reach >= limits.lower[i] && q[i] + reach <= limits.upper[i]
         })
     }
