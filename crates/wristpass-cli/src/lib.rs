@@ -27,6 +27,7 @@ pub mod sas_flags;
 pub mod serve;
 pub mod spec;
 pub mod text;
+pub mod tolerances;
 
 use std::path::PathBuf;
 

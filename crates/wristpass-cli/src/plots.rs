@@ -10,6 +10,11 @@ use std::sync::Once;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
+use crate::run::summary::{sas_mode, verdict, violation_json};
+use crate::run::{Record, RunResult};
+use crate::spec::RunSpec;
+use crate::tolerances::{MIN_AXIS_SPAN, MIN_AXIS_SPAN_RELATIVE, MIN_TIME_SPAN_S};
+
 /// Font family name every chart uses.
 pub const FONT: &str = "sans-serif";
 
@@ -98,7 +103,7 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
     if !(lo.is_finite() && hi.is_finite()) || lo > hi {
         return (0.0, 1.0);
     }
-    if hi - lo <= f64::EPSILON * hi.abs().max(lo.abs()).max(1e-300) {
+    if hi - lo <= f64::EPSILON * hi.abs().max(lo.abs()).max(MIN_AXIS_SPAN) {
         let half = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
         return (lo - half, hi + half);
     }
@@ -130,12 +135,12 @@ fn data_ranges(panel: &Panel) -> ((f64, f64), (f64, f64)) {
 /// label; data beyond is clipped, which a plot of such values loses nothing by.
 pub const AXIS_LIMIT: f64 = 1e12;
 
-/// `range` clamped to ±[`AXIS_LIMIT`], with a span of at least 1e-9 of its magnitude.
+/// `range` clamped to ±[`AXIS_LIMIT`], with a span of more than [`MIN_AXIS_SPAN_RELATIVE`] of its magnitude.
 fn guarded((lo, hi): (f64, f64)) -> (f64, f64) {
     let clamp = |v: f64| if v.is_nan() { 0.0 } else { v.clamp(-AXIS_LIMIT, AXIS_LIMIT) };
     let (lo, hi) = (clamp(lo), clamp(hi));
     let magnitude = lo.abs().max(hi.abs());
-    if hi - lo > 1e-9 * magnitude && hi - lo > 1e-300 {
+    if hi - lo > MIN_AXIS_SPAN_RELATIVE * magnitude && hi - lo > MIN_AXIS_SPAN {
         (lo, hi)
     } else {
         let half = if magnitude == 0.0 { 1.0 } else { 1e-6 * magnitude };
@@ -340,4 +345,224 @@ mod tests {
             std::fs::remove_dir_all(&dir).unwrap();
         }
     }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// The plots of `wristpass run`: joints.png and deviation.png
+// ---------------------------------------------------------------------------------------------------------
+
+/// Intervals of `t` where `on(record)` holds.
+fn intervals(records: &[Record], on: impl Fn(&Record) -> bool) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut start: Option<f64> = None;
+    let mut last_t = 0.0;
+    for r in records {
+        match (on(r), start) {
+            (true, None) => start = Some(r.t),
+            (false, Some(s)) => {
+                out.push((s, r.t));
+                start = None;
+            }
+            _ => {}
+        }
+        last_t = r.t;
+    }
+    if let Some(s) = start {
+        out.push((s, last_t));
+    }
+    out
+}
+
+/// Bound lines: (points, joint whose colour to use — `None` when all joints share the bound —, legend label).
+type BoundLines = Vec<(Vec<(f64, f64)>, Option<usize>, Option<String>)>;
+
+/// The y axis of a `joints.png` panel is clipped at this multiple of the largest bound, so that the
+/// bounds stay readable when a run without the SAS exceeds them by orders of magnitude.
+const CLIP_BOUND_MULTIPLE: f64 = 3.0;
+
+/// What one panel of `joints.png` shows.
+struct JointPanel<'a> {
+    /// Per joint (t, value), already clamped to ±`top`.
+    data: Vec<Vec<(f64, f64)>>,
+    bounds: BoundLines,
+    top: f64,
+    caption: String,
+    y_label: &'a str,
+    violation: Vec<(f64, f64)>,
+}
+
+impl<'a> JointPanel<'a> {
+    fn new(
+        raw: Vec<Vec<(f64, f64)>>,
+        (lo, hi): ([f64; 6], [f64; 6]),
+        x_range: (f64, f64),
+        peak_ratio: f64,
+        violation_t: Option<f64>,
+        (name, y_label): (&str, &'a str),
+    ) -> Self {
+        let (t0, t1) = x_range;
+        let uniform = lo.iter().all(|v| *v == lo[0]) && hi.iter().all(|v| *v == hi[0]);
+        let bounds: BoundLines = if uniform {
+            vec![
+                (vec![(t0, hi[0]), (t1, hi[0])], None, Some("bound".to_string())),
+                (vec![(t0, lo[0]), (t1, lo[0])], None, None),
+            ]
+        } else {
+            // One pair of lines per distinct bound, coloured as its first joint, labelled with its joints.
+            let mut lines = BoundLines::new();
+            let mut done = [false; 6];
+            for j in 0..6 {
+                if done[j] {
+                    continue;
+                }
+                let group: Vec<usize> = (j..6).filter(|&k| lo[k] == lo[j] && hi[k] == hi[j]).collect();
+                let names: Vec<String> = group.iter().map(|k| format!("q{}", k + 1)).collect();
+                for &k in &group {
+                    done[k] = true;
+                }
+                lines.push((vec![(t0, hi[j]), (t1, hi[j])], Some(j), Some(format!("bound {}", names.join(", ")))));
+                lines.push((vec![(t0, lo[j]), (t1, lo[j])], Some(j), None));
+            }
+            lines
+        };
+        let peak = raw.iter().flatten().map(|(_, v)| v.abs()).filter(|v| v.is_finite()).fold(0.0, f64::max);
+        let bound = lo.iter().chain(&hi).map(|v| v.abs()).fold(0.0, f64::max);
+        let clipped = peak > CLIP_BOUND_MULTIPLE * bound;
+        let top = if clipped { CLIP_BOUND_MULTIPLE * bound } else { 1.12 * peak.max(bound) };
+        let data = raw.into_iter().map(|d| d.into_iter().map(|(t, v)| (t, v.clamp(-top, top))).collect()).collect();
+        let mut caption = format!("joint {name} (backward differences): peak {peak_ratio:.3}× bound");
+        if clipped {
+            caption += &format!(" — y axis clipped at {CLIP_BOUND_MULTIPLE}× bound");
+        }
+        let violation = violation_t.map_or_else(Vec::new, |t| vec![(t, -top), (t, top)]);
+        Self { data, bounds, top, caption, y_label, violation }
+    }
+
+    fn panel(&self, active: &[(f64, f64)], x_range: (f64, f64)) -> Panel<'_> {
+        let mut series = Vec::with_capacity(16);
+        for (j, points) in self.data.iter().enumerate() {
+            series.push(Series {
+                label: Some(format!("q{}", j + 1)),
+                points: points.as_slice(),
+                color: PALETTE[j],
+                style: Style::Line(2),
+            });
+        }
+        for (points, joint, label) in &self.bounds {
+            series.push(Series {
+                label: label.clone(),
+                points: points.as_slice(),
+                color: joint.map_or(RGB_BLACK, |j| PALETTE[j]),
+                style: Style::Dashed(2),
+            });
+        }
+        if !self.violation.is_empty() {
+            series.push(Series {
+                label: Some("first violation".to_string()),
+                points: &self.violation,
+                color: RGB_RED,
+                style: Style::Dashed(1),
+            });
+        }
+        Panel {
+            caption: Some(self.caption.clone()),
+            x_label: "t [s]".to_string(),
+            y_label: self.y_label.to_string(),
+            series,
+            bands: active.to_vec(),
+            band_label: (!active.is_empty()).then(|| "SAS active".to_string()),
+            x_range: Some(x_range),
+            y_range: Some((-self.top, self.top)),
+            legend_width: 170,
+            legend_lower_left: false,
+        }
+    }
+}
+
+/// `joints.png`: joint velocities and accelerations against their bounds, the SAS windows shaded.
+pub(crate) fn write_joint_plot(path: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), String> {
+    let records = &result.records;
+    let (t0, t1) = (records.first().map_or(0.0, |r| r.t), records.last().map_or(1.0, |r| r.t));
+    let x_range = (t0, t1.max(t0 + MIN_TIME_SPAN_S));
+    let velocity = (0..6).map(|j| records.iter().map(|r| (r.t, r.out.qd[j])).collect()).collect();
+    let acceleration = (0..6).map(|j| records.iter().map(|r| (r.t, r.out.qdd[j])).collect()).collect();
+    let b = &spec.bounds;
+    let c = &result.checker;
+    let violation_t = |kind: &str| {
+        c.first_violation.as_ref().map(|v| violation_json(spec, result, v)).filter(|v| v.kind == kind).map(|v| v.t_s)
+    };
+    let active = intervals(records, |r| r.out.active);
+    let velocity = JointPanel::new(
+        velocity,
+        (b.velocity_min, b.velocity_max),
+        x_range,
+        c.peak_velocity_ratio,
+        violation_t("velocity"),
+        ("velocities", "dq/dt [rad/s]"),
+    );
+    let acceleration = JointPanel::new(
+        acceleration,
+        (b.acceleration_min, b.acceleration_max),
+        x_range,
+        c.peak_acceleration_ratio,
+        violation_t("acceleration"),
+        ("accelerations", "d²q/dt² [rad/s²]"),
+    );
+    let panels = [velocity.panel(&active, x_range), acceleration.panel(&active, x_range)];
+    let title = format!("{} — {} — {}", spec.title, sas_mode(spec), verdict(spec, result));
+    panels_png(path, &title, (1500, 1000), &panels)
+}
+
+const RGB_BLACK: plotters::style::RGBColor = plotters::style::RGBColor(40, 40, 40);
+const RGB_RED: plotters::style::RGBColor = plotters::style::RGBColor(200, 0, 0);
+
+/// `deviation.png`: the commanded θ̃, its reference and the measured FK deviation.
+pub(crate) fn write_deviation_plot(path: &Path, spec: &RunSpec, result: &RunResult) -> Result<(), String> {
+    let records = &result.records;
+    let (t0, t1) = (records.first().map_or(0.0, |r| r.t), records.last().map_or(1.0, |r| r.t));
+    let theta: Vec<(f64, f64)> = records.iter().map(|r| (r.t, r.out.theta)).collect();
+    let reference: Vec<(f64, f64)> = records.iter().map(|r| (r.t, r.out.reference)).collect();
+    let stride = (records.len() / 120).max(1);
+    let measured: Vec<(f64, f64)> = records.iter().step_by(stride).map(|r| (r.t, r.deviation)).collect();
+    let cap = spec.config.max_deviation;
+    let cap_line = vec![(t0, cap), (t1, cap)];
+    let windows = intervals(records, |r| r.out.reference != 0.0);
+    let peak = theta.iter().chain(&reference).chain(&measured).map(|(_, v)| v.abs()).fold(0.0, f64::max);
+    let top = 1.1 * peak.max(cap);
+    let bottom = theta.iter().map(|(_, v)| *v).fold(0.0, f64::min).min(0.0) * 1.1 - 0.02 * top;
+    let series = vec![
+        Series {
+            label: Some("θ~ commanded (filter output)".into()),
+            points: &theta,
+            color: PALETTE[0],
+            style: Style::Line(3),
+        },
+        Series { label: Some("θ (reference)".into()), points: &reference, color: PALETTE[1], style: Style::Dashed(2) },
+        Series {
+            label: Some("measured: angle(Rᵀ R_FK(q))".into()),
+            points: &measured,
+            color: PALETTE[2],
+            style: Style::Points(3),
+        },
+        Series { label: Some("max deviation".into()), points: &cap_line, color: RGB_BLACK, style: Style::Dashed(1) },
+    ];
+    let caption = if spec.sas_enabled {
+        format!("orientation deviation, max {:.4} rad (allowed {cap} rad)", result.max_deviation())
+    } else {
+        "SAS off: the orientation is never modified".to_string()
+    };
+    let panel = Panel {
+        caption: Some(caption),
+        x_label: "t [s]".to_string(),
+        y_label: "deviation angle [rad]".to_string(),
+        series,
+        bands: windows.clone(),
+        band_label: (!windows.is_empty()).then(|| "activation window".to_string()),
+        x_range: Some((t0, t1.max(t0 + MIN_TIME_SPAN_S))),
+        y_range: Some((bottom, top)),
+        legend_width: 270,
+        legend_lower_left: false,
+    };
+    let title = format!("{} — {} — {}", spec.title, sas_mode(spec), verdict(spec, result));
+    panels_png(path, &title, (1500, 650), &[panel])
 }
