@@ -4,6 +4,7 @@
 use super::super::checker::{StrictChecker, Violation};
 use super::super::{Manageability, Plans, SasModel, SasOutput, SasState, SasStatus, Unmanageable};
 use super::{Candidate, MAX_DISTANCE_SCALES};
+use crate::tolerances::{LIMIT_TRAVEL_SLACK_RAD, LIMIT_TRAVEL_SLACK_RELATIVE};
 use crate::trajectory::{Program, Sample};
 
 /// Where a simulation may stop.
@@ -183,7 +184,7 @@ impl Run {
         let q = self.state.joints();
         // A relative slack for the rounding of the travel sums.
         (0..6).all(|i| {
-            let reach = remaining[i] * (1.0 + 1e-9) + 1e-12;
+            let reach = remaining[i] * (1.0 + LIMIT_TRAVEL_SLACK_RELATIVE) + LIMIT_TRAVEL_SLACK_RAD;
             q[i] - reach >= limits.lower[i] && q[i] + reach <= limits.upper[i]
         })
     }

@@ -1,16 +1,13 @@
-//! The TOML trajectory format of `wristpass run` (documented in `docs/trajectory-format.md`): the serde
-//! schema (`deny_unknown_fields` everywhere, every value [`Spanned`] so that semantic errors can name the
-//! line), the validation, and the [`RunSpec`] it builds (robot, bounds, SAS configuration, program).
-//!
-//! Every error is a one-line [`CliError::input`] of the form `FILE:LINE:COL: `field.path`: message`.
+//! Trajectory files, building: the schema's values turned into the core's objects (robot, bounds, SAS
+//! configuration, program). The core's constructors validate; their typed errors are mapped to the file's
+//! field and line. The builder itself checks only what the core does not: the physical ranges
+//! ([`ranges`]), the file's own rules (which keys go together) and the tool's capacities.
 
 use std::fmt::Display;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
-use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
-use serde::Deserialize;
 use toml::Spanned;
 use wristpass::kinematics::{
     presets, IkError, JointConvention, JointLimits, Joints, Robot, RobotError, RobotParameters,
@@ -21,438 +18,13 @@ use wristpass::trajectory::{
     Arc, Line, Orientation, Path as GeoPath, Program, Segment, TimeLaw, TrajectoryError, JUNCTION_SPEED_RELATIVE,
 };
 
+use super::read::{read_capped, Source};
+use super::schema::{
+    ranges, CoefficientsSpec, CoefficientsTable, FileSpec, InitialSpec, LimitsSpec, Num, Nums, OneOrSix, RobotOnly,
+    RobotSpec, SasSpec, SegmentKind, SegmentSpec, TimeLawKind, TransformSpec,
+};
+use super::{RunProgram, MAX_SAMPLES, MAX_SEGMENTS, MAX_TITLE_CHARS};
 use crate::error::CliError;
-
-/// Most segments in one file (the capacity of the fixed-size [`Program`]).
-pub const MAX_SEGMENTS: usize = 64;
-
-/// Most samples in one run (duration / sample time): about 0.4 GB of records in memory, 2000 s at 2 ms.
-pub const MAX_SAMPLES: usize = 1_000_000;
-
-/// Largest trajectory or coefficients file read (bytes): a real file is a few kB; `/dev/zero` fails fast.
-pub const MAX_FILE_BYTES: u64 = 1 << 20;
-
-/// Longest `title` (characters): it goes into plot titles and the summary.
-pub const MAX_TITLE_CHARS: usize = 200;
-
-/// Physically meaningful ranges of the file's numbers. Beyond them a value is a typo or an attack: it
-/// would only give absurd runs (300-digit summaries) or hang the plots, so it is refused with its name.
-pub mod ranges {
-    /// Largest joint velocity bound (rad/s); industrial joints reach about 10 rad/s.
-    pub const JOINT_VELOCITY: f64 = 100.0;
-    /// Largest joint acceleration bound (rad/s²).
-    pub const JOINT_ACCELERATION: f64 = 1e4;
-    /// Largest tool speed (m/s) of a segment; industrial arms reach a few m/s.
-    pub const PATH_SPEED: f64 = 10.0;
-    /// Largest path acceleration (m/s²) of a time law.
-    pub const PATH_ACCELERATION: f64 = 1e3;
-    /// Largest path jerk (m/s³) of a double-S time law.
-    pub const PATH_JERK: f64 = 1e6;
-    /// Largest coordinate or length (m): points, base and tool offsets, Table-I lengths.
-    pub const COORDINATE: f64 = 100.0;
-    /// Largest joint limit magnitude (degrees): ten turns.
-    pub const JOINT_LIMIT_DEG: f64 = 3600.0;
-    /// Largest |γ| (rad): γ is an angle about the tool z axis.
-    pub const GAMMA: f64 = std::f64::consts::PI;
-    /// Largest coefficient of the θ law (rad, or rad per rad/m): θ itself is capped at 1.5 rad.
-    pub const THETA_COEFFICIENT: f64 = 10.0;
-    /// Largest `c` of the θ law and |`q_bar`| of the activation law (rad/m).
-    pub const SLOPE: f64 = 1e4;
-    /// Largest `k` of the activation law.
-    pub const ACTIVATION_GAIN: f64 = 100.0;
-}
-
-/// The fixed-capacity program of a run.
-pub type RunProgram = Program<MAX_SEGMENTS>;
-
-type Num = Spanned<f64>;
-type Nums = Spanned<Vec<Num>>;
-
-// ---------------------------------------------------------------------------------------------------------
-// Sources and error locations
-// ---------------------------------------------------------------------------------------------------------
-
-/// The text of an input file and how to name it in messages.
-#[derive(Clone, Debug)]
-pub struct Source {
-    /// Name used in messages (the path as given, or `builtin:NAME.toml`).
-    pub name: String,
-    /// The file's text.
-    pub text: String,
-    /// Directory against which relative paths in the file are resolved (`None`: the working directory).
-    pub dir: Option<PathBuf>,
-}
-
-/// Reads a UTF-8 text file of at most [`MAX_FILE_BYTES`] (never more is read: `/dev/zero` fails at once).
-///
-/// # Errors
-/// The I/O error, or a message giving the limit.
-pub fn read_capped(path: &Path) -> Result<String, String> {
-    use std::io::Read;
-    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
-    let mut bytes = Vec::new();
-    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| e.to_string())?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(format!("larger than the limit of {MAX_FILE_BYTES} bytes (a trajectory file is a few kB)"));
-    }
-    String::from_utf8(bytes).map_err(|e| format!("not UTF-8 text: {e}"))
-}
-
-impl Source {
-    /// Reads `path` (UTF-8).
-    ///
-    /// # Errors
-    /// An input error naming the file when it cannot be read.
-    pub fn read(path: &Path) -> Result<Self, CliError> {
-        let text = read_capped(path)
-            .map_err(|e| CliError::input(format!("{}: cannot read the trajectory file: {e}", path.display())))?;
-        Ok(Self { name: path.display().to_string(), text, dir: path.parent().map(Path::to_path_buf) })
-    }
-
-    /// 1-based line and column (in characters) of byte `offset`.
-    pub fn line_col(&self, offset: usize) -> (usize, usize) {
-        let offset = offset.min(self.text.len());
-        let before = self.text.get(..offset).unwrap_or(&self.text);
-        let line = before.matches('\n').count() + 1;
-        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-        let col = before.get(line_start..).map_or(0, |s| s.chars().count()) + 1;
-        (line, col)
-    }
-
-    fn location(&self, span: Option<&Range<usize>>) -> String {
-        match span {
-            Some(span) => {
-                let (line, col) = self.line_col(span.start);
-                format!("{}:{line}:{col}", self.name)
-            }
-            None => self.name.clone(),
-        }
-    }
-
-    /// `NAME:LINE:COL: `field`: message`.
-    pub fn error(&self, span: &Range<usize>, field: &str, message: impl Display) -> CliError {
-        CliError::input(format!("{}: `{field}`: {message}", self.location(Some(span))))
-    }
-
-    /// A TOML syntax or schema error, with the field path guessed from the enclosing table header and key.
-    fn toml_error(&self, e: &toml::de::Error) -> CliError {
-        let span = e.span();
-        let location = self.location(span.as_ref());
-        let message = e.message().trim();
-        // A missing field is reported at its table: the key on that line is not the culprit.
-        let path = span.and_then(|s| self.field_path_at(s.start, !message.starts_with("missing field")));
-        match path {
-            Some(path) => CliError::input(format!("{location}: `{path}`: {message}")),
-            None => CliError::input(format!("{location}: {message}")),
-        }
-    }
-
-    /// The dotted path of the key at byte `offset`: the last table header before it (`[[segments]]` headers
-    /// are counted, giving `segments[N]`) and the key on that line, if any.
-    fn field_path_at(&self, offset: usize, with_key: bool) -> Option<String> {
-        let (line, _) = self.line_col(offset);
-        let lines: Vec<&str> = self.text.lines().collect();
-        let current = lines.get(line.checked_sub(1)?)?;
-        let header_of = |l: &str| -> Option<(String, bool)> {
-            let t = l.split('#').next().unwrap_or("").trim();
-            if let Some(inner) = t.strip_prefix("[[").and_then(|r| r.strip_suffix("]]")) {
-                Some((inner.trim().to_string(), true))
-            } else {
-                t.strip_prefix('[').and_then(|r| r.strip_suffix(']')).map(|inner| (inner.trim().to_string(), false))
-            }
-        };
-        let mut table: Option<String> = None;
-        for index in (0..line).rev() {
-            let Some((name, is_array)) = lines.get(index).and_then(|l| header_of(l)) else { continue };
-            table = Some(if is_array {
-                let count = lines[..=index].iter().filter(|l| header_of(l) == Some((name.clone(), true))).count();
-                format!("{name}[{}]", count.saturating_sub(1))
-            } else {
-                name
-            });
-            break;
-        }
-        let key = if !with_key || header_of(current).is_some() {
-            None
-        } else {
-            let code = current.split('#').next().unwrap_or("");
-            let key = code.split('=').next().filter(|_| code.contains('=')).map(str::trim);
-            key.filter(|k| !k.is_empty() && !k.contains('[') && !k.contains('{')).map(str::to_string)
-        };
-        match (table, key) {
-            (Some(t), Some(k)) => Some(format!("{t}.{k}")),
-            (Some(t), None) => Some(t),
-            (None, Some(k)) => Some(k),
-            (None, None) => None,
-        }
-    }
-}
-
-// ---------------------------------------------------------------------------------------------------------
-// Schema
-// ---------------------------------------------------------------------------------------------------------
-
-/// The whole trajectory file.
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct FileSpec {
-    title: Option<Spanned<String>>,
-    robot: Spanned<RobotSpec>,
-    sample_time_s: Option<Num>,
-    limits: Spanned<LimitsSpec>,
-    initial: Spanned<InitialSpec>,
-    sas: Option<SasSpec>,
-    segments: Spanned<Vec<SegmentSpec>>,
-}
-
-/// `robot = "preset-name"` or a `[robot]` table.
-#[derive(Debug)]
-enum RobotSpec {
-    Preset(String),
-    Table(Box<RobotTable>),
-}
-
-impl<'de> Deserialize<'de> for RobotSpec {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct RobotVisitor;
-        impl<'de> Visitor<'de> for RobotVisitor {
-            type Value = RobotSpec;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a preset name (string) or a [robot] table")
-            }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<RobotSpec, E> {
-                Ok(RobotSpec::Preset(v.to_string()))
-            }
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<RobotSpec, A::Error> {
-                RobotTable::deserialize(de::value::MapAccessDeserializer::new(map))
-                    .map(|t| RobotSpec::Table(Box::new(t)))
-            }
-        }
-        deserializer.deserialize_any(RobotVisitor)
-    }
-}
-
-/// A `[robot]` table: a preset with overrides, or a custom Table-I robot.
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct RobotTable {
-    preset: Option<Spanned<String>>,
-    l1: Option<Num>,
-    l2: Option<Num>,
-    l3: Option<Num>,
-    l4: Option<Num>,
-    l5: Option<Num>,
-    lower_limits_deg: Option<Nums>,
-    upper_limits_deg: Option<Nums>,
-    base: Option<Spanned<TransformSpec>>,
-    tool: Option<Spanned<TransformSpec>>,
-}
-
-/// A rigid transform: translation (m) and unit quaternion `[w, x, y, z]`.
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct TransformSpec {
-    position: Option<Nums>,
-    quaternion: Option<Nums>,
-}
-
-/// One number for every joint, or six.
-#[derive(Debug)]
-enum OneOrSix {
-    One(f64),
-    Six(Vec<Num>),
-}
-
-impl<'de> Deserialize<'de> for OneOrSix {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct OneOrSixVisitor;
-        impl<'de> Visitor<'de> for OneOrSixVisitor {
-            type Value = OneOrSix;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a number or an array of 6 numbers")
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<OneOrSix, E> {
-                Ok(OneOrSix::One(v))
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<OneOrSix, E> {
-                Ok(OneOrSix::One(v as f64))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<OneOrSix, E> {
-                Ok(OneOrSix::One(v as f64))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<OneOrSix, A::Error> {
-                let mut values = Vec::new();
-                while let Some(v) = seq.next_element::<Num>()? {
-                    values.push(v);
-                }
-                Ok(OneOrSix::Six(values))
-            }
-        }
-        deserializer.deserialize_any(OneOrSixVisitor)
-    }
-}
-
-/// `[limits]`: joint velocity (rad/s) and acceleration (rad/s²) bounds, symmetric.
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct LimitsSpec {
-    joint_velocity: Spanned<OneOrSix>,
-    joint_acceleration: Spanned<OneOrSix>,
-}
-
-/// `[initial]`: joints, or a pose and the joints to take the nearest IK solution to.
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct InitialSpec {
-    joints: Option<Nums>,
-    position: Option<Nums>,
-    quaternion: Option<Nums>,
-    near_joints: Option<Nums>,
-}
-
-/// `[sas]`.
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct SasSpec {
-    enabled: Option<Spanned<bool>>,
-    predictive: Option<Spanned<bool>>,
-    /// A named set of SAS choices (`SasConfig::preset`), applied before the other keys.
-    preset: Option<Spanned<String>>,
-    max_deviation_rad: Option<Num>,
-    gamma: Option<Num>,
-    /// δ of the detector (mm).
-    delta_mm: Option<Num>,
-    /// `fixed`, `speed:V_REF`, `width:F` (`sas_flags::star_distance`).
-    star_distance: Option<Spanned<String>>,
-    /// `central` or `asymptote`.
-    slope: Option<Spanned<String>>,
-    /// `wrist` or `arm-jacobian`.
-    axis: Option<Spanned<String>>,
-    /// `away` or `fixed`.
-    gamma_sign: Option<Spanned<String>>,
-    /// μ of the continuous bound evaluator.
-    margin: Option<Num>,
-    coefficients: Option<Spanned<CoefficientsSpec>>,
-}
-
-/// `coefficients = "file.toml"` or an inline `[sas.coefficients]` table.
-#[derive(Debug)]
-enum CoefficientsSpec {
-    File(String),
-    Inline(Box<CoefficientsTable>),
-}
-
-impl<'de> Deserialize<'de> for CoefficientsSpec {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct CoefficientsVisitor;
-        impl<'de> Visitor<'de> for CoefficientsVisitor {
-            type Value = CoefficientsSpec;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a coefficients file path (string) or a table with [theta_law] and [activation_law]")
-            }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<CoefficientsSpec, E> {
-                Ok(CoefficientsSpec::File(v.to_string()))
-            }
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<CoefficientsSpec, A::Error> {
-                CoefficientsTable::deserialize(de::value::MapAccessDeserializer::new(map))
-                    .map(|t| CoefficientsSpec::Inline(Box::new(t)))
-            }
-        }
-        deserializer.deserialize_any(CoefficientsVisitor)
-    }
-}
-
-/// Tuned coefficients: the format `wristpass tune` writes (also accepted inline).
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct CoefficientsTable {
-    theta_law: Spanned<ThetaLawSpec>,
-    activation_law: Spanned<ActivationLawSpec>,
-}
-
-/// Paper eqs. 23–24.
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct ThetaLawSpec {
-    a: Num,
-    b: Num,
-    c: Num,
-    theta0: Num,
-    reference_speed: Num,
-}
-
-/// Paper eqs. 25–26.
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct ActivationLawSpec {
-    k: Num,
-    d0: Num,
-    d1: Num,
-    q_bar: Num,
-    reference_speed: Num,
-}
-
-/// `[[segments]]`.
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct SegmentSpec {
-    kind: Spanned<SegmentKind>,
-    to: Nums,
-    via: Option<Nums>,
-    speed: Num,
-    time_law: Option<Spanned<TimeLawKind>>,
-    max_acceleration: Option<Num>,
-    max_jerk: Option<Num>,
-    end_speed: Option<Num>,
-    orientation_to: Option<Nums>,
-}
-
-/// The geometric path of a segment.
-#[derive(Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum SegmentKind {
-    /// Straight line to `to`.
-    Line,
-    /// Circular arc through `via` to `to`.
-    Arc,
-}
-
-/// The time law of a segment.
-#[derive(Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum TimeLawKind {
-    /// Constant speed, entered and left at `speed`.
-    Constant,
-    /// Trapezoidal speed profile (`max_acceleration`), from the previous segment's end speed to `end_speed`.
-    Trapezoid,
-    /// Rest-to-rest jerk-limited double-S (`max_acceleration`, `max_jerk`).
-    DoubleS,
-}
-
-impl SegmentKind {
-    /// The name used in the file.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Line => "line",
-            Self::Arc => "arc",
-        }
-    }
-}
-
-impl TimeLawKind {
-    /// The name used in the file.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Constant => "constant",
-            Self::Trapezoid => "trapezoid",
-            Self::DoubleS => "double-s",
-        }
-    }
-}
-
-// ---------------------------------------------------------------------------------------------------------
-// The validated run
-// ---------------------------------------------------------------------------------------------------------
 
 /// One segment as given and as built.
 #[derive(Clone, Debug)]
@@ -522,15 +94,8 @@ pub struct Overrides {
 /// # Errors
 /// A one-line input error naming the file, line, column and field.
 pub fn load(source: Source, overrides: Overrides) -> Result<RunSpec, CliError> {
-    let file: FileSpec = toml::from_str(&source.text).map_err(|e| source.toml_error(&e))?;
+    let file: FileSpec = source.parse()?;
     Builder { src: &source }.build(&file, overrides)
-}
-
-/// A document holding only a `robot` entry (`robot = "preset"` or a `[robot]` table), or a whole trajectory
-/// file, whose other keys are then ignored: what the Python package's `Robot.from_toml` reads.
-#[derive(Deserialize, Debug)]
-struct RobotOnly {
-    robot: Spanned<RobotSpec>,
 }
 
 /// Parses and validates the robot of a trajectory file (or of a document with only its `robot` entry), with
@@ -539,8 +104,30 @@ struct RobotOnly {
 /// # Errors
 /// A one-line input error naming the file, line, column and field.
 pub fn load_robot(source: &Source) -> Result<(String, Robot), CliError> {
-    let file: RobotOnly = toml::from_str(&source.text).map_err(|e| source.toml_error(&e))?;
+    let file: RobotOnly = source.parse()?;
     Builder { src: source }.robot(&file.robot)
+}
+
+/// A `[limits]` value as given: one number per joint, and where each stands in the file.
+struct PerJoint {
+    values: [f64; 6],
+    /// `limits.joint_velocity` or `limits.joint_acceleration`.
+    field: String,
+    /// The whole value.
+    whole: Range<usize>,
+    /// Each joint's number, when six were given.
+    items: Option<Vec<Range<usize>>>,
+}
+
+impl PerJoint {
+    /// The span and field path of joint `joint` (1..=6): its own number when six were given, else the one.
+    fn joint(&self, joint: usize) -> (Range<usize>, String) {
+        let i = joint.saturating_sub(1);
+        match self.items.as_ref().and_then(|items| items.get(i)) {
+            Some(span) => (span.clone(), format!("{}[{i}]", self.field)),
+            None => (self.whole.clone(), self.field.clone()),
+        }
+    }
 }
 
 /// Validation against one source file.
@@ -581,6 +168,17 @@ impl Builder<'_> {
             Ok(v)
         } else {
             Err(self.err(&n.span(), field, format!("must lie in [{lo:e}, {hi:e}] {unit}, got {v:e}")))
+        }
+    }
+
+    /// A number of magnitude at most `max` (`unit`): the physical range of a value whose sign the core
+    /// checks. A value that is not finite is left to the core, which names it.
+    fn magnitude(&self, n: &Num, field: &str, unit: &str, max: f64) -> Result<f64, CliError> {
+        let v = *n.get_ref();
+        if v.is_finite() && v.abs() > max {
+            Err(self.err(&n.span(), field, format!("must be at most {max:e} {unit} in magnitude, got {v:e}")))
+        } else {
+            Ok(v)
         }
     }
 
@@ -628,13 +226,15 @@ impl Builder<'_> {
 
     fn build(&self, file: &FileSpec, overrides: Overrides) -> Result<RunSpec, CliError> {
         let (robot_name, robot) = self.robot(&file.robot)?;
-        let sample_time = match &file.sample_time_s {
-            Some(t) => self.positive(t, "sample_time_s", "s", 1.0)?,
-            None => 0.002,
-        };
+        let mut config = SasConfig::default();
+        if let Some(t) = &file.sample_time_s {
+            let v = *t.get_ref();
+            self.set_sas(&mut config, (&t.span(), "sample_time_s", &format!("{v} s")), |c| c.sample_time = v)?;
+        }
+        let sample_time = config.sample_time;
         let bounds = self.limits(&file.limits)?;
         let initial = self.initial(&file.initial, &robot)?;
-        let (config, sas_enabled, predictive, coefficients) = self.sas(file.sas.as_ref(), sample_time, overrides)?;
+        let (config, sas_enabled, predictive, coefficients) = self.sas(file.sas.as_ref(), config, overrides)?;
         let (program, segments) = self.segments(&file.segments, &robot, &initial, sample_time)?;
         if program.sample_count() > MAX_SAMPLES {
             let message = format!(
@@ -709,8 +309,24 @@ impl Builder<'_> {
                 (name.clone(), robot)
             }
             None => {
-                let mut l = [0.0; 5];
-                for (slot, (key, value)) in l.iter_mut().zip(lengths) {
+                // Valid placeholder lengths, replaced one at a time: an error of `Robot::new` is then the
+                // length just set, reported at its line.
+                let mut parameters = RobotParameters {
+                    l1: 0.0,
+                    l2: 1.0,
+                    l3: 0.0,
+                    l4: 1.0,
+                    l5: 0.0,
+                    limits: JointLimits::symmetric([std::f64::consts::PI; 6]),
+                    base: Isometry3::identity(),
+                    flange: Isometry3::identity(),
+                    tool: Isometry3::identity(),
+                    convention: JointConvention::IDENTITY,
+                };
+                type Setter = fn(&mut RobotParameters, f64);
+                let setters: [Setter; 5] =
+                    [|p, v| p.l1 = v, |p, v| p.l2 = v, |p, v| p.l3 = v, |p, v| p.l4 = v, |p, v| p.l5 = v];
+                for ((key, value), set) in lengths.into_iter().zip(setters) {
                     let field = format!("robot.{key}");
                     let Some(value) = value else {
                         return Err(self.err(
@@ -720,12 +336,9 @@ impl Builder<'_> {
                              (or set `preset`)",
                         ));
                     };
-                    *slot = self.within(value, &field, "m", (-ranges::COORDINATE, ranges::COORDINATE))?;
-                    let must_be_positive = matches!(key, "l2" | "l4");
-                    if must_be_positive && *slot <= 0.0 || *slot < 0.0 {
-                        let expected = if must_be_positive { "> 0" } else { ">= 0" };
-                        return Err(self.err(&value.span(), &field, format!("must be {expected} m, got {}", *slot)));
-                    }
+                    let v = self.within(value, &field, "m", (-ranges::COORDINATE, ranges::COORDINATE))?;
+                    set(&mut parameters, v);
+                    Robot::new(parameters).map_err(|e| self.err(&value.span(), &field, e))?;
                 }
                 if table.lower_limits_deg.is_none() || table.upper_limits_deg.is_none() {
                     let field = if table.lower_limits_deg.is_none() {
@@ -735,18 +348,6 @@ impl Builder<'_> {
                     };
                     return Err(self.err(&spec.span(), field, "missing: a custom robot needs joint limits (degrees)"));
                 }
-                let parameters = RobotParameters {
-                    l1: l[0],
-                    l2: l[1],
-                    l3: l[2],
-                    l4: l[3],
-                    l5: l[4],
-                    limits: JointLimits::symmetric([std::f64::consts::PI; 6]),
-                    base: Isometry3::identity(),
-                    flange: Isometry3::identity(),
-                    tool: Isometry3::identity(),
-                    convention: JointConvention::IDENTITY,
-                };
                 let robot = Robot::new(parameters).map_err(|e| self.robot_error(&spec.span(), e))?;
                 ("custom".to_string(), robot)
             }
@@ -761,28 +362,19 @@ impl Builder<'_> {
             if let Some(v) = &table.upper_limits_deg {
                 upper = self.array::<6>(v, "robot.upper_limits_deg", ranges::JOINT_LIMIT_DEG)?;
             }
-            for i in 0..6 {
-                if lower[i] >= upper[i] {
-                    let (field, span) = match (&table.lower_limits_deg, &table.upper_limits_deg) {
-                        (Some(v), _) => (format!("robot.lower_limits_deg[{i}]"), v.get_ref()[i].span()),
-                        (None, Some(v)) => (format!("robot.upper_limits_deg[{i}]"), v.get_ref()[i].span()),
-                        (None, None) => unreachable!("checked above"),
-                    };
-                    return Err(self.err(
-                        &span,
-                        &field,
-                        format!(
-                            "inconsistent limits of joint {}: lower {}° must be below upper {}°",
-                            i + 1,
-                            lower[i],
-                            upper[i]
-                        ),
-                    ));
-                }
-            }
-            robot = robot
-                .with_limits(JointLimits::from_deg(lower, upper))
-                .map_err(|e| self.robot_error(&spec.span(), e))?;
+            robot = robot.with_limits(JointLimits::from_deg(lower, upper)).map_err(|e| {
+                let RobotError::InconsistentLimits { joint, .. } = e else { return self.robot_error(&spec.span(), e) };
+                // The joint's value in the file: the lower limit's if given, else the upper's.
+                let i = joint.saturating_sub(1).min(5);
+                let (name, given) = match (&table.lower_limits_deg, &table.upper_limits_deg) {
+                    (Some(v), _) => ("lower_limits_deg", v),
+                    (None, Some(v)) => ("upper_limits_deg", v),
+                    (None, None) => return self.robot_error(&spec.span(), e),
+                };
+                let span = given.get_ref().get(i).map_or_else(|| given.span(), Spanned::span);
+                let message = format!("lower {}°, upper {}°: {e}", lower[i], upper[i]);
+                self.err(&span, &format!("robot.{name}[{i}]"), message)
+            })?;
         }
         if let Some(base) = &table.base {
             let iso = self.transform(base, "robot.base")?;
@@ -807,12 +399,12 @@ impl Builder<'_> {
         self.err(span, &field, e)
     }
 
-    fn per_joint(&self, v: &Spanned<OneOrSix>, field: &str, unit: &str, max: f64) -> Result<[f64; 6], CliError> {
-        let values = match v.get_ref() {
-            OneOrSix::One(x) => {
-                let n = Spanned::new(v.span(), *x);
-                [self.positive(&n, field, unit, max)?; 6]
-            }
+    /// A `[limits]` value: one number for every joint, or six, each within ±`max` (the physical range; the
+    /// sign is the core's to check, see [`Self::limits`]), with where each joint's number stands.
+    fn per_joint(&self, v: &Spanned<OneOrSix>, field: &str, unit: &str, max: f64) -> Result<PerJoint, CliError> {
+        let mut out = PerJoint { values: [0.0; 6], field: field.to_string(), whole: v.span(), items: None };
+        match v.get_ref() {
+            OneOrSix::One(x) => out.values = [self.magnitude(&Spanned::new(v.span(), *x), field, unit, max)?; 6],
             OneOrSix::Six(items) => {
                 if items.len() != 6 {
                     return Err(self.err(
@@ -821,33 +413,36 @@ impl Builder<'_> {
                         format!("expected one number or an array of 6 numbers, got an array of {}", items.len()),
                     ));
                 }
-                let mut out = [0.0; 6];
-                for (i, (slot, item)) in out.iter_mut().zip(items).enumerate() {
-                    *slot = self.positive(item, &format!("{field}[{i}]"), unit, max)?;
+                for (i, (slot, item)) in out.values.iter_mut().zip(items).enumerate() {
+                    *slot = self.magnitude(item, &format!("{field}[{i}]"), unit, max)?;
                 }
-                out
+                out.items = Some(items.iter().map(Spanned::span).collect());
             }
-        };
-        Ok(values)
+        }
+        Ok(out)
     }
 
+    /// The joint bounds, judged by the core ([`JointBounds::validate`]): first the velocities with valid
+    /// placeholder accelerations, so that an error is the velocities', then with the accelerations.
     fn limits(&self, spec: &Spanned<LimitsSpec>) -> Result<JointBounds, CliError> {
         let l = spec.get_ref();
-        let velocity = self.per_joint(
-            &l.joint_velocity,
-            "limits.joint_velocity",
-            "rad/s (a symmetric bound |q̇| <= v)",
-            ranges::JOINT_VELOCITY,
-        )?;
-        let acceleration = self.per_joint(
-            &l.joint_acceleration,
-            "limits.joint_acceleration",
-            "rad/s² (a symmetric bound |q̈| <= a)",
-            ranges::JOINT_ACCELERATION,
-        )?;
-        let bounds = JointBounds::per_joint(velocity, acceleration);
-        bounds.validate().map_err(|e| self.err(&spec.span(), "limits", e))?;
-        Ok(bounds)
+        let velocity = self.per_joint(&l.joint_velocity, "limits.joint_velocity", "rad/s", ranges::JOINT_VELOCITY)?;
+        let acceleration =
+            self.per_joint(&l.joint_acceleration, "limits.joint_acceleration", "rad/s²", ranges::JOINT_ACCELERATION)?;
+        let placeholder = [1.0; 6];
+        for (bounds, given, unit) in [
+            (JointBounds::per_joint(velocity.values, placeholder), &velocity, "rad/s (a symmetric bound |q̇| <= v)"),
+            (JointBounds::per_joint(velocity.values, acceleration.values), &acceleration, "rad/s² (|q̈| <= a)"),
+        ] {
+            bounds.validate().map_err(|e| match e {
+                ConfigError::InconsistentBounds { joint, .. } => {
+                    let (span, field) = given.joint(joint);
+                    self.err(&span, &field, format!("a symmetric bound must be > 0 {unit}: {e}"))
+                }
+                _ => self.err(&given.whole, &given.field, e),
+            })?;
+        }
+        Ok(JointBounds::per_joint(velocity.values, acceleration.values))
     }
 
     fn initial(&self, spec: &Spanned<InitialSpec>, robot: &Robot) -> Result<Joints, CliError> {
@@ -920,13 +515,26 @@ impl Builder<'_> {
         Ok(q)
     }
 
+    /// Sets one value of the SAS configuration with `set`, then lets the core judge it
+    /// ([`SasConfig::validate`]). The configuration was valid before, so an error is this value's: it is
+    /// reported at `span` as the file's `field`, with the value as the file gave it (`given`).
+    fn set_sas(
+        &self,
+        config: &mut SasConfig,
+        (span, field, given): (&Range<usize>, &str, &dyn Display),
+        set: impl FnOnce(&mut SasConfig),
+    ) -> Result<(), CliError> {
+        set(config);
+        config.validate().map_err(|e| self.err(span, field, format!("{given} is refused by the SAS: {e}")))
+    }
+
+    /// The SAS configuration of `[sas]` on top of `config` (the defaults at the file's sample time).
     fn sas(
         &self,
         spec: Option<&SasSpec>,
-        sample_time: f64,
+        mut config: SasConfig,
         overrides: Overrides,
     ) -> Result<(SasConfig, bool, bool, String), CliError> {
-        let mut config = SasConfig { sample_time, ..SasConfig::default() };
         let mut enabled = true;
         let mut predictive = false;
         let mut coefficients = String::new();
@@ -936,20 +544,25 @@ impl Builder<'_> {
             if let Some(name) = &s.preset {
                 let preset =
                     crate::sas_flags::preset(name.get_ref()).map_err(|e| self.err(&name.span(), "sas.preset", e))?;
-                config = SasConfig { sample_time, ..preset };
+                let sample_time = config.sample_time;
+                self.set_sas(&mut config, (&name.span(), "sas.preset", name.get_ref()), |c| {
+                    *c = SasConfig { sample_time, ..preset }
+                })?;
             }
             self.study_choices(s, &mut config)?;
             if let Some(d) = &s.max_deviation_rad {
-                config.max_deviation = self.positive(d, "sas.max_deviation_rad", "rad", 1.5)?;
+                let v = *d.get_ref();
+                self.set_sas(&mut config, (&d.span(), "sas.max_deviation_rad", &v), |c| c.max_deviation = v)?;
             }
             if let Some(g) = &s.gamma {
-                config.gamma = self.within(g, "sas.gamma", "rad", (-ranges::GAMMA, ranges::GAMMA))?;
+                let v = self.within(g, "sas.gamma", "rad", (-ranges::GAMMA, ranges::GAMMA))?;
+                self.set_sas(&mut config, (&g.span(), "sas.gamma", &v), |c| c.gamma = v)?;
             }
             if let Some(c) = &s.coefficients {
-                let (theta, activation, origin) = match c.get_ref() {
+                coefficients = match c.get_ref() {
                     CoefficientsSpec::Inline(table) => {
-                        let (t, a) = self.coefficients(table, "sas.coefficients.")?;
-                        (t, a, "inline".to_string())
+                        self.coefficients(table, "sas.coefficients.", &mut config)?;
+                        "inline".to_string()
                     }
                     CoefficientsSpec::File(path) => {
                         let full = match &self.src.dir {
@@ -960,15 +573,11 @@ impl Builder<'_> {
                             self.err(&c.span(), "sas.coefficients", format!("cannot read `{}`: {e}", full.display()))
                         })?;
                         let source = Source { name: full.display().to_string(), text, dir: None };
-                        let table: CoefficientsTable =
-                            toml::from_str(&source.text).map_err(|e| source.toml_error(&e))?;
-                        let (t, a) = Builder { src: &source }.coefficients(&table, "")?;
-                        (t, a, full.display().to_string())
+                        let table: CoefficientsTable = source.parse()?;
+                        Builder { src: &source }.coefficients(&table, "", &mut config)?;
+                        full.display().to_string()
                     }
                 };
-                config.theta_law = theta;
-                config.activation_law = activation;
-                coefficients = origin;
             }
         }
         if coefficients.is_empty() {
@@ -983,14 +592,6 @@ impl Builder<'_> {
             predictive = true;
         }
         config.mode = if enabled { SasMode::Paper } else { SasMode::Bypass };
-        config.validate().map_err(|e| {
-            let (field, detail) = match e {
-                ConfigError::NonFinite { field, .. }
-                | ConfigError::OutOfRange { field, .. }
-                | ConfigError::InconsistentBounds { field, .. } => (field, e),
-            };
-            CliError::input(format!("{}: `sas`: invalid setting `{field}`: {detail}", self.src.name))
-        })?;
         Ok((config, enabled, predictive && enabled, coefficients))
     }
 
@@ -999,16 +600,13 @@ impl Builder<'_> {
     fn study_choices(&self, s: &SasSpec, config: &mut SasConfig) -> Result<(), CliError> {
         use crate::sas_flags as f;
         if let Some(d) = &s.delta_mm {
-            let v = self.finite(d, "sas.delta_mm")?;
-            if !(0.0..=500.0).contains(&v) {
-                return Err(self.err(&d.span(), "sas.delta_mm", format!("must lie in [0, 500] mm, got {v}")));
-            }
-            config.detector.delta = v * 1e-3;
+            let v = *d.get_ref();
+            self.set_sas(config, (&d.span(), "sas.delta_mm", &format!("{v} mm")), |c| c.detector.delta = v * 1e-3)?;
         }
         let text = |t: &Option<Spanned<String>>| t.as_ref().map(|t| (t.get_ref().clone(), t.span()));
         if let Some((t, span)) = text(&s.star_distance) {
-            config.detector.star_distance =
-                f::star_distance(&t).map_err(|e| self.err(&span, "sas.star_distance", e))?;
+            let v = f::star_distance(&t).map_err(|e| self.err(&span, "sas.star_distance", e))?;
+            self.set_sas(config, (&span, "sas.star_distance", &t), |c| c.detector.star_distance = v)?;
         }
         if let Some((t, span)) = text(&s.slope) {
             config.detector.slope = f::slope(&t).map_err(|e| self.err(&span, "sas.slope", e))?;
@@ -1020,42 +618,40 @@ impl Builder<'_> {
             config.gamma_sign = f::gamma_sign(&t).map_err(|e| self.err(&span, "sas.gamma_sign", e))?;
         }
         if let Some(m) = &s.margin {
-            let v = self.finite(m, "sas.margin")?;
-            if !(v > 0.0 && v <= 1.0) {
-                return Err(self.err(&m.span(), "sas.margin", format!("must lie in (0, 1], got {v}")));
-            }
-            config.margin = v;
+            let v = *m.get_ref();
+            self.set_sas(config, (&m.span(), "sas.margin", &v), |c| c.margin = v)?;
         }
         Ok(())
     }
 
-    /// Validates a coefficients table; `prefix` is prepended to field paths (`sas.coefficients.` inline).
-    fn coefficients(&self, table: &CoefficientsTable, prefix: &str) -> Result<(ThetaLaw, ActivationLaw), CliError> {
+    /// Sets the θ and activation laws of a coefficients table into `config`; `prefix` is prepended to field
+    /// paths (`sas.coefficients.` inline). The builder checks the magnitudes ([`ranges`]), the core the signs.
+    fn coefficients(&self, table: &CoefficientsTable, prefix: &str, config: &mut SasConfig) -> Result<(), CliError> {
+        type Setter = fn(&mut SasConfig, f64);
         let t = table.theta_law.get_ref();
-        let f = |name: &str| format!("{prefix}theta_law.{name}");
-        let nonneg = |n: &Num, field: &str, unit: &str, max: f64| self.within(n, field, unit, (0.0, max));
-        let speed = |n: &Num, field: &str| self.positive(n, field, "m/s", ranges::PATH_SPEED);
-        let theta = ThetaLaw {
-            a: nonneg(&t.a, &f("a"), "rad", ranges::THETA_COEFFICIENT)?,
-            b: nonneg(&t.b, &f("b"), "rad per rad/m", ranges::THETA_COEFFICIENT)?,
-            c: self.positive(&t.c, &f("c"), "rad/m", ranges::SLOPE)?,
-            theta0: nonneg(&t.theta0, &f("theta0"), "rad", ranges::THETA_COEFFICIENT)?,
-            reference_speed: speed(&t.reference_speed, &f("reference_speed"))?,
-        };
         let a = table.activation_law.get_ref();
-        let g = |name: &str| format!("{prefix}activation_law.{name}");
-        let q_bar = self.within(&a.q_bar, &g("q_bar"), "rad/m", (-ranges::SLOPE, ranges::SLOPE))?;
-        if q_bar >= 0.0 {
-            return Err(self.err(&a.q_bar.span(), &g("q_bar"), format!("must be < 0 rad/m, got {q_bar}")));
+        let entries: [(&Num, &str, &str, f64, Setter); 10] = [
+            (&t.a, "theta_law.a", "rad", ranges::THETA_COEFFICIENT, |c, v| c.theta_law.a = v),
+            (&t.b, "theta_law.b", "rad per rad/m", ranges::THETA_COEFFICIENT, |c, v| c.theta_law.b = v),
+            (&t.c, "theta_law.c", "rad/m", ranges::SLOPE, |c, v| c.theta_law.c = v),
+            (&t.theta0, "theta_law.theta0", "rad", ranges::THETA_COEFFICIENT, |c, v| c.theta_law.theta0 = v),
+            (&t.reference_speed, "theta_law.reference_speed", "m/s", ranges::PATH_SPEED, |c, v| {
+                c.theta_law.reference_speed = v
+            }),
+            (&a.k, "activation_law.k", "", ranges::ACTIVATION_GAIN, |c, v| c.activation_law.k = v),
+            (&a.d0, "activation_law.d0", "m", ranges::COORDINATE, |c, v| c.activation_law.d0 = v),
+            (&a.d1, "activation_law.d1", "m", ranges::COORDINATE, |c, v| c.activation_law.d1 = v),
+            (&a.q_bar, "activation_law.q_bar", "rad/m", ranges::SLOPE, |c, v| c.activation_law.q_bar = v),
+            (&a.reference_speed, "activation_law.reference_speed", "m/s", ranges::PATH_SPEED, |c, v| {
+                c.activation_law.reference_speed = v
+            }),
+        ];
+        for (n, name, unit, max, set) in entries {
+            let field = format!("{prefix}{name}");
+            let v = self.within(n, &field, unit, (-max, max))?;
+            self.set_sas(config, (&n.span(), &field, &v), |c| set(c, v))?;
         }
-        let activation = ActivationLaw {
-            k: nonneg(&a.k, &g("k"), "", ranges::ACTIVATION_GAIN)?,
-            d0: self.within(&a.d0, &g("d0"), "m", (-ranges::COORDINATE, ranges::COORDINATE))?,
-            d1: self.within(&a.d1, &g("d1"), "m", (-ranges::COORDINATE, ranges::COORDINATE))?,
-            q_bar,
-            reference_speed: speed(&a.reference_speed, &g("reference_speed"))?,
-        };
-        Ok((theta, activation))
+        Ok(())
     }
 
     fn segments(
@@ -1279,27 +875,5 @@ impl Builder<'_> {
             _ => ("time_law", s.time_law.as_ref().map(Spanned::span)),
         };
         self.err(&span.unwrap_or_else(|| s.kind.span()), &format!("{path}.{field}"), e)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn source(text: &str) -> Source {
-        Source { name: "t.toml".into(), text: text.into(), dir: None }
-    }
-
-    #[test]
-    fn field_paths_from_positions() {
-        let s = source("robot = 1\n[limits]\njoint_velocity = 3\n[[segments]]\nkind = 1\n[[segments]]\nto = [1]\n");
-        let at = |needle: &str| s.field_path_at(s.text.find(needle).unwrap(), true);
-        assert_eq!(at("1\n[limits]").as_deref(), Some("robot"));
-        assert_eq!(at("3").as_deref(), Some("limits.joint_velocity"));
-        assert_eq!(at("kind").as_deref(), Some("segments[0].kind"));
-        assert_eq!(at("[1]").as_deref(), Some("segments[1].to"));
-        assert_eq!(s.line_col(s.text.find("3").unwrap()), (3, 18));
-        assert_eq!(s.field_path_at(s.text.find("kind").unwrap(), false).as_deref(), Some("segments[0]"));
-        assert_eq!(s.field_path_at(0, false), None);
     }
 }
