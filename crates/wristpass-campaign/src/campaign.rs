@@ -1,5 +1,7 @@
 //! The whole campaign: test set → trajectories → runs (in parallel, deterministic) → records.
 
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -161,21 +163,79 @@ pub fn build_lines(config: &CampaignConfig) -> (Vec<Vec<TestLine>>, Vec<Workspac
     (lines, counts)
 }
 
+/// The lines run per offset, after the `limit_lines` subsample, in record order; and their count per
+/// offset. `lines` is [`build_lines`]'s.
+pub fn chosen_lines(config: &CampaignConfig, lines: &[Vec<TestLine>]) -> (Vec<Vec<TestLine>>, Vec<(f64, usize)>) {
+    let chosen: Vec<Vec<TestLine>> = lines.iter().map(|l| subsample(l, config.limit_lines)).collect();
+    let lines_run = chosen.iter().zip(&config.offsets_mm).map(|(c, d)| (*d, c.len())).collect();
+    (chosen, lines_run)
+}
+
 /// The trajectories of the campaign in run (and record) order: offset, speed, then line, after the
 /// `limit_lines` subsample; and the lines run per offset. `lines` is [`build_lines`]'s.
 pub fn trajectories(config: &CampaignConfig, lines: &[Vec<TestLine>]) -> (Vec<Trajectory>, Vec<(f64, usize)>) {
+    let (chosen, lines_run) = chosen_lines(config, lines);
     let mut trajectories = Vec::new();
-    let mut lines_run = Vec::new();
-    for (o, offset_lines) in lines.iter().enumerate() {
-        let chosen = subsample(offset_lines, config.limit_lines);
-        lines_run.push((config.offsets_mm[o], chosen.len()));
+    for offset_lines in &chosen {
         for &speed in &config.speeds {
-            for line in &chosen {
-                trajectories.push(Trajectory { line: *line, speed });
-            }
+            trajectories.extend(offset_lines.iter().map(|line| Trajectory { line: *line, speed }));
         }
     }
     (trajectories, lines_run)
+}
+
+/// Where each record goes, in record order (called from the worker threads, one call at a time).
+pub type RecordSink<'a> = dyn FnMut(Record) -> Result<(), String> + Send + 'a;
+
+/// The reorder buffer between the workers and the sink. A job is one line at every speed; the records
+/// are in (offset, speed, line) order, so the job of line j of an offset block gives its first-speed
+/// records as soon as the jobs before it are in, and keeps the others until its whole block is in: at
+/// most one offset's records are held, plus the jobs the workers finished ahead of the cursor.
+struct Reorder<'s, 'a> {
+    /// (first job, job count) of every offset block.
+    blocks: Vec<(usize, usize)>,
+    speeds: usize,
+    /// The finished jobs not yet fully written: per speed, its records.
+    done: Vec<Option<Vec<Vec<Record>>>>,
+    /// Cursor: block, speed, job.
+    block: usize,
+    speed: usize,
+    job: usize,
+    sink: &'s mut RecordSink<'a>,
+    error: Option<String>,
+}
+
+impl Reorder<'_, '_> {
+    /// Takes the records of job `index` and writes everything that is now in order.
+    fn insert(&mut self, index: usize, records: Vec<Vec<Record>>) {
+        self.done[index] = Some(records);
+        while self.error.is_none() && self.block < self.blocks.len() {
+            let (first, count) = self.blocks[self.block];
+            if self.job == first + count {
+                self.speed += 1;
+                self.job = first;
+                if self.speed == self.speeds {
+                    self.speed = 0;
+                    self.block += 1;
+                    self.job = self.blocks.get(self.block).map_or(0, |b| b.0);
+                }
+                continue;
+            }
+            let Some(job) = self.done[self.job].as_mut() else {
+                break;
+            };
+            for r in std::mem::take(&mut job[self.speed]) {
+                if let Err(e) = (self.sink)(r) {
+                    self.error = Some(e);
+                    break;
+                }
+            }
+            if self.speed + 1 == self.speeds {
+                self.done[self.job] = None;
+            }
+            self.job += 1;
+        }
+    }
 }
 
 /// Runs the campaign.
@@ -183,6 +243,28 @@ pub fn trajectories(config: &CampaignConfig, lines: &[Vec<TestLine>]) -> (Vec<Tr
 /// # Errors
 /// A message naming the bad setting.
 pub fn run_campaign(config: &CampaignConfig, progress: &dyn Progress) -> Result<CampaignResult, String> {
+    let mut records = Vec::new();
+    let mut result = run_campaign_streaming(config, progress, &mut |r| {
+        records.push(r);
+        Ok(())
+    })?;
+    result.records = records;
+    Ok(result)
+}
+
+/// Runs the campaign, handing every record to `sink` in record order (the order of
+/// [`CampaignResult::records`], the same for any thread count) while the runs go on; the returned
+/// result's `records` is empty. The jobs (one line at all its speeds, sharing its detection,
+/// [`Runner::run_line`]) are taken in order by every worker of the pool as it becomes free, so no worker
+/// waits for another; memory: at most one offset's records (see the reorder buffer).
+///
+/// # Errors
+/// A message naming the bad setting, or the sink's first error (the workers then stop).
+pub fn run_campaign_streaming(
+    config: &CampaignConfig,
+    progress: &dyn Progress,
+    sink: &mut RecordSink<'_>,
+) -> Result<CampaignResult, String> {
     config.validate()?;
     let runner = Runner::new(config.runner.clone())?;
     let pool = pool(config.threads)?;
@@ -194,23 +276,54 @@ pub fn run_campaign(config: &CampaignConfig, progress: &dyn Progress) -> Result<
     progress.finish();
     let testset_s = t0.elapsed().as_secs_f64();
 
-    let (trajectories, lines_run) = trajectories(config, &lines);
+    let (chosen, lines_run) = chosen_lines(config, &lines);
+    drop(lines);
+    let mut blocks = Vec::with_capacity(chosen.len());
+    let mut jobs: Vec<TestLine> = Vec::new();
+    for c in &chosen {
+        blocks.push((jobs.len(), c.len()));
+        jobs.extend(c);
+    }
+    let speeds = &config.speeds;
+    let n = jobs.len() * speeds.len();
     let t1 = Instant::now();
-    progress.start("trajectories", trajectories.len() as u64);
-    let per: Vec<Vec<Record>> = pool.install(|| {
-        trajectories
-            .par_iter()
-            .with_max_len(16)
-            .map(|t| {
-                let r = runner.run(t);
-                progress.inc(1);
-                r
-            })
-            .collect()
+    progress.start("trajectories", n as u64);
+    let reorder = Mutex::new(Reorder {
+        blocks,
+        speeds: speeds.len(),
+        done: vec![None; jobs.len()],
+        block: 0,
+        speed: 0,
+        job: 0,
+        sink,
+        error: None,
+    });
+    let next = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    pool.scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|_| {
+                while !stop.load(Ordering::Relaxed) {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(line) = jobs.get(i) else {
+                        break;
+                    };
+                    let records = runner.run_line(line, speeds);
+                    progress.inc(speeds.len() as u64);
+                    let mut buffer = reorder.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+                    buffer.insert(i, records);
+                    if buffer.error.is_some() {
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                }
+            });
+        }
     });
     progress.finish();
+    if let Some(e) = reorder.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner).error {
+        return Err(e);
+    }
     let runs_s = t1.elapsed().as_secs_f64();
-    let n = trajectories.len();
     let timing = Timing {
         testset_s,
         runs_s,
@@ -218,5 +331,5 @@ pub fn run_campaign(config: &CampaignConfig, progress: &dyn Progress) -> Result<
         trajectories: n,
         per_trajectory_ms: if n > 0 { runs_s * threads as f64 * 1e3 / n as f64 } else { 0.0 },
     };
-    Ok(CampaignResult { records: per.into_iter().flatten().collect(), workspace, lines_run, timing })
+    Ok(CampaignResult { records: Vec::new(), workspace, lines_run, timing })
 }

@@ -18,7 +18,7 @@ use nalgebra::{Matrix3, Rotation3, Unit, Vector3, Vector6};
 use serde::Serialize;
 use wristpass::kinematics::{Joints, Robot};
 use wristpass::math::axis_angle;
-use wristpass::sas::detector::{self, Singularity};
+use wristpass::sas::detector::{self, SharedDetection, Singularity};
 use wristpass::sas::orientation_modifier::{plan, rotation_axis_with};
 use wristpass::sas::{
     ActivationPlan, JointBounds, LookaheadConfig, Manageability, Prediction, Sas, SasConfig, SasOutput, SasStatus,
@@ -458,6 +458,40 @@ impl Runner {
     /// Runs `trajectory` through every configured method (and the ceiling search if configured); records
     /// in method order, the ceiling last.
     pub fn run(&self, trajectory: &Trajectory) -> Vec<Record> {
+        self.run_shared(trajectory, &mut Vec::new())
+    }
+
+    /// `line` at each of `speeds`: `[run(line at speeds[0]), run(line at speeds[1]), …]`, with the same
+    /// records, but the detector marched once per distinct geometry instead of once per method and speed
+    /// ([`SharedDetection`]: the speeds whose sample grid keeps the same path share one detection).
+    pub fn run_line(&self, line: &TestLine, speeds: &[f64]) -> Vec<Vec<Record>> {
+        let mut shared = Vec::new();
+        speeds.iter().map(|&speed| self.run_shared(&Trajectory { line: *line, speed }, &mut shared)).collect()
+    }
+
+    /// The detection of `segment` from the line's start joints: one of `cache` when it applies, else
+    /// detected and added to it. None when it cannot be shared or the detector fails (each method then
+    /// detects, and reports a failure, as without sharing).
+    fn shared_detection(
+        &self,
+        t: &Trajectory,
+        segment: &Segment,
+        cache: &mut Vec<SharedDetection>,
+    ) -> Option<SharedDetection> {
+        let (robot, q0, config) = (&self.config.robot, &t.line.q_start, &self.config.sas.detector);
+        if !SharedDetection::shareable(config) {
+            return None;
+        }
+        if let Some(d) = cache.iter().find(|d| d.applies_to(robot, segment, q0, config)) {
+            return Some(*d);
+        }
+        let d = SharedDetection::detect(robot, segment, q0, config).ok()?;
+        cache.push(d);
+        Some(d)
+    }
+
+    /// [`Runner::run`] with the detections of `cache` reused where they apply (new ones are added).
+    fn run_shared(&self, trajectory: &Trajectory, cache: &mut Vec<SharedDetection>) -> Vec<Record> {
         let mut records = Vec::with_capacity(self.config.methods.len() + 1);
         let built = trajectory.line.program(trajectory.speed, self.config.sas.sample_time);
         let Ok((segment, program)) = built else {
@@ -468,15 +502,19 @@ impl Runner {
             }
             return records;
         };
+        let shared = self.shared_detection(trajectory, &segment, cache);
+        let shared = shared.as_ref();
         let mut paper_record = None;
         for &m in &self.config.methods {
             let r = match m {
-                Method::Paper => self.run_sas(&self.paper, trajectory, &program, m),
-                Method::Predictive => self.run_sas(&self.predictive, trajectory, &program, m),
-                Method::PredictiveSpread => self.run_sas(&self.predictive_spread, trajectory, &program, m),
-                Method::Bypass => self.run_sas(&self.bypass, trajectory, &program, m),
+                Method::Paper => self.run_sas_shared(&self.paper, trajectory, &program, m, shared),
+                Method::Predictive => self.run_sas_shared(&self.predictive, trajectory, &program, m, shared),
+                Method::PredictiveSpread => {
+                    self.run_sas_shared(&self.predictive_spread, trajectory, &program, m, shared)
+                }
+                Method::Bypass => self.run_sas_shared(&self.bypass, trajectory, &program, m, shared),
                 Method::Dls => self.run_dls(trajectory, &program),
-                Method::Static => self.run_static(trajectory, &segment, &program),
+                Method::Static => self.run_static_shared(trajectory, &segment, &program, shared),
             };
             if m == Method::Paper {
                 paper_record = Some(r.clone());
@@ -486,9 +524,9 @@ impl Runner {
         if let Some(grid) = &self.config.ceiling {
             let paper = match paper_record {
                 Some(r) => r,
-                None => self.run_sas(&self.paper, trajectory, &program, Method::Paper),
+                None => self.run_sas_shared(&self.paper, trajectory, &program, Method::Paper, shared),
             };
-            records.push(self.ceiling(trajectory, &segment, &program, grid, &paper));
+            records.push(self.ceiling_shared(trajectory, &segment, &program, grid, &paper, shared));
         }
         records
     }
@@ -504,13 +542,27 @@ impl Runner {
         program: &Program<1>,
         method: Method,
     ) -> Record {
+        self.run_sas_shared(controller, t, program, method, None)
+    }
+
+    /// [`Runner::run_sas`] with the detection reused from `shared` where it applies
+    /// ([`Controller::with_detection`]).
+    fn run_sas_shared(
+        &self,
+        controller: &ControllerConfig,
+        t: &Trajectory,
+        program: &Program<1>,
+        method: Method,
+        shared: Option<&SharedDetection>,
+    ) -> Record {
         let mut r = empty_record(t, method.name());
-        let built = Controller::new(
+        let built = Controller::with_detection(
             self.config.robot,
             self.config.bounds,
             *controller,
             program.clone(),
             InitialState::Joints(t.line.q_start),
+            shared.copied(),
         );
         let mut controller = match built {
             Ok(c) => c,
@@ -587,8 +639,21 @@ impl Runner {
 
     /// The paper's static run with θ from eq. 24 (capped at the maximum deviation) and γ of the config.
     pub fn run_static(&self, t: &Trajectory, segment: &Segment, program: &Program<1>) -> Record {
+        self.run_static_shared(t, segment, program, None)
+    }
+
+    /// [`Runner::run_static`] with the detection reused from `shared` where it applies.
+    fn run_static_shared(
+        &self,
+        t: &Trajectory,
+        segment: &Segment,
+        program: &Program<1>,
+        shared: Option<&SharedDetection>,
+    ) -> Record {
         let mut r = empty_record(t, Method::Static.name());
-        let Some(detection) = self.detect(t, segment) else {
+        let (robot, q0, config) = (&self.config.robot, &t.line.q_start, &self.config.sas.detector);
+        let reused = shared.and_then(|d| d.for_segment(robot, segment, q0, config));
+        let Some(detection) = reused.or_else(|| self.detect(t, segment)) else {
             r.failure = Some(Failure::Ik);
             return r;
         };
@@ -621,6 +686,19 @@ impl Runner {
         grid: &CeilingConfig,
         paper: &Record,
     ) -> Record {
+        self.ceiling_shared(t, segment, program, grid, paper, None)
+    }
+
+    /// [`Runner::ceiling`] with the detection reused from `shared` where it applies.
+    fn ceiling_shared(
+        &self,
+        t: &Trajectory,
+        segment: &Segment,
+        program: &Program<1>,
+        grid: &CeilingConfig,
+        paper: &Record,
+        shared: Option<&SharedDetection>,
+    ) -> Record {
         let mut r = empty_record(t, "ceiling");
         r.theta = paper.theta;
         r.activation_distance = paper.activation_distance;
@@ -638,7 +716,7 @@ impl Runner {
         if sas.reset(&t.line.q_start).is_err() {
             return r;
         }
-        let Ok(prediction) = sas.begin_segment(segment) else {
+        let Ok(prediction) = sas.begin_segment_shared(segment, 0.0, shared) else {
             return r;
         };
         let Some(singularity) = prediction.detection.get(0).copied() else {
@@ -689,7 +767,7 @@ impl Runner {
         }
         // Last, the long offline search (list and pattern search) over the same family.
         if let Some(template) = &self.ceiling_search {
-            let searched = self.run_sas(template, t, program, Method::Predictive);
+            let searched = self.run_sas_shared(template, t, program, Method::Predictive, shared);
             r.lookahead_candidates += searched.lookahead_candidates;
             r.lookahead_samples += searched.lookahead_samples;
             if searched.success {

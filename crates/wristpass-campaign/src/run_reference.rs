@@ -5,7 +5,9 @@
 //! of every record must be equal.
 
 use wristpass::kinematics::presets;
-use wristpass::sas::{LookaheadConfig, Manageability, Sas, SasConfig, SasMode};
+use wristpass::sas::{
+    detector, DetectorConfig, LookaheadConfig, Manageability, Sas, SasConfig, SasMode, SharedDetection, StarDistance,
+};
 use wristpass::trajectory::{Program, Segment};
 
 use crate::judge::Failure;
@@ -96,4 +98,47 @@ fn campaign_records_through_the_controller_equal_the_low_level_protocol() {
         }
     }
     assert_eq!(compared, 2 * 10 * 2 * 4);
+}
+
+#[test]
+fn one_detection_per_line_gives_the_records_of_detecting_per_run() {
+    // `Runner::run_line` shares the detection between speeds (and methods); `Runner::run` detects in
+    // every method of every run. Every field of every record must be equal.
+    let robot = presets::comau_smart_six();
+    let testset = TestSetConfig::default();
+    let methods = vec![Method::Paper, Method::Predictive, Method::PredictiveSpread, Method::Bypass, Method::Static];
+    let mut config = RunnerConfig { spread_samples_per_cycle: 60, ..RunnerConfig::paper(robot, methods.clone()) };
+    config.paper_lookahead.enabled = true;
+    let runner = Runner::new(config.clone()).unwrap();
+    let speeds = [0.1, 0.2, 0.3, 0.4];
+    let (mut compared, mut shared) = (0, 0);
+    for offset_mm in [0.0, 5.0] {
+        let (lines, _) = lines_for_offset(&robot, &testset, &[], offset_mm);
+        for line in subsample(&lines, Some(6)) {
+            let got = runner.run_line(&line, &speeds);
+            for (speed, records) in speeds.iter().zip(&got) {
+                let want = runner.run(&Trajectory { line, speed: *speed });
+                assert_eq!(records, &want, "{} m/s", speed);
+                compared += want.len();
+            }
+            // The sharing is real: the 0.1 m/s detection applies to the 0.4 m/s segment, and gives its
+            // detection exactly.
+            let ts = config.sas.sample_time;
+            let (slow, fast) = (line.segment(0.1, ts).unwrap(), line.segment(0.4, ts).unwrap());
+            let d = &config.sas.detector;
+            let from_slow = SharedDetection::detect(&robot, &slow, &line.q_start, d).unwrap();
+            if let Some(reused) = from_slow.for_segment(&robot, &fast, &line.q_start, d) {
+                assert_eq!(reused, detector::detect(&robot, &fast, &line.q_start, d).unwrap());
+                shared += 1;
+            }
+            // It does not apply to other start joints, nor with a speed-dependent s*.
+            let mut q = line.q_start;
+            q[0] += 1e-9;
+            assert!(!from_slow.applies_to(&robot, &fast, &q, d));
+            let scaled = DetectorConfig { star_distance: StarDistance::SpeedScaled { reference_speed: 0.4 }, ..*d };
+            assert!(!from_slow.applies_to(&robot, &slow, &line.q_start, &scaled));
+        }
+    }
+    assert_eq!(compared, 2 * 6 * 4 * methods.len());
+    assert_eq!(shared, 2 * 6, "every line's path is the same at 0.1 and 0.4 m/s");
 }

@@ -6,7 +6,7 @@ use nalgebra::{Rotation3, Vector3};
 use wristpass::kinematics::{presets, Joints, Robot};
 use wristpass::sas::JointBounds;
 use wristpass::trajectory::{Path, Sample};
-use wristpass_campaign::campaign::{run_campaign, CampaignConfig, NoProgress};
+use wristpass_campaign::campaign::{build_lines, run_campaign, trajectories, CampaignConfig, NoProgress};
 use wristpass_campaign::judge::{Failure, Judge};
 use wristpass_campaign::run::{CeilingConfig, Method, Runner, RunnerConfig, Trajectory};
 use wristpass_campaign::tables::{self, paper};
@@ -289,4 +289,28 @@ fn the_pattern_search_rescues_a_line_the_candidate_list_does_not() {
     assert!(refined.max_deviation <= 0.18 + 1e-12 && refined.max_position_error <= 1e-9);
     assert_eq!(ceiling.method, "ceiling");
     assert!(ceiling.success, "{ceiling:?}");
+}
+
+#[test]
+fn streamed_records_are_the_per_trajectory_runs_in_trajectory_order() {
+    // The campaign runs one line at all its speeds per job (sharing the detection) and streams the
+    // records through a reorder buffer: they must be the records of running every trajectory on its own,
+    // in the order of `trajectories`, for any thread count.
+    let robot = robot();
+    let mut cfg = CampaignConfig::paper(robot, vec![Method::Paper, Method::Bypass, Method::Static]);
+    cfg.poses = vec![6, 9];
+    cfg.offsets_mm = vec![0.0, 2.0];
+    cfg.speeds = vec![0.4, 0.3, 0.2];
+    cfg.limit_lines = Some(4);
+    let (lines, _) = build_lines(&cfg);
+    let (all, _) = trajectories(&cfg, &lines);
+    let runner = Runner::new(cfg.runner.clone()).unwrap();
+    let want: Vec<_> = all.iter().flat_map(|t| runner.run(t)).collect();
+    assert_eq!(want.len(), 2 * 4 * 3 * 3);
+    for threads in [1, 2, 3] {
+        cfg.threads = threads;
+        let got = run_campaign(&cfg, &NoProgress).unwrap();
+        assert_eq!(got.records, want, "{threads} threads");
+        assert_eq!(got.timing.trajectories, 2 * 4 * 3);
+    }
 }

@@ -9,7 +9,9 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use wristpass::kinematics::{presets, Robot};
-use wristpass_campaign::campaign::{run_campaign, CampaignConfig, CampaignResult, Progress, MAX_SPEED, MIN_SPEED};
+use wristpass_campaign::campaign::{
+    run_campaign_streaming, CampaignConfig, CampaignResult, Progress, MAX_SPEED, MIN_SPEED,
+};
 use wristpass_campaign::run::{CeilingConfig, Method, Record, DEFAULT_SPREAD_SAMPLES_PER_CYCLE};
 use wristpass_campaign::tables::{self, paper};
 use wristpass_campaign::tune::{coefficients_toml, run_tune, TuneConfig, TuneResult};
@@ -37,8 +39,8 @@ pub struct CampaignArgs {
     /// Singular poses (1-based, the protocol's numbering), comma-separated; default all.
     #[arg(long, value_name = "LIST")]
     pub poses: Option<String>,
-    /// Worker threads (default: one per core). Results do not depend on it.
-    #[arg(long, value_name = "N")]
+    /// Worker threads (default: one per core). Results do not depend on it. `--threads` is an alias.
+    #[arg(long = "jobs", short = 'j', visible_alias = "threads", value_name = "N")]
     pub threads: Option<usize>,
     /// Methods: paper (always run), predictive, predictive-spread, bypass, dls, static; comma-separated.
     /// `predictive-spread` is the predictive SAS with its look-ahead spread over the control cycles
@@ -351,7 +353,7 @@ pub fn campaign_config(args: &CampaignArgs) -> Result<(CampaignConfig, Vec<Metho
     config.testset.validate().map_err(|e| format!("--arc-radius / --half-length: {e}"))?;
     config.runner.position_limits = !args.ignore_position_limits;
     config.poses = pose_list("--poses", args.poses.as_deref(), config.testset.pose_count())?;
-    config.threads = threads("--threads", args.threads)?;
+    config.threads = threads("--jobs", args.threads)?;
     config.limit_lines = match args.limit_lines {
         Some(0) => return Err("--limit-lines: 0 is not a line count".into()),
         other => other,
@@ -418,9 +420,28 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
     let (config, methods) = campaign_config(args)?;
     outdir::check("--out", &args.out, CAMPAIGN_OUTPUTS)?;
 
+    // records.csv is written while the runs go on, into the temporary output directory.
+    let out = OutputDir::begin("--out", &args.out, CAMPAIGN_OUTPUTS)?;
+    let csv_path = out.file("records.csv");
+    let fail = |e: String| format!("cannot write `{}`: {e}", csv_path.display());
+    let mut csv = csv::Writer::from_path(&csv_path).map_err(|e| out.failure(fail(e.to_string())))?;
+    let (mut records, mut write_error) = (Vec::new(), None);
     let bar = Bar::new(args.quiet);
-    let result = run_campaign(&config, &bar)?;
-    let records = &result.records;
+    let result = run_campaign_streaming(&config, &bar, &mut |r: Record| {
+        if let Err(e) = csv.serialize(&r) {
+            write_error = Some(fail(e.to_string()));
+            return Err("records.csv could not be written".into());
+        }
+        records.push(r);
+        Ok(())
+    });
+    if let Some(e) = write_error {
+        return Err(out.failure(e));
+    }
+    let result = result?;
+    csv.flush().map_err(|e| out.failure(fail(e.to_string())))?;
+    drop(csv);
+    let records = &records;
     let cells = tables::cells(records);
 
     println!("robot {}: lines inside the workspace per offset (workspace filter, docs/campaign.md):", args.robot);
@@ -460,9 +481,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
         t.trajectories, t.threads, t.testset_s, t.runs_s, t.per_trajectory_ms
     );
 
-    let out = OutputDir::begin("--out", &args.out, CAMPAIGN_OUTPUTS)?;
     let io = |e: String| out.failure(e);
-    write_csv(&out.file("records.csv"), records).map_err(io)?;
     write_json(&out.file("table2.json"), &table2_value(args, &config, &methods, &cells, &result)).map_err(io)?;
     write_json(&out.file("timing.json"), &serde_json::to_value(t).unwrap_or(serde_json::Value::Null)).map_err(io)?;
     if baselines {

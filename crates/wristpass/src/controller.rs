@@ -56,7 +56,7 @@ use crate::kinematics::{IkError, Joints, Robot};
 use crate::math::rotation_angle_between;
 use crate::sas::{
     ConfigError, JointBounds, LookaheadConfig, LookaheadSearch, Manageability, Prediction, Sas, SasConfig, SasError,
-    SasMode, SasOutput, SasStatus,
+    SasMode, SasOutput, SasStatus, SharedDetection,
 };
 use crate::tolerances::{INITIAL_POSE_ORIENTATION_RAD, INITIAL_POSE_POSITION_M};
 use crate::trajectory::{Program, Sample};
@@ -295,6 +295,8 @@ pub struct Controller<const N: usize> {
     /// The error that stopped the controller (a segment that cannot be started).
     stopped: Option<ControllerError>,
     last_sample: Sample,
+    /// A detection to reuse for the segments it applies to ([`Controller::with_detection`]).
+    shared: Option<SharedDetection>,
 }
 
 impl<const N: usize> Controller<N> {
@@ -311,6 +313,24 @@ impl<const N: usize> Controller<N> {
         config: ControllerConfig,
         program: Program<N>,
         initial: InitialState,
+    ) -> Result<Self, ControllerError> {
+        Self::with_detection(robot, bounds, config, program, initial, None)
+    }
+
+    /// As [`Controller::new`], reusing `shared` as the detection of every segment it applies to
+    /// ([`SharedDetection::for_segment`]: same robot, path, orientation, start joints and detector settings;
+    /// the run is then the same as with [`Controller::new`], without marching the detector again). A
+    /// segment it does not apply to is detected as usual. For running one path at several speeds.
+    ///
+    /// # Errors
+    /// As [`Controller::new`].
+    pub fn with_detection(
+        robot: Robot,
+        bounds: JointBounds,
+        config: ControllerConfig,
+        program: Program<N>,
+        initial: InitialState,
+        shared: Option<SharedDetection>,
     ) -> Result<Self, ControllerError> {
         config.validate()?;
         bounds.validate().map_err(ControllerError::Config)?;
@@ -361,6 +381,7 @@ impl<const N: usize> Controller<N> {
             predictions: [None; N],
             stopped: None,
             last_sample: first,
+            shared,
         };
         controller.start_segments_up_to(0)?;
         Ok(controller)
@@ -491,9 +512,10 @@ impl<const N: usize> Controller<N> {
         // A search still under way for an earlier segment is dropped: its segment is over.
         self.search = None;
         let prediction = match self.config.samples_per_cycle {
-            None => self.sas.begin_segment_at(&segment, offset)?,
+            None => self.sas.begin_segment_shared(&segment, offset, self.shared.as_ref())?,
             Some(share) => {
-                let (mut prediction, mut search) = self.sas.begin_segment_deferred(&segment, offset)?;
+                let (mut prediction, mut search) =
+                    self.sas.begin_segment_deferred_shared(&segment, offset, self.shared.as_ref())?;
                 // The planning cycle gives the search its share too.
                 let verdict = search.advance(&mut self.sas, share);
                 Self::refresh(&mut prediction, &self.sas, &search, verdict);

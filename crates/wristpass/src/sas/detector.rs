@@ -4,7 +4,7 @@
 
 use crate::kinematics::{IkError, Joints, Robot};
 use crate::math::{abs, sqrt};
-use crate::trajectory::Segment;
+use crate::trajectory::{Orientation, Path, Segment};
 
 use super::config::{DetectorConfig, SlopeMeasure, StarDistance};
 
@@ -62,6 +62,89 @@ impl Detection {
     /// Singular point `i`.
     pub fn get(&self, i: usize) -> Option<&Singularity> {
         self.items.get(i).and_then(Option::as_ref)
+    }
+}
+
+/// A [`Detection`] kept with everything it was computed from, so that it can be reused on another segment
+/// with the same geometry, e.g. the same line run at another speed (a campaign runs every line at several
+/// speeds). The march is in s and depends only on the robot, the path, the orientation law, the start
+/// joints and the [`DetectorConfig`]; of the time law only the planned speed enters, through
+/// [`Singularity::speed`] (re-evaluated by [`SharedDetection::for_segment`]) and
+/// [`StarDistance::SpeedScaled`] (never shared). Built only by [`SharedDetection::detect`], so it always
+/// holds a real detection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SharedDetection {
+    robot: Robot,
+    path: Path,
+    orientation: Orientation,
+    q_start: Joints,
+    config: DetectorConfig,
+    detection: Detection,
+}
+
+impl SharedDetection {
+    /// [`detect`] on `segment` from `q_start`, kept for reuse.
+    ///
+    /// # Errors
+    /// As [`detect`].
+    pub fn detect(
+        robot: &Robot,
+        segment: &Segment,
+        q_start: &Joints,
+        config: &DetectorConfig,
+    ) -> Result<Self, DetectorError> {
+        let detection = detect(robot, segment, q_start, config)?;
+        Ok(Self {
+            robot: *robot,
+            path: segment.path,
+            orientation: segment.orientation,
+            q_start: *q_start,
+            config: *config,
+            detection,
+        })
+    }
+
+    /// False when the detection depends on the speed beyond [`Singularity::speed`]
+    /// ([`StarDistance::SpeedScaled`]): then no detection made with `config` applies to another segment.
+    pub fn shareable(config: &DetectorConfig) -> bool {
+        !matches!(config.star_distance, StarDistance::SpeedScaled { .. })
+    }
+
+    /// The detection on the segment it was computed for.
+    pub fn detection(&self) -> &Detection {
+        &self.detection
+    }
+
+    /// True when [`for_segment`](Self::for_segment) gives the detection of these inputs: the same (`==`)
+    /// robot, path, orientation law, start joints and detector settings, and a star distance that does not
+    /// depend on the speed.
+    pub fn applies_to(&self, robot: &Robot, segment: &Segment, q_start: &Joints, config: &DetectorConfig) -> bool {
+        Self::shareable(config)
+            && self.config == *config
+            && self.q_start == *q_start
+            && self.path == segment.path
+            && self.orientation == segment.orientation
+            && self.robot == *robot
+    }
+
+    /// `detect(robot, segment, q_start, config)` without marching again, when
+    /// [`applies_to`](Self::applies_to): the stored detection with each [`Singularity::speed`] taken from
+    /// `segment`'s time law at s*, exactly as [`detect`] computes it. `None` when it does not apply.
+    pub fn for_segment(
+        &self,
+        robot: &Robot,
+        segment: &Segment,
+        q_start: &Joints,
+        config: &DetectorConfig,
+    ) -> Option<Detection> {
+        if !self.applies_to(robot, segment, q_start, config) {
+            return None;
+        }
+        let mut detection = self.detection;
+        for item in detection.items.iter_mut().flatten() {
+            item.speed = segment.time_law.speed_at_s(item.s_star);
+        }
+        Some(detection)
     }
 }
 

@@ -67,7 +67,7 @@ pub use config::{
     ActivationLaw, AxisRule, BoundEvaluation, ConfigError, DetectorConfig, GammaSign, JointBounds, LeastViolation,
     SasConfig, SasMode, SlopeMeasure, StarDistance, ThetaLaw, PRESETS,
 };
-pub use detector::{Detection, DetectorError, Singularity, MAX_SINGULARITIES};
+pub use detector::{Detection, DetectorError, SharedDetection, Singularity, MAX_SINGULARITIES};
 pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};
 pub use joint_history::JointHistory;
 pub use lookahead::{Candidate, LookaheadConfig, LookaheadReport, LookaheadSearch};
@@ -362,7 +362,22 @@ impl Sas {
     /// # Errors
     /// As [`Sas::begin_segment`]; [`SasError::Config`] for an offset outside [0, T).
     pub fn begin_segment_at(&mut self, segment: &Segment, first_sample_offset: f64) -> Result<Prediction, SasError> {
-        let (mut prediction, mut search) = self.begin_segment_deferred(segment, first_sample_offset)?;
+        self.begin_segment_shared(segment, first_sample_offset, None)
+    }
+
+    /// As [`Sas::begin_segment_at`], with the detection taken from `shared` when it applies to this
+    /// segment and the current joints ([`SharedDetection::for_segment`]; the result is then the same as
+    /// detecting again), else detected.
+    ///
+    /// # Errors
+    /// As [`Sas::begin_segment_at`].
+    pub fn begin_segment_shared(
+        &mut self,
+        segment: &Segment,
+        first_sample_offset: f64,
+        shared: Option<&SharedDetection>,
+    ) -> Result<Prediction, SasError> {
+        let (mut prediction, mut search) = self.begin_segment_deferred_shared(segment, first_sample_offset, shared)?;
         // The total budget (`LookaheadConfig::max_samples`) bounds the search: it ends within this call.
         prediction.manageable = search.advance(self, usize::MAX).unwrap_or(Manageability::NotChecked);
         prediction.lookahead = *search.report();
@@ -383,6 +398,20 @@ impl Sas {
         segment: &Segment,
         first_sample_offset: f64,
     ) -> Result<(Prediction, LookaheadSearch), SasError> {
+        self.begin_segment_deferred_shared(segment, first_sample_offset, None)
+    }
+
+    /// As [`Sas::begin_segment_deferred`], with the detection taken from `shared` when it applies (see
+    /// [`Sas::begin_segment_shared`]).
+    ///
+    /// # Errors
+    /// As [`Sas::begin_segment_at`].
+    pub fn begin_segment_deferred_shared(
+        &mut self,
+        segment: &Segment,
+        first_sample_offset: f64,
+        shared: Option<&SharedDetection>,
+    ) -> Result<(Prediction, LookaheadSearch), SasError> {
         if !(first_sample_offset >= 0.0 && first_sample_offset < self.config.sample_time) {
             return Err(SasError::Config(ConfigError::OutOfRange {
                 field: "first_sample_offset",
@@ -393,8 +422,11 @@ impl Sas {
         if !self.ready {
             return Err(SasError::NotReady);
         }
-        let detection = detector::detect(&self.robot, segment, self.joints.last(), &self.config.detector)
-            .map_err(SasError::Detector)?;
+        let (q0, config) = (self.joints.last(), &self.config.detector);
+        let detection = match shared.and_then(|d| d.for_segment(&self.robot, segment, q0, config)) {
+            Some(d) => d,
+            None => detector::detect(&self.robot, segment, q0, config).map_err(SasError::Detector)?,
+        };
         self.plans = [None; MAX_SINGULARITIES];
         self.current_plan = 0;
         self.last_s = f64::NEG_INFINITY;
