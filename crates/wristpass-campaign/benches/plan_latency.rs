@@ -4,9 +4,10 @@
 //! the 2 ms control period has to hold: p50, p90, p99 and max over a deterministic subsample of the test set
 //! (every offset of the default campaign, [`subsample`] of its lines, × the 4 speeds). Each trajectory is
 //! planned `REPEATS` times and the fastest repeat is kept, so that a busy machine inflates the tail less. The
-//! predictive look-ahead ([`LookaheadConfig::predictive`]) and the paper's single-plan look-ahead
-//! ([`LookaheadConfig::default`]) are timed in the same process, interleaved per trajectory, and their ratio
-//! is printed.
+//! predictive look-ahead ([`LookaheadConfig::predictive`], which commits the first feasible plan), the same
+//! with [`LookaheadConfig::least_deviation`] (the search before issue #14's item 3, as the baseline) and the
+//! paper's single-plan look-ahead ([`LookaheadConfig::default`]) are timed in the same process, interleaved
+//! per trajectory, and their ratios are printed.
 //!
 //! ```text
 //! cargo bench -p wristpass-campaign --bench plan_latency                          # 8 lines per offset
@@ -124,17 +125,23 @@ fn main() {
             .expect("valid configuration")
     };
     let predictive = sas(runner.predictive_lookahead);
+    let least_deviation = sas(LookaheadConfig { least_deviation: true, ..runner.predictive_lookahead });
     let paper = sas(runner.paper_lookahead);
 
     let cases = trajectories(&campaign, limit);
-    let (mut predictive_runs, mut paper_runs) = (Vec::with_capacity(cases.len()), Vec::with_capacity(cases.len()));
+    let mut predictive_runs = Vec::with_capacity(cases.len());
+    let mut least_deviation_runs = Vec::with_capacity(cases.len());
+    let mut paper_runs = Vec::with_capacity(cases.len());
     for (line, segment) in &cases {
         paper_runs.push(fastest_plan(&paper, line, segment, repeats));
         predictive_runs.push(fastest_plan(&predictive, line, segment, repeats));
+        least_deviation_runs.push(fastest_plan(&least_deviation, line, segment, repeats));
     }
-    let times_paper: Vec<f64> = paper_runs.iter().map(|r| r.0).filter(|t| t.is_finite()).collect();
-    let times_predictive: Vec<f64> = predictive_runs.iter().map(|r| r.0).filter(|t| t.is_finite()).collect();
-    if times_paper.is_empty() || times_predictive.is_empty() {
+    let times = |runs: &[(f64, f64, f64)]| runs.iter().map(|r| r.0).filter(|t| t.is_finite()).collect::<Vec<_>>();
+    let times_paper = times(&paper_runs);
+    let times_predictive = times(&predictive_runs);
+    let times_least_deviation = times(&least_deviation_runs);
+    if times_paper.is_empty() || times_predictive.is_empty() || times_least_deviation.is_empty() {
         eprintln!("plan_latency: no trajectory could be planned");
         std::process::exit(1);
     }
@@ -147,20 +154,26 @@ fn main() {
         repeats
     );
     let p = summary("predictive", "ms", 1e3, &times_predictive);
+    let l = summary("least deviation", "ms", 1e3, &times_least_deviation);
     let b = summary("paper", "ms", 1e3, &times_paper);
-    println!(
-        "ratio predictive/paper: p50 {:.2}   p90 {:.2}   p99 {:.2}   max {:.2}",
-        p[0] / b[0],
-        p[1] / b[1],
-        p[2] / b[2],
-        p[3] / b[3]
-    );
+    let ratio = |name: &str, a: [f64; 4], b: [f64; 4]| {
+        println!(
+            "ratio {name}: p50 {:.2}   p90 {:.2}   p99 {:.2}   max {:.2}",
+            a[0] / b[0],
+            a[1] / b[1],
+            a[2] / b[2],
+            a[3] / b[3]
+        );
+    };
+    ratio("predictive/paper", p, b);
+    ratio("predictive/least deviation", p, l);
     let cycle = campaign.testset.sample_time;
     let over = times_predictive.iter().filter(|t| **t > cycle).count();
     println!("predictive plans longer than one {:.0} ms cycle: {over} of {}", cycle * 1e3, times_predictive.len());
-    let samples: Vec<f64> = predictive_runs.iter().map(|r| r.1).collect();
-    let candidates: Vec<f64> = predictive_runs.iter().map(|r| r.2).collect();
-    summary("predictive samples", "  ", 1.0, &samples);
-    summary("predictive candidates", "  ", 1.0, &candidates);
-    summary("paper samples", "  ", 1.0, &paper_runs.iter().map(|r| r.1).collect::<Vec<_>>());
+    let column = |runs: &[(f64, f64, f64)], i: usize| runs.iter().map(|r| [r.0, r.1, r.2][i]).collect::<Vec<_>>();
+    summary("predictive samples", "  ", 1.0, &column(&predictive_runs, 1));
+    summary("predictive candidates", "  ", 1.0, &column(&predictive_runs, 2));
+    summary("least deviation samples", "  ", 1.0, &column(&least_deviation_runs, 1));
+    summary("least dev. candidates", "  ", 1.0, &column(&least_deviation_runs, 2));
+    summary("paper samples", "  ", 1.0, &column(&paper_runs, 1));
 }

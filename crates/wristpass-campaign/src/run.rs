@@ -105,6 +105,7 @@ impl Default for CeilingConfig {
                 max_samples: 4_000_000,
                 refine_runs: 1000,
                 refine_levels: 6,
+                least_deviation: true,
                 ..LookaheadConfig::predictive()
             },
         }

@@ -49,6 +49,10 @@ pub struct CampaignArgs {
     /// `LookaheadConfig::predictive().max_samples`).
     #[arg(long = "lookahead-samples", value_name = "N")]
     pub lookahead_samples: Option<usize>,
+    /// `predictive`, `predictive-spread`: once a plan is feasible, go on for the least-deviation one
+    /// (`LookaheadConfig::least_deviation`; the default commits the first feasible plan).
+    #[arg(long = "least-deviation")]
+    pub least_deviation: bool,
     /// `predictive-spread`: most look-ahead samples simulated per 2 ms control cycle.
     #[arg(long = "samples-per-cycle", value_name = "N", default_value_t = DEFAULT_SPREAD_SAMPLES_PER_CYCLE)]
     pub samples_per_cycle: usize,
@@ -373,6 +377,7 @@ pub fn campaign_config(args: &CampaignArgs) -> Result<(CampaignConfig, Vec<Metho
         Some(n) => config.runner.predictive_lookahead.max_samples = n,
         None => {}
     }
+    config.runner.predictive_lookahead.least_deviation = args.least_deviation;
     if args.ceiling {
         config.runner.ceiling = Some(CeilingConfig::default());
     }

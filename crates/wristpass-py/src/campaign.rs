@@ -59,6 +59,8 @@ fn args(options: &Bound<'_, PyDict>) -> PyResult<CampaignArgs> {
         methods: get(options, "methods")?,
         lookahead_samples: get(options, "lookahead_samples")?,
         samples_per_cycle: get(options, "samples_per_cycle")?,
+        // A CLI flag only, like the wrist-start variant: Python runs the default (first feasible) search.
+        least_deviation: false,
         ceiling: get(options, "ceiling")?,
         limit_lines: get(options, "limit_lines")?,
         prediction: get(options, "prediction")?,

@@ -62,7 +62,8 @@ enum Mode {
     Spread(usize),
 }
 
-fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
+/// The segment of `c` and the IK of its start nearest the pose.
+fn segment_of(c: &Case) -> Option<(Segment, Joints)> {
     let robot = presets::comau_smart_six();
     let (centre, rotation) = robot.forward_matrix(&c.q_pose);
     let centre = centre + c.offset;
@@ -70,13 +71,19 @@ fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
     let segment =
         Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.4, c.speed).ok()?)
             .ok()?;
+    let (p0, r0) = segment.pose_at_s(0.0);
+    let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &c.q_pose).ok()?;
+    Some((segment, q0))
+}
+
+fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
+    let robot = presets::comau_smart_six();
+    let (segment, q0) = segment_of(c)?;
     let bounds = JointBounds::symmetric(10.0, 25.0);
     let mut sas = Sas::new(robot, bounds, SasConfig::default()).unwrap();
     if mode != Mode::Paper {
         sas = sas.with_lookahead(LookaheadConfig::predictive()).unwrap();
     }
-    let (p0, r0) = segment.pose_at_s(0.0);
-    let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &c.q_pose).ok()?;
     sas.reset(&q0).unwrap();
     let (mut manageable, mut search) = match mode {
         Mode::Spread(_) => {
@@ -187,6 +194,40 @@ proptest! {
     fn spread_lookahead_is_bounded_per_cycle_and_never_lies(c in case(), slice in 20usize..800) {
         if let Some((feasible, manageable)) = run_case(&c, Mode::Spread(slice)) {
             check_prediction(feasible, manageable)?;
+        }
+    }
+}
+
+/// `begin_segment` with the first-feasible search (the default) and with the least-deviation search on the
+/// same line: the verdict and the samples.
+fn first_feasible_and_least_deviation(c: &Case) -> Option<[(Manageability, usize, bool); 2]> {
+    let (segment, q0) = segment_of(c)?;
+    let plan = |least_deviation: bool| {
+        let mut sas = Sas::new(presets::comau_smart_six(), JointBounds::symmetric(10.0, 25.0), SasConfig::default())
+            .unwrap()
+            .with_lookahead(LookaheadConfig { least_deviation, ..LookaheadConfig::predictive() })
+            .unwrap();
+        sas.reset(&q0).unwrap();
+        let p = sas.begin_segment(&segment).ok()?;
+        Some((p.manageable, p.lookahead.samples_simulated, p.lookahead.budget_exhausted))
+    };
+    Some([plan(false)?, plan(true)?])
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// docs/sas.md: the first-feasible search solves the same lines as the least-deviation one (its runs
+    /// are a prefix of that search's), with at most as many simulated samples.
+    #[test]
+    fn first_feasible_solves_what_least_deviation_solves(c in case()) {
+        if let Some([(first, first_samples, first_out), (least, least_samples, least_out)]) =
+            first_feasible_and_least_deviation(&c)
+        {
+            prop_assert!(first_samples <= least_samples, "{first_samples} > {least_samples} samples");
+            if !first_out && !least_out {
+                prop_assert_eq!(first, least);
+            }
         }
     }
 }

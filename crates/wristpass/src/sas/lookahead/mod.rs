@@ -1,9 +1,9 @@
 //! Look-ahead at planning time (beyond the paper): run the real per-sample SAS over the segment on a copy,
 //! judge it with the strict checker, and — in predictive mode — try a bounded list of candidate corrections
-//! (no correction, the paper's plan, γ and its sign, θ and d_a scaled) and commit to the feasible one with
-//! the smallest deviation (ties: the shortest window); when none of the list is feasible, a short pattern
-//! search around the candidate that survived longest. `Manageable` is only ever said of a run that passed
-//! the checker.
+//! (no correction, the paper's plan, γ and its sign, θ and d_a scaled) and commit to the first feasible one
+//! in that order (or, with [`LookaheadConfig::least_deviation`], to the feasible one with the smallest
+//! deviation, ties: the shortest window); when none of the list is feasible, a short pattern search around
+//! the candidate that survived longest. `Manageable` is only ever said of a run that passed the checker.
 //!
 //! The search is a resumable object, [`LookaheadSearch`]: [`Sas::begin_segment`](super::Sas::begin_segment) runs it to the end at
 //! once, [`Sas::begin_segment_deferred`](super::Sas::begin_segment_deferred) hands it to the caller to be run in slices, one per control cycle.
@@ -16,6 +16,8 @@
 //!   because from there on its joint differences are the nominal ones (the other wrist branch has the same
 //!   |differences|) — provided its joints cannot reach a position limit in what is left: each joint moves
 //!   at most the nominal run's travel Σ|Δqᵢ| after its last violation, else the run goes on to the end;
+//! * by default the search ends at the first feasible plan: a feasible paper's plan ends it, and the
+//!   candidates smaller than the paper's are only tried with [`LookaheadConfig::least_deviation`];
 //! * a sample budget caps the total, and a per-call share caps each slice.
 
 //!
@@ -67,6 +69,13 @@ pub struct LookaheadConfig {
     /// Step levels of that pattern search (δ = 0.3 rad, f = 1.3 at level 0, halved at each next level).
     /// Default 3.
     pub refine_levels: u8,
+    /// In predictive mode, once a plan is proven feasible, go on looking for a feasible candidate with a
+    /// smaller deviation (θ, then d_a) and commit the least one. Off: commit the first feasible plan in
+    /// the search order (no modification, the paper's plan, the list, the pattern search). Both solve the
+    /// same trajectories: the runs of the first-feasible search are a prefix of the least-deviation one's,
+    /// and it stops at the first plan that one would also have found feasible. Off costs about a quarter
+    /// of the samples (docs/results.md, "Planning time"). Default false.
+    pub least_deviation: bool,
 }
 
 impl Default for LookaheadConfig {
@@ -81,14 +90,21 @@ impl Default for LookaheadConfig {
             try_nominal: true,
             refine_runs: 48,
             refine_levels: 3,
+            least_deviation: false,
         }
     }
 }
 
 impl LookaheadConfig {
-    /// The predictive SAS with the default candidate set.
+    /// The predictive SAS with the default candidate set (the first feasible plan is committed).
     pub fn predictive() -> Self {
         Self { predictive: true, ..Self::default() }
+    }
+
+    /// The predictive SAS that commits the least-deviation feasible candidate: the search of the versions
+    /// before the first-feasible default, kept by name so that their records stay reproducible.
+    pub fn predictive_least_deviation() -> Self {
+        Self { least_deviation: true, ..Self::predictive() }
     }
 
     /// Checks the candidate values.

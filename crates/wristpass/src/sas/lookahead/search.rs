@@ -402,13 +402,18 @@ impl LookaheadSearch {
                 } else if self.first_failure.is_none() {
                     self.first_failure = result.err();
                 }
-                self.phase =
-                    if self.predictive && !self.locked { Phase::Candidates { pass: 0, index: 0 } } else { Phase::Done };
+                // Without the least-deviation search, a feasible paper's plan ends it.
+                let go_on = self.predictive && !self.locked && (self.paper_failed || self.config.least_deviation);
+                self.phase = if go_on { Phase::Candidates { pass: 0, index: 0 } } else { Phase::Done };
             }
             Phase::Candidates { pass, index } => {
                 self.phase = if result.is_ok() && self.committable(sas, &self.run.plans) {
                     self.commit(sas);
-                    Phase::Candidates { pass: pass + 1, index: 0 }
+                    if self.config.least_deviation {
+                        Phase::Candidates { pass: pass + 1, index: 0 }
+                    } else {
+                        Phase::Done
+                    }
                 } else {
                     if result.is_err() {
                         self.note_failure();
@@ -456,7 +461,9 @@ impl LookaheadSearch {
     /// When the paper's plan failed, a larger θ is the likely rescue: pass 0 takes the candidates with
     /// (θ, d_a) at least the paper's (its first feasible one is the best of them), pass 1 the smaller ones,
     /// any feasible one of which is better still. When the paper's plan passed, only smaller candidates can
-    /// improve on it (one pass). Candidates whose window the real SAS has already reached are skipped.
+    /// improve on it (one pass). Without [`LookaheadConfig::least_deviation`] the search ends at its first
+    /// commit, so pass 1 runs only when pass 0 found nothing, and the list not at all when the paper's plan
+    /// passed. Candidates whose window the real SAS has already reached are skipped.
     fn start_candidate(&mut self, sas: &Sas) {
         let paper_key = self.paper_plans[0].map_or((0.0, 0.0), |p| (p.theta, p.activation_distance));
         let passes = if self.paper_failed { 2 } else { 1 };
