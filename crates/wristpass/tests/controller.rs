@@ -173,10 +173,10 @@ fn the_controller_commands_what_the_low_level_protocol_commands() {
 
 #[test]
 fn a_spread_lookahead_ends_with_the_verdict_of_the_blocking_one() {
-    // At 0.1 m/s the first window opens about 2 s in: 200 samples per cycle finish the search before it.
+    // At 0.1 m/s the first window opens about 2 s in: 50 samples per cycle finish the search before it.
     let (robot, program) = two_segments(0.1, 1e-4);
     let (_, blocking) = controller_run(robot, &program, Mode::Predictive, None);
-    let (_, spread) = controller_run(robot, &program, Mode::Predictive, Some(200));
+    let (_, spread) = controller_run(robot, &program, Mode::Predictive, Some(50));
     assert_ne!(blocking[0].manageable, Manageability::NotChecked);
     assert_eq!(spread[0].manageable, blocking[0].manageable);
     assert_eq!(spread[0].plan, blocking[0].plan);
