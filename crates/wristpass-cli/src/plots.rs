@@ -302,51 +302,6 @@ pub fn panels_png(path: impl AsRef<Path>, title: &str, size: (u32, u32), panels:
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn helpers_write_non_trivial_pngs() {
-        let dir = std::env::temp_dir().join(format!("wristpass-plots-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let a: Vec<(f64, f64)> = (0..50).map(|i| (i as f64, (i as f64 * 0.2).sin())).collect();
-        let b: Vec<(f64, f64)> = vec![(0.0, 0.0), (49.0, 1.0), (f64::NAN, 2.0)];
-        let series = |style| vec![Series { label: Some("a".into()), points: &a, color: PALETTE[0], style }];
-        let scatter = dir.join("scatter.png");
-        let mut fit = series(Style::Points(3));
-        fit.push(Series { label: Some("fit".into()), points: &b, color: PALETTE[1], style: Style::Line(2) });
-        let panel = Panel { x_label: "x [m]".into(), y_label: "y [rad]".into(), series: fit, ..Panel::default() };
-        panels_png(&scatter, "scatter θ", (1000, 700), &[panel]).unwrap();
-        let line = dir.join("line.png");
-        let mut lines = series(Style::Dotted);
-        lines.push(Series { label: None, points: &b, color: PALETTE[2], style: Style::Dashed(1) });
-        let panel = Panel { series: lines, legend_lower_left: true, ..Panel::default() };
-        panels_png(&line, "line", (1000, 700), &[panel]).unwrap();
-        let empty = dir.join("empty.png");
-        panels_png(&empty, "empty", (1000, 700), &[Panel::default()]).unwrap();
-        for p in [scatter, line, empty] {
-            assert!(std::fs::metadata(&p).unwrap().len() > 2000, "{}", p.display());
-        }
-        // Absurd values (a bound of 1e308 rad/s) do not hang the tick search: the axes are clamped.
-        let huge: Vec<(f64, f64)> = vec![(0.0, -1e308), (1.0, 1e308), (1.0 + 1e-300, 5.0)];
-        let start = std::time::Instant::now();
-        for (x_range, y_range) in
-            [(None, None), (Some((0.0, 1e300)), Some((-f64::MAX, f64::MAX))), (None, Some((1e9, 1e9)))]
-        {
-            let series = vec![Series { label: None, points: &huge, color: PALETTE[0], style: Style::Line(1) }];
-            let panel = Panel { series, x_range, y_range, ..Panel::default() };
-            panels_png(dir.join("huge.png"), "huge", (600, 400), &[panel]).unwrap();
-        }
-        assert!(start.elapsed().as_secs() < 10, "{:?}", start.elapsed());
-        assert_eq!(guarded((f64::NEG_INFINITY, f64::NAN)), (-AXIS_LIMIT, 0.0));
-        // Set WRISTPASS_KEEP_TEST_PLOTS to look at them.
-        if std::env::var_os("WRISTPASS_KEEP_TEST_PLOTS").is_none() {
-            std::fs::remove_dir_all(&dir).unwrap();
-        }
-    }
-}
-
 // ---------------------------------------------------------------------------------------------------------
 // The plots of `wristpass run`: joints.png and deviation.png
 // ---------------------------------------------------------------------------------------------------------
@@ -565,4 +520,49 @@ pub(crate) fn write_deviation_plot(path: &Path, spec: &RunSpec, result: &RunResu
     };
     let title = format!("{} — {} — {}", spec.title, sas_mode(spec), verdict(spec, result));
     panels_png(path, &title, (1500, 650), &[panel])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn helpers_write_non_trivial_pngs() {
+        let dir = std::env::temp_dir().join(format!("wristpass-plots-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let a: Vec<(f64, f64)> = (0..50).map(|i| (i as f64, (i as f64 * 0.2).sin())).collect();
+        let b: Vec<(f64, f64)> = vec![(0.0, 0.0), (49.0, 1.0), (f64::NAN, 2.0)];
+        let series = |style| vec![Series { label: Some("a".into()), points: &a, color: PALETTE[0], style }];
+        let scatter = dir.join("scatter.png");
+        let mut fit = series(Style::Points(3));
+        fit.push(Series { label: Some("fit".into()), points: &b, color: PALETTE[1], style: Style::Line(2) });
+        let panel = Panel { x_label: "x [m]".into(), y_label: "y [rad]".into(), series: fit, ..Panel::default() };
+        panels_png(&scatter, "scatter θ", (1000, 700), &[panel]).unwrap();
+        let line = dir.join("line.png");
+        let mut lines = series(Style::Dotted);
+        lines.push(Series { label: None, points: &b, color: PALETTE[2], style: Style::Dashed(1) });
+        let panel = Panel { series: lines, legend_lower_left: true, ..Panel::default() };
+        panels_png(&line, "line", (1000, 700), &[panel]).unwrap();
+        let empty = dir.join("empty.png");
+        panels_png(&empty, "empty", (1000, 700), &[Panel::default()]).unwrap();
+        for p in [scatter, line, empty] {
+            assert!(std::fs::metadata(&p).unwrap().len() > 2000, "{}", p.display());
+        }
+        // Absurd values (a bound of 1e308 rad/s) do not hang the tick search: the axes are clamped.
+        let huge: Vec<(f64, f64)> = vec![(0.0, -1e308), (1.0, 1e308), (1.0 + 1e-300, 5.0)];
+        let start = std::time::Instant::now();
+        for (x_range, y_range) in
+            [(None, None), (Some((0.0, 1e300)), Some((-f64::MAX, f64::MAX))), (None, Some((1e9, 1e9)))]
+        {
+            let series = vec![Series { label: None, points: &huge, color: PALETTE[0], style: Style::Line(1) }];
+            let panel = Panel { series, x_range, y_range, ..Panel::default() };
+            panels_png(dir.join("huge.png"), "huge", (600, 400), &[panel]).unwrap();
+        }
+        assert!(start.elapsed().as_secs() < 10, "{:?}", start.elapsed());
+        assert_eq!(guarded((f64::NEG_INFINITY, f64::NAN)), (-AXIS_LIMIT, 0.0));
+        // Set WRISTPASS_KEEP_TEST_PLOTS to look at them.
+        if std::env::var_os("WRISTPASS_KEEP_TEST_PLOTS").is_none() {
+            std::fs::remove_dir_all(&dir).unwrap();
+        }
+    }
 }

@@ -14,9 +14,7 @@ use wristpass::kinematics::{
 };
 use wristpass::sas::{ActivationLaw, ConfigError, JointBounds, SasConfig, SasMode, ThetaLaw};
 use wristpass::tolerances::{IK_HINT_MAX_RAD, UNIT_QUATERNION_NORM};
-use wristpass::trajectory::{
-    Arc, Line, Orientation, Path as GeoPath, Program, Segment, TimeLaw, TrajectoryError, JUNCTION_SPEED_RELATIVE,
-};
+use wristpass::trajectory::{Arc, Line, Orientation, Path as GeoPath, Program, Segment, TimeLaw, TrajectoryError};
 
 use super::read::{read_capped, Source};
 use super::schema::{
@@ -430,16 +428,19 @@ impl Builder<'_> {
         let acceleration =
             self.per_joint(&l.joint_acceleration, "limits.joint_acceleration", "rad/s²", ranges::JOINT_ACCELERATION)?;
         let placeholder = [1.0; 6];
-        for (bounds, given, unit) in [
-            (JointBounds::per_joint(velocity.values, placeholder), &velocity, "rad/s (a symmetric bound |q̇| <= v)"),
-            (JointBounds::per_joint(velocity.values, acceleration.values), &acceleration, "rad/s² (|q̈| <= a)"),
+        for (bounds, given, (unit, rule)) in [
+            (JointBounds::per_joint(velocity.values, placeholder), &velocity, ("rad/s", "|q̇| <= v")),
+            (JointBounds::per_joint(velocity.values, acceleration.values), &acceleration, ("rad/s²", "|q̈| <= a")),
         ] {
-            bounds.validate().map_err(|e| match e {
-                ConfigError::InconsistentBounds { joint, .. } => {
-                    let (span, field) = given.joint(joint);
-                    self.err(&span, &field, format!("a symmetric bound must be > 0 {unit}: {e}"))
-                }
-                _ => self.err(&given.whole, &given.field, e),
+            bounds.validate().map_err(|e| {
+                // The joint the core names, or the first one whose number is not finite.
+                let joint = match e {
+                    ConfigError::InconsistentBounds { joint, .. } => joint,
+                    _ => given.values.iter().position(|v| !v.is_finite()).map_or(1, |i| i + 1),
+                };
+                let (span, field) = given.joint(joint);
+                let v = given.values[joint.saturating_sub(1).min(5)];
+                self.err(&span, &field, format!("{v} {unit} (a symmetric bound {rule}, so > 0): {e}"))
             })?;
         }
         Ok(JointBounds::per_joint(velocity.values, acceleration.values))
@@ -770,57 +771,38 @@ impl Builder<'_> {
                     ),
                 )
             };
-            let continuous =
-                |start: f64| (start - previous_speed).abs() <= JUNCTION_SPEED_RELATIVE * start.max(previous_speed);
             let law = match law_kind {
-                TimeLawKind::Constant => {
-                    if end_speed.is_some() && !continuous(speed) {
-                        return Err(mismatch(speed));
-                    }
-                    TimeLaw::constant_speed(length, speed)
-                }
+                TimeLawKind::Constant => TimeLaw::constant_speed(length, speed),
                 TimeLawKind::Trapezoid => {
                     let a = required(&s.max_acceleration, "max_acceleration", "m/s²", ranges::PATH_ACCELERATION)?;
-                    let v1 = match &s.end_speed {
-                        Some(v) => {
-                            let v1 = self.finite(v, &field("end_speed"))?;
-                            if !(0.0..=speed).contains(&v1) {
-                                return Err(self.err(
-                                    &v.span(),
-                                    &field("end_speed"),
-                                    format!("must lie in [0, speed = {speed}] m/s, got {v1}"),
-                                ));
-                            }
-                            v1
-                        }
-                        None => 0.0,
-                    };
-                    if previous_speed > speed * (1.0 + JUNCTION_SPEED_RELATIVE) {
-                        return Err(self.err(
-                            &s.speed.span(),
-                            &field("speed"),
-                            format!(
-                                "the trapezoid's maximum speed {speed} m/s is below the speed {previous_speed} m/s at which \
-                                 segments[{}] ends",
-                                i.saturating_sub(1)
-                            ),
-                        ));
-                    }
+                    // The core checks the end speed against [0, speed].
+                    let v1 = s.end_speed.as_ref().map_or(0.0, |v| *v.get_ref());
                     TimeLaw::trapezoid_with_speeds(length, previous_speed.min(speed), speed, v1, a)
                 }
                 TimeLawKind::DoubleS => {
                     let a = required(&s.max_acceleration, "max_acceleration", "m/s²", ranges::PATH_ACCELERATION)?;
                     let j = required(&s.max_jerk, "max_jerk", "m/s³", ranges::PATH_JERK)?;
-                    if previous_speed != 0.0 {
-                        return Err(mismatch(0.0));
-                    }
                     TimeLaw::double_s(length, speed, a, j)
                 }
             }
             .map_err(|e| self.law_error(s, &path, e))?;
             let segment = Segment::new(geo, orientation, law).map_err(|e| self.err(&s.kind.span(), &path, e))?;
             let start_time = program.duration();
-            program.push(segment).map_err(|e| self.err(&law_span, &path, e))?;
+            program.push(segment).map_err(|e| match e {
+                // The segment starts at the previous end's position and orientation by construction, so a
+                // discontinuity the core finds (`Program::push`) is the path speed's.
+                TrajectoryError::Discontinuity { .. } if law_kind == TimeLawKind::Trapezoid => self.err(
+                    &s.speed.span(),
+                    &field("speed"),
+                    format!(
+                        "the trapezoid's maximum speed {speed} m/s is below the speed {previous_speed} m/s at which \
+                         segments[{}] ends",
+                        i.saturating_sub(1)
+                    ),
+                ),
+                TrajectoryError::Discontinuity { .. } => mismatch(law.start_speed()),
+                _ => self.err(&law_span, &path, e),
+            })?;
             infos.push(SegmentInfo {
                 path: path.clone(),
                 kind,

@@ -5,8 +5,8 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Vector3};
 use super::{IkError, Joints, Robot};
 use crate::math::{abs, acos_clamped, atan2, hypot, sin_cos, unwrap_near, wrap_to_pi, PI};
 use crate::tolerances::{
-    IK_HINT_MAX_RAD, IK_ROTATION_ORTHONORMAL, IK_VERIFY_ORIENTATION_RAD, IK_VERIFY_POSITION_M, NEAREST_PROOF_MARGIN_RELATIVE,
-    REACH_COSINE_SLACK, SHOULDER_AXIS_M, WRIST_SINGULAR_SIN_Q5,
+    IK_HINT_MAX_RAD, IK_ROTATION_ORTHONORMAL, IK_VERIFY_ORIENTATION_RAD, IK_VERIFY_POSITION_M,
+    NEAREST_PROOF_MARGIN_RELATIVE, REACH_COSINE_SLACK, SHOULDER_AXIS_M, WRIST_SINGULAR_SIN_Q5,
 };
 
 /// The checks every IK entry point makes on the requested pose: finite, and R orthonormal
