@@ -859,3 +859,53 @@ impl Builder<'_> {
         self.err(&span.unwrap_or_else(|| s.kind.span()), &format!("{path}.{field}"), e)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const EXAMPLE: &str = include_str!("../../../../examples/custom_robot.toml");
+
+    /// Loads the custom-robot example with `from` replaced by `to`, expecting an error; returns it.
+    fn refused(from: &str, to: &str) -> String {
+        assert!(EXAMPLE.contains(from), "{from}");
+        let source = Source { name: "t.toml".into(), text: EXAMPLE.replacen(from, to, 1), dir: None };
+        match load(source, Overrides::default()) {
+            Ok(_) => panic!("{to}: accepted"),
+            Err(e) => e.message,
+        }
+    }
+
+    /// The core judges these values; the message names the file's field at its line, and the value.
+    #[test]
+    fn the_cores_errors_name_the_files_field_and_line() {
+        assert!(load(Source { name: "t.toml".into(), text: EXAMPLE.into(), dir: None }, Overrides::default()).is_ok());
+        let line_of = |needle: &str| EXAMPLE.lines().position(|l| l.starts_with(needle)).unwrap() + 1;
+        let cases = [
+            ("l2 = 0.70", "l2 = 0.0", "robot.l2", "l2"),
+            ("l5 = 0.10", "l5 = -0.1", "robot.l5", "l5"),
+            (
+                "lower_limits_deg = [-170.0, -175.0, -90.0",
+                "lower_limits_deg = [-170.0, -175.0, 90.0",
+                "robot.lower_limits_deg[2]",
+                "lower_limits_deg",
+            ),
+            (
+                "joint_velocity = ",
+                "joint_velocity = [1, 1, 1, -1, 1, 1] #",
+                "limits.joint_velocity[3]",
+                "joint_velocity",
+            ),
+            ("sample_time_s = 0.002", "sample_time_s = 2.0", "sample_time_s", "sample_time_s"),
+        ];
+        for (from, to, field, line_key) in cases {
+            let message = refused(from, to);
+            let at = format!("t.toml:{}:", line_of(line_key));
+            assert!(message.starts_with(&at) && message.contains(&format!("`{field}`")), "{to}: {message}");
+        }
+        // A [sas] value: the configuration is valid before it is set, so the core's error is this value's.
+        let sas = refused("[limits]", "[sas]\nstar_distance = \"speed:50\"\n\n[limits]");
+        assert!(sas.contains("`sas.star_distance`") && sas.contains("speed:50"), "{sas}");
+        assert!(sas.starts_with(&format!("t.toml:{}:", line_of("[limits]") + 1)), "{sas}");
+    }
+}
