@@ -129,10 +129,10 @@ pub const FALLBACK_DAMPING: f64 = 1e-3;
 /// level on a bound of 1 rad/s² ([`STRICT_BOUND_RATIO`]), far below any real joint's acceleration bound.
 pub const MIN_BRAKING_ACCELERATION: f64 = 1e-9;
 
-/// Orientation modifier, `arm-jacobian` axis rule: the joint-rate cost of a turn about the tool x/y axes is
-/// treated as isotropic (no cheapest direction; the rule falls back to the wrist axis) when the spread of the
-/// 2×2 cost matrix's eigenvalues is at most this fraction of its trace (dimensionless): below it the
-/// direction of the eigenvector is rounding noise.
+/// Orientation modifier, `arm-jacobian` axis rule: the joint-rate cost of a turn about an axis in frame 6's
+/// xy-plane is treated as isotropic (a round ellipse: no cheapest direction, the rule keeps the wrist's axis)
+/// when the spread of the 2×2 cost matrix's eigenvalues is at most this fraction of its trace
+/// (dimensionless): below it the direction of the eigenvector is rounding noise.
 pub const ISOTROPIC_COST_RELATIVE: f64 = 1e-12;
 
 /// Look-ahead, joint position limits: a joint is clear of its limits when it can move by the remaining travel
