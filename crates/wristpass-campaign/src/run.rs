@@ -507,14 +507,12 @@ impl Runner {
         let mut paper_record = None;
         for &m in &self.config.methods {
             let r = match m {
-                Method::Paper => self.run_sas_shared(&self.paper, trajectory, &program, m, shared),
-                Method::Predictive => self.run_sas_shared(&self.predictive, trajectory, &program, m, shared),
-                Method::PredictiveSpread => {
-                    self.run_sas_shared(&self.predictive_spread, trajectory, &program, m, shared)
-                }
-                Method::Bypass => self.run_sas_shared(&self.bypass, trajectory, &program, m, shared),
+                Method::Paper => self.run_sas(&self.paper, trajectory, &program, m, shared),
+                Method::Predictive => self.run_sas(&self.predictive, trajectory, &program, m, shared),
+                Method::PredictiveSpread => self.run_sas(&self.predictive_spread, trajectory, &program, m, shared),
+                Method::Bypass => self.run_sas(&self.bypass, trajectory, &program, m, shared),
                 Method::Dls => self.run_dls(trajectory, &program),
-                Method::Static => self.run_static_shared(trajectory, &segment, &program, shared),
+                Method::Static => self.run_static(trajectory, &segment, &program, shared),
             };
             if m == Method::Paper {
                 paper_record = Some(r.clone());
@@ -524,9 +522,9 @@ impl Runner {
         if let Some(grid) = &self.config.ceiling {
             let paper = match paper_record {
                 Some(r) => r,
-                None => self.run_sas_shared(&self.paper, trajectory, &program, Method::Paper, shared),
+                None => self.run_sas(&self.paper, trajectory, &program, Method::Paper, shared),
             };
-            records.push(self.ceiling_shared(trajectory, &segment, &program, grid, &paper, shared));
+            records.push(self.ceiling(trajectory, &segment, &program, grid, &paper, shared));
         }
         records
     }
@@ -534,20 +532,9 @@ impl Runner {
     /// Runs one SAS method through the [`Controller`] (full run, no early exit, so that the peaks cover
     /// the whole trajectory); `controller` gives the mode, the look-ahead and its share per cycle. The
     /// prediction is the controller's at the end of the run (a spread search not over by then: not
-    /// checked).
+    /// checked). `shared`: a detection to reuse where it applies ([`Controller::with_detection`]; the
+    /// record is the same as with `None`).
     pub fn run_sas(
-        &self,
-        controller: &ControllerConfig,
-        t: &Trajectory,
-        program: &Program<1>,
-        method: Method,
-    ) -> Record {
-        self.run_sas_shared(controller, t, program, method, None)
-    }
-
-    /// [`Runner::run_sas`] with the detection reused from `shared` where it applies
-    /// ([`Controller::with_detection`]).
-    fn run_sas_shared(
         &self,
         controller: &ControllerConfig,
         t: &Trajectory,
@@ -637,13 +624,9 @@ impl Runner {
         detector::detect(&self.config.robot, segment, &t.line.q_start, &self.config.sas.detector).ok()
     }
 
-    /// The paper's static run with θ from eq. 24 (capped at the maximum deviation) and γ of the config.
-    pub fn run_static(&self, t: &Trajectory, segment: &Segment, program: &Program<1>) -> Record {
-        self.run_static_shared(t, segment, program, None)
-    }
-
-    /// [`Runner::run_static`] with the detection reused from `shared` where it applies.
-    fn run_static_shared(
+    /// The paper's static run with θ from eq. 24 (capped at the maximum deviation) and γ of the config;
+    /// `shared` as in [`Runner::run_sas`].
+    pub fn run_static(
         &self,
         t: &Trajectory,
         segment: &Segment,
@@ -678,19 +661,8 @@ impl Runner {
     /// The ceiling search (issue #7): success if the paper SAS succeeds, or no modification (θ = 0) does, or
     /// any grid point (γ, θ factor, d_a factor) does, via [`Sas::override_plan`] on the first singular point. The nominal prefix up to
     /// the earliest window start is simulated once and shared; each candidate stops at its first failure.
+    /// `shared` as in [`Runner::run_sas`].
     pub fn ceiling(
-        &self,
-        t: &Trajectory,
-        segment: &Segment,
-        program: &Program<1>,
-        grid: &CeilingConfig,
-        paper: &Record,
-    ) -> Record {
-        self.ceiling_shared(t, segment, program, grid, paper, None)
-    }
-
-    /// [`Runner::ceiling`] with the detection reused from `shared` where it applies.
-    fn ceiling_shared(
         &self,
         t: &Trajectory,
         segment: &Segment,
@@ -767,7 +739,7 @@ impl Runner {
         }
         // Last, the long offline search (list and pattern search) over the same family.
         if let Some(template) = &self.ceiling_search {
-            let searched = self.run_sas_shared(template, t, program, Method::Predictive, shared);
+            let searched = self.run_sas(template, t, program, Method::Predictive, shared);
             r.lookahead_candidates += searched.lookahead_candidates;
             r.lookahead_samples += searched.lookahead_samples;
             if searched.success {

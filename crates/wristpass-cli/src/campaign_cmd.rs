@@ -734,6 +734,16 @@ mod tests {
     }
 
     #[test]
+    fn jobs_has_a_short_form_and_the_threads_alias() {
+        for flag in ["-j", "--jobs", "--threads"] {
+            let c = Campaign::try_parse_from(["x", "--out", "o", flag, "3"]).unwrap();
+            assert_eq!(c.args.threads, Some(3), "{flag}");
+        }
+        let zero = Campaign::try_parse_from(["x", "--out", "o", "-j", "0"]).unwrap();
+        assert!(campaign_config(&zero.args).unwrap_err().starts_with("--jobs: 0"));
+    }
+
+    #[test]
     fn bad_tune_flags_are_rejected() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("t");
