@@ -4,10 +4,13 @@
 Usage: scripts/compare_records.py BEFORE/records.csv AFTER/records.csv
 
 Prints how many rows differ and in which columns, whether any success verdict or any peak ratio's side of
-1 changed, and the largest relative change of the peak ratios on successful rows. Exit status 1 if a
-success verdict changed. Standard library only.
+1 changed, and the largest relative change of the peak ratios on successful rows; then, per method and
+file, the distribution of the look-ahead's simulated samples (`lookahead_samples`: p50, p90, p99, max,
+nearest rank), the mean orientation deviation of the successful rows and the false positives (predicted
+manageable, then failed). Exit status 1 if a success verdict changed. Standard library only.
 """
 import csv
+import math
 import sys
 
 
@@ -48,7 +51,23 @@ def main():
         print(f"  {f}")
     print(f"peak ratios crossing 1: {crossings}")
     print(f"largest relative change of a peak ratio on a successful row: {ok_rel:.3e}")
+    for method in sorted({key[1] for key in before}):
+        for name, rows in (("before", before), ("after", after)):
+            summarise(method, name, [r for key, r in rows.items() if key[1] == method])
     sys.exit(1 if flips else 0)
+
+
+def summarise(method, name, rows):
+    """One line per method and file: look-ahead samples, mean deviation, false positives."""
+    samples = sorted(int(r["lookahead_samples"]) for r in rows)
+    rank = lambda q: samples[max(1, math.ceil(q * len(samples))) - 1]
+    ok = [float(r["max_deviation"]) for r in rows if r["success"] == "true"]
+    fp = sum(r["predicted_manageable"] == "true" and r["success"] != "true" for r in rows)
+    print(
+        f"{method} {name}: samples p50 {rank(0.5)} p90 {rank(0.9)} p99 {rank(0.99)} max {samples[-1]}"
+        f" mean {sum(samples) / len(samples):.0f}; successes {len(ok)}/{len(rows)}, mean max_deviation"
+        f" {sum(ok) / max(len(ok), 1):.4f} rad; false positives {fp}"
+    )
 
 
 if __name__ == "__main__":
