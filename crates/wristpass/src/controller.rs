@@ -59,7 +59,7 @@ use crate::sas::{
     SasMode, SasOutput, SasStatus,
 };
 use crate::tolerances::{INITIAL_POSE_ORIENTATION_RAD, INITIAL_POSE_POSITION_M};
-use crate::trajectory::{Program, Sample};
+use crate::trajectory::{Program, Sample, Segment};
 
 /// Which SAS the controller runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -84,7 +84,8 @@ pub struct ControllerConfig {
     /// Most look-ahead samples simulated per cycle. `None`: the whole look-ahead runs when the segment is
     /// planned (in the cycle of its first sample). `Some(n)`: the cycle that plans a segment gives the
     /// search one share of `n` before its step, and every cycle one share after its step, until the
-    /// verdict.
+    /// verdict; the cycles after it plan the next segment ahead, one share of `n` each (from the predicted
+    /// junction state; see `docs/ARCHITECTURE.md`).
     pub samples_per_cycle: Option<usize>,
     /// The SAS settings (sample time, laws, margins, …).
     pub sas: SasConfig,
@@ -291,6 +292,8 @@ pub struct Controller<const N: usize> {
     started: usize,
     /// The spread look-ahead under way: (segment index, search).
     search: Option<(usize, LookaheadSearch)>,
+    /// The next segment, planned ahead while the current one runs (spread look-ahead only).
+    ahead: Option<Ahead>,
     /// One per segment started so far.
     predictions: heapless::Vec<Prediction, N>,
     /// The error that stopped the controller (a segment that cannot be started).
@@ -359,6 +362,7 @@ impl<const N: usize> Controller<N> {
             k: 0,
             started: 0,
             search: None,
+            ahead: None,
             predictions: heapless::Vec::new(),
             stopped: None,
             last_sample: first,
@@ -412,6 +416,7 @@ impl<const N: usize> Controller<N> {
             self.advance_search();
         } else {
             self.search = None;
+            self.ahead = None;
         }
         out.lookahead_running = self.search.is_some();
         result
@@ -491,11 +496,12 @@ impl<const N: usize> Controller<N> {
         };
         // A search still under way for an earlier segment is dropped: its segment is over.
         self.search = None;
-        let prediction = match self.config.samples_per_cycle {
-            None => self.sas.begin_segment_at(&segment, offset)?,
-            Some(share) => {
-                let (mut prediction, mut search) = self.sas.begin_segment_deferred(&segment, offset)?;
-                // The planning cycle gives the search its share too.
+        let ahead = self.ahead.take().filter(|a| a.index == index);
+        let prediction = match (self.config.samples_per_cycle, ahead) {
+            (Some(share), Some(Ahead { sas: planned, planned: Some((mut prediction, mut search)), .. }))
+                if self.sas.adopt_planned(&planned) =>
+            {
+                // Planned from the predicted junction state, which is the real one: the search goes on.
                 let verdict = search.advance(&mut self.sas, share);
                 Self::refresh(&mut prediction, &self.sas, &search, verdict);
                 if verdict.is_none() {
@@ -503,6 +509,7 @@ impl<const N: usize> Controller<N> {
                 }
                 prediction
             }
+            (share, _) => self.plan_segment(index, &segment, offset, share)?,
         };
         // Segments start in order, each once: `index` is the next slot, and there are at most N.
         if let Some(slot) = self.predictions.get_mut(index) {
@@ -513,9 +520,38 @@ impl<const N: usize> Controller<N> {
         Ok(())
     }
 
-    /// The spread look-ahead's share of this cycle, after the step.
+    /// Plans segment `index` at its first sample (the paper's protocol): detection, plan and the search
+    /// (all of it, or its first share).
+    fn plan_segment(
+        &mut self,
+        index: usize,
+        segment: &Segment,
+        offset: f64,
+        samples_per_cycle: Option<usize>,
+    ) -> Result<Prediction, SasError> {
+        Ok(match samples_per_cycle {
+            None => self.sas.begin_segment_at(segment, offset)?,
+            Some(share) => {
+                let (mut prediction, mut search) = self.sas.begin_segment_deferred(segment, offset)?;
+                // The planning cycle gives the search its share too.
+                let verdict = search.advance(&mut self.sas, share);
+                Self::refresh(&mut prediction, &self.sas, &search, verdict);
+                if verdict.is_none() {
+                    self.search = Some((index, search));
+                }
+                prediction
+            }
+        })
+    }
+
+    /// The spread look-ahead's share of this cycle, after the step: the current segment's search while it
+    /// runs, else the planning of the next segment ahead.
     fn advance_search(&mut self) {
-        let (Some(share), Some((index, search))) = (self.config.samples_per_cycle, self.search.as_mut()) else {
+        let Some(share) = self.config.samples_per_cycle else {
+            return;
+        };
+        let Some((index, search)) = self.search.as_mut() else {
+            self.plan_ahead(share);
             return;
         };
         let verdict = search.advance(&mut self.sas, share);
@@ -524,6 +560,67 @@ impl<const N: usize> Controller<N> {
         }
         if verdict.is_some() {
             self.search = None;
+        }
+    }
+
+    /// One share of planning the next segment ahead: the SAS is simulated (on a copy, with the plans it
+    /// follows, which no search changes any more) to the next segment's first sample; from that predicted
+    /// junction state the segment is planned and its search run, share by share. At the junction the real
+    /// SAS adopts the plan if it is in the predicted state ([`Controller::update`]), so the windows that
+    /// open right at the segment's start are searched in time. Bounded: at most `share` simulated samples
+    /// (steps to the junction and search), plus the detector's march in the cycle that reaches the junction.
+    fn plan_ahead(&mut self, share: usize) {
+        if self.ahead.is_none() {
+            if self.started >= self.program.segments().len() {
+                return;
+            }
+            self.ahead = Some(Ahead { index: self.started, sas: self.sas.clone(), k: self.k, planned: None });
+        }
+        let Some(ahead) = self.ahead.as_mut() else {
+            return;
+        };
+        let mut left = share;
+        let (mut sample, mut out) = (Sample::default(), SasOutput::default());
+        while ahead.planned.is_none() {
+            let (true, Some(segment), Some(offset)) = (
+                self.program.sample(ahead.k, &mut sample),
+                self.program.segments().get(ahead.index).copied(),
+                self.program.first_sample_offset(ahead.index),
+            ) else {
+                self.ahead = None;
+                return;
+            };
+            if sample.segment_index >= ahead.index {
+                // The junction; a segment without samples of its own is left to the ordinary planning.
+                let planned = (sample.segment_index == ahead.index)
+                    .then(|| ahead.sas.begin_segment_deferred(&segment, offset).ok())
+                    .flatten();
+                if planned.is_none() {
+                    self.ahead = None;
+                    return;
+                }
+                ahead.planned = planned;
+                break;
+            }
+            if left == 0 {
+                return;
+            }
+            left -= 1;
+            if !matches!(
+                ahead.sas.step(&sample, &mut out),
+                SasStatus::Nominal | SasStatus::Active | SasStatus::BoundsInfeasible
+            ) {
+                // The real run will fail there too: its error is reported then.
+                self.ahead = None;
+                return;
+            }
+            ahead.k += 1;
+        }
+        if let Some((prediction, search)) = ahead.planned.as_mut() {
+            if left > 0 && search.outcome().is_none() {
+                let verdict = search.advance(&mut ahead.sas, left);
+                Self::refresh(prediction, &ahead.sas, search, verdict);
+            }
         }
     }
 
@@ -545,6 +642,19 @@ impl<const N: usize> Controller<N> {
         out.k = self.k.saturating_sub(1);
         out.lookahead_running = false;
     }
+}
+
+/// The next segment planned ahead (see `Controller::plan_ahead`).
+#[derive(Clone, Debug)]
+struct Ahead {
+    /// The segment planned ahead.
+    index: usize,
+    /// A copy of the SAS, simulated to the segment's first sample, then with the segment's plans.
+    sas: Sas,
+    /// Program sample index of the next sample to simulate on the way to the junction.
+    k: usize,
+    /// Once at the junction: the segment's prediction and its search (which may still be under way).
+    planned: Option<(Prediction, LookaheadSearch)>,
 }
 
 fn sas_config_error(e: SasError) -> ControllerError {

@@ -59,12 +59,15 @@ fn config(mode: Mode, samples_per_cycle: Option<usize>) -> ControllerConfig {
 
 /// The protocol every front end wrote by hand before the controller, kept here as the reference: plan each
 /// segment at its first sample with the offset of the old CLI (`ceil(start / T)·T − start`, snapped to 0
-/// below 1e-9·T), step, and advance a spread search after each step.
+/// below 1e-9·T), step, and advance a spread search after each step. With `ahead`, a spread look-ahead's
+/// later segments are planned as the controller plans them ahead: as if the whole search ran at their first
+/// sample (which it did, from the same state, during the segment before).
 fn reference_run(
     robot: Robot,
     program: &Program<2>,
     mode: Mode,
     spread: Option<usize>,
+    ahead: bool,
 ) -> (Vec<(SasStatus, SasOutput)>, Vec<Prediction>) {
     let c = config(mode, spread);
     let mut sas =
@@ -84,7 +87,7 @@ fn reference_run(
             let start = program.segment_start_time(index).unwrap();
             let offset = ((start / ts).ceil() * ts - start).clamp(0.0, ts * (1.0 - 1e-12));
             let offset = if offset < 1e-9 * ts { 0.0 } else { offset };
-            let prediction = match spread {
+            let prediction = match spread.filter(|_| !(ahead && index > 0)) {
                 None => sas.begin_segment_at(&segment, offset).unwrap(),
                 Some(n) => {
                     let (mut prediction, mut deferred) = sas.begin_segment_deferred(&segment, offset).unwrap();
@@ -159,12 +162,17 @@ fn the_controller_commands_what_the_low_level_protocol_commands() {
             (Mode::Paper, Some(50)),
             (Mode::Bypass, None),
         ] {
-            let (want, want_pred) = reference_run(robot, &program, mode, spread);
+            let (want, want_pred) = reference_run(robot, &program, mode, spread, true);
             let (got, got_pred) = controller_run(robot, &program, mode, spread);
             let case = format!("v = {speed}, offset = {offset}, {mode:?}, spread {spread:?}");
             assert_eq!(got.len(), want.len(), "{case}");
             for (k, (g, w)) in got.iter().zip(&want).enumerate() {
                 assert_eq!(g, w, "{case}: sample {k}");
+            }
+            // A segment planned ahead has its search spread over the cycles of the segment before.
+            let mut want_pred = want_pred;
+            if spread.is_some() {
+                want_pred[1].lookahead.cycles = got_pred[1].lookahead.cycles;
             }
             assert_eq!(got_pred, want_pred, "{case}");
         }
@@ -311,5 +319,71 @@ fn update_allocates_nothing() {
         }
         assert_eq!(allocations(), before, "{mode:?}");
         assert!(controller.is_finished());
+    }
+}
+
+/// A line at right angles ending `before` m ahead of a wrist-singular point, then the line through it.
+fn window_at_the_junction(speed: f64, before: f64) -> (Robot, Program<2>) {
+    let robot = presets::comau_smart_six();
+    let (centre, rotation) = robot.forward_matrix(&q_sing());
+    let centre = centre + Vector3::new(0.0, 0.0, 1e-4);
+    let d = Vector3::new(0.0, 1.0, 0.0);
+    let b = centre - d * before;
+    let (a, c) = (b + Vector3::new(0.0, 0.0, -0.15), centre + d * 0.25);
+    let first =
+        Segment::new(Path::Line(Line::new(a, b).unwrap()), Orientation::constant(rotation), law(0.15, speed)).unwrap();
+    let second =
+        Segment::new(Path::Line(Line::new(b, c).unwrap()), Orientation::constant(rotation), law(before + 0.25, speed))
+            .unwrap();
+    let mut program = Program::<2>::new(0.002).unwrap();
+    program.push(first).unwrap();
+    program.push(second).unwrap();
+    (robot, program)
+}
+
+#[test]
+fn a_spread_lookahead_plans_the_next_segment_ahead_and_commits_at_the_junction() {
+    // 6 cm before the singular point at 0.4 m/s: the second segment's window opens at its first sample.
+    let (robot, program) = window_at_the_junction(0.4, 0.06);
+    let share = 150;
+    // What planning ahead must give: the second segment planned with the whole search at its first sample.
+    let (blocking, blocking_pred) = reference_run(robot, &program, Mode::Predictive, Some(share), true);
+    let window = blocking_pred[1].plan.expect("the second segment has a singular point");
+    assert_eq!(window.s_activate, 0.0, "the window must open at the second segment's first sample");
+    // The protocol without planning ahead loses the search: it starts at the junction, the SAS enters the
+    // window at once, and only the paper's plan is judged.
+    let (_, protocol_pred) = reference_run(robot, &program, Mode::Predictive, Some(share), false);
+    let tried = blocking_pred[1].lookahead.candidates_tried;
+    assert!(protocol_pred[1].lookahead.candidates_tried < tried, "{:?}", protocol_pred[1].lookahead);
+
+    let q0 = start_joints(&robot, &program);
+    let config = config(Mode::Predictive, Some(share));
+    let mut controller = Controller::new(robot, bounds(), config, program.clone(), InitialState::Joints(q0)).unwrap();
+    let mut out = ControllerOutput::default();
+    let mut trace = Vec::new();
+    let mut junction = None;
+    while !matches!(controller.update(&mut out), Ok(Status::Finished)) {
+        if out.started_segment && out.sample.segment_index == 1 {
+            junction = Some(out.k);
+            // Planned ahead: the whole search ran during the first segment; its verdict and plan are there
+            // in the junction cycle, before the segment's first sample was stepped.
+            let p = controller.prediction(1).unwrap();
+            assert!(p.lookahead.cycles > 1, "{:?}", p.lookahead);
+            assert!(!out.lookahead_running);
+            assert_eq!(p.plan, blocking_pred[1].plan);
+            assert_eq!(p.manageable, blocking_pred[1].manageable);
+        }
+        trace.push(out.command);
+    }
+    assert!(junction.is_some());
+    let p = controller.prediction(1).unwrap();
+    assert_eq!(p.lookahead.candidates_tried, tried);
+    assert_eq!(p.lookahead.expired, 0);
+    assert_eq!(p.lookahead.chosen, blocking_pred[1].lookahead.chosen);
+    // The controller commands what that reference commands, sample for sample.
+    assert_eq!(p.manageable, blocking_pred[1].manageable);
+    assert_eq!(trace.len(), blocking.len());
+    for (k, (g, (_, w))) in trace.iter().zip(&blocking).enumerate() {
+        assert_eq!(g, w, "sample {k}");
     }
 }

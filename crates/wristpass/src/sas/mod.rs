@@ -503,6 +503,26 @@ impl Sas {
         self.state.set_plans(plans);
     }
 
+    /// Starts a segment planned ahead on `planned`, a copy of this SAS simulated to the segment's start and
+    /// then given [`Sas::begin_segment_deferred`]: its plans are installed here, as `begin_segment_deferred`
+    /// would have installed them. Returns false (and changes nothing) unless this SAS is exactly in the
+    /// state the copy predicted (same joints, filter and transient), for only then is the plan the one this
+    /// SAS would make.
+    pub(crate) fn adopt_planned(&mut self, planned: &Sas) -> bool {
+        let (a, b) = (&self.state, &planned.state);
+        let same = a.ready
+            && b.ready
+            && a.joints == b.joints
+            && a.filter == b.filter
+            && a.axis_tool == b.axis_tool
+            && a.theta_cap == b.theta_cap;
+        if same {
+            self.state.set_plans(planned.state.plans.clone());
+            self.state.last_s = f64::NEG_INFINITY;
+        }
+        same
+    }
+
     /// One control sample: from the nominal sample `{p, v, a, R, ω, α}` to the commanded joints.
     /// Bounded work, no allocation, no panic.
     pub fn step(&mut self, sample: &Sample, out: &mut SasOutput) -> SasStatus {
