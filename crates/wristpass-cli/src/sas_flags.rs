@@ -2,7 +2,9 @@
 //! `wristpass campaign` and `wristpass tune`, and the parsers the trajectory file's `[sas]` table reuses.
 
 use clap::Args;
-use wristpass::sas::{AxisRule, GammaSign, LeastViolation, SasConfig, SlopeMeasure, StarDistance, PRESETS};
+use wristpass::sas::{
+    AxisRule, GammaSign, LeastViolation, SasConfig, SlopeMeasure, StarDistance, WindowEnd, WindowShape, PRESETS,
+};
 
 use crate::numbers::parse_list;
 
@@ -10,8 +12,9 @@ use crate::numbers::parse_list;
 #[derive(Args, Debug, Default, Clone)]
 pub struct SasFlags {
     /// Start from a named set of SAS choices: `v1` (the reconstruction's first choices: δ = 10 mm fixed,
-    /// local slope, wrist-ellipse axis, γ = 0.85, the paper's coefficients) or `v2` (the default: v1 with
-    /// s* moved out of a near miss's rounded minimum; docs/sas.md).
+    /// local slope, wrist-ellipse axis, γ = 0.85, the paper's coefficients), `v2` (v1 with s* moved out of
+    /// a near miss's rounded minimum, γ = 1.15, a = 0.04, θ̄0 = 0.08) or `v3` (the default: v2 with s* 4
+    /// half-widths back and the window's end anchored at s_sing − δ; docs/sas.md).
     #[arg(long, value_name = "NAME")]
     pub preset: Option<String>,
     /// δ of the detector (mm): s* lies δ before the singular point (scaled by --star-distance).
@@ -21,6 +24,9 @@ pub struct SasFlags {
     /// |q5| minimum).
     #[arg(long = "star-distance", value_name = "RULE")]
     pub star_distance: Option<String>,
+    /// Cap on the distance s_sing − s* that --star-distance may give (mm), ≥ δ.
+    #[arg(long = "star-distance-max-mm", value_name = "MM")]
+    pub star_distance_max_mm: Option<f64>,
     /// How |q5′(s*)| is measured: `central` (local slope at s*) or `asymptote` (slope of the hyperbola's
     /// asymptote through |q5(s*)| and the minimum).
     #[arg(long, value_name = "RULE")]
@@ -42,9 +48,13 @@ pub struct SasFlags {
     #[arg(long = "activation-law", value_name = "K,D0,D1,QBAR")]
     pub activation_law: Option<String>,
     /// How the least-violating filter acceleration is found when no u meets every joint bound: `exact`
-    /// (the envelope's minimum, preset v2) or `golden` (80-step golden-section search, preset v1).
+    /// (the envelope's minimum, presets v2, v3) or `golden` (80-step golden-section search, preset v1).
     #[arg(long = "least-violation", value_name = "RULE")]
     pub least_violation: Option<String>,
+    /// Shape of the activation window `LEAD,TRAIL,END`: s_a = s* − LEAD·d_a, s_d = anchor + TRAIL·d_a, the
+    /// anchor s* (`star`, eq. 25) or the fixed-δ star s_sing − δ (`singular`). Eq. 25: `1,1,star`.
+    #[arg(long, value_name = "LEAD,TRAIL,END")]
+    pub window: Option<String>,
 }
 
 /// The preset called `name`, or an error listing the names.
@@ -124,6 +134,29 @@ pub fn least_violation(text: &str) -> Result<LeastViolation, String> {
     }
 }
 
+/// Parses a [`WindowShape`]: `LEAD,TRAIL,END` with END `star` or `singular`.
+///
+/// # Errors
+/// A malformed list, a non-finite number or an unknown anchor.
+pub fn window(text: &str) -> Result<WindowShape, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [lead, trail, end] = parts[..] else {
+        return Err(format!("`{text}` is not LEAD,TRAIL,END (e.g. 1,1,star)"));
+    };
+    let number = |t: &str| -> Result<f64, String> {
+        match t.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(format!("`{text}`: `{t}` is not a finite number")),
+        }
+    };
+    let end = match end {
+        "star" => WindowEnd::Star,
+        "singular" => WindowEnd::Singular,
+        other => return Err(format!("`{text}`: `{other}` is not a window end (expected star or singular)")),
+    };
+    Ok(WindowShape { lead: number(lead)?, trail: number(trail)?, end })
+}
+
 fn four(flag: &str, text: &str) -> Result<[f64; 4], String> {
     parse_list::<4>(flag, text).map_err(|e| e.message)
 }
@@ -148,6 +181,9 @@ impl SasFlags {
         if let Some(t) = &self.star_distance {
             c.detector.star_distance = star_distance(t).map_err(|e| format!("--star-distance: {e}"))?;
         }
+        if let Some(m) = self.star_distance_max_mm {
+            c.detector.max_star_distance = Some(m * 1e-3);
+        }
         if let Some(t) = &self.slope {
             c.detector.slope = slope(t).map_err(|e| format!("--slope: {e}"))?;
         }
@@ -162,6 +198,9 @@ impl SasFlags {
         }
         if let Some(t) = &self.least_violation {
             c.least_violation = least_violation(t).map_err(|e| format!("--least-violation: {e}"))?;
+        }
+        if let Some(t) = &self.window {
+            c.window = window(t).map_err(|e| format!("--window: {e}"))?;
         }
         if let Some(t) = &self.theta_law {
             let [a, b, cc, theta0] = four("--theta-law", t)?;
@@ -199,6 +238,10 @@ mod tests {
         assert!(gamma_sign("up").unwrap_err().contains("up"));
         assert_eq!(least_violation("golden"), Ok(LeastViolation::GoldenSection));
         assert!(least_violation("fast").unwrap_err().contains("fast"));
+        assert_eq!(window("1.5, 1,singular"), Ok(WindowShape { lead: 1.5, trail: 1.0, end: WindowEnd::Singular }));
+        assert!(window("1,1").unwrap_err().contains("LEAD,TRAIL,END"));
+        assert!(window("1,x,star").unwrap_err().contains("`x`"));
+        assert!(window("1,1,centre").unwrap_err().contains("centre"));
     }
 
     #[test]
@@ -214,6 +257,12 @@ mod tests {
         assert!(SasFlags { delta_mm: Some(-1.0), ..SasFlags::default() }.config().unwrap_err().contains("--delta-mm"));
         let bad = SasFlags { star_distance: Some("width:-1".into()), ..SasFlags::default() };
         assert!(bad.config().unwrap_err().contains("factor"));
+        let capped = SasFlags { star_distance_max_mm: Some(50.0), ..SasFlags::default() }.config().unwrap();
+        assert_eq!(capped.detector.max_star_distance, Some(0.05));
+        let bad = SasFlags { star_distance_max_mm: Some(5.0), ..SasFlags::default() };
+        assert!(bad.config().unwrap_err().contains("detector.max_star_distance"));
+        let bad = SasFlags { window: Some("0,1,star".into()), ..SasFlags::default() };
+        assert!(bad.config().unwrap_err().contains("window.lead"));
         let bad = SasFlags { theta_law: Some("1,2".into()), ..SasFlags::default() };
         assert!(bad.config().unwrap_err().contains("--theta-law"));
     }

@@ -973,7 +973,7 @@ impl Builder<'_> {
         }
         if coefficients.is_empty() {
             let paper = config.theta_law == ThetaLaw::default() && config.activation_law == ActivationLaw::default();
-            coefficients = if paper { "paper" } else { "default (preset v2, docs/sas.md)" }.to_string();
+            coefficients = if paper { "paper" } else { "default (preset v3, docs/sas.md)" }.to_string();
         }
         if overrides.no_sas {
             enabled = false;

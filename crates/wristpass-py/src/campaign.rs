@@ -72,6 +72,7 @@ fn args(options: &Bound<'_, PyDict>) -> PyResult<CampaignArgs> {
             preset: get(options, "preset")?,
             delta_mm: get(options, "delta_mm")?,
             star_distance: get(options, "star_distance")?,
+            star_distance_max_mm: get(options, "star_distance_max_mm")?,
             slope: get(options, "slope")?,
             axis: get(options, "axis")?,
             gamma_sign: get(options, "gamma_sign")?,
@@ -79,6 +80,7 @@ fn args(options: &Bound<'_, PyDict>) -> PyResult<CampaignArgs> {
             theta_law: get(options, "theta_law")?,
             activation_law: get(options, "activation_law")?,
             least_violation: get(options, "least_violation")?,
+            window: get(options, "window")?,
         },
         quiet: true,
     })
@@ -113,6 +115,7 @@ pub fn campaign_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("preset", a.sas.preset)?;
     d.set_item("delta_mm", a.sas.delta_mm)?;
     d.set_item("star_distance", a.sas.star_distance)?;
+    d.set_item("star_distance_max_mm", a.sas.star_distance_max_mm)?;
     d.set_item("slope", a.sas.slope)?;
     d.set_item("axis", a.sas.axis)?;
     d.set_item("gamma_sign", a.sas.gamma_sign)?;
@@ -120,12 +123,13 @@ pub fn campaign_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("theta_law", a.sas.theta_law)?;
     d.set_item("activation_law", a.sas.activation_law)?;
     d.set_item("least_violation", a.sas.least_violation)?;
+    d.set_item("window", a.sas.window)?;
     d.set_item("ignore_position_limits", a.ignore_position_limits)?;
     Ok(d)
 }
 
 /// The option keys, as the CLI's `campaign` flags (without `--out` and `--quiet`).
-pub const OPTIONS: [&str; 25] = [
+pub const OPTIONS: [&str; 27] = [
     "robot",
     "speeds",
     "offsets_mm",
@@ -143,6 +147,7 @@ pub const OPTIONS: [&str; 25] = [
     "preset",
     "delta_mm",
     "star_distance",
+    "star_distance_max_mm",
     "slope",
     "axis",
     "gamma_sign",
@@ -150,6 +155,7 @@ pub const OPTIONS: [&str; 25] = [
     "theta_law",
     "activation_law",
     "least_violation",
+    "window",
     "ignore_position_limits",
 ];
 

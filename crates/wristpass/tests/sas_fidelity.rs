@@ -4,8 +4,10 @@
 use nalgebra::Vector3;
 use wristpass::kinematics::{presets, Joints, Robot};
 use wristpass::sas::detector::{detect, Singularity};
-use wristpass::sas::orientation_modifier::{rotation_axis, rotation_axis_with};
-use wristpass::sas::{AxisRule, ConfigError, DetectorConfig, SasConfig, SlopeMeasure, StarDistance};
+use wristpass::sas::orientation_modifier::{plan, rotation_axis, rotation_axis_with};
+use wristpass::sas::{
+    AxisRule, ConfigError, DetectorConfig, SasConfig, SlopeMeasure, StarDistance, WindowEnd, WindowShape,
+};
 use wristpass::trajectory::{Line, Orientation, Path, Segment, TimeLaw};
 
 /// A line through the point `offset` (m, base frame) away from the singular pose q2 = −45°, with the
@@ -96,8 +98,14 @@ fn the_arm_jacobian_axis_lies_in_the_tool_plane_and_tilts_away_from_the_singular
 #[test]
 fn presets_and_new_fields_are_validated() {
     assert_eq!(SasConfig::preset("v1"), Some(SasConfig::reconstruction_v1()));
-    assert_eq!(SasConfig::preset("v2"), Some(SasConfig::default()));
-    assert_eq!(SasConfig::preset("v3"), None);
+    assert_eq!(SasConfig::preset("v2"), Some(SasConfig::fidelity_v2()));
+    assert_eq!(SasConfig::preset("v3"), Some(SasConfig::default()));
+    assert_eq!(SasConfig::preset("v4"), None);
+    // v3 is v2 with the two near-miss choices only.
+    let (v2, v3) = (SasConfig::fidelity_v2(), SasConfig::fidelity_v3());
+    assert_eq!(v3.detector.star_distance, StarDistance::WidthScaled { factor: 4.0 });
+    assert_eq!(v3.window, WindowShape { end: WindowEnd::Singular, ..v2.window });
+    assert_eq!(SasConfig { detector: v2.detector, window: v2.window, ..v3 }, v2);
     let v1 = SasConfig::reconstruction_v1();
     assert_eq!(v1.gamma, 0.85);
     assert_eq!(v1.detector.delta, 0.010);
@@ -113,4 +121,36 @@ fn presets_and_new_fields_are_validated() {
     c.detector.star_distance = StarDistance::Fixed;
     c.detector.delta = 1e9;
     assert!(matches!(c.validate(), Err(ConfigError::OutOfRange { field: "detector.delta", .. })));
+}
+
+#[test]
+fn the_window_shape_moves_the_ends_and_the_singular_anchor_only_acts_on_near_misses() {
+    let v2 = SasConfig::fidelity_v2();
+    let singular = SasConfig { window: WindowShape { end: WindowEnd::Singular, ..v2.window }, ..v2 };
+    let robot = presets::comau_smart_six();
+    // A crossing: w = 0, s* = s_sing − δ, both anchors give the same window.
+    let c = first(Vector3::zeros(), &v2.detector);
+    let (a, b) = (plan(&robot, &c, &v2, v2.gamma, 1.0, 1.0), plan(&robot, &c, &singular, v2.gamma, 1.0, 1.0));
+    assert_eq!(a.s_activate, b.s_activate);
+    assert!((a.s_deactivate - b.s_deactivate).abs() < 1e-6, "{} vs {}", a.s_deactivate, b.s_deactivate);
+    // A near miss: s* moved back by 2w; the singular anchor keeps the start and moves the end by the shift.
+    let n = first(miss(), &v2.detector);
+    let shift = n.s_singular - v2.detector.delta - n.s_star;
+    assert!(shift > 1e-3, "the width rule moved s* back: {shift}");
+    let (a, b) = (plan(&robot, &n, &v2, v2.gamma, 1.0, 1.0), plan(&robot, &n, &singular, v2.gamma, 1.0, 1.0));
+    assert_eq!(a.s_activate, b.s_activate);
+    assert!((a.s_deactivate - n.s_star - a.activation_distance).abs() < 1e-12);
+    assert!((b.s_deactivate - a.s_deactivate - shift).abs() < 1e-9, "{} {} {shift}", b.s_deactivate, a.s_deactivate);
+    assert_eq!((a.theta, a.activation_distance), (b.theta, b.activation_distance));
+    // Lead and trail scale d_a on each side of s*.
+    let scaled = SasConfig { window: WindowShape { lead: 0.5, trail: 2.0, end: WindowEnd::Star }, ..v2 };
+    let p = plan(&robot, &c, &scaled, v2.gamma, 1.0, 1.0);
+    assert!((c.s_star - p.s_activate - 0.5 * p.activation_distance).abs() < 1e-12);
+    assert!((p.s_deactivate - c.s_star - 2.0 * p.activation_distance).abs() < 1e-12);
+    let mut bad = v2;
+    bad.window.lead = 0.0;
+    assert!(matches!(bad.validate(), Err(ConfigError::OutOfRange { field: "window.lead", .. })));
+    bad.window.lead = 1.0;
+    bad.window.trail = f64::NAN;
+    assert!(matches!(bad.validate(), Err(ConfigError::NonFinite { field: "window.trail", .. })));
 }

@@ -144,6 +144,7 @@ def campaign(
     preset: Optional[str] = None,
     delta_mm: Optional[float] = None,
     star_distance: Optional[str] = None,
+    star_distance_max_mm: Optional[float] = None,
     slope: Optional[str] = None,
     axis: Optional[str] = None,
     gamma_sign: Optional[str] = None,
@@ -151,6 +152,7 @@ def campaign(
     theta_law: Optional[str] = None,
     activation_law: Optional[str] = None,
     least_violation: Optional[str] = None,
+    window: Optional[str] = None,
     ignore_position_limits: Optional[bool] = None,
 ) -> CampaignResult:
     """The paper's Sec. IV evaluation campaign (Table II), with every option of ``wristpass campaign``
@@ -177,18 +179,21 @@ def campaign(
         prediction: also run the paper SAS's look-ahead (``predicted_manageable``).
         half_length: half-length h of every line (m, default 0.29).
         arc_radius: the arc test set, arcs of this radius (m) instead of lines.
-        gamma: γ of the SAS (rad, default the preset's: 1.15 for ``v2``, 0.85 for ``v1``).
-        preset: named SAS choices, ``v1`` (before the fidelity study) or ``v2`` (the default).
+        gamma: γ of the SAS (rad, default the preset's: 1.15 for ``v2`` and ``v3``, 0.85 for ``v1``).
+        preset: named SAS choices, ``v1`` (before the fidelity study), ``v2`` or ``v3`` (the default).
         delta_mm: δ of the detector (mm).
         star_distance: how δ is scaled: ``fixed``, ``speed:V_REF`` or ``width:F``.
+        star_distance_max_mm: cap (mm, at least δ) on the distance of s* before the singular point.
         slope: how |q5'(s*)| is measured: ``central`` or ``asymptote``.
         axis: rotation axis rule: ``wrist`` or ``arm-jacobian``.
         gamma_sign: ``away`` or ``fixed``.
         margin: margin μ in (0, 1] on the joint bounds (continuous bound evaluator).
         theta_law: eqs. 23–24 coefficients ``"a,b,c,theta0"`` (rad, rad per rad/m, rad/m, rad).
         activation_law: eqs. 25–26 coefficients ``"k,d0,d1,q_bar"``.
-        least_violation: ``exact`` (preset ``v2``) or ``golden`` (``v1``): how the least-violating filter
+        least_violation: ``exact`` (presets ``v2``, ``v3``) or ``golden`` (``v1``): how the least-violating filter
             acceleration is found when no acceleration meets every joint bound.
+        window: shape of the activation window ``"lead,trail,end"`` (end ``star`` or ``singular``;
+            eq. 25: ``"1,1,star"``).
         ignore_position_limits: judge as the paper does (velocity and acceleration bounds only; the joint
             position limits not enforced), for comparisons with its Table II.
 
@@ -217,6 +222,7 @@ def campaign(
         preset=preset,
         delta_mm=delta_mm,
         star_distance=star_distance,
+        star_distance_max_mm=star_distance_max_mm,
         slope=slope,
         axis=axis,
         gamma_sign=gamma_sign,
@@ -224,6 +230,7 @@ def campaign(
         theta_law=theta_law,
         activation_law=activation_law,
         least_violation=least_violation,
+        window=window,
         ignore_position_limits=ignore_position_limits,
     )
     if executor is None:

@@ -76,6 +76,39 @@ impl ActivationLaw {
     }
 }
 
+/// Where the activation window [s_a, s_d] ends, relative to eq. 25's [s* − d_a, s* + d_a] (`docs/sas.md`,
+/// activation distance). The paper centres the window on s*; when the star-distance rule moves s* back
+/// from the singular point (a near miss, [`StarDistance::WidthScaled`]), the symmetric window's end moves
+/// back with it, towards the wrist turn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum WindowEnd {
+    /// s_d = s* + trail·d_a (eq. 25; presets v1 and v2).
+    #[default]
+    Star,
+    /// s_d = max(s*, s_sing − δ) + trail·d_a: the end is measured from the fixed-δ star s_sing − δ, so
+    /// moving s* back lengthens the lead before the singular point without shortening the return after it.
+    /// Identical to `Star` on crossings (w = 0) and with [`StarDistance::Fixed`].
+    Singular,
+}
+
+/// Shape of the activation window around s*: s_a = s* − lead·d_a, s_d = anchor + trail·d_a, the anchor
+/// given by [`WindowEnd`]. `lead = trail = 1`, `end = Star` is eq. 25's symmetric window.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindowShape {
+    /// Multiple of d_a before s* (dimensionless, > 0). Eq. 25: 1.
+    pub lead: f64,
+    /// Multiple of d_a after the anchor (dimensionless, > 0). Eq. 25: 1.
+    pub trail: f64,
+    /// Anchor of the window's end.
+    pub end: WindowEnd,
+}
+
+impl Default for WindowShape {
+    fn default() -> Self {
+        Self { lead: 1.0, trail: 1.0, end: WindowEnd::Star }
+    }
+}
+
 /// How the detector places s* before the singular point (the paper: "a position along the path located
 /// just before the singular configuration"; the distance is not given). See `docs/sas.md`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -123,6 +156,10 @@ pub struct DetectorConfig {
     pub delta: f64,
     /// How δ is scaled.
     pub star_distance: StarDistance,
+    /// Largest distance s_sing − s* the [`StarDistance`] rule may give (m); `None`: no cap (presets v1,
+    /// v2). A flat |q5| minimum (a line running along the singular set) has a tiny asymptote slope and
+    /// hence a huge half-width w, which would put s* at the segment start.
+    pub max_star_distance: Option<f64>,
     /// How |q5′(s*)| is measured.
     pub slope: SlopeMeasure,
     /// h of the central difference for q5′(s*) (m). Default 1e-4.
@@ -139,6 +176,7 @@ impl DetectorConfig {
             threshold: 0.2,
             delta: 0.010,
             star_distance: StarDistance::Fixed,
+            max_star_distance: None,
             slope: SlopeMeasure::CentralDifference,
             slope_step: 1e-4,
             refine_tolerance: 1e-7,
@@ -209,8 +247,10 @@ pub struct SasConfig {
     pub theta_law: ThetaLaw,
     /// Eqs. 25–26.
     pub activation_law: ActivationLaw,
+    /// Where the window of eq. 25 starts and ends around s*.
+    pub window: WindowShape,
     /// γ (rad): the rotation axis is the ellipsoid axis ᵀẑ5(s*) turned by γ about ᵀẑ6 (`docs/sas.md`, rotation axis).
-    /// Paper: 0.8–0.9; preset v1: 0.85; default (v2): 1.15.
+    /// Paper: 0.8–0.9; preset v1: 0.85; v2 and the default (v3): 1.15.
     pub gamma: f64,
     /// How the sign of γ is chosen.
     pub gamma_sign: GammaSign,
@@ -245,14 +285,14 @@ pub enum LeastViolation {
 }
 
 impl Default for SasConfig {
-    /// [`SasConfig::fidelity_v2`].
+    /// [`SasConfig::fidelity_v3`].
     fn default() -> Self {
-        Self::fidelity_v2()
+        Self::fidelity_v3()
     }
 }
 
 /// Names accepted by [`SasConfig::preset`].
-pub const PRESETS: [&str; 2] = ["v1", "v2"];
+pub const PRESETS: [&str; 3] = ["v1", "v2", "v3"];
 
 impl SasConfig {
     /// The reconstruction's first set of choices (`preset = "v1"`): δ = 10 mm fixed, local slope, the
@@ -264,6 +304,7 @@ impl SasConfig {
             max_deviation: 0.18,
             theta_law: ThetaLaw::default(),
             activation_law: ActivationLaw::default(),
+            window: WindowShape::default(),
             gamma: 0.85,
             gamma_sign: GammaSign::AwayFromSingularity,
             axis: AxisRule::WristEllipsoid,
@@ -277,7 +318,7 @@ impl SasConfig {
         }
     }
 
-    /// The choices of the fidelity study (`preset = "v2"`, the default; docs/sas.md, "Fidelity study"):
+    /// The first choices of the fidelity study (`preset = "v2"`; docs/sas.md, "Fidelity study"):
     /// [`reconstruction_v1`](Self::reconstruction_v1) with s* moved out of the rounded minimum of a near
     /// miss, s* = s_sing − (δ + 2w) ([`StarDistance::WidthScaled`]), γ = 1.15 rad, and in eqs. 23–24
     /// a = 0.04 rad and θ̄0 = 0.08 rad (b, c and the activation law are the paper's). γ, a and θ̄0 were
@@ -293,11 +334,24 @@ impl SasConfig {
         c
     }
 
+    /// The default (`preset = "v3"`; docs/sas.md, "Fidelity study", near misses):
+    /// [`fidelity_v2`](Self::fidelity_v2) with s* = s_sing − (δ + 4w) and the window's end anchored at the
+    /// fixed-δ star ([`WindowEnd::Singular`]): s_d = s_sing − δ + d_a. Both act on near misses only (w > 0);
+    /// on crossings, the paper's tuning set, v3 is v2. So the coefficients stay those chosen on the d = 0
+    /// lines, and the two near-miss choices could only be measured on the offsets d > 0.
+    pub fn fidelity_v3() -> Self {
+        let mut c = Self::fidelity_v2();
+        c.detector.star_distance = StarDistance::WidthScaled { factor: 4.0 };
+        c.window.end = WindowEnd::Singular;
+        c
+    }
+
     /// The preset called `name` (one of [`PRESETS`]), or `None`.
     pub fn preset(name: &str) -> Option<Self> {
         match name {
             "v1" => Some(Self::reconstruction_v1()),
             "v2" => Some(Self::fidelity_v2()),
+            "v3" => Some(Self::fidelity_v3()),
             _ => None,
         }
     }
@@ -388,6 +442,9 @@ impl SasConfig {
         finite("activation_law.d1", a.d1)?;
         range("activation_law.q_bar", a.q_bar, a.q_bar < 0.0, "< 0 rad/m")?;
         range("activation_law.reference_speed", a.reference_speed, a.reference_speed > 0.0, "> 0 m/s")?;
+        let w = &c.window;
+        range("window.lead", w.lead, w.lead > 0.0 && w.lead <= 10.0, "in (0, 10]")?;
+        range("window.trail", w.trail, w.trail > 0.0 && w.trail <= 10.0, "in (0, 10]")?;
         finite("gamma", c.gamma)?;
         range("margin", c.margin, c.margin > 0.0 && c.margin <= 1.0, "in (0, 1]")?;
         range("discrete_margin", c.discrete_margin, c.discrete_margin > 0.0 && c.discrete_margin <= 1.0, "in (0, 1]")?;
@@ -406,6 +463,9 @@ impl SasConfig {
             StarDistance::WidthScaled { factor } => {
                 range("detector.star_distance.factor", factor, (0.0..=100.0).contains(&factor), "in [0, 100]")?
             }
+        }
+        if let Some(m) = d.max_star_distance {
+            range("detector.max_star_distance", m, m >= d.delta && m <= 1.0, "in [detector.delta, 1] m")?;
         }
         range(
             "detector.slope_step",

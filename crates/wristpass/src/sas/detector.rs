@@ -251,6 +251,7 @@ fn locate_star(
             config.delta + factor * width
         }
     };
+    let distance = config.max_star_distance.map_or(distance, |m| distance.min(m));
     let s_star = (s_singular - distance).max(0.0);
     Ok((s_star, at(s_star)?))
 }

@@ -3,7 +3,7 @@
 
 use nalgebra::{Unit, Vector3};
 
-use super::config::{AxisRule, GammaSign, SasConfig};
+use super::config::{AxisRule, GammaSign, SasConfig, WindowEnd};
 use super::detector::{Detection, Singularity, MAX_SINGULARITIES};
 use crate::kinematics::Robot;
 use crate::math::{abs, atan2, axis_angle, hypot, sin_cos};
@@ -18,13 +18,13 @@ pub struct ActivationPlan {
     pub theta: f64,
     /// d_a (m), eq. 25.
     pub activation_distance: f64,
-    /// s_a = s* − d_a, clipped at 0 (m).
+    /// s_a = s* − lead·d_a, clipped at 0 (m; `SasConfig::window`; eq. 25: s* − d_a).
     pub s_activate: f64,
-    /// s_d = s* + d_a (m).
+    /// s_d = anchor + trail·d_a (m; `SasConfig::window`; eq. 25: s* + d_a).
     pub s_deactivate: f64,
     /// s* (m).
     pub s_star: f64,
-    /// True when s* − d_a < 0 and the window was clipped to start at s = 0 (the singular point is too close
+    /// True when s_a < 0 and the window was clipped to start at s = 0 (the singular point is too close
     /// to the segment start for the law's window).
     pub clipped: bool,
 }
@@ -134,13 +134,18 @@ pub fn plan(
     // Eq. 25 can go negative for coefficient sets with d̄ < 0 at low speed: no window then, not an inverted one.
     let activation_distance =
         (config.activation_law.activation_distance(singularity.q5_slope, singularity.speed) * distance_scale).max(0.0);
-    let start = singularity.s_star - activation_distance;
+    let window = &config.window;
+    let start = singularity.s_star - window.lead * activation_distance;
+    let anchor = match window.end {
+        WindowEnd::Star => singularity.s_star,
+        WindowEnd::Singular => singularity.s_star.max(singularity.s_singular - config.detector.delta),
+    };
     ActivationPlan {
         axis_tool: rotation_axis_with(robot, singularity, gamma, config.axis),
         theta,
         activation_distance,
         s_activate: start.max(0.0),
-        s_deactivate: singularity.s_star + activation_distance,
+        s_deactivate: anchor + window.trail * activation_distance,
         s_star: singularity.s_star,
         clipped: start < 0.0,
     }
