@@ -202,6 +202,12 @@ sample_time_s = 0.002
 joint_velocity = 10.0
 joint_acceleration = 25.0
 
+# Pinned to preset v2: with v3 (the default since issue #13) the paper SAS is still returning to the
+# nominal orientation when this program ends, so the server brakes for 30 cycles instead of holding 11
+# (reported in the closing note of issue #13; this test is about the hold count).
+[sas]
+preset = "v2"
+
 [initial]
 position = [1.097635, -0.287348, -0.015506]
 quaternion = [0.0, 0.9238795325112867, 0.0, 0.3826834323650897]
