@@ -96,11 +96,13 @@ def _options(**given: Any) -> Dict[str, Any]:
 
 
 _FLAG = re.compile(r"--([a-z][a-z0-9-]*)")
+_KEYWORD = {"jobs": "threads"}
 
 
 def _renamed(e: ValueError) -> ValueError:
     """The CLI's message with its flags (``--offsets-mm``) named as the keywords (``offsets_mm``)."""
-    return ValueError(_FLAG.sub(lambda m: m.group(1).replace("-", "_"), str(e)))
+    # The CLI's `--jobs` is `campaign`'s `threads` keyword; every other flag is its keyword with `_`.
+    return ValueError(_FLAG.sub(lambda m: _KEYWORD.get(m.group(1), m.group(1).replace("-", "_")), str(e)))
 
 
 def _native_call(f: Any, *args: Any) -> Any:
