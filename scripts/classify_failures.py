@@ -16,6 +16,11 @@ this end is an estimate for near misses (exact for crossings, w = 0). Classes, c
   several             two or more singular points on the line (one activation cannot serve both)
   clipped             the window would start before s = 0 (s* - d_a < 0): too little lead
   before window       the first violation precedes the window: the nominal path fails upstream
+  bounds infeasible   the equivalent bound evaluator found no filter acceleration meeting every joint
+                      bound at or before the first violation (`first_bounds_infeasible_sample` <=
+                      `failure_sample`; the SAS took the least-violating one): the bounds, not the
+                      window's timing, are what failed. Needs the records' `first_bounds_infeasible_sample`
+                      column; older records without it never get this class
   after window        the first violation follows the window: the return transient (window too short)
   in window, static ok      inside the window, but the static test (constant theta on the whole line,
                             method `static`, same axis) passes: the dynamic part (filter, bound evaluator,
@@ -52,7 +57,7 @@ from collections import Counter, defaultdict
 SAMPLE_TIME = 0.002
 RESCUE = ["not needed", "direction only", "theta too small", "theta too large", "window length", "unsolved"]
 SLOPE_EDGES = [0.0, 0.4, 0.8, 1.2, 1.6, 2.4, float("inf")]
-ORDER = ["ik", "unmanaged", "several", "clipped", "before window", "after window",
+ORDER = ["ik", "unmanaged", "several", "clipped", "before window", "bounds infeasible", "after window",
          "in window, static ok", "in window, static fails", "in window"]
 
 
@@ -84,6 +89,9 @@ def classify(r, static_ok):
     s_fail = float(r["failure_sample"]) * SAMPLE_TIME * float(r["speed"])
     if s_fail < s_star - d_a:
         return "before window"
+    first_infeasible = r.get("first_bounds_infeasible_sample") or ""
+    if first_infeasible != "" and int(first_infeasible) <= int(r["failure_sample"]):
+        return "bounds infeasible"
     if s_fail > window_end(r, s_star, d_a):
         return "after window"
     if static_ok is None:

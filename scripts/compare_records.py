@@ -3,7 +3,8 @@
 
 Usage: scripts/compare_records.py BEFORE/records.csv AFTER/records.csv
 
-Prints how many rows differ and in which columns, whether any success verdict or any peak ratio's side of
+Compares the columns both files have (a column only one of them has, e.g. one added since, is named and
+not compared). Prints how many rows differ and in which columns, whether any success verdict or any peak ratio's side of
 1 changed, and the largest relative change of the peak ratios on successful rows; then, per method and
 file, the distribution of the look-ahead's simulated samples (`lookahead_samples`: p50, p90, p99, max,
 nearest rank), the mean orientation deviation of the successful rows and the false positives (predicted
@@ -25,12 +26,17 @@ def main():
         sys.exit(__doc__)
     before, cols_b = load(sys.argv[1])
     after, cols_a = load(sys.argv[2])
-    if cols_b != cols_a or before.keys() != after.keys():
-        sys.exit("the two files do not have the same columns and rows")
+    if before.keys() != after.keys():
+        sys.exit("the two files do not have the same rows")
+    common = [c for c in cols_b if c in cols_a]
+    for name, cols, other in (("BEFORE", cols_b, cols_a), ("AFTER", cols_a, cols_b)):
+        only = [c for c in cols if c not in other]
+        if only:
+            print(f"columns only in {name} (not compared): {', '.join(only)}")
     differing, per_col, flips, crossings, ok_rel = 0, {}, [], 0, 0.0
     for key, b in before.items():
         a = after[key]
-        cols = [c for c in cols_b if b[c] != a[c]]
+        cols = [c for c in common if b[c] != a[c]]
         if not cols:
             continue
         differing += 1

@@ -234,6 +234,14 @@ pub struct Record {
     pub chosen_distance_scale: Option<f64>,
     /// Samples run.
     pub samples: usize,
+    /// Samples whose step reported [`SasStatus::BoundsInfeasible`] (`Status::BoundsInfeasible` through the
+    /// controller): the equivalent bound evaluator found no filter acceleration meeting every joint bound
+    /// and took the least-violating one (`docs/sas.md`). SAS methods (`paper`, `predictive`,
+    /// `predictive-spread`, `bypass`); 0 for `dls` and `static`; `ceiling` copies it from the record whose
+    /// outcome it copies, or from its own run for a grid point (of a failed ceiling search: 0).
+    pub bounds_infeasible_samples: usize,
+    /// The first such sample (0-based, as `failure_sample`), if any.
+    pub first_bounds_infeasible_sample: Option<usize>,
 }
 
 /// One trajectory: a test line at a speed.
@@ -291,6 +299,8 @@ pub(crate) fn empty_record(t: &Trajectory, method: &'static str) -> Record {
         chosen_theta_scale: None,
         chosen_distance_scale: None,
         samples: 0,
+        bounds_infeasible_samples: 0,
+        first_bounds_infeasible_sample: None,
     }
 }
 
@@ -307,6 +317,8 @@ fn copy_outcome(r: &mut Record, from: &Record) {
     r.max_deviation = from.max_deviation;
     r.max_position_error = from.max_position_error;
     r.samples = from.samples;
+    r.bounds_infeasible_samples = from.bounds_infeasible_samples;
+    r.first_bounds_infeasible_sample = from.first_bounds_infeasible_sample;
 }
 
 pub(crate) fn fill_judge(r: &mut Record, judge: &Judge) {
@@ -348,8 +360,38 @@ pub(crate) fn fill_prediction(r: &mut Record, p: &Prediction) {
     }
 }
 
+/// The samples of a run whose step reported [`SasStatus::BoundsInfeasible`] (the records'
+/// `bounds_infeasible_samples` and `first_bounds_infeasible_sample`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct InfeasibleSamples {
+    /// How many.
+    pub count: usize,
+    /// The first one (0-based sample index of the program).
+    pub first: Option<usize>,
+}
+
+impl InfeasibleSamples {
+    /// Counts sample `k`.
+    pub fn note(&mut self, k: usize) {
+        self.count += 1;
+        self.first.get_or_insert(k);
+    }
+
+    /// These samples followed by those of `later` (a run continued from where this one stopped).
+    pub fn then(self, later: Self) -> Self {
+        Self { count: self.count + later.count, first: self.first.or(later.first) }
+    }
+
+    /// Writes them into the record's columns.
+    pub fn fill(self, r: &mut Record) {
+        r.bounds_infeasible_samples = self.count;
+        r.first_bounds_infeasible_sample = self.first;
+    }
+}
+
 /// Steps `sas` over `program` from sample `k` (stopping before the first sample with `s ≥ stop_at_s` when
-/// given), judging every output; with `early_exit` it stops at the first failure.
+/// given), judging every output; with `early_exit` it stops at the first failure. Returns the samples
+/// whose step was [`SasStatus::BoundsInfeasible`].
 pub fn simulate(
     sas: &mut Sas,
     program: &Program<1>,
@@ -357,8 +399,8 @@ pub fn simulate(
     judge: &mut Judge,
     stop_at_s: Option<f64>,
     early_exit: bool,
-) {
-    simulate_with(sas, program, k, judge, stop_at_s, early_exit, |_| {});
+) -> InfeasibleSamples {
+    simulate_with(sas, program, k, judge, stop_at_s, early_exit, |_| {})
 }
 
 /// As [`simulate`], calling `after_step` after every step (the rest of the control cycle).
@@ -370,29 +412,32 @@ pub fn simulate_with(
     stop_at_s: Option<f64>,
     early_exit: bool,
     mut after_step: impl FnMut(&mut Sas),
-) {
+) -> InfeasibleSamples {
     let (mut sample, mut out) = (Sample::default(), SasOutput::default());
+    let mut infeasible = InfeasibleSamples::default();
     while program.sample(*k, &mut sample) {
         if stop_at_s.is_some_and(|s| sample.s >= s) {
-            return;
+            return infeasible;
         }
         *k += 1;
         match sas.step(&sample, &mut out) {
             SasStatus::IkFailed(_) | SasStatus::InvalidSample | SasStatus::NotReady => {
                 judge.ik_failed();
-                return;
+                return infeasible;
             }
             SasStatus::OutOfLimits { .. } => {
                 judge.out_of_limits();
-                return;
+                return infeasible;
             }
-            SasStatus::Nominal | SasStatus::Active | SasStatus::BoundsInfeasible => {}
+            SasStatus::BoundsInfeasible => infeasible.note(*k - 1),
+            SasStatus::Nominal | SasStatus::Active => {}
         }
         if !judge.push(&sample, &out.q) && early_exit {
-            return;
+            return infeasible;
         }
         after_step(sas);
     }
+    infeasible
 }
 
 /// The runner: the controller settings of each SAS method, validated once.
@@ -567,11 +612,16 @@ impl Runner {
         };
         let mut judge = self.new_judge();
         let mut out = ControllerOutput::default();
+        let (mut k, mut infeasible) = (0, InfeasibleSamples::default());
         loop {
             match controller.update(&mut out) {
                 Ok(Status::Finished) => break,
-                Ok(Status::Nominal | Status::Active | Status::BoundsInfeasible) => {
+                Ok(status @ (Status::Nominal | Status::Active | Status::BoundsInfeasible)) => {
+                    if status == Status::BoundsInfeasible {
+                        infeasible.note(k);
+                    }
                     judge.push(&out.sample, &out.command.q);
+                    k += 1;
                 }
                 Err(ControllerError::OutOfLimits { .. }) => {
                     judge.out_of_limits();
@@ -587,6 +637,7 @@ impl Runner {
             fill_prediction(&mut r, prediction);
         }
         fill_judge(&mut r, &judge);
+        infeasible.fill(&mut r);
         r
     }
 
@@ -702,7 +753,7 @@ impl Runner {
         }
         let mut judge = self.new_judge();
         let mut k = 0;
-        simulate(&mut sas, program, &mut k, &mut judge, Some(earliest), true);
+        let prefix = simulate(&mut sas, program, &mut k, &mut judge, Some(earliest), true);
         if !judge.success() {
             return r;
         }
@@ -711,10 +762,11 @@ impl Runner {
         let mut sim = sas.clone();
         sim.clear_plans();
         let (mut jj, mut kk) = (judge, k);
-        simulate(&mut sim, program, &mut kk, &mut jj, None, true);
+        let rest = simulate(&mut sim, program, &mut kk, &mut jj, None, true);
         r.lookahead_samples += kk - k;
         if jj.success() {
             fill_judge(&mut r, &jj);
+            prefix.then(rest).fill(&mut r);
             r.chosen_gamma = Some(0.0);
             r.chosen_theta_scale = Some(0.0);
             r.chosen_distance_scale = Some(0.0);
@@ -726,10 +778,11 @@ impl Runner {
             sim.override_plan(0, *p);
             let mut jj = judge;
             let mut kk = k;
-            simulate(&mut sim, program, &mut kk, &mut jj, None, true);
+            let rest = simulate(&mut sim, program, &mut kk, &mut jj, None, true);
             r.lookahead_samples += kk - k;
             if jj.success() {
                 fill_judge(&mut r, &jj);
+                prefix.then(rest).fill(&mut r);
                 r.chosen_gamma = Some(cand.0);
                 r.chosen_theta_scale = Some(cand.1);
                 r.chosen_distance_scale = Some(cand.2);

@@ -33,6 +33,7 @@ fn reference_run_sas(
         return r;
     }
     let mut k = 0;
+    let infeasible;
     if method == Method::PredictiveSpread {
         let Ok((mut prediction, mut search)) = sas.begin_segment_deferred(segment, 0.0) else {
             r.failure = Some(Failure::Ik);
@@ -41,7 +42,7 @@ fn reference_run_sas(
         };
         let per_cycle = runner.config().spread_samples_per_cycle;
         search.advance(&mut sas, per_cycle);
-        simulate_with(&mut sas, program, &mut k, &mut judge, None, false, |sas| {
+        infeasible = simulate_with(&mut sas, program, &mut k, &mut judge, None, false, |sas| {
             search.advance(sas, per_cycle);
         });
         prediction.manageable = search.outcome().unwrap_or(Manageability::NotChecked);
@@ -57,9 +58,10 @@ fn reference_run_sas(
                 return r;
             }
         }
-        simulate(&mut sas, program, &mut k, &mut judge, None, false);
+        infeasible = simulate(&mut sas, program, &mut k, &mut judge, None, false);
     }
     fill_judge(&mut r, &judge);
+    infeasible.fill(&mut r);
     r
 }
 

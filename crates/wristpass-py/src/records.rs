@@ -2,7 +2,7 @@
 //! in the same order, and back (a driver that gathered chunks from an executor rebuilds Table II from them).
 //!
 //! Types: text columns (`id`, `method`, `failure`) are lists of `str` (`""` for no failure, as in the CSV);
-//! counts and indices are int64, with −1 for a missing `failure_sample`; flags are bool, except
+//! counts and indices are int64, with −1 for a missing `failure_sample` or `first_bounds_infeasible_sample`; flags are bool, except
 //! `predicted_manageable`, int8 with 1 (yes), 0 (no) and −1 (not predicted); numbers are float64, NaN for
 //! a missing value (empty in the CSV).
 
@@ -15,7 +15,7 @@ use wristpass_campaign::run::{Method, Record};
 use crate::errors::value_error;
 
 /// The column names, in `records.csv` order.
-pub const COLUMNS: [&str; 34] = [
+pub const COLUMNS: [&str; 36] = [
     "id",
     "method",
     "pose",
@@ -50,6 +50,8 @@ pub const COLUMNS: [&str; 34] = [
     "chosen_theta_scale",
     "chosen_distance_scale",
     "samples",
+    "bounds_infeasible_samples",
+    "first_bounds_infeasible_sample",
 ];
 
 fn opt(v: Option<f64>) -> f64 {
@@ -101,6 +103,9 @@ pub fn to_columns<'py>(py: Python<'py>, records: &[Record]) -> PyResult<Bound<'p
     d.set_item("chosen_theta_scale", nums(&|r| opt(r.chosen_theta_scale)).into_pyarray(py))?;
     d.set_item("chosen_distance_scale", nums(&|r| opt(r.chosen_distance_scale)).into_pyarray(py))?;
     d.set_item("samples", ints(&|r| r.samples as i64).into_pyarray(py))?;
+    d.set_item("bounds_infeasible_samples", ints(&|r| r.bounds_infeasible_samples as i64).into_pyarray(py))?;
+    let first_infeasible = |r: &Record| r.first_bounds_infeasible_sample.map_or(-1, |k| k as i64);
+    d.set_item("first_bounds_infeasible_sample", ints(&first_infeasible).into_pyarray(py))?;
     Ok(d)
 }
 
@@ -186,6 +191,8 @@ pub fn from_columns(columns: &Bound<'_, PyDict>) -> PyResult<Vec<Record>> {
     let theta_scale = col!(f64s, "chosen_theta_scale");
     let distance_scale = col!(f64s, "chosen_distance_scale");
     let samples = col!(i64s, "samples");
+    let infeasible = col!(i64s, "bounds_infeasible_samples");
+    let first_infeasible = col!(i64s, "first_bounds_infeasible_sample");
 
     let some = |v: f64| (!v.is_nan()).then_some(v);
     let count = |name: &str, v: i64| -> PyResult<usize> {
@@ -244,6 +251,8 @@ pub fn from_columns(columns: &Bound<'_, PyDict>) -> PyResult<Vec<Record>> {
             chosen_theta_scale: some(theta_scale[i]),
             chosen_distance_scale: some(distance_scale[i]),
             samples: count("samples", samples[i])?,
+            bounds_infeasible_samples: count("bounds_infeasible_samples", infeasible[i])?,
+            first_bounds_infeasible_sample: usize::try_from(first_infeasible[i]).ok(),
         });
     }
     Ok(out)

@@ -64,7 +64,7 @@ def csv_columns(rows: List[Dict[str, str]]) -> Dict[str, np.ndarray]:
     text = {"id", "method", "failure"}
     flags = {"success", "bounds_respected", "path_kept", "path_within_1mm"}
     ints = {"pose", "direction", "centre", "singularities", "lookahead_candidates", "lookahead_samples",
-            "lookahead_cycles", "lookahead_expired", "samples"}
+            "lookahead_cycles", "lookahead_expired", "samples", "bounds_infeasible_samples"}
     out: Dict[str, np.ndarray] = {}
     for name in rows[0].keys():
         v = col(name)
@@ -74,7 +74,7 @@ def csv_columns(rows: List[Dict[str, str]]) -> Dict[str, np.ndarray]:
             out[name] = np.array([x == "true" for x in v])
         elif name in ints:
             out[name] = np.array([int(x) for x in v], dtype=np.int64)
-        elif name == "failure_sample":
+        elif name in ("failure_sample", "first_bounds_infeasible_sample"):
             out[name] = np.array([int(x) if x else -1 for x in v], dtype=np.int64)
         elif name == "predicted_manageable":
             out[name] = np.array([{"true": 1, "false": 0, "": -1}[x] for x in v], dtype=np.int8)

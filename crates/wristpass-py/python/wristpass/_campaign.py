@@ -31,8 +31,8 @@ class CampaignResult:
     Attributes:
         records: one numpy array per ``records.csv`` column, in its order (``RECORD_COLUMNS``); one row per
             trajectory and method. Text columns (``id``, ``method``, ``failure``) are str arrays (``""``: no
-            failure); ``failure_sample`` is int64 with -1 for none; ``predicted_manageable`` int8: 1 yes,
-            0 no, -1 not predicted; missing numbers are NaN.
+            failure); ``failure_sample`` and ``first_bounds_infeasible_sample`` are int64 with -1 for none;
+            ``predicted_manageable`` int8: 1 yes, 0 no, -1 not predicted; missing numbers are NaN.
         table2: the same dict as ``table2.json`` (rates in [0, 1]; ``paper_*_percent`` are the paper's).
         table2_text: Table II as ``wristpass campaign`` prints it.
         baselines_markdown: the per-method statistics as ``baselines.md``.
