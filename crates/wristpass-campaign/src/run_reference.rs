@@ -69,7 +69,7 @@ fn reference_run_sas(
 fn campaign_records_through_the_controller_equal_the_low_level_protocol() {
     let robot = presets::comau_smart_six();
     let testset = TestSetConfig::default();
-    let mut compared = 0;
+    let (mut compared, mut with_infeasible) = (0, 0);
     for (offset_mm, share) in [(0.0, 500), (2.0, 60)] {
         let methods = vec![Method::Paper, Method::Predictive, Method::PredictiveSpread, Method::Bypass];
         let config = RunnerConfig { spread_samples_per_cycle: share, ..RunnerConfig::paper(robot, methods.clone()) };
@@ -95,11 +95,14 @@ fn campaign_records_through_the_controller_equal_the_low_level_protocol() {
                     let want = reference_run_sas(&runner, template, &t, &segment, &program, *m);
                     assert_eq!(record, &want, "{} {}", t.id(), m.name());
                     compared += 1;
+                    with_infeasible += usize::from(want.bounds_infeasible_samples > 0);
                 }
             }
         }
     }
     assert_eq!(compared, 2 * 10 * 2 * 4);
+    // The `bounds_infeasible_samples` columns are compared on runs that have some, not only zeros.
+    assert!(with_infeasible > 0, "no compared run had a BoundsInfeasible sample");
 }
 
 #[test]
