@@ -202,9 +202,14 @@ sample_time_s = 0.002
 joint_velocity = 10.0
 joint_acceleration = 25.0
 
-# Pinned to preset v2: with v3 (the default since issue #13) the paper SAS is still returning to the
-# nominal orientation when this program ends, so the server brakes for 30 cycles instead of holding 11
-# (reported in the closing note of issue #13; this test is about the hold count).
+# Pinned to preset v2 (this test is about the hold count). With v3, the default since issue #13, the paper
+# SAS is still turning when the program ends and the server brakes for 30 cycles instead of holding 11.
+# Cause (docs/sas.md, activation distance, "A segment that ends at rest"): in every preset the first
+# line's return transient does not end before the stop at its end (θ̃ ≈ 3.5e-3 rad there), so the second
+# line's window opens while that transient is under way and runs about the first line's axis and θ cap.
+# v2's short window on the second line ([0, 25] mm) returns in time; v3's ([0, 110] mm of 141 mm) does
+# not. Made to return in time, the first line hands over at rest, and the second line's own v3 plan is
+# infeasible (q4 6.8 times its acceleration bound where θ̃ reaches θ while still rising: BoundsInfeasible).
 [sas]
 preset = "v2"
 
