@@ -3,7 +3,8 @@
 //! those written by the binary built from main at 817627e (before the fidelity study), with
 //! `wristpass campaign --poses 6,9 --limit-lines 12 --offsets-mm 0,2,10 --speeds 0.1,0.4
 //! --methods paper,static --prediction` (`tests/data/records_main_817627e_v1.csv`), except the outcome of a
-//! run that now fails by the joint position limits, which that version did not check.
+//! run that now fails by the joint position limits, which that version did not check, and the columns added
+//! since, at the end of each row.
 
 use wristpass::kinematics::presets;
 use wristpass::sas::SasConfig;
@@ -34,6 +35,10 @@ fn preset_v1_reproduces_the_records_of_main_before_the_study() {
     assert_eq!(ours.lines().count(), expected.lines().count());
     for (i, (a, b)) in ours.lines().zip(expected.lines()).enumerate() {
         let (ours, theirs): (Vec<&str>, Vec<&str>) = (a.split(',').collect(), b.split(',').collect());
+        // Columns added since (`bounds_infeasible_samples`, `first_bounds_infeasible_sample`) come last,
+        // after every column of that version: those are compared.
+        assert!(ours.len() > theirs.len(), "records.csv line {}: fewer columns than that version's", i + 1);
+        let ours = &ours[..theirs.len()];
         if ours.get(FAILURE) == Some(&"limits") {
             // The success criterion has checked the joint position limits since then (docs/sas.md, A21),
             // and a run (and its look-ahead) stops where the SAS holds at a limit: such a run differs in its
@@ -44,7 +49,7 @@ fn preset_v1_reproduces_the_records_of_main_before_the_study() {
             };
             assert_eq!(keep(&ours), keep(&theirs), "records.csv line {}", i + 1);
         } else {
-            assert_eq!(a, b, "records.csv line {}", i + 1);
+            assert_eq!(ours, theirs, "records.csv line {}", i + 1);
         }
     }
 }
