@@ -33,6 +33,7 @@ fn reference_run_sas(
         return r;
     }
     let mut k = 0;
+    let infeasible;
     if method == Method::PredictiveSpread {
         let Ok((mut prediction, mut search)) = sas.begin_segment_deferred(segment, 0.0) else {
             r.failure = Some(Failure::Ik);
@@ -41,7 +42,7 @@ fn reference_run_sas(
         };
         let per_cycle = runner.config().spread_samples_per_cycle;
         search.advance(&mut sas, per_cycle);
-        simulate_with(&mut sas, program, &mut k, &mut judge, None, false, |sas| {
+        infeasible = simulate_with(&mut sas, program, &mut k, &mut judge, None, false, |sas| {
             search.advance(sas, per_cycle);
         });
         prediction.manageable = search.outcome().unwrap_or(Manageability::NotChecked);
@@ -57,9 +58,10 @@ fn reference_run_sas(
                 return r;
             }
         }
-        simulate(&mut sas, program, &mut k, &mut judge, None, false);
+        infeasible = simulate(&mut sas, program, &mut k, &mut judge, None, false);
     }
     fill_judge(&mut r, &judge);
+    infeasible.fill(&mut r);
     r
 }
 
@@ -67,7 +69,7 @@ fn reference_run_sas(
 fn campaign_records_through_the_controller_equal_the_low_level_protocol() {
     let robot = presets::comau_smart_six();
     let testset = TestSetConfig::default();
-    let mut compared = 0;
+    let (mut compared, mut with_infeasible) = (0, 0);
     for (offset_mm, share) in [(0.0, 500), (2.0, 60)] {
         let methods = vec![Method::Paper, Method::Predictive, Method::PredictiveSpread, Method::Bypass];
         let config = RunnerConfig { spread_samples_per_cycle: share, ..RunnerConfig::paper(robot, methods.clone()) };
@@ -93,11 +95,14 @@ fn campaign_records_through_the_controller_equal_the_low_level_protocol() {
                     let want = reference_run_sas(&runner, template, &t, &segment, &program, *m);
                     assert_eq!(record, &want, "{} {}", t.id(), m.name());
                     compared += 1;
+                    with_infeasible += usize::from(want.bounds_infeasible_samples > 0);
                 }
             }
         }
     }
     assert_eq!(compared, 2 * 10 * 2 * 4);
+    // The `bounds_infeasible_samples` columns are compared on runs that have some, not only zeros.
+    assert!(with_infeasible > 0, "no compared run had a BoundsInfeasible sample");
 }
 
 #[test]
