@@ -407,21 +407,23 @@ impl<const N: usize> Controller<N> {
             self.hold(out);
             return Err(e);
         }
-        let mut sample = Sample::default();
-        if !self.program.sample(self.k, &mut sample) {
+        // Sampled straight into the output (no copy); past the end `hold` puts the last sample back.
+        if !self.program.sample(self.k, &mut out.sample) {
             self.hold(out);
             return Ok(Status::Finished);
         }
-        if self.started <= sample.segment_index {
-            self.start_segments_up_to(sample.segment_index)?;
+        if self.started <= out.sample.segment_index {
+            if let Err(e) = self.start_segments_up_to(out.sample.segment_index) {
+                out.sample = self.last_sample;
+                return Err(e);
+            }
             out.started_segment = true;
         }
         let k = self.k;
         self.k += 1;
-        let status = self.sas.step(&sample, &mut out.command);
-        out.sample = sample;
+        let status = self.sas.step(&out.sample, &mut out.command);
         out.k = k;
-        self.last_sample = sample;
+        self.last_sample = out.sample;
         let result = match status {
             SasStatus::Nominal => Ok(Status::Nominal),
             SasStatus::Active => Ok(Status::Active),

@@ -110,10 +110,18 @@ pub fn axis_angle(axis: &Unit<Vector3<f64>>, angle: f64) -> Rotation3<f64> {
 /// Angle (rad, in [0, π]) of the relative rotation `aᵀ b`, computed robustly for small angles.
 #[inline]
 pub fn rotation_angle_between(a: &Rotation3<f64>, b: &Rotation3<f64>) -> f64 {
+    let (sin_angle, cos_angle) = rotation_angle_parts(a, b);
+    atan2(sin_angle, cos_angle)
+}
+
+/// (sin θ, cos θ) of the angle θ of `aᵀ b`, unnormalised as computed (sin θ ≥ 0, or NaN):
+/// [`rotation_angle_between`] is `atan2` of these, bit for bit.
+#[inline]
+pub fn rotation_angle_parts(a: &Rotation3<f64>, b: &Rotation3<f64>) -> (f64, f64) {
     let rel = a.matrix().transpose() * b.matrix();
     let sin_half_vec = Vector3::new(rel[(2, 1)] - rel[(1, 2)], rel[(0, 2)] - rel[(2, 0)], rel[(1, 0)] - rel[(0, 1)]);
     // 2 sin θ = ‖vee(R − Rᵀ)‖, 1 + 2 cos θ = tr R: atan2 keeps full precision near 0 and near π.
-    atan2(0.5 * sin_half_vec.norm(), 0.5 * (rel.trace() - 1.0))
+    (0.5 * sin_half_vec.norm(), 0.5 * (rel.trace() - 1.0))
 }
 
 /// True if every element is finite.

@@ -6,7 +6,7 @@ use nalgebra::{Cholesky, Matrix6, Vector3, Vector6};
 
 use super::config::{JointBounds, LeastViolation};
 use super::filter::FilterBounds;
-use super::joint_history::JointHistory;
+use super::joint_history::{bound_ratio, JointHistory};
 use crate::kinematics::{IkError, Joints, Robot};
 use crate::math::abs;
 use crate::tolerances::{FALLBACK_DAMPING, G_NEGLIGIBLE};
@@ -152,9 +152,9 @@ impl SampledJointBounds<'_> {
         let use_acc = self.history.has_acceleration();
         let mut worst = f64::NEG_INFINITY;
         for i in 0..6 {
-            worst = worst.max(v[i] / b.velocity_max[i]).max(v[i] / b.velocity_min[i]);
+            worst = worst.max(bound_ratio(v[i], b.velocity_min[i], b.velocity_max[i]));
             if use_acc {
-                worst = worst.max(a[i] / b.acceleration_max[i]).max(a[i] / b.acceleration_min[i]);
+                worst = worst.max(bound_ratio(a[i], b.acceleration_min[i], b.acceleration_max[i]));
             }
         }
         worst
@@ -184,12 +184,13 @@ impl SampledJointBounds<'_> {
         let u_wish = u_filter.clamp(cap.0, cap.1);
         let mut u_ref = u_wish;
         let mut q_ref = ik(predicted + c * u_ref)?;
-        if self.ratio(&q_ref) <= 1.0 {
+        let ratio_ref = self.ratio(&q_ref);
+        if ratio_ref <= 1.0 {
             // The common case: the filter's choice is feasible as sampled.
             return Ok((u_ref, q_ref, false));
         }
         let mut slope = g * c;
-        let mut best = (u_ref, q_ref, self.ratio(&q_ref));
+        let mut best = (u_ref, q_ref, ratio_ref);
         for _ in 0..DISCRETE_ITERATIONS {
             let base = q_ref - slope * u_ref;
             let base_v = history.velocity(&base, t);
@@ -219,16 +220,18 @@ impl SampledJointBounds<'_> {
                         lines.minimize(cap.0, cap.1, u_wish)
                     }
                     LeastViolation::GoldenSection => {
-                        // The ratios evaluated as before issue #14, so preset v1 keeps its records bit for bit.
+                        // The ratios evaluated as before issue #14 (each quantity's larger ratio is the one
+                        // of its sign's bound; the search only compares them, where ±0 are equal), so
+                        // preset v1 keeps its records bit for bit.
                         let use_acc = history.has_acceleration();
                         let worst = |x: f64| -> f64 {
                             let mut w = f64::NEG_INFINITY;
                             for i in 0..6 {
                                 let v = base_v[i] + slope_v[i] * x;
-                                w = w.max(v / bounds.velocity_max[i]).max(v / bounds.velocity_min[i]);
+                                w = w.max(bound_ratio(v, bounds.velocity_min[i], bounds.velocity_max[i]));
                                 if use_acc {
                                     let a = base_a[i] + slope_a[i] * x;
-                                    w = w.max(a / bounds.acceleration_max[i]).max(a / bounds.acceleration_min[i]);
+                                    w = w.max(bound_ratio(a, bounds.acceleration_min[i], bounds.acceleration_max[i]));
                                 }
                             }
                             w

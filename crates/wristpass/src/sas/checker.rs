@@ -4,7 +4,7 @@
 //! (a real controller faults at a limit; `docs/sas.md`, joint position limits).
 
 use super::config::JointBounds;
-use super::joint_history::JointHistory;
+use super::joint_history::{bound_ratio, JointHistory};
 use crate::kinematics::{JointLimits, Joints, Robot};
 use crate::tolerances::STRICT_BOUND_RATIO;
 
@@ -94,14 +94,6 @@ impl StrictChecker {
         self
     }
 
-    fn ratio(value: f64, lo: f64, hi: f64) -> f64 {
-        if value >= 0.0 {
-            value / hi
-        } else {
-            value / lo
-        }
-    }
-
     /// Adds q_k; returns false once any violation has been seen.
     pub fn push(&mut self, q: &Joints) -> bool {
         let k = self.history.count();
@@ -119,7 +111,7 @@ impl StrictChecker {
             let acceleration = self.history.acceleration(q, t);
             for i in 0..6 {
                 let v = velocity[i];
-                let r = Self::ratio(v, self.bounds.velocity_min[i], self.bounds.velocity_max[i]);
+                let r = bound_ratio(v, self.bounds.velocity_min[i], self.bounds.velocity_max[i]);
                 self.peak_velocity_ratio = self.peak_velocity_ratio.max(r);
                 if !(r <= 1.0 + STRICT_BOUND_RATIO) {
                     self.last_violation_k = Some(k);
@@ -129,7 +121,7 @@ impl StrictChecker {
                 }
                 if self.history.has_acceleration() {
                     let a = acceleration[i];
-                    let r = Self::ratio(a, self.bounds.acceleration_min[i], self.bounds.acceleration_max[i]);
+                    let r = bound_ratio(a, self.bounds.acceleration_min[i], self.bounds.acceleration_max[i]);
                     self.peak_acceleration_ratio = self.peak_acceleration_ratio.max(r);
                     if !(r <= 1.0 + STRICT_BOUND_RATIO) {
                         self.last_violation_k = Some(k);

@@ -64,3 +64,15 @@ impl JointHistory {
         self.count = self.count.saturating_add(1);
     }
 }
+
+/// `value` over its bound on its side: value/upper for value ≥ 0, value/lower below (lower < 0 < upper, as
+/// [`super::JointBounds`] validates), which is the larger of value/upper and value/lower (the other has the
+/// opposite sign), with one division.
+#[inline]
+pub(crate) fn bound_ratio(value: f64, lower: f64, upper: f64) -> f64 {
+    if value >= 0.0 {
+        value / upper
+    } else {
+        value / lower
+    }
+}

@@ -57,6 +57,7 @@ mod lookahead;
 pub mod orientation_modifier;
 pub mod synthesizer;
 
+use core::cell::Cell;
 use core::fmt;
 
 use nalgebra::{Matrix3, Unit, Vector3};
@@ -684,6 +685,8 @@ impl SasState {
         let c = 0.5 * t * t;
         let predicted = state.position + t * state.velocity;
         let cap = ((-self.theta_cap - predicted) / c, (self.theta_cap - predicted) / c);
+        // The last θ̃ the IK was given and its R̃: the output's R̃ when the filter lands on that θ̃.
+        let solved = Cell::new((f64::NAN, *rotation));
         let discrete =
             model.config.bound_evaluation == BoundEvaluation::ContinuousThenDiscrete && self.joints.has_velocity();
         let step = if discrete {
@@ -694,10 +697,12 @@ impl SasState {
                 margin: model.config.discrete_margin,
                 least_violation: model.config.least_violation,
             };
-            sampled.enforce(&rate_model.g, predicted, u_filter, cap, |theta| self.ik_at(model, sample, rotation, theta))
+            sampled.enforce(&rate_model.g, predicted, u_filter, cap, |theta| {
+                self.ik_at(model, sample, rotation, theta, &solved)
+            })
         } else {
             let u = u_filter.clamp(cap.0, cap.1);
-            self.ik_at(model, sample, rotation, predicted + c * u)
+            self.ik_at(model, sample, rotation, predicted + c * u, &solved)
                 .map(|q| (u, q, matches!(fstatus, FilterStatus::AccelerationIntervalEmpty)))
         };
         let (u, q, infeasible) = match step {
@@ -709,7 +714,10 @@ impl SasState {
         };
         let filter_before = self.filter;
         let new_state = self.filter.apply(reference, u);
-        let r_mod = self.modified_rotation(rotation, new_state.position);
+        let r_mod = match solved.get() {
+            (theta, r) if theta == new_state.position => r,
+            _ => self.modified_rotation(rotation, new_state.position),
+        };
         // `q` was solved for θ̃ = x̂ + (T²/2)u; the filter's own sum may differ in the last bit.
         let q = if new_state.position == predicted + c * u {
             q
@@ -748,8 +756,18 @@ impl SasState {
         synthesizer::modified_rotation(rotation, &self.axis_tool, theta)
     }
 
-    fn ik_at(&self, model: &SasModel, sample: &Sample, rotation: &Matrix3<f64>, theta: f64) -> Result<Joints, IkError> {
-        model.robot.inverse_near_matrix(&sample.position, &self.modified_rotation(rotation, theta), self.joints.last())
+    /// q for the deviation θ̃ = `theta`: the IK of R̃ = R·Rot(ᵀk̂, θ̃); (θ̃, R̃) is kept in `solved`.
+    fn ik_at(
+        &self,
+        model: &SasModel,
+        sample: &Sample,
+        rotation: &Matrix3<f64>,
+        theta: f64,
+        solved: &Cell<(f64, Matrix3<f64>)>,
+    ) -> Result<Joints, IkError> {
+        let r = self.modified_rotation(rotation, theta);
+        solved.set((theta, r));
+        model.robot.inverse_near_matrix(&sample.position, &r, self.joints.last())
     }
 
     fn commit(&mut self, model: &SasModel, q: Joints, out: &mut SasOutput) {
