@@ -30,9 +30,16 @@ pub(crate) struct ArmPose {
 /// Ry(a) Rz(b) Ry(c) · Rx(−π/2) = ³R₆ (`docs/kinematics.md`, wrist rotation).
 #[inline]
 fn wrist_rotation(q4: f64, q5: f64, q6: f64) -> Matrix3<f64> {
-    let (sa, ca) = sin_cos(q4);
-    let (sb, cb) = sin_cos(q5);
-    let (sc, cc) = sin_cos(q6);
+    wrist_rotation_from_trig(sin_cos(q4), sin_cos(q5), sin_cos(q6))
+}
+
+/// [`wrist_rotation`] from (sin, cos) of q4, q5 and q6.
+#[inline]
+pub(crate) fn wrist_rotation_from_trig(
+    (sa, ca): (f64, f64),
+    (sb, cb): (f64, f64),
+    (sc, cc): (f64, f64),
+) -> Matrix3<f64> {
     // M = Ry(q4)Rz(q5)Ry(q6); then ·Rx(−π/2) maps columns (c1, c2, c3) → (c1, −c3, c2).
     let m11 = ca * cb * cc - sa * sc;
     let m12 = -ca * sb;
@@ -46,6 +53,12 @@ fn wrist_rotation(q4: f64, q5: f64, q6: f64) -> Matrix3<f64> {
     Matrix3::new(m11, -m13, m12, m21, -m23, m22, m31, -m33, m32)
 }
 
+/// ⁰R₃ = Rz(q1)·Rx(−π/2)·Rz(q2+q3) from (sin, cos) of q1 and q2 + q3: columns x̂3, ŷ3, ẑ3.
+#[inline]
+pub(crate) fn r03_from_trig((s1, c1): (f64, f64), (s23, c23): (f64, f64)) -> Matrix3<f64> {
+    Matrix3::new(c1 * c23, -c1 * s23, -s1, s1 * c23, -s1 * s23, c1, -s23, -c23, 0.0)
+}
+
 impl Robot {
     /// Frames 3 and 6 and the wrist centre in the Table-I base frame.
     #[inline]
@@ -54,13 +67,19 @@ impl Robot {
         let (s1, c1) = sin_cos(q[0]);
         let (s2, c2) = sin_cos(q[1]);
         let (s23, c23) = sin_cos(q[1] + q[2]);
-        // ⁰R₃ = Rz(q1)·Rx(−π/2)·Rz(q2+q3): columns x̂3, ŷ3, ẑ3.
-        let r03 = Matrix3::new(c1 * c23, -c1 * s23, -s1, s1 * c23, -s1 * s23, c1, -s23, -c23, 0.0);
-        let radial = p.l1 + p.l2 * c2 + p.l3 * c23 - p.l4 * s23;
-        let wrist = Vector3::new(c1 * radial, s1 * radial, -p.l2 * s2 - p.l3 * s23 - p.l4 * c23);
+        let r03 = r03_from_trig((s1, c1), (s23, c23));
+        let wrist = self.wrist_from_trig((s1, c1), (s2, c2), (s23, c23));
         let r06 = r03 * wrist_rotation(q[3], q[4], q[5]);
         let flange = wrist + r06.column(2) * p.l5;
         ArmPose { r03, r06, wrist, flange }
+    }
+
+    /// The wrist centre p4 (paper eq. 5) in the Table-I base frame from (sin, cos) of q1, q2 and q2 + q3.
+    #[inline]
+    pub(crate) fn wrist_from_trig(&self, (s1, c1): (f64, f64), (s2, c2): (f64, f64), (s23, c23): (f64, f64)) -> Vector3<f64> {
+        let p = &self.p;
+        let radial = p.l1 + p.l2 * c2 + p.l3 * c23 - p.l4 * s23;
+        Vector3::new(c1 * radial, s1 * radial, -p.l2 * s2 - p.l3 * s23 - p.l4 * c23)
     }
 
     /// Frame 6 in the Table-I base frame.

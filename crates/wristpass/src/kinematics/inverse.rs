@@ -2,7 +2,8 @@
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Vector3};
 
-use super::{IkError, Joints, Robot};
+use super::forward::{r03_from_trig, wrist_rotation_from_trig};
+use super::{trig, IkError, Joints, Robot};
 use crate::math::{abs, acos_clamped, atan2, hypot, sin_cos, unwrap_near, wrap_to_pi, PI};
 use crate::tolerances::{
     IK_HINT_MAX_RAD, IK_ROTATION_ORTHONORMAL, IK_VERIFY_ORIENTATION_RAD, IK_VERIFY_POSITION_M,
@@ -12,7 +13,7 @@ use crate::tolerances::{
 /// The checks every IK entry point makes on the requested pose: finite, and R orthonormal
 /// ([`IK_ROTATION_ORTHONORMAL`]). A non-orthonormal R has no exact solution: refusing it keeps "Ok" true.
 fn validate_pose(position: &Vector3<f64>, rotation: &Matrix3<f64>) -> Result<(), IkError> {
-    if !(position.iter().all(|v| v.is_finite()) && rotation.iter().all(|v| v.is_finite())) {
+    if !position.iter().all(|v| v.is_finite()) {
         return Err(IkError::NonFinitePose);
     }
     // ‖RᵀR − I‖_F² from the six distinct entries of the symmetric RᵀR.
@@ -21,6 +22,10 @@ fn validate_pose(position: &Vector3<f64>, rotation: &Matrix3<f64>) -> Result<(),
     let (o01, o02, o12) = (c(0, 1), c(0, 2), c(1, 2));
     let err2 = d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * (o01 * o01 + o02 * o02 + o12 * o12);
     if !(err2 <= IK_ROTATION_ORTHONORMAL * IK_ROTATION_ORTHONORMAL) {
+        // A non-finite entry makes err2 infinite or NaN (it is a sum of squares), so it ends up here.
+        if !rotation.iter().all(|v| v.is_finite()) {
+            return Err(IkError::NonFinitePose);
+        }
         return Err(IkError::NotARotation { error: crate::math::sqrt(err2) });
     }
     // Orthonormal with det R = −1 is a reflection (−I passes the test above): no joints give it.
@@ -29,6 +34,22 @@ fn validate_pose(position: &Vector3<f64>, rotation: &Matrix3<f64>) -> Result<(),
         return Err(IkError::NotARotation { error: abs(det - 1.0) });
     }
     Ok(())
+}
+
+/// True when the wrist centre is on the shoulder axis, hypot(x, y) ≤ [`SHOULDER_AXIS_M`]: the same
+/// decision as that test, taken from x² + y² (whose relative rounding error is below 4·10⁻¹⁶) except
+/// within a relative 10⁻⁶ of the threshold, where hypot decides.
+fn on_shoulder_axis(wrist: &Vector3<f64>) -> bool {
+    const BELOW: f64 = SHOULDER_AXIS_M * SHOULDER_AXIS_M * (1.0 - 1e-6);
+    const ABOVE: f64 = SHOULDER_AXIS_M * SHOULDER_AXIS_M * (1.0 + 1e-6);
+    let r2 = wrist.x * wrist.x + wrist.y * wrist.y;
+    if r2 < BELOW {
+        true
+    } else if r2 > ABOVE {
+        false
+    } else {
+        hypot(wrist.x, wrist.y) <= SHOULDER_AXIS_M
+    }
 }
 
 /// A continuity hint must be finite and within ±[`IK_HINT_MAX_RAD`], where 2π unwrapping stays exact.
@@ -153,11 +174,14 @@ struct ShoulderBranch {
     towards_wrist: f64,
 }
 
-/// How many wrist solutions `wrist_solutions` wrote, and sin, cos of q2 + q3 it computed on the way.
+/// How many wrist solutions `wrist_solutions` wrote, and what it computed on the way that the
+/// verifications reuse: sin, cos of q2 + q3, ⁰R₃ and ⁰R₃ᵀ·⁰R₆.
 struct WristSolutions {
     n: usize,
     s23: f64,
     c23: f64,
+    r03: Matrix3<f64>,
+    n06: Matrix3<f64>,
 }
 
 /// The continuity solver's choice with the trig the verification reuses.
@@ -175,24 +199,36 @@ impl Robot {
     fn arm_target(&self, position: &Vector3<f64>, rotation: &Matrix3<f64>) -> ArmTarget {
         // World TCP → Table-I frame 6: ⁰T₆ = base⁻¹ · T · (six_to_tcp)⁻¹.
         let (mut pos, mut rot) = (*position, *rotation);
+        let inv = &self.inverses;
         if !self.base_is_identity {
-            let bi = self.p.base.inverse();
-            pos = bi.rotation * pos + bi.translation.vector;
-            rot = bi.rotation.to_rotation_matrix().matrix() * rot;
+            pos = inv.base_rotation * pos + inv.base_translation;
+            rot = inv.base_rotation_matrix * rot;
         }
         if !self.tcp_is_frame6 {
-            let ti = self.six_to_tcp.inverse();
-            pos += rot * ti.translation.vector;
-            rot *= ti.rotation.to_rotation_matrix().matrix();
+            pos += rot * inv.tcp_translation;
+            rot *= inv.tcp_rotation_matrix;
         }
         ArmTarget { flange: pos, r06: rot }
+    }
+
+    /// The checks every IK entry point makes on the pose, its frame-6 target and the wrist centre
+    /// (IK step 1).
+    fn pose_target(
+        &self,
+        position: &Vector3<f64>,
+        rotation: &Matrix3<f64>,
+    ) -> Result<(ArmTarget, Vector3<f64>), IkError> {
+        validate_pose(position, rotation)?;
+        let target = self.arm_target(position, rotation);
+        let wrist = target.flange - target.r06.column(2) * self.p.l5;
+        Ok((target, wrist))
     }
 
     /// q1 of the front shoulder (ε_s = +1), its sine and cosine, and the wrist centre's radial coordinate
     /// along it. `q1_on_axis` is used when the wrist centre is on the shoulder axis.
     fn front_shoulder(wrist: &Vector3<f64>, q1_on_axis: f64) -> FrontShoulder {
-        let on_axis = hypot(wrist.x, wrist.y) <= SHOULDER_AXIS_M;
-        Self::front_shoulder_at(wrist, if on_axis { q1_on_axis } else { atan2(wrist.y, wrist.x) })
+        let q1 = if on_shoulder_axis(wrist) { q1_on_axis } else { atan2(wrist.y, wrist.x) };
+        Self::front_shoulder_at(wrist, q1)
     }
 
     /// [`Robot::front_shoulder`] for a known q1.
@@ -280,9 +316,8 @@ impl Robot {
         q4_singular: f64,
         out: &mut [(Joints, Branch); 2],
     ) -> WristSolutions {
-        let (s1, c1) = (arm.s1, arm.c1);
         let (s23, c23) = sin_cos(arm.q[1] + arm.q[2]);
-        let r03 = Matrix3::new(c1 * c23, -c1 * s23, -s1, s1 * c23, -s1 * s23, c1, -s23, -c23, 0.0);
+        let r03 = r03_from_trig((arm.s1, arm.c1), (s23, c23));
         let n06 = r03.transpose() * r06;
         // ·Rx(π/2) maps columns (c1, c2, c3) → (c1, c3, −c2).
         let m = |i: usize, j: usize| -> f64 {
@@ -296,8 +331,8 @@ impl Robot {
         let (m31, m32, m33) = (m(2, 0), m(2, 1), m(2, 2));
         let w = hypot(m12, m32);
         // m13 − m31 = (1 + c5) sin(q4 + q6), m11 + m33 = (1 + c5) cos(q4 + q6): the sum is well
-        // conditioned for q5 near 0, where q4 and q6 separately are not.
-        let sum46 = atan2(m13 - m31, m11 + m33);
+        // conditioned for q5 near 0, where q4 and q6 separately are not. Computed only where it is used.
+        let sum46 = || atan2(m13 - m31, m11 + m33);
         let mk = |q4: f64, q5: f64, q6: f64, wrist: i8| {
             (
                 Joints::new(arm.q[0], arm.q[1], arm.q[2], q4, q5, q6),
@@ -307,24 +342,31 @@ impl Robot {
         if w <= WRIST_SINGULAR_SIN_Q5 {
             // Only q4 ± q6 is defined: keep q4 (docs/kinematics.md, IK step 7).
             if m22 >= 0.0 {
-                out[0] = mk(q4_singular, 0.0, sum46 - q4_singular, 1);
+                out[0] = mk(q4_singular, 0.0, sum46() - q4_singular, 1);
             } else {
                 out[0] = mk(q4_singular, PI, q4_singular - atan2(m13, -m11), 1);
             }
-            return WristSolutions { n: 1, s23, c23 };
+            return WristSolutions { n: 1, s23, c23, r03, n06 };
         }
         let q5 = atan2(w, m22);
         let q4 = atan2(m32, -m12);
-        let q6 = if m22 > 0.0 { wrap_to_pi(sum46 - q4) } else { atan2(m23, m21) };
+        let q6 = if m22 > 0.0 { wrap_to_pi(sum46() - q4) } else { atan2(m23, m21) };
         out[0] = mk(q4, q5, q6, 1);
         out[1] = mk(q4 + if q4 > 0.0 { -PI } else { PI }, -q5, q6 + if q6 > 0.0 { -PI } else { PI }, -1);
-        WristSolutions { n: 2, s23, c23 }
+        WristSolutions { n: 2, s23, c23, r03, n06 }
     }
 
-    fn verify(&self, q: &Joints, target: &ArmTarget) -> (f64, f64) {
-        let a = self.arm_pose(q);
-        let pos_err = (a.flange - target.flange).norm();
-        let rel = a.r06.transpose() * target.r06;
+    /// The verification of [`Robot::inverse`] (IK step 9): the flange position error (m) and the rotation
+    /// error (rad) of the forward kinematics of `q`, the solution of the arm `arm` whose wrist
+    /// `wrist_solutions` returned `sols`. It reuses the solver's sin, cos of q1 and q2 + q3 and ⁰R₃:
+    /// ⁰R₆(q) = ⁰R₃·³R₆(q4, q5, q6), so (⁰R₆(q))ᵀ·⁰R₆ = ³R₆ᵀ·(⁰R₃ᵀ·⁰R₆), and ⁰R₃ᵀ·⁰R₆ is the solver's.
+    /// sin, cos of q2, q4, q5 and q6 come from the verification's [`trig::sin_cos`].
+    fn verify(&self, arm: &ArmSolution, q: &Joints, sols: &WristSolutions, target: &ArmTarget) -> (f64, f64) {
+        let w = wrist_rotation_from_trig(trig::sin_cos(q[3]), trig::sin_cos(q[4]), trig::sin_cos(q[5]));
+        let wrist = self.wrist_from_trig((arm.s1, arm.c1), trig::sin_cos(q[1]), (sols.s23, sols.c23));
+        let flange = wrist + sols.r03 * w.column(2) * self.p.l5;
+        let pos_err = (flange - target.flange).norm();
+        let rel = w.transpose() * sols.n06;
         let rot_err = (rel - Matrix3::identity()).norm() / core::f64::consts::SQRT_2;
         (pos_err, rot_err)
     }
@@ -354,49 +396,32 @@ impl Robot {
         out: &mut IkSolutions,
     ) -> Result<(), IkError> {
         out.clear();
-        // The ε_w = −1 candidate is the exact mirror (q4 ± π, −q5, q6 ± π) of the ε_w = +1 candidate visited
-        // just before it (same arm, same FK): it reuses that verification.
-        let mut last = (f64::INFINITY, false);
-        let best = self.candidates(position, rotation, |q, b, target, robot| {
-            if b.wrist > 0 {
-                let (pe, re) = robot.verify(&q, target);
-                last = (pe, pe <= IK_VERIFY_POSITION_M && re <= IK_VERIFY_ORIENTATION_RAD);
-            }
-            if last.1 {
-                out.push(q, b);
-            }
-            last.0
-        })?;
-        if out.is_empty() {
-            Err(IkError::VerificationFailed { position_error: best })
-        } else {
-            Ok(())
-        }
-    }
-
-    /// Runs `visit` on every candidate; returns the smallest value `visit` returned. Without previous
-    /// joints, a degenerate q1 (wrist centre on the shoulder axis) or q4 (q5 = 0) is given the value 0.
-    fn candidates<F>(&self, position: &Vector3<f64>, rotation: &Matrix3<f64>, mut visit: F) -> Result<f64, IkError>
-    where
-        F: FnMut(Joints, Branch, &ArmTarget, &Robot) -> f64,
-    {
-        validate_pose(position, rotation)?;
-        let target = self.arm_target(position, rotation);
-        let wrist = target.flange - target.r06.column(2) * self.p.l5;
+        let (target, wrist) = self.pose_target(position, rotation)?;
+        // Without previous joints, a degenerate q1 (wrist centre on the shoulder axis) or q4 (q5 = 0) is
+        // given the value 0.
         let mut arms = [ArmSolution { q: [0.0; 3], s1: 0.0, c1: 1.0, shoulder: 1, elbow: 1 }; 4];
         let n_arm = self.arm_solutions(&wrist, 0.0, &mut arms)?;
         let mut best = f64::INFINITY;
         let mut wr = [(Joints::zeros(), Branch::default()); 2];
         for arm in &arms[..n_arm] {
-            let n_wr = Self::wrist_solutions(arm, &target.r06, 0.0, &mut wr).n;
-            for (q, b) in &wr[..n_wr] {
-                let v = visit(*q, *b, &target, self);
-                if v < best {
-                    best = v;
+            let sols = Self::wrist_solutions(arm, &target.r06, 0.0, &mut wr);
+            // The ε_w = −1 candidate (if any) is the exact mirror (q4 ± π, −q5, q6 ± π) of the ε_w = +1
+            // candidate `wr[0]` (same arm, same FK): one verification for both.
+            let (pe, re) = self.verify(arm, &wr[0].0, &sols, &target);
+            if pe < best {
+                best = pe;
+            }
+            if pe <= IK_VERIFY_POSITION_M && re <= IK_VERIFY_ORIENTATION_RAD {
+                for (q, b) in &wr[..sols.n] {
+                    out.push(*q, *b);
                 }
             }
         }
-        Ok(best)
+        if out.is_empty() {
+            Err(IkError::VerificationFailed { position_error: best })
+        } else {
+            Ok(())
+        }
     }
 
     /// The IK solution nearest to the previous joints `near` (continuity solver, `docs/kinematics.md`, IK step 8).
@@ -463,10 +488,7 @@ impl Robot {
         near: &Joints,
     ) -> Result<(ArmTarget, Vector3<f64>), IkError> {
         validate_hint(near)?;
-        validate_pose(position, rotation)?;
-        let target = self.arm_target(position, rotation);
-        let wrist = target.flange - target.r06.column(2) * self.p.l5;
-        Ok((target, wrist))
+        self.pose_target(position, rotation)
     }
 
     /// The nearest of the wrist solutions of one (already unwrapped) arm solution, if nearer than `best`.
@@ -508,7 +530,7 @@ impl Robot {
     /// enumeration then returns the same solution bit for bit (it keeps the strict minimum). `None` when no
     /// certificate (branch switch, shoulder axis, out of reach): the caller enumerates.
     fn near_on_previous_branch(&self, target: &ArmTarget, wrist: &Vector3<f64>, near: &Joints) -> Option<NearChoice> {
-        if hypot(wrist.x, wrist.y) <= SHOULDER_AXIS_M {
+        if on_shoulder_axis(wrist) {
             return None;
         }
         let front = Self::front_shoulder_at(wrist, atan2(wrist.y, wrist.x));
@@ -561,15 +583,11 @@ impl Robot {
     }
 
     /// Hot-path verification: the wrist centre (hence the TCP position, which the SAS must keep to 1e-9 m)
-    /// by the arm's forward kinematics, reusing the solver's sin, cos of q1 and q2 + q3; `inverse`
-    /// verifies position and orientation of every branch.
+    /// by the arm's forward kinematics, reusing the solver's sin, cos of q1 and q2 + q3 (those of q2 from
+    /// the verification's [`trig::sin_cos`]); `inverse` verifies position and orientation of every branch.
     fn verify_wrist(&self, choice: &NearChoice, wrist: &Vector3<f64>) -> Result<Joints, IkError> {
-        let p = &self.p;
         let q = choice.q;
-        let (s1, c1, s23, c23) = (choice.s1, choice.c1, choice.s23, choice.c23);
-        let (s2, c2) = sin_cos(q[1]);
-        let radial = p.l1 + p.l2 * c2 + p.l3 * c23 - p.l4 * s23;
-        let fk_wrist = Vector3::new(c1 * radial, s1 * radial, -p.l2 * s2 - p.l3 * s23 - p.l4 * c23);
+        let fk_wrist = self.wrist_from_trig((choice.s1, choice.c1), trig::sin_cos(q[1]), (choice.s23, choice.c23));
         let pe = (fk_wrist - wrist).norm();
         if !(pe <= IK_VERIFY_POSITION_M) || !q.iter().all(|v| v.is_finite()) {
             return Err(IkError::VerificationFailed { position_error: pe });

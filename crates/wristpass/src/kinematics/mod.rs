@@ -24,6 +24,7 @@ mod forward;
 mod inverse;
 pub mod presets;
 mod robot;
+mod trig;
 
 pub(crate) use differential::Axes;
 pub use differential::{AngularEllipsoid, DifferentialError, WristAxes};

@@ -1,4 +1,4 @@
-use nalgebra::{Isometry3, Matrix3};
+use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
 
 use super::{IkError, Joints, RobotError};
 use crate::math::{atan2, sqrt};
@@ -122,6 +122,37 @@ pub struct Robot {
     pub(crate) tcp_is_frame6: bool,
     /// True when `base` is the identity.
     pub(crate) base_is_identity: bool,
+    /// The inverses the IK applies to every pose, computed once: `base⁻¹` and `six_to_tcp⁻¹`.
+    pub(crate) inverses: Inverses,
+}
+
+/// `base⁻¹` (world → Table-I frame 0) and `six_to_tcp⁻¹` (TCP → frame 6) in the forms the IK applies them
+/// (`Robot::arm_target`): the same values it would compute from `base` and `six_to_tcp` at every call.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Inverses {
+    /// Rotation of `base⁻¹` (applied to the position as a quaternion).
+    pub base_rotation: UnitQuaternion<f64>,
+    /// The same rotation as a matrix (applied to the rotation matrix).
+    pub base_rotation_matrix: Matrix3<f64>,
+    /// Translation of `base⁻¹` (m).
+    pub base_translation: Vector3<f64>,
+    /// Rotation of `six_to_tcp⁻¹` as a matrix.
+    pub tcp_rotation_matrix: Matrix3<f64>,
+    /// Translation of `six_to_tcp⁻¹` (m).
+    pub tcp_translation: Vector3<f64>,
+}
+
+impl Inverses {
+    fn new(base: &Isometry3<f64>, six_to_tcp: &Isometry3<f64>) -> Self {
+        let (bi, ti) = (base.inverse(), six_to_tcp.inverse());
+        Self {
+            base_rotation: bi.rotation,
+            base_rotation_matrix: *bi.rotation.to_rotation_matrix().matrix(),
+            base_translation: bi.translation.vector,
+            tcp_rotation_matrix: *ti.rotation.to_rotation_matrix().matrix(),
+            tcp_translation: ti.translation.vector,
+        }
+    }
 }
 
 fn check_finite(field: &'static str, value: f64) -> Result<(), RobotError> {
@@ -212,6 +243,7 @@ impl Robot {
             six_to_tcp,
             tcp_is_frame6,
             base_is_identity,
+            inverses: Inverses::new(&p.base, &six_to_tcp),
         })
     }
 

@@ -1,0 +1,115 @@
+//! sin and cos for the IK's verification only (`docs/kinematics.md`, IK step 9): the forward kinematics
+//! that checks a solution needs the sine and cosine of joint values the solver has just computed, and the
+//! library call is most of that check's cost.
+//!
+//! [`sin_cos`] is accurate to a unit in the last place (tested against the library below: at most
+//! `MAX_ERROR` = 2.2·10⁻¹⁶ absolute), which is eight orders of magnitude below the verification tolerances
+//! (`tolerances::IK_VERIFY_POSITION_M`, `IK_VERIFY_ORIENTATION_RAD`), but it is not the library's
+//! correctly rounded value. So it is never used for a value the IK returns or for the forward kinematics
+//! of the public API, which keep `math::sin_cos` bit for bit.
+
+/// Bound of |[`sin_cos`] − `math::sin_cos`| on every input (both components), checked by the tests: one
+/// unit in the last place of 1, 2.2·10⁻¹⁶ (the largest difference the tests find is half of it).
+#[cfg(test)]
+const MAX_ERROR: f64 = f64::EPSILON;
+
+/// Beyond this |x| (rad) the library's reduction is used (the two-part reduction below is exact only for
+/// small multiples of π/2; joint values the IK verifies are within ±`IK_HINT_MAX_RAD` ± 2π).
+const REDUCTION_LIMIT: f64 = 1e5;
+
+/// π/2 in two parts: the first has 33 significant bits, so k·`PIO2_HI` is exact for |k| < 2²⁰.
+const PIO2_HI: f64 = 1.570_796_326_734_125_614_17e+00; // 0x3FF921FB_54400000
+const PIO2_LO: f64 = 6.077_100_506_506_192_249_32e-11; // π/2 − PIO2_HI
+/// Adding and subtracting 1.5·2⁵² rounds to the nearest integer (|x| < 2⁵¹) without a library call.
+const ROUND_SHIFT: f64 = 6_755_399_441_055_744.0;
+
+// Minimax polynomials of sin and cos on [−π/4, π/4]: the coefficients of fdlibm's kernels (also those of the
+// `libm` crate this crate uses without `std`).
+const S1: f64 = -1.666_666_666_666_663_243_48e-01;
+const S2: f64 = 8.333_333_333_322_489_461_24e-03;
+const S3: f64 = -1.984_126_982_985_794_931_34e-04;
+const S4: f64 = 2.755_731_370_707_006_767_89e-06;
+const S5: f64 = -2.505_076_025_340_686_341_95e-08;
+const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+const C1: f64 = 4.166_666_666_666_660_190_37e-02;
+const C2: f64 = -1.388_888_888_887_410_957_49e-03;
+const C3: f64 = 2.480_158_728_947_672_941_78e-05;
+const C4: f64 = -2.755_731_435_139_066_330_35e-07;
+const C5: f64 = 2.087_572_321_298_174_827_90e-09;
+const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+
+/// (sin x, cos x) to within 2.2·10⁻¹⁶ (`MAX_ERROR`); NaN for non-finite x. Inline, no library call for
+/// |x| ≤ 10⁵ rad.
+#[inline]
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    if !(crate::math::abs(x) <= REDUCTION_LIMIT) {
+        return crate::math::sin_cos(x);
+    }
+    let k = (x * core::f64::consts::FRAC_2_PI + ROUND_SHIFT) - ROUND_SHIFT;
+    // x − k·PIO2_HI is exact (k·PIO2_HI is, and Sterbenz's lemma holds for k ≠ 0).
+    let r = (x - k * PIO2_HI) - k * PIO2_LO;
+    let z = r * r;
+    let w = z * z;
+    let ps = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let s = r + z * r * (S1 + z * ps);
+    let pc = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let hz = 0.5 * z;
+    let one_minus_hz = 1.0 - hz;
+    let c = one_minus_hz + (((1.0 - one_minus_hz) - hz) + z * pc);
+    match (k as i64) & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn error(x: f64) -> f64 {
+        let (s, c) = sin_cos(x);
+        let (ls, lc) = crate::math::sin_cos(x);
+        (s - ls).abs().max((c - lc).abs())
+    }
+
+    #[test]
+    fn matches_the_library_within_the_bound() {
+        let mut worst = (0.0, 0.0);
+        let mut check = |x: f64| {
+            let e = error(x);
+            if e > worst.0 {
+                worst = (e, x);
+            }
+        };
+        // A dense sweep of the joint range, every multiple of π/4 and its neighbours, and far values.
+        for i in -2_000_000..=2_000_000 {
+            check(f64::from(i) * 1e-5 * core::f64::consts::PI);
+        }
+        for k in -4000..=4000 {
+            let x = f64::from(k) * core::f64::consts::FRAC_PI_4;
+            for d in [0.0, 1e-300, 1e-16, 1e-12, 1e-8, 1e-4] {
+                check(x + d);
+                check(x - d);
+            }
+        }
+        let mut seed = 0x1234_5678_9ABC_DEF0u64;
+        for _ in 0..1_000_000 {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
+            check((u - 0.5) * 2.5e5); // also beyond the reduction limit
+        }
+        assert!(worst.0 <= MAX_ERROR, "error {:e} at x = {}", worst.0, worst.1);
+    }
+
+    #[test]
+    fn special_values() {
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let (s, c) = sin_cos(x);
+            assert!(s.is_nan() && c.is_nan(), "{x}");
+        }
+        assert_eq!(sin_cos(1e300), crate::math::sin_cos(1e300));
+    }
+}
