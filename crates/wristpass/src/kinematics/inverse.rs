@@ -54,6 +54,10 @@ fn on_shoulder_axis(wrist: &Vector3<f64>) -> bool {
 
 /// A continuity hint must be finite and within ±[`IK_HINT_MAX_RAD`], where 2π unwrapping stays exact.
 fn validate_hint(near: &Joints) -> Result<(), IkError> {
+    // The usual case in one pass (NaN fails the bound too); the loop below names the first bad joint.
+    if near.iter().all(|v| abs(*v) <= IK_HINT_MAX_RAD) {
+        return Ok(());
+    }
     for (i, v) in near.iter().enumerate() {
         if !v.is_finite() {
             return Err(IkError::NonFinitePose);
@@ -168,8 +172,9 @@ struct ShoulderBranch {
     shoulder: i8,
     /// β = acos of the reach cosine, in [0, π]; q3 = ε_e β − φ.
     beta: f64,
-    sb: f64,
-    cb: f64,
+    /// atan2(ρ sin β, L2 + ρ cos β): q2 = `towards_wrist` − ε_e · this (atan2 is odd in its first
+    /// argument, also for ±0, so the elbow ε_e = −1 needs no second call).
+    elbow_offset: f64,
     /// atan2(−z, x) of the wrist centre in the arm plane.
     towards_wrist: f64,
 }
@@ -257,8 +262,7 @@ impl Robot {
             c1: sign * front.c1,
             shoulder,
             beta,
-            sb,
-            cb,
+            elbow_offset: atan2(self.rho * sb, p.l2 + self.rho * cb),
             towards_wrist: atan2(-z, x),
         })
     }
@@ -270,9 +274,8 @@ impl Robot {
 
     /// The arm solution of one shoulder branch and one elbow.
     fn arm_solution(&self, branch: &ShoulderBranch, elbow: i8) -> ArmSolution {
-        let e = f64::from(elbow);
         let q3 = self.elbow_q3(branch, elbow);
-        let q2 = branch.towards_wrist - atan2(self.rho * branch.sb * e, self.p.l2 + self.rho * branch.cb);
+        let q2 = branch.towards_wrist - f64::from(elbow) * branch.elbow_offset;
         ArmSolution { q: [branch.q1, q2, q3], s1: branch.s1, c1: branch.c1, shoulder: branch.shoulder, elbow }
     }
 
