@@ -1,42 +1,42 @@
 //! Calls the IK many times on fixed inputs, for instruction counts (callgrind) and for checking that two
 //! builds give the same results bit for bit.
 //!
-//! * `all N`: [`Robot::inverse_matrix`] on N random regular poses of the ABB IRB 2400 and the KUKA KR 6
-//!   (the workload of `benches/kinematics.rs`: every solution has |sin q5| ≥ 0.05, the wrist centre
-//!   ≥ 0.05 m from the base axis).
-//! * `near N`: [`Robot::inverse_near_matrix`] on the same poses, hinted by the source joints plus a
-//!   step of up to 0.01 rad per joint.
-//! * `fig10 N`: [`Robot::inverse_near_matrix`] along the Fig. 10 line (Comau Smart SiX, 0.1 mm above a
-//!   wrist-singular point), N samples, each hinted by the previous solution.
-//! * `checksum N`: both solvers on N random poses of every preset and of the Comau with a tool and a base,
-//!   with special q5 (0, ±1e-12, ±1e-9, small), random and far hints, unreachable poses; prints a hash of
-//!   every output bit (joints, branch flags, error kinds), and a second hash that also covers the values
-//!   the errors report.
+//! * `all N`: [`Robot::inverse_matrix`], N calls over the poses of `benches/kinematics.rs` (64 random
+//!   regular poses of the ABB IRB 2400 and 64 of the KUKA KR 6, the same seeds); `rs-opw-all N`: rs-opw's
+//!   `inverse` on the same poses.
+//! * `near N`: [`Robot::inverse_near_matrix`] on the same poses with the bench's hints (the source joints
+//!   plus up to 0.01 rad per joint); `rs-opw-near N`: rs-opw's `inverse_continuing`.
+//! * `fig10 N`: [`Robot::inverse_near_matrix`] along the samples of the Fig. 10 line
+//!   (`benches/common/fig10.rs`), each hinted by the previous solution, N calls (the line is restarted
+//!   from its first sample when it ends, as in `benches/step_latency.rs`).
+//! * `checksum N`: both wristpass solvers on N random poses of every preset and of the Comau with a tool and
+//!   a base, with special q5 (0, ±1e-12, ±1e-9, small), stretched elbows, wrist centres on the base axis,
+//!   unreachable poses, small, large, half-way and many-turn hints.
 //!
-//! Each mode prints a hash of its outputs, so the same command on two builds shows whether they agree.
-//! Instruction counts: `valgrind --tool=callgrind target/release/examples/ik_calls all 100000`
-//! (the set-up is a small part; `callgrind_annotate --inclusive=yes` separates it).
+//! Each mode prints a hash of every output bit (joints, branch flags, error kinds), and a second hash that
+//! also covers the values the errors report, so the same command on two builds shows whether they agree.
+//! Instruction counts: `valgrind --tool=callgrind target/release/examples/ik_calls all 100000`, then
+//! `callgrind_annotate --inclusive=yes` for the solver's own share (the set-up is separate).
 
 use std::collections::hash_map::DefaultHasher;
 use std::hash::Hasher;
 use std::hint::black_box;
 
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use rs_opw_kinematics::kinematic_traits::Kinematics;
+use rs_opw_kinematics::kinematics_impl::OPWKinematics;
+use rs_opw_kinematics::parameters::opw_kinematics::Parameters;
 use wristpass::kinematics::{presets, IkError, IkSolutions, Joints, Robot};
+use wristpass::trajectory::Sample;
 
-/// SplitMix64, so that every run uses the same inputs.
-struct Rng(u64);
+#[path = "../benches/common/fig10.rs"]
+mod fig10;
+#[path = "../benches/common/ik_workload.rs"]
+mod ik_workload;
+use ik_workload::{workload, Rng};
 
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
+/// Poses per robot, as in the kinematics bench.
+const POSES: usize = 64;
 
 /// One IK input: the robot's index, the pose as position and rotation matrix, and a hint.
 struct Input {
@@ -48,31 +48,6 @@ struct Input {
 
 fn matrix(pose: &Isometry3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
     (pose.translation.vector, *pose.rotation.to_rotation_matrix().matrix())
-}
-
-/// Random regular poses (the kinematics bench's workload), `n` in all, alternating the robots.
-fn regular(robots: &[Robot], n: usize) -> Vec<Input> {
-    let mut rng = Rng(0xB0B);
-    let mut solutions = IkSolutions::new();
-    let mut v = Vec::with_capacity(n);
-    while v.len() < n {
-        let r = v.len() % robots.len();
-        let robot = &robots[r];
-        let limits = robot.limits();
-        let q = Joints::from_fn(|i, _| rng.uniform(limits.lower[i], limits.upper[i]));
-        let pose = robot.forward(&q);
-        let wrist = robot.wrist_center(&q) - robot.parameters().base.translation.vector;
-        if robot.inverse(&pose, &mut solutions).is_err()
-            || solutions.iter().any(|s| s[4].sin().abs() < 0.05)
-            || wrist.x.hypot(wrist.y) < 0.05
-        {
-            continue;
-        }
-        let near = q + Joints::from_fn(|_, _| rng.uniform(-0.01, 0.01));
-        let (position, rotation) = matrix(&pose);
-        v.push(Input { robot: r, position, rotation, near });
-    }
-    v
 }
 
 /// Random poses with special cases, for the checksum.
@@ -117,17 +92,6 @@ fn varied(robots: &[Robot], n: usize) -> Vec<Input> {
     v
 }
 
-/// The Fig. 10 line: `n` samples, constant orientation.
-fn fig10(n: usize) -> (Vec<Vector3<f64>>, Matrix3<f64>, Joints) {
-    let robot = presets::comau_smart_six();
-    let q_sing = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0);
-    let (centre, rotation) = robot.forward_matrix(&q_sing);
-    let centre = centre + Vector3::new(0.0, 0.0, 1e-4);
-    let d = Vector3::new(0.0, 1.0, 0.0);
-    let points = (0..n).map(|k| centre + d * (0.58 * k as f64 / n.max(2).saturating_sub(1) as f64 - 0.29)).collect();
-    (points, *rotation.matrix(), q_sing)
-}
-
 fn hash_joints(h: &mut DefaultHasher, q: &Joints) {
     for v in q.iter() {
         h.write_u64(v.to_bits());
@@ -150,34 +114,61 @@ fn main() {
     let mut solutions = IkSolutions::new();
     let mut failures = 0usize;
     match mode {
-        "all" | "near" => {
+        "all" | "near" | "rs-opw-all" | "rs-opw-near" => {
             let robots = [presets::abb_irb2400_10(), presets::kuka_kr6_r700_sixx()];
-            let inputs = regular(&robots, 1000.min(n));
-            for k in 0..n {
-                let x = &inputs[k % inputs.len()];
-                let robot = black_box(&robots[x.robot]);
-                if mode == "all" {
-                    match robot.inverse_matrix(&x.position, &x.rotation, &mut solutions) {
+            let opw = [OPWKinematics::new(Parameters::irb2400_10()), OPWKinematics::new(Parameters::kuka_kr6_r700_sixx())];
+            let loads = [workload(&robots[0], 0xB0B, POSES), workload(&robots[1], 0xCAFE, POSES)];
+            let inputs: Vec<(usize, usize, Vector3<f64>, Matrix3<f64>)> = (0..2 * POSES)
+                .map(|i| {
+                    let (r, k) = (i / POSES, i % POSES);
+                    let (p, m) = matrix(&loads[r].poses[k]);
+                    (r, k, p, m)
+                })
+                .collect();
+            for i in 0..n {
+                let (r, k, p, m) = &inputs[i % inputs.len()];
+                let (robot, w) = (black_box(&robots[*r]), &loads[*r]);
+                match mode {
+                    "all" => match robot.inverse_matrix(p, m, &mut solutions) {
                         Ok(()) => {
                             for (q, _) in solutions.as_slice() {
                                 hash_joints(&mut h, q);
                             }
                         }
                         Err(_) => failures += 1,
-                    }
-                } else {
-                    match robot.inverse_near_matrix(&x.position, &x.rotation, &x.near) {
+                    },
+                    "near" => match robot.inverse_near_matrix(p, m, &w.near_table[*k]) {
                         Ok(q) => hash_joints(&mut h, &q),
                         Err(_) => failures += 1,
+                    },
+                    "rs-opw-all" => {
+                        for q in black_box(&opw[*r]).inverse(&w.poses_glam[*k]) {
+                            hash_joints(&mut h, &Joints::from_row_slice(&q));
+                        }
+                    }
+                    _ => {
+                        for q in black_box(&opw[*r]).inverse_continuing(&w.poses_glam[*k], &w.near_maker[*k]) {
+                            hash_joints(&mut h, &Joints::from_row_slice(&q));
+                        }
                     }
                 }
             }
         }
         "fig10" => {
-            let robot = presets::comau_smart_six();
-            let (points, rotation, mut q) = fig10(n);
-            for p in &points {
-                match black_box(&robot).inverse_near_matrix(p, &rotation, &q) {
+            let (sas, _, q0, program) = fig10::setup();
+            let robot = *sas.robot();
+            let mut samples = Vec::new();
+            let mut s = Sample::default();
+            while program.sample(samples.len(), &mut s) {
+                samples.push(s);
+            }
+            let mut q = q0;
+            for i in 0..n {
+                if i % samples.len() == 0 {
+                    q = q0;
+                }
+                let x = &samples[i % samples.len()];
+                match black_box(&robot).inverse_near_matrix(&x.position, x.rotation.matrix(), &q) {
                     Ok(next) => {
                         hash_joints(&mut h, &next);
                         q = next;
@@ -221,7 +212,7 @@ fn main() {
             }
         }
         other => {
-            eprintln!("unknown mode {other:?}: expected all, near, fig10 or checksum");
+            eprintln!("unknown mode {other:?}: expected all, near, rs-opw-all, rs-opw-near, fig10 or checksum");
             std::process::exit(2);
         }
     }

@@ -360,17 +360,18 @@ impl Robot {
     }
 
     /// The verification of [`Robot::inverse`] (IK step 9): the flange position error (m) and the rotation
-    /// error (rad) of the forward kinematics of `q`, the solution of the arm `arm` whose wrist
-    /// `wrist_solutions` returned `sols`. It reuses the solver's sin, cos of q1 and q2 + q3 and ⁰R₃:
-    /// ⁰R₆(q) = ⁰R₃·³R₆(q4, q5, q6), so (⁰R₆(q))ᵀ·⁰R₆ = ³R₆ᵀ·(⁰R₃ᵀ·⁰R₆), and ⁰R₃ᵀ·⁰R₆ is the solver's.
-    /// sin, cos of q2, q4, q5 and q6 come from the verification's [`trig::sin_cos`].
+    /// error ‖R(q)ᵀ·R − I‖_F/√2 (rad) of the forward kinematics of `q`, the solution of the arm `arm` whose
+    /// wrist `wrist_solutions` returned `sols`. It reuses the solver's sin, cos of q1 and q2 + q3 and ⁰R₃:
+    /// R(q) = ⁰R₃·³R₆(q4, q5, q6), so ‖R(q)ᵀ·R − I‖_F = ‖³R₆ᵀ·(⁰R₃ᵀ·R) − I‖_F = ‖⁰R₃ᵀ·R − ³R₆‖_F (³R₆
+    /// is orthogonal), and ⁰R₃ᵀ·R is the solver's. sin, cos of q2, q4, q5 and q6 come from the
+    /// verification's [`trig::sin_cos`].
     fn verify(&self, arm: &ArmSolution, q: &Joints, sols: &WristSolutions, target: &ArmTarget) -> (f64, f64) {
-        let w = wrist_rotation_from_trig(trig::sin_cos(q[3]), trig::sin_cos(q[4]), trig::sin_cos(q[5]));
-        let wrist = self.wrist_from_trig((arm.s1, arm.c1), trig::sin_cos(q[1]), (sols.s23, sols.c23));
+        let [t2, t4, t5, t6] = trig::sin_cos_n([q[1], q[3], q[4], q[5]]);
+        let w = wrist_rotation_from_trig(t4, t5, t6);
+        let wrist = self.wrist_from_trig((arm.s1, arm.c1), t2, (sols.s23, sols.c23));
         let flange = wrist + sols.r03 * w.column(2) * self.p.l5;
         let pos_err = (flange - target.flange).norm();
-        let rel = w.transpose() * sols.n06;
-        let rot_err = (rel - Matrix3::identity()).norm() / core::f64::consts::SQRT_2;
+        let rot_err = (sols.n06 - w).norm() / core::f64::consts::SQRT_2;
         (pos_err, rot_err)
     }
 

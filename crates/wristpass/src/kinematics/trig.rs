@@ -42,26 +42,54 @@ const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 /// |x| ≤ 10⁵ rad.
 #[inline]
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    if !(crate::math::abs(x) <= REDUCTION_LIMIT) {
-        return crate::math::sin_cos(x);
+    let [r] = sin_cos_n([x]);
+    r
+}
+
+/// [`sin_cos`] of N values at once (each lane gives what [`sin_cos`] gives), written without branches so
+/// that the compiler can evaluate the lanes side by side (SIMD).
+#[inline]
+pub(crate) fn sin_cos_n<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
+    let reduced = |v: f64| crate::math::abs(v) <= REDUCTION_LIMIT;
+    if x.iter().all(|v| reduced(*v)) {
+        reduce_and_evaluate(x)
+    } else {
+        // NaN for a non-finite x
+        x.map(|v| if reduced(v) { reduce_and_evaluate([v])[0] } else { crate::math::sin_cos(v) })
     }
-    let k = (x * core::f64::consts::FRAC_2_PI + ROUND_SHIFT) - ROUND_SHIFT;
+}
+
+/// The reduction and the polynomials of [`sin_cos_n`], for |x| ≤ [`REDUCTION_LIMIT`].
+#[inline]
+fn reduce_and_evaluate<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
+    // Step by step over all lanes (structure of arrays), selects on the bits, so that the compiler can
+    // evaluate the lanes side by side.
+    let k: [f64; N] = core::array::from_fn(|i| (x[i] * core::f64::consts::FRAC_2_PI + ROUND_SHIFT) - ROUND_SHIFT);
     // x − k·PIO2_HI is exact (k·PIO2_HI is, and Sterbenz's lemma holds for k ≠ 0).
-    let r = (x - k * PIO2_HI) - k * PIO2_LO;
-    let z = r * r;
-    let w = z * z;
-    let ps = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
-    let s = r + z * r * (S1 + z * ps);
-    let pc = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let one_minus_hz = 1.0 - hz;
-    let c = one_minus_hz + (((1.0 - one_minus_hz) - hz) + z * pc);
-    match (k as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    let r: [f64; N] = core::array::from_fn(|i| (x[i] - k[i] * PIO2_HI) - k[i] * PIO2_LO);
+    let z: [f64; N] = core::array::from_fn(|i| r[i] * r[i]);
+    let s: [f64; N] = core::array::from_fn(|i| {
+        let (z, w) = (z[i], z[i] * z[i]);
+        let ps = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+        r[i] + z * r[i] * (S1 + z * ps)
+    });
+    let c: [f64; N] = core::array::from_fn(|i| {
+        let (z, w) = (z[i], z[i] * z[i]);
+        let pc = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+        let hz = 0.5 * z;
+        let one_minus_hz = 1.0 - hz;
+        one_minus_hz + (((1.0 - one_minus_hz) - hz) + z * pc)
+    });
+    // Quadrant k mod 4: (s, c), (c, −s), (−s, −c), (−c, s).
+    core::array::from_fn(|i| {
+        let q = k[i] as i64 as u64;
+        let swap = (q & 1).wrapping_neg();
+        let (sb, cb) = (s[i].to_bits(), c[i].to_bits());
+        let sin = (sb & !swap) | (cb & swap);
+        let cos = (cb & !swap) | (sb & swap);
+        let flip = |quadrant: u64| (quadrant & 2) << 62; // the sign bit when bit 1 is set
+        (f64::from_bits(sin ^ flip(q)), f64::from_bits(cos ^ flip(q.wrapping_add(1))))
+    })
 }
 
 #[cfg(test)]
@@ -101,6 +129,17 @@ mod tests {
             check((u - 0.5) * 2.5e5); // also beyond the reduction limit
         }
         assert!(worst.0 <= MAX_ERROR, "error {:e} at x = {}", worst.0, worst.1);
+    }
+
+    #[test]
+    fn lanes_equal_the_single_value() {
+        let x = [0.3, -2.9, 1e6, 4.0e2];
+        let all = sin_cos_n(x);
+        let some = sin_cos_n([x[0], x[1], x[3], 1.0]);
+        for (i, v) in x.iter().enumerate() {
+            assert_eq!(all[i], sin_cos(*v));
+        }
+        assert_eq!([some[0], some[1], some[2]], [all[0], all[1], all[3]]);
     }
 
     #[test]
