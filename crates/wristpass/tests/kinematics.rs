@@ -5,7 +5,7 @@ use approx::assert_relative_eq;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
 use proptest::prelude::*;
 use wristpass::kinematics::{presets, IkError, IkSolutions, JointLimits, Joints, Robot, RobotError, RobotParameters};
-use wristpass::math::{rotation_angle_between, wrap_to_pi};
+use wristpass::math::{rotation_angle_between, unwrap_near, wrap_to_pi};
 
 fn robots() -> Vec<Robot> {
     let comau = presets::comau_smart_six();
@@ -101,6 +101,24 @@ proptest! {
         prop_assert_eq!(got_s[3], near_s[3]);
         let (pe, re) = pose_error(&robot.forward(&got_s), &pose_s);
         prop_assert!(pe <= 1e-9 && re <= 1e-9);
+    }
+
+    #[test]
+    fn continuity_is_the_nearest_of_all_solutions_bit_for_bit(mut q in joints(), q5 in prop_oneof![1e-6f64..3.1, -3.1f64..-1e-6], dq in prop::array::uniform6(-0.01f64..0.01), r in 0usize..64) {
+        // Off the wrist singularity (where the two solvers keep different q4) and with a hint a control
+        // step away (no arm joint unwrapped by a turn, so both solvers take sin, cos of the same q2 + q3),
+        // the continuity IK is exactly the solution of `inverse` nearest to the hint, every joint unwrapped
+        // to it as `inverse_near` documents.
+        let robot = robots()[r % robots().len()];
+        q[4] = q5;
+        let near = q + Joints::from_row_slice(&dq);
+        let pose = robot.forward(&q);
+        let got = robot.inverse_near(&pose, &near).unwrap();
+        let mut sols = IkSolutions::new();
+        robot.inverse(&pose, &mut sols).unwrap();
+        let unwrapped = sols.iter().map(|s| Joints::from_fn(|i, _| unwrap_near(s[i], near[i])));
+        let nearest = unwrapped.min_by(|a, b| (a - near).norm_squared().total_cmp(&(b - near).norm_squared())).unwrap();
+        prop_assert!(got.iter().zip(nearest.iter()).all(|(a, b)| a.to_bits() == b.to_bits()), "{got} != {nearest}");
     }
 
     #[test]

@@ -538,21 +538,23 @@ impl Robot {
             return None;
         }
         let front = Self::front_shoulder_at(wrist, atan2(wrist.y, wrist.x));
-        let e1_front = unwrap_near(front.q1, near[0]) - near[0];
-        let e1_back = unwrap_near(front.q1 + PI, near[0]) - near[0];
+        // q1 and q3 of both branches unwrapped to `near` (kept: `unwrap_arm` would compute the same).
+        let (u1_front, u1_back) = (unwrap_near(front.q1, near[0]), unwrap_near(front.q1 + PI, near[0]));
+        let (e1_front, e1_back) = (u1_front - near[0], u1_back - near[0]);
         let shoulder = if abs(e1_front) <= abs(e1_back) { 1i8 } else { -1i8 };
-        let e1_other = if shoulder > 0 { e1_back } else { e1_front };
+        let (u1, e1, e1_other) = if shoulder > 0 { (u1_front, e1_front, e1_back) } else { (u1_back, e1_back, e1_front) };
         let branch = self.shoulder_branch(&front, wrist.z, shoulder).ok()?;
-        let e3 = |elbow: i8| unwrap_near(self.elbow_q3(&branch, elbow), near[2]) - near[2];
-        let (e3_plus, e3_minus) = (e3(1), e3(-1));
-        let (elbow, e3_other) = if abs(e3_plus) <= abs(e3_minus) { (1i8, e3_minus) } else { (-1i8, e3_plus) };
+        let u3 = |elbow: i8| unwrap_near(self.elbow_q3(&branch, elbow), near[2]);
+        let (u3_plus, u3_minus) = (u3(1), u3(-1));
+        let (e3_plus, e3_minus) = (u3_plus - near[2], u3_minus - near[2]);
+        let (elbow, u3, e3_other) =
+            if abs(e3_plus) <= abs(e3_minus) { (1i8, u3_plus, e3_minus) } else { (-1i8, u3_minus, e3_plus) };
         let mut arm = self.arm_solution(&branch, elbow);
-        Self::unwrap_arm(&mut arm, near);
+        arm.q = [u1, unwrap_near(arm.q[1], near[1]), u3];
         let mut best = None;
         let mut wr = [(Joints::zeros(), Branch::default()); 2];
         Self::nearest_wrist(&arm, target, near, &mut best, &mut wr);
         let best = best?;
-        let e1 = arm.q[0] - near[0];
         let other_elbow = e1 * e1 + e3_other * e3_other;
         let other_shoulder = e1_other * e1_other;
         let beaten = best.d2 * (1.0 + NEAREST_PROOF_MARGIN_RELATIVE);
