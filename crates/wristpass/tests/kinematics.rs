@@ -106,9 +106,9 @@ proptest! {
     #[test]
     fn continuity_is_the_nearest_of_all_solutions_bit_for_bit(mut q in joints(), q5 in prop_oneof![1e-6f64..3.1, -3.1f64..-1e-6], dq in prop::array::uniform6(-0.01f64..0.01), r in 0usize..64) {
         // Off the wrist singularity (where the two solvers keep different q4) and with a hint a control
-        // step away (no arm joint unwrapped by a turn, so both solvers take sin, cos of the same q2 + q3),
-        // the continuity IK is exactly the solution of `inverse` nearest to the hint, every joint unwrapped
-        // to it as `inverse_near` documents.
+        // step away, the continuity IK is exactly the solution of `inverse` nearest to the hint, every joint
+        // unwrapped to it as `inverse_near` documents, when that unwrapping leaves q2 and q3 unchanged (else
+        // the two solvers take sin, cos of q2 + q3 at values 2π apart, equal only to rounding).
         let robot = robots()[r % robots().len()];
         q[4] = q5;
         let near = q + Joints::from_row_slice(&dq);
@@ -118,6 +118,8 @@ proptest! {
         robot.inverse(&pose, &mut sols).unwrap();
         let unwrapped = sols.iter().map(|s| Joints::from_fn(|i, _| unwrap_near(s[i], near[i])));
         let nearest = unwrapped.min_by(|a, b| (a - near).norm_squared().total_cmp(&(b - near).norm_squared())).unwrap();
+        let principal = sols.iter().find(|s| (0..6).all(|i| unwrap_near(s[i], near[i]).to_bits() == nearest[i].to_bits())).unwrap();
+        prop_assume!(principal[1].to_bits() == nearest[1].to_bits() && principal[2].to_bits() == nearest[2].to_bits());
         prop_assert!(got.iter().zip(nearest.iter()).all(|(a, b)| a.to_bits() == b.to_bits()), "{got} != {nearest}");
     }
 
