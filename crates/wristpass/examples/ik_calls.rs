@@ -116,7 +116,8 @@ fn main() {
     match mode {
         "all" | "near" | "rs-opw-all" | "rs-opw-near" => {
             let robots = [presets::abb_irb2400_10(), presets::kuka_kr6_r700_sixx()];
-            let opw = [OPWKinematics::new(Parameters::irb2400_10()), OPWKinematics::new(Parameters::kuka_kr6_r700_sixx())];
+            let opw =
+                [OPWKinematics::new(Parameters::irb2400_10()), OPWKinematics::new(Parameters::kuka_kr6_r700_sixx())];
             let loads = [workload(&robots[0], 0xB0B, POSES), workload(&robots[1], 0xCAFE, POSES)];
             let inputs: Vec<(usize, usize, Vector3<f64>, Matrix3<f64>)> = (0..2 * POSES)
                 .map(|i| {

@@ -76,7 +76,12 @@ impl Robot {
 
     /// The wrist centre p4 (paper eq. 5) in the Table-I base frame from (sin, cos) of q1, q2 and q2 + q3.
     #[inline]
-    pub(crate) fn wrist_from_trig(&self, (s1, c1): (f64, f64), (s2, c2): (f64, f64), (s23, c23): (f64, f64)) -> Vector3<f64> {
+    pub(crate) fn wrist_from_trig(
+        &self,
+        (s1, c1): (f64, f64),
+        (s2, c2): (f64, f64),
+        (s23, c23): (f64, f64),
+    ) -> Vector3<f64> {
         let p = &self.p;
         let radial = p.l1 + p.l2 * c2 + p.l3 * c23 - p.l4 * s23;
         Vector3::new(c1 * radial, s1 * radial, -p.l2 * s2 - p.l3 * s23 - p.l4 * c23)

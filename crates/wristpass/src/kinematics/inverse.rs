@@ -542,7 +542,8 @@ impl Robot {
         let (u1_front, u1_back) = (unwrap_near(front.q1, near[0]), unwrap_near(front.q1 + PI, near[0]));
         let (e1_front, e1_back) = (u1_front - near[0], u1_back - near[0]);
         let shoulder = if abs(e1_front) <= abs(e1_back) { 1i8 } else { -1i8 };
-        let (u1, e1, e1_other) = if shoulder > 0 { (u1_front, e1_front, e1_back) } else { (u1_back, e1_back, e1_front) };
+        let (u1, e1, e1_other) =
+            if shoulder > 0 { (u1_front, e1_front, e1_back) } else { (u1_back, e1_back, e1_front) };
         let branch = self.shoulder_branch(&front, wrist.z, shoulder).ok()?;
         let u3 = |elbow: i8| unwrap_near(self.elbow_q3(&branch, elbow), near[2]);
         let (u3_plus, u3_minus) = (u3(1), u3(-1));

@@ -18,25 +18,25 @@ const MAX_ERROR: f64 = f64::EPSILON;
 const REDUCTION_LIMIT: f64 = 1e5;
 
 /// π/2 in two parts: the first has 33 significant bits, so k·`PIO2_HI` is exact for |k| < 2²⁰.
-const PIO2_HI: f64 = 1.570_796_326_734_125_614_17e+00; // 0x3FF921FB_54400000
-const PIO2_LO: f64 = 6.077_100_506_506_192_249_32e-11; // π/2 − PIO2_HI
+const PIO2_HI: f64 = 1.5707963267341256; // 0x3FF921FB_54400000
+const PIO2_LO: f64 = 6.077100506506192e-11; // π/2 − PIO2_HI
 /// Adding and subtracting 1.5·2⁵² rounds to the nearest integer (|x| < 2⁵¹) without a library call.
 const ROUND_SHIFT: f64 = 6_755_399_441_055_744.0;
 
 // Minimax polynomials of sin and cos on [−π/4, π/4]: the coefficients of fdlibm's kernels (also those of the
 // `libm` crate this crate uses without `std`).
-const S1: f64 = -1.666_666_666_666_663_243_48e-01;
-const S2: f64 = 8.333_333_333_322_489_461_24e-03;
-const S3: f64 = -1.984_126_982_985_794_931_34e-04;
-const S4: f64 = 2.755_731_370_707_006_767_89e-06;
-const S5: f64 = -2.505_076_025_340_686_341_95e-08;
-const S6: f64 = 1.589_690_995_211_550_102_21e-10;
-const C1: f64 = 4.166_666_666_666_660_190_37e-02;
-const C2: f64 = -1.388_888_888_887_410_957_49e-03;
-const C3: f64 = 2.480_158_728_947_672_941_78e-05;
-const C4: f64 = -2.755_731_435_139_066_330_35e-07;
-const C5: f64 = 2.087_572_321_298_174_827_90e-09;
-const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+const S1: f64 = -0.16666666666666632;
+const S2: f64 = 0.00833333333332249;
+const S3: f64 = -0.0001984126982985795;
+const S4: f64 = 2.7557313707070068e-06;
+const S5: f64 = -2.5050760253406863e-08;
+const S6: f64 = 1.58969099521155e-10;
+const C1: f64 = 0.0416666666666666;
+const C2: f64 = -0.001388888888887411;
+const C3: f64 = 2.480158728947673e-05;
+const C4: f64 = -2.7557314351390663e-07;
+const C5: f64 = 2.087572321298175e-09;
+const C6: f64 = -1.1359647557788195e-11;
 
 /// (sin x, cos x) to within 2.2·10⁻¹⁶ (`MAX_ERROR`); NaN for non-finite x. Inline, no library call for
 /// |x| ≤ 10⁵ rad.
