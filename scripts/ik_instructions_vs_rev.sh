@@ -23,18 +23,19 @@ mkdir -p "$work/src/crates/wristpass/examples" "$work/src/crates/wristpass/bench
 cp crates/wristpass/examples/ik_calls.rs "$work/src/crates/wristpass/examples/"
 cp -r crates/wristpass/benches/common "$work/src/crates/wristpass/benches/"
 
-example() { # $1 = source dir, $2 = lock flag → the ik_calls executable (built in this checkout's target dir)
-  (cd "$1" && CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}" cargo build --release -p wristpass \
-    --example ik_calls "$2" --message-format=json) |
+example() { # $1 = source dir, $2 = target dir, $3 = lock flag → the ik_calls executable
+  (cd "$1" && CARGO_TARGET_DIR="$2" cargo build --release -p wristpass --example ik_calls "$3" \
+    --message-format=json) |
     python3 -c 'import json,sys
 for l in sys.stdin:
     m=json.loads(l)
     if m.get("reason")=="compiler-artifact" and m["target"]["name"]=="ik_calls" and m.get("executable"):
         print(m["executable"])'
 }
-export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}"
-cp "$(example "$work/src" --offline)" "$work/ik_calls.base"
-cp "$(example "$PWD" --locked)" "$work/ik_calls.mine"
+# Separate target dirs: the two sides' artifacts have the same names (the first run of a new WORKDIR
+# builds the other revision's dependencies once).
+cp "$(example "$PWD" "${CARGO_TARGET_DIR:-$PWD/target}" --locked)" "$work/ik_calls.mine"
+cp "$(example "$work/src" "$work/target" --offline)" "$work/ik_calls.base"
 
 # Instructions per call of the solver entry point `$3` in mode `$2` of binary `$1`.
 count() {
