@@ -73,24 +73,61 @@ pub struct AngularEllipsoid {
     pub xy_major_axis: Unit<Vector3<f64>>,
 }
 
-#[inline]
-fn solve3(m: &Matrix3<f64>, rhs: &Vector3<f64>) -> (Vector3<f64>, f64) {
-    // Cramer's rule with the adjugate: no pivoting needed for these well-scaled 3×3 blocks.
-    let c0 = m.column(1).cross(&m.column(2));
-    let c1 = m.column(2).cross(&m.column(0));
-    let c2 = m.column(0).cross(&m.column(1));
-    let det = m.column(0).dot(&c0);
-    let x = Vector3::new(c0.dot(rhs), c1.dot(rhs), c2.dot(rhs)) / det;
-    (x, det)
+/// A 3×3 block ready for Cramer's rule: the adjugate's rows and the determinant.
+#[derive(Clone, Copy, Debug)]
+struct Cramer3 {
+    adjugate: [Vector3<f64>; 3],
+    det: f64,
+}
+
+impl Cramer3 {
+    #[inline]
+    fn new(m: &Matrix3<f64>) -> Self {
+        // Cramer's rule with the adjugate: no pivoting needed for these well-scaled 3×3 blocks.
+        let c0 = m.column(1).cross(&m.column(2));
+        let c1 = m.column(2).cross(&m.column(0));
+        let c2 = m.column(0).cross(&m.column(1));
+        let det = m.column(0).dot(&c0);
+        Self { adjugate: [c0, c1, c2], det }
+    }
+
+    #[inline]
+    fn solve(&self, rhs: &Vector3<f64>) -> Vector3<f64> {
+        let [c0, c1, c2] = &self.adjugate;
+        Vector3::new(c0.dot(rhs), c1.dot(rhs), c2.dot(rhs)) / self.det
+    }
+}
+
+/// `J(q)·x = rhs` by the spherical-wrist decoupling, factored once per configuration for several
+/// right-hand sides ([`Robot::decoupled`]); each solve is [`Robot::solve_decoupled`] bit for bit.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Decoupled {
+    arm: Cramer3,
+    wrist: Cramer3,
+    /// TCP − wrist centre.
+    s: Vector3<f64>,
+    z: [Vector3<f64>; 3],
+}
+
+impl Decoupled {
+    /// x with J·x = rhs.
+    #[inline]
+    pub(crate) fn solve(&self, rhs: &Vector6<f64>) -> Vector6<f64> {
+        let v = Vector3::new(rhs[0], rhs[1], rhs[2]);
+        let w = Vector3::new(rhs[3], rhs[4], rhs[5]);
+        let vw = v - w.cross(&self.s);
+        let qa = self.arm.solve(&vw);
+        let rest = w - self.z[0] * qa.x - self.z[1] * qa.y - self.z[2] * qa.z;
+        let qw = self.wrist.solve(&rest);
+        Vector6::new(qa.x, qa.y, qa.z, qw.x, qw.y, qw.z)
+    }
 }
 
 impl Robot {
     pub(crate) fn axes(&self, q: &Joints) -> Axes {
         let p = &self.p;
         let a = self.arm_pose(q);
-        let (s1, c1) = sin_cos(q[0]);
-        let (s2, c2) = sin_cos(q[1]);
-        let (s4, c4) = sin_cos(q[3]);
+        let ((s1, c1), (s2, c2), (s4, c4)) = (a.sc1, a.sc2, a.sc4);
         let z1 = Vector3::z();
         let z2 = Vector3::new(-s1, c1, 0.0);
         let x3 = a.r03.column(0).into_owned();
@@ -172,26 +209,28 @@ impl Robot {
     /// Solves `J(q)·x = rhs` by the spherical-wrist decoupling (`docs/kinematics.md`, decoupled solve): the arm block
     /// from the wrist-centre motion, then the wrist block.
     pub(crate) fn solve_decoupled(ax: &Axes, rhs: &Vector6<f64>) -> Result<Vector6<f64>, DifferentialError> {
-        let v = Vector3::new(rhs[0], rhs[1], rhs[2]);
-        let w = Vector3::new(rhs[3], rhs[4], rhs[5]);
-        let s = ax.tcp - ax.wrist;
-        let vw = v - w.cross(&s);
+        Self::decoupled(ax).map(|d| d.solve(rhs))
+    }
+
+    /// The decoupled solve of [`Robot::solve_decoupled`] factored at `ax`, for several right-hand sides.
+    ///
+    /// # Errors
+    /// [`DifferentialError::ArmSingular`] or [`DifferentialError::WristSingular`], as `solve_decoupled`.
+    pub(crate) fn decoupled(ax: &Axes) -> Result<Decoupled, DifferentialError> {
         let arm = Matrix3::from_columns(&[
             ax.z[0].cross(&(ax.wrist - ax.o[0])),
             ax.z[1].cross(&(ax.wrist - ax.o[1])),
             ax.z[2].cross(&(ax.wrist - ax.o[2])),
         ]);
-        let (qa, det_a) = solve3(&arm, &vw);
-        if !(abs(det_a) > SINGULAR_DETERMINANT) {
-            return Err(DifferentialError::ArmSingular { determinant: det_a });
+        let arm = Cramer3::new(&arm);
+        if !(abs(arm.det) > SINGULAR_DETERMINANT) {
+            return Err(DifferentialError::ArmSingular { determinant: arm.det });
         }
-        let wr = Matrix3::from_columns(&[ax.z[3], ax.z[4], ax.z[5]]);
-        let rest = w - ax.z[0] * qa.x - ax.z[1] * qa.y - ax.z[2] * qa.z;
-        let (qw, det_w) = solve3(&wr, &rest);
-        if !(abs(det_w) > SINGULAR_DETERMINANT) {
-            return Err(DifferentialError::WristSingular { determinant: det_w });
+        let wrist = Cramer3::new(&Matrix3::from_columns(&[ax.z[3], ax.z[4], ax.z[5]]));
+        if !(abs(wrist.det) > SINGULAR_DETERMINANT) {
+            return Err(DifferentialError::WristSingular { determinant: wrist.det });
         }
-        Ok(Vector6::new(qa.x, qa.y, qa.z, qw.x, qw.y, qw.z))
+        Ok(Decoupled { arm, wrist, s: ax.tcp - ax.wrist, z: [ax.z[0], ax.z[1], ax.z[2]] })
     }
 
     /// Joint velocities for a TCP twist `[v; ω]` (m/s, rad/s, world frame): q̇ = J⁻¹ ξ, decoupled solve.

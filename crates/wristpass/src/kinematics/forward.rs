@@ -25,15 +25,16 @@ pub(crate) struct ArmPose {
     pub wrist: Vector3<f64>,
     /// Origin of frame 6 (m).
     pub flange: Vector3<f64>,
+    /// (sin, cos) of q1, as computed on the way (the Jacobian's axes reuse it).
+    pub sc1: (f64, f64),
+    /// (sin, cos) of q2.
+    pub sc2: (f64, f64),
+    /// (sin, cos) of q4.
+    pub sc4: (f64, f64),
 }
 
-/// Ry(a) Rz(b) Ry(c) · Rx(−π/2) = ³R₆ (`docs/kinematics.md`, wrist rotation).
-#[inline]
-fn wrist_rotation(q4: f64, q5: f64, q6: f64) -> Matrix3<f64> {
-    wrist_rotation_from_trig(sin_cos(q4), sin_cos(q5), sin_cos(q6))
-}
-
-/// [`wrist_rotation`] from (sin, cos) of q4, q5 and q6.
+/// Ry(a) Rz(b) Ry(c) · Rx(−π/2) = ³R₆ (`docs/kinematics.md`, wrist rotation) from (sin, cos) of q4, q5
+/// and q6.
 #[inline]
 pub(crate) fn wrist_rotation_from_trig(
     (sa, ca): (f64, f64),
@@ -69,9 +70,10 @@ impl Robot {
         let (s23, c23) = sin_cos(q[1] + q[2]);
         let r03 = r03_from_trig((s1, c1), (s23, c23));
         let wrist = self.wrist_from_trig((s1, c1), (s2, c2), (s23, c23));
-        let r06 = r03 * wrist_rotation(q[3], q[4], q[5]);
+        let sc4 = sin_cos(q[3]);
+        let r06 = r03 * wrist_rotation_from_trig(sc4, sin_cos(q[4]), sin_cos(q[5]));
         let flange = wrist + r06.column(2) * p.l5;
-        ArmPose { r03, r06, wrist, flange }
+        ArmPose { r03, r06, wrist, flange, sc1: (s1, c1), sc2: (s2, c2), sc4 }
     }
 
     /// The wrist centre p4 (paper eq. 5) in the Table-I base frame from (sin, cos) of q1, q2 and q2 + q3.

@@ -26,8 +26,8 @@ pub mod presets;
 mod robot;
 mod trig;
 
-pub(crate) use differential::Axes;
 pub use differential::{AngularEllipsoid, DifferentialError, WristAxes};
+pub(crate) use differential::{Axes, Decoupled};
 pub use error::{IkError, RobotError};
 pub use forward::LinkFrames;
 pub use inverse::{Branch, IkSolutions};

@@ -7,7 +7,7 @@ use nalgebra::{Cholesky, Matrix6, Vector3, Vector6};
 use super::config::{JointBounds, LeastViolation};
 use super::filter::FilterBounds;
 use super::joint_history::{bound_ratio, JointHistory};
-use crate::kinematics::{IkError, Joints, Robot};
+use crate::kinematics::{Decoupled, DifferentialError, IkError, Joints, Robot};
 use crate::math::abs;
 use crate::tolerances::{FALLBACK_DAMPING, G_NEGLIGIBLE};
 
@@ -27,9 +27,16 @@ pub struct JointRateModel {
     pub singular: bool,
 }
 
-fn solve(robot_axes: &crate::kinematics::Axes, rhs: &Vector6<f64>, singular: &mut bool) -> Vector6<f64> {
-    match Robot::solve_decoupled(robot_axes, rhs) {
-        Ok(x) => x,
+/// J⁻¹·rhs by the decoupled solve factored at the configuration, or a damped least-squares solve (and
+/// `singular` set) where it is singular.
+fn solve(
+    robot_axes: &crate::kinematics::Axes,
+    solver: &Result<Decoupled, DifferentialError>,
+    rhs: &Vector6<f64>,
+    singular: &mut bool,
+) -> Vector6<f64> {
+    match solver {
+        Ok(d) => d.solve(rhs),
         Err(_) => {
             *singular = true;
             let j: Matrix6<f64> = Robot::jacobian_from_axes(robot_axes);
@@ -56,16 +63,17 @@ pub fn joint_rate_model(
     theta_rate: f64,
 ) -> JointRateModel {
     let ax = robot.axes(q);
+    let solver = Robot::decoupled(&ax);
     let mut singular = false;
     let twist =
         Vector6::new(velocity.x, velocity.y, velocity.z, angular_velocity.x, angular_velocity.y, angular_velocity.z);
-    let qd0 = solve(&ax, &twist, &mut singular);
-    let g = solve(&ax, &Vector6::new(0.0, 0.0, 0.0, axis_world.x, axis_world.y, axis_world.z), &mut singular);
+    let qd0 = solve(&ax, &solver, &twist, &mut singular);
+    let g = solve(&ax, &solver, &Vector6::new(0.0, 0.0, 0.0, axis_world.x, axis_world.y, axis_world.z), &mut singular);
     let qd = qd0 + g * theta_rate;
     let bias = Robot::bias_from_axes(&ax, &qd);
     let alpha = angular_acceleration + angular_velocity.cross(axis_world) * theta_rate;
     let rhs = Vector6::new(acceleration.x, acceleration.y, acceleration.z, alpha.x, alpha.y, alpha.z) - bias;
-    let h = solve(&ax, &rhs, &mut singular);
+    let h = solve(&ax, &solver, &rhs, &mut singular);
     JointRateModel { qd0, g, h, singular }
 }
 
