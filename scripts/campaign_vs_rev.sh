@@ -87,6 +87,19 @@ PY
 fi
 if cmp -s "$work/base/records.csv" "$work/this/records.csv"; then
   echo "records.csv: identical"
+elif python3 - "$work/base/records.csv" "$work/this/records.csv" <<'PY'
+# Identical but for columns one side appends (e.g. a newer version's extra columns at the end)?
+import csv, sys
+a, b = (list(csv.reader(open(f, newline=""))) for f in sys.argv[1:3])
+n = min(len(a[0]), len(b[0]))
+same = len(a) == len(b) and all(x[:n] == y[:n] for x, y in zip(a, b))
+if same:
+    extra = (a[0] if len(a[0]) > n else b[0])[n:]
+    print(f"records.csv: identical in the {n} columns both have (only one side has: {', '.join(extra) or 'none'})")
+sys.exit(0 if same else 1)
+PY
+then
+  :
 else
   echo "records.csv: differ (expected when the two sides run different settings)"
 fi
