@@ -37,11 +37,14 @@ for l in sys.stdin:
 cp "$(example "$PWD" "${CARGO_TARGET_DIR:-$PWD/target}" --locked)" "$work/ik_calls.mine"
 cp "$(example "$work/src" "$work/target" --offline)" "$work/ik_calls.base"
 
-# Instructions per call of the solver entry point `$3` in mode `$2` of binary `$1`.
+# Instructions per call of the solver entry point `$3` in mode `$2` of binary `$1`. callgrind_annotate lists
+# a function once in total and once more per source file its inlined code comes from (f64.rs, math.rs, …):
+# the largest of those counts is the function's inclusive total.
 count() {
   valgrind --tool=callgrind --callgrind-out-file="$work/cg.out" "$1" "$2" "$calls" > "$work/hash" 2> /dev/null
   per_call=$(callgrind_annotate --inclusive=yes "$work/cg.out" 2> /dev/null |
-    awk -v f="$3" -v n="$calls" 'index($0, f) && /\[/ {gsub(",", "", $1); printf "%.0f", $1 / n; exit}')
+    awk -v f="$3" -v n="$calls" 'index($0, f) && $1 ~ /^[0-9,]+$/ {gsub(",", "", $1); if ($1 + 0 > m) m = $1 + 0}
+      END {if (m > 0) printf "%.0f", m / n}')
   echo "$per_call instructions/call; $(cat "$work/hash")"
 }
 for mode in all near fig10; do
