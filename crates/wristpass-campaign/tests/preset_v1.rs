@@ -47,7 +47,7 @@ fn preset_v1_reproduces_the_records_of_main_before_the_study() {
             let keep = |row: &[&str]| -> Vec<String> {
                 row.iter().enumerate().filter(|(j, _)| same(j)).map(|(_, c)| c.to_string()).collect()
             };
-            assert_eq!(keep(&ours), keep(&theirs), "records.csv line {}", i + 1);
+            assert_eq!(keep(ours), keep(&theirs), "records.csv line {}", i + 1);
         } else {
             assert_eq!(ours, theirs, "records.csv line {}", i + 1);
         }
