@@ -2,6 +2,7 @@
 pub mod campaign;
 pub mod dls;
 pub mod judge;
+pub mod rest_end;
 pub mod run;
 #[cfg(test)]
 mod run_reference;

@@ -3,7 +3,8 @@
 
 use clap::Args;
 use wristpass::sas::{
-    AxisRule, GammaSign, LeastViolation, SasConfig, SlopeMeasure, StarDistance, WindowEnd, WindowShape, PRESETS,
+    AxisRule, GammaSign, LeastViolation, RestEnd, SasConfig, SlopeMeasure, StarDistance, WindowEnd, WindowShape,
+    PRESETS,
 };
 
 use crate::numbers::parse_list;
@@ -55,6 +56,10 @@ pub struct SasFlags {
     /// anchor s* (`star`, eq. 25) or the fixed-δ star s_sing − δ (`singular`). Eq. 25: `1,1,star`.
     #[arg(long, value_name = "LEAD,TRAIL,END")]
     pub window: Option<String>,
+    /// On a segment that ends at rest: `cut` (when the chosen plan ends tilted, the look-ahead tries its
+    /// last window's end moved back towards the singular point; preset v3) or `ignore` (v1, v2).
+    #[arg(long = "rest-end", value_name = "RULE")]
+    pub rest_end: Option<String>,
 }
 
 /// The preset called `name`, or an error listing the names.
@@ -134,6 +139,18 @@ pub fn least_violation(text: &str) -> Result<LeastViolation, String> {
     }
 }
 
+/// Parses a [`RestEnd`] rule: `cut` or `ignore`.
+///
+/// # Errors
+/// Any other name.
+pub fn rest_end(text: &str) -> Result<RestEnd, String> {
+    match text.trim() {
+        "cut" => Ok(RestEnd::CutWindow),
+        "ignore" => Ok(RestEnd::Ignore),
+        other => Err(format!("`{other}` is not a rest-end rule (expected cut or ignore)")),
+    }
+}
+
 /// Parses a [`WindowShape`]: `LEAD,TRAIL,END` with END `star` or `singular`.
 ///
 /// # Errors
@@ -202,6 +219,9 @@ impl SasFlags {
         if let Some(t) = &self.window {
             c.window = window(t).map_err(|e| format!("--window: {e}"))?;
         }
+        if let Some(t) = &self.rest_end {
+            c.rest_end = rest_end(t).map_err(|e| format!("--rest-end: {e}"))?;
+        }
         if let Some(t) = &self.theta_law {
             let [a, b, cc, theta0] = four("--theta-law", t)?;
             c.theta_law = wristpass::sas::ThetaLaw { a, b, c: cc, theta0, ..c.theta_law };
@@ -238,6 +258,9 @@ mod tests {
         assert!(gamma_sign("up").unwrap_err().contains("up"));
         assert_eq!(least_violation("golden"), Ok(LeastViolation::GoldenSection));
         assert!(least_violation("fast").unwrap_err().contains("fast"));
+        assert_eq!(rest_end("ignore"), Ok(RestEnd::Ignore));
+        assert_eq!(rest_end(" cut "), Ok(RestEnd::CutWindow));
+        assert!(rest_end("brake").unwrap_err().contains("brake"));
         assert_eq!(window("1.5, 1,singular"), Ok(WindowShape { lead: 1.5, trail: 1.0, end: WindowEnd::Singular }));
         assert!(window("1,1").unwrap_err().contains("LEAD,TRAIL,END"));
         assert!(window("1,x,star").unwrap_err().contains("`x`"));

@@ -482,7 +482,8 @@ fn sas_study_keys_and_preset_in_the_trajectory_file() {
     let text = replaced(
         "max_deviation_rad = 0.18",
         "preset = \"v1\"\nmax_deviation_rad = 0.18\ndelta_mm = 20\nslope = \"asymptote\"\nstar_distance = \"width:1\"\n\
-         axis = \"arm-jacobian\"\ngamma_sign = \"fixed\"\nmargin = 0.95",
+         axis = \"arm-jacobian\"\ngamma_sign = \"fixed\"\nmargin = 0.95\nwindow = \"1.2,1,singular\"\n\
+         least_violation = \"exact\"\nrest_end = \"cut\"",
     );
     let file = tmp.path().join("study.toml");
     fs::write(&file, &text).unwrap();
@@ -511,5 +512,23 @@ fn sas_study_keys_and_preset_in_the_trajectory_file() {
         &replaced("enabled = true", "enabled = true\nmargin = 2.0"),
         "margin",
         &["sas.margin", "2"],
+    );
+    assert_bad_input(
+        "bad_window",
+        &replaced("enabled = true", "enabled = true\nwindow = \"1,0,star\""),
+        "window",
+        &["sas.window", "1,0,star"],
+    );
+    assert_bad_input(
+        "bad_least_violation",
+        &replaced("enabled = true", "enabled = true\nleast_violation = \"fast\""),
+        "least_violation",
+        &["sas.least_violation", "fast"],
+    );
+    assert_bad_input(
+        "bad_rest_end",
+        &replaced("enabled = true", "enabled = true\nrest_end = \"brake\""),
+        "rest_end",
+        &["sas.rest_end", "brake"],
     );
 }

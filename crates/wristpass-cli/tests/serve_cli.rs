@@ -202,14 +202,11 @@ sample_time_s = 0.002
 joint_velocity = 10.0
 joint_acceleration = 25.0
 
-# Pinned to preset v2 (this test is about the hold count). With v3, the default since issue #13, the paper
-# SAS is still turning when the program ends and the server brakes for 30 cycles instead of holding 11.
-# Cause (docs/sas.md, activation distance, "A segment that ends at rest"): in every preset the first
-# line's return transient does not end before the stop at its end (θ̃ = 1.6e-3 rad there), so the second
-# line's window opens while that transient is under way and runs about the first line's axis and θ cap.
-# v2's short window on the second line ([0, 25] mm) returns in time; v3's ([0, 110] mm of 141 mm) does
-# not. Made to return in time, the first line hands over at rest, and the second line's own v3 plan is
-# infeasible (q4 6.8 times its acceleration bound where θ̃ reaches θ while still rising: BoundsInfeasible).
+# Pinned to preset v2 (this test is about the hold count). With v3, the default since issue #13, the first
+# line's window is cut so that it ends at rest (docs/sas.md, activation distance, "A segment that ends at
+# rest"), but the second line's own v3 plan is infeasible (q4 6.8 times its acceleration bound: a wide near
+# miss at the start of a segment that starts from rest) and its prediction says so. v2's short window on
+# the second line ([0, 25] mm) stays within the bounds and returns in time.
 [sas]
 preset = "v2"
 

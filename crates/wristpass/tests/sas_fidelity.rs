@@ -6,7 +6,7 @@ use wristpass::kinematics::{presets, Joints, Robot};
 use wristpass::sas::detector::{detect, Singularity};
 use wristpass::sas::orientation_modifier::{plan, rotation_axis, rotation_axis_with};
 use wristpass::sas::{
-    AxisRule, ConfigError, DetectorConfig, SasConfig, SlopeMeasure, StarDistance, WindowEnd, WindowShape,
+    AxisRule, ConfigError, DetectorConfig, RestEnd, SasConfig, SlopeMeasure, StarDistance, WindowEnd, WindowShape,
 };
 use wristpass::trajectory::{Line, Orientation, Path, Segment, TimeLaw};
 
@@ -101,11 +101,13 @@ fn presets_and_new_fields_are_validated() {
     assert_eq!(SasConfig::preset("v2"), Some(SasConfig::fidelity_v2()));
     assert_eq!(SasConfig::preset("v3"), Some(SasConfig::default()));
     assert_eq!(SasConfig::preset("v4"), None);
-    // v3 is v2 with the two near-miss choices only.
+    // v3 is v2 with the two near-miss choices and the rest-end rule only.
     let (v2, v3) = (SasConfig::fidelity_v2(), SasConfig::fidelity_v3());
     assert_eq!(v3.detector.star_distance, StarDistance::WidthScaled { factor: 4.0 });
     assert_eq!(v3.window, WindowShape { end: WindowEnd::Singular, ..v2.window });
-    assert_eq!(SasConfig { detector: v2.detector, window: v2.window, ..v3 }, v2);
+    assert_eq!((v2.rest_end, v3.rest_end), (RestEnd::Ignore, RestEnd::CutWindow));
+    assert_eq!(SasConfig { detector: v2.detector, window: v2.window, rest_end: v2.rest_end, ..v3 }, v2);
+    assert_eq!(SasConfig::reconstruction_v1().rest_end, RestEnd::Ignore);
     let v1 = SasConfig::reconstruction_v1();
     assert_eq!(v1.gamma, 0.85);
     assert_eq!(v1.detector.delta, 0.010);

@@ -21,6 +21,9 @@ struct Case {
     direction: Vector3<f64>,
     offset: Vector3<f64>,
     speed: f64,
+    /// `None`: 0.4 m through the pose at constant speed. `Some((f, a))`: from 0.2 m before the pose, with
+    /// the pose at the fraction f of the line, rest to rest (trapezoid, `speed`, a m/s²).
+    stop: Option<(f64, f64)>,
 }
 
 fn case() -> impl Strategy<Value = Case> {
@@ -38,7 +41,17 @@ fn case() -> impl Strategy<Value = Case> {
             direction: Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin()),
             offset: Vector3::new(off * off_az.cos(), off * off_az.sin(), 0.0),
             speed,
+            stop: None,
         })
+}
+
+/// The same lines ending at rest, with the pose between the middle and 90 % of the line
+/// (`docs/sas.md`, "A segment that ends at rest").
+fn rest_case() -> impl Strategy<Value = Case> {
+    (case(), 0.5f64..0.9, 0.8f64..3.0).prop_map(|(mut c, fraction, acceleration)| {
+        c.stop = Some((fraction, acceleration));
+        c
+    })
 }
 
 /// The same lines with q4 of the pose drawn within 120°…200° of 0, either way: the wrist turn often
@@ -66,16 +79,38 @@ fn segment_of(c: &Case) -> Option<(Segment, Joints)> {
     let robot = presets::comau_smart_six();
     let (centre, rotation) = robot.forward_matrix(&c.q_pose);
     let centre = centre + c.offset;
-    let line = Line::new(centre - c.direction * 0.2, centre + c.direction * 0.2).ok()?;
-    let segment =
-        Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.4, c.speed).ok()?)
-            .ok()?;
+    let start = centre - c.direction * 0.2;
+    let (line, law) = match c.stop {
+        None => (Line::new(start, centre + c.direction * 0.2).ok()?, TimeLaw::constant_speed(0.4, c.speed).ok()?),
+        Some((fraction, acceleration)) => {
+            let length = 0.2 / fraction;
+            (
+                Line::new(start, start + c.direction * length).ok()?,
+                TimeLaw::trapezoid(length, c.speed, acceleration).ok()?,
+            )
+        }
+    };
+    let segment = Segment::new(Path::Line(line), Orientation::constant(rotation), law).ok()?;
     let (p0, r0) = segment.pose_at_s(0.0);
     let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &c.q_pose).ok()?;
     Some((segment, q0))
 }
 
 fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
+    run_case_to_the_end(c, mode).map(|o| (o.feasible, o.manageable))
+}
+
+/// What a run showed, and what was predicted of it.
+struct Outcome {
+    feasible: bool,
+    manageable: Manageability,
+    /// θ̃ = 0 and θ̃̇ = 0 at the last sample.
+    at_rest: bool,
+    /// The look-ahead's report: the committed plan ends tilted at the stop.
+    ended_tilted: bool,
+}
+
+fn run_case_to_the_end(c: &Case, mode: Mode) -> Option<Outcome> {
     let robot = presets::comau_smart_six();
     let (segment, q0) = segment_of(c)?;
     let bounds = JointBounds::symmetric(10.0, 25.0);
@@ -84,12 +119,15 @@ fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
         sas = sas.with_lookahead(LookaheadConfig::predictive()).unwrap();
     }
     sas.reset(&q0).unwrap();
-    let (mut manageable, mut search) = match mode {
+    let (mut manageable, mut search, mut ended_tilted) = match mode {
         Mode::Spread(_) => {
             let (prediction, search) = sas.begin_segment_deferred(&segment, 0.0).ok()?;
-            (prediction.manageable, Some(search))
+            (prediction.manageable, Some(search), false)
         }
-        _ => (sas.begin_segment(&segment).ok()?.manageable, None),
+        _ => {
+            let prediction = sas.begin_segment(&segment).ok()?;
+            (prediction.manageable, None, prediction.lookahead.ended_tilted)
+        }
     };
     // One slice of the spread search after the sample at `s_now`: bounded work, the verdict once over, and
     // a switch away from the followed plan only while neither window has been reached.
@@ -99,6 +137,7 @@ fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
             let plans_before = sas.current_plans().clone();
             if let Some(m) = search.advance(sas, slice) {
                 manageable = m;
+                ended_tilted = search.report().ended_tilted;
             }
             assert!(search.report().samples_simulated - before <= slice, "a slice exceeded its share");
             let plans = sas.current_plans().clone();
@@ -127,7 +166,8 @@ fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
             return None; // the path left the workspace: nothing to check
         }
         if matches!(status, SasStatus::OutOfLimits { .. }) {
-            return Some((false, manageable)); // held at a position limit: not feasible
+            // Held at a position limit: not feasible.
+            return Some(Outcome { feasible: false, manageable, at_rest: false, ended_tilted });
         }
         checker.push(&out.q);
         advance(&mut sas, sample.s);
@@ -146,7 +186,8 @@ fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
             nominal = out.q;
         }
     }
-    Some((checker.feasible(), manageable))
+    let at_rest = out.theta == 0.0 && out.theta_rate == 0.0;
+    Some(Outcome { feasible: checker.feasible(), manageable, at_rest, ended_tilted })
 }
 
 /// The prediction never lies either way: manageable ⇒ the run passed the strict checker, unmanageable ⇒
@@ -184,6 +225,20 @@ proptest! {
         for mode in [Mode::Paper, Mode::Predictive] {
             if let Some((feasible, manageable)) = run_case(&c, mode) {
                 check_prediction(feasible, manageable)?;
+            }
+        }
+    }
+
+    /// On a segment that ends at rest the look-ahead's `ended_tilted` is the truth both ways: a manageable
+    /// plan it does not report tilted ends exactly at rest, one it reports tilted does not.
+    #[test]
+    fn at_a_stop_the_tilted_end_report_never_lies(c in rest_case()) {
+        for mode in [Mode::Paper, Mode::Predictive, Mode::Spread(300)] {
+            if let Some(o) = run_case_to_the_end(&c, mode) {
+                check_prediction(o.feasible, o.manageable)?;
+                if o.manageable == Manageability::Manageable {
+                    prop_assert_eq!(o.at_rest, !o.ended_tilted, "{:?}: at rest {}, reported tilted {}", mode, o.at_rest, o.ended_tilted);
+                }
             }
         }
     }

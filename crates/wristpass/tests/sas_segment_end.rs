@@ -1,11 +1,10 @@
-//! A segment that ends at rest (docs/sas.md, activation distance, "A segment that ends at rest"): the SAS
-//! should be back at θ̃ = 0 with zero rate by the segment's end, within the joint bounds. Not met yet
-//! (issue #13): the window's end s_d is not clipped for the return, so the test is ignored until it is;
-//! `cargo test -p wristpass --test sas_segment_end -- --ignored` shows the gap.
+//! A segment that ends at rest (docs/sas.md, activation distance, "A segment that ends at rest"): with
+//! `RestEnd::CutWindow` (preset v3) the SAS is back at θ̃ = 0 with zero rate by the segment's end, within
+//! the joint bounds; with `RestEnd::Ignore` (v1, v2) the same line ends tilted.
 
 use nalgebra::Vector3;
 use wristpass::kinematics::{presets, Joints};
-use wristpass::sas::{JointBounds, Sas, SasConfig, SasOutput, SasStatus, StrictChecker};
+use wristpass::sas::{JointBounds, RestEnd, Sas, SasConfig, SasOutput, SasStatus, StrictChecker};
 use wristpass::trajectory::{
     rotation_from_quaternion_wxyz, Line, Orientation, Path, Program, Sample, Segment, TimeLaw,
 };
@@ -22,15 +21,14 @@ fn line_through_the_middle() -> (Segment, Joints) {
     (segment, Joints::new(0.0, -core::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0))
 }
 
-#[test]
-#[ignore = "issue #13: s_d is not clipped on a segment that ends at rest (docs/sas.md)"]
-fn the_sas_is_back_at_rest_when_a_segment_ends_at_rest() {
+/// Runs the paper SAS of `config` over the line and returns its last output and the look-ahead's cut.
+fn run(config: SasConfig) -> (SasOutput, Option<f64>) {
     let robot = presets::comau_smart_six();
     let bounds = JointBounds::symmetric(10.0, 25.0);
     let (segment, near) = line_through_the_middle();
     let (p0, r0) = segment.pose_at_s(0.0);
     let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &near).unwrap();
-    let mut sas = Sas::new(robot, bounds, SasConfig::default()).unwrap();
+    let mut sas = Sas::new(robot, bounds, config).unwrap();
     sas.reset(&q0).unwrap();
     let prediction = sas.begin_segment(&segment).unwrap();
     let plan = prediction.plan.expect("a singular point is planned");
@@ -48,5 +46,20 @@ fn the_sas_is_back_at_rest_when_a_segment_ends_at_rest() {
         assert!(checker.push(&out.q), "sample {k}: {:?}", checker.first_violation);
     }
     assert!(active, "the SAS never acted");
+    (out, prediction.lookahead.rest_cut)
+}
+
+#[test]
+fn the_sas_is_back_at_rest_when_a_segment_ends_at_rest() {
+    let (out, cut) = run(SasConfig::default());
     assert_eq!((out.theta, out.theta_rate), (0.0, 0.0), "θ̃ and its rate at the segment's end");
+    let s_d = cut.expect("the look-ahead cut the window's end");
+    assert!(s_d > 0.29 && s_d < 0.52, "s_d' = {s_d} m: between the singular point and eq. 25's end");
+}
+
+#[test]
+fn without_the_cut_the_same_line_ends_tilted() {
+    let (out, cut) = run(SasConfig { rest_end: RestEnd::Ignore, ..SasConfig::default() });
+    assert!(out.theta != 0.0, "θ̃ at the segment's end: {}", out.theta);
+    assert_eq!(cut, None);
 }

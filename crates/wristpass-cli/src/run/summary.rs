@@ -144,6 +144,11 @@ struct LookaheadJson {
     expired: usize,
     /// Spread look-ahead: the longest slice after a step (ns).
     slice_max_ns: u128,
+    /// The segment ends at rest and the committed plan's run ends with θ̃ ≠ 0 (docs/sas.md, "A segment
+    /// that ends at rest").
+    ended_tilted: bool,
+    /// The last window's end (m) moved back so that the segment ends at rest, if one was.
+    rest_cut_m: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -333,6 +338,8 @@ pub(crate) fn summary(spec: &RunSpec, result: &RunResult) -> SummaryJson {
                         cycles: l.cycles,
                         expired: l.expired,
                         slice_max_ns: planned.slice_max_ns,
+                        ended_tilted: l.ended_tilted,
+                        rest_cut_m: l.rest_cut,
                     },
                 },
             }

@@ -622,6 +622,17 @@ impl Builder<'_> {
             let v = *m.get_ref();
             self.set_sas(config, (&m.span(), "sas.margin", &v), |c| c.margin = v)?;
         }
+        if let Some((t, span)) = text(&s.window) {
+            let v = f::window(&t).map_err(|e| self.err(&span, "sas.window", e))?;
+            self.set_sas(config, (&span, "sas.window", &t), |c| c.window = v)?;
+        }
+        if let Some((t, span)) = text(&s.least_violation) {
+            config.least_violation = f::least_violation(&t).map_err(|e| self.err(&span, "sas.least_violation", e))?;
+        }
+        if let Some((t, span)) = text(&s.rest_end) {
+            let v = f::rest_end(&t).map_err(|e| self.err(&span, "sas.rest_end", e))?;
+            self.set_sas(config, (&span, "sas.rest_end", &t), |c| c.rest_end = v)?;
+        }
         Ok(())
     }
 

@@ -176,6 +176,12 @@ pub(super) struct SasSpec {
     pub(super) gamma_sign: Option<Spanned<String>>,
     /// μ of the continuous bound evaluator.
     pub(super) margin: Option<Num>,
+    /// `LEAD,TRAIL,END` (`sas_flags::window`).
+    pub(super) window: Option<Spanned<String>>,
+    /// `exact` or `golden`.
+    pub(super) least_violation: Option<Spanned<String>>,
+    /// `ignore`, `return` or `return:F` (`sas_flags::rest_end`).
+    pub(super) rest_end: Option<Spanned<String>>,
     pub(super) coefficients: Option<Spanned<CoefficientsSpec>>,
 }
 

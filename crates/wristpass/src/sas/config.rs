@@ -91,6 +91,24 @@ pub enum WindowEnd {
     Singular,
 }
 
+/// What the SAS does when a segment ends at rest (its time law's end speed is 0: a stop between two lines,
+/// the end of a program) and the return to θ̃ = 0 after the window would not be over by the stop
+/// (`docs/sas.md`, activation distance, "A segment that ends at rest"). Eq. 25 places the window in arc
+/// length; the return takes time, and the deceleration to the stop covers little arc length.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum RestEnd {
+    /// The window ends at s_d whatever the time left (presets v1 and v2): the segment may end with θ̃ ≠ 0.
+    Ignore,
+    /// At planning time, when the look-ahead's run of the chosen plan stays within the bounds but ends
+    /// with θ̃ ≠ 0, it tries the last window's end moved back towards its singular point,
+    /// s_d' = s_sing + λ·(s_d − s_sing) for λ = 0.75, 0.5, 0.25, 0 in turn, and commits the first that stays
+    /// within the bounds and ends exactly at rest; if none does, the plan stays as it was. Never before the
+    /// singular point: on a line that crosses it, that would be worse than ending tilted. Needs the
+    /// look-ahead (`LookaheadConfig::enabled`, the default). Preset v3.
+    #[default]
+    CutWindow,
+}
+
 /// Shape of the activation window around s*: s_a = s* − lead·d_a, s_d = anchor + trail·d_a, the anchor
 /// given by [`WindowEnd`]. `lead = trail = 1`, `end = Star` is eq. 25's symmetric window.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -249,6 +267,8 @@ pub struct SasConfig {
     pub activation_law: ActivationLaw,
     /// Where the window of eq. 25 starts and ends around s*.
     pub window: WindowShape,
+    /// Whether the last window's end is moved back so that the return is over when a segment ends at rest.
+    pub rest_end: RestEnd,
     /// γ (rad): the rotation axis is the ellipsoid axis ᵀẑ5(s*) turned by γ about ᵀẑ6 (`docs/sas.md`, rotation axis).
     /// Paper: 0.8–0.9; preset v1: 0.85; v2 and the default (v3): 1.15.
     pub gamma: f64,
@@ -305,6 +325,7 @@ impl SasConfig {
             theta_law: ThetaLaw::default(),
             activation_law: ActivationLaw::default(),
             window: WindowShape::default(),
+            rest_end: RestEnd::Ignore,
             gamma: 0.85,
             gamma_sign: GammaSign::AwayFromSingularity,
             axis: AxisRule::WristEllipsoid,
@@ -339,10 +360,15 @@ impl SasConfig {
     /// fixed-δ star ([`WindowEnd::Singular`]): s_d = s_sing − δ + d_a. Both act on near misses only (w > 0);
     /// on crossings, the paper's tuning set, v3 is v2. So the coefficients stay those chosen on the d = 0
     /// lines, and the two near-miss choices could only be measured on the offsets d > 0.
+    ///
+    /// On a segment that ends at rest, the window also ends in time for the return ([`RestEnd::CutWindow`],
+    /// added after v3's campaign: the campaign's lines run at constant speed and never end at rest, so its
+    /// records are unchanged; programs that stop differ).
     pub fn fidelity_v3() -> Self {
         let mut c = Self::fidelity_v2();
         c.detector.star_distance = StarDistance::WidthScaled { factor: 4.0 };
         c.window.end = WindowEnd::Singular;
+        c.rest_end = RestEnd::CutWindow;
         c
     }
 

@@ -66,7 +66,7 @@ pub use bound_evaluator::{SampledJointBounds, DISCRETE_ITERATIONS};
 pub use checker::{StrictChecker, Violation};
 pub use config::{
     ActivationLaw, AxisRule, BoundEvaluation, ConfigError, DetectorConfig, GammaSign, JointBounds, LeastViolation,
-    SasConfig, SasMode, SlopeMeasure, StarDistance, ThetaLaw, WindowEnd, WindowShape, PRESETS,
+    RestEnd, SasConfig, SasMode, SlopeMeasure, StarDistance, ThetaLaw, WindowEnd, WindowShape, PRESETS,
 };
 pub use detector::{Detection, DetectorError, SharedDetection, Singularity, MAX_SINGULARITIES};
 pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};

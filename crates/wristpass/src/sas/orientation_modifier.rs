@@ -26,6 +26,10 @@ pub struct ActivationPlan {
     pub s_deactivate: f64,
     /// s* (m).
     pub s_star: f64,
+    /// s_sing (m): the singular point (closest approach for a near miss) of this window; the last one
+    /// when windows were merged. A segment that ends at rest may end the window early, never before it
+    /// ([`crate::sas::RestEnd`]).
+    pub s_singular: f64,
     /// True when s_a < 0 and the window was clipped to start at s = 0 (the singular point is too close
     /// to the segment start for the law's window).
     pub clipped: bool,
@@ -149,6 +153,7 @@ pub fn plan(
         s_activate: start.max(0.0),
         s_deactivate: anchor + window.trail * activation_distance,
         s_star: singularity.s_star,
+        s_singular: singularity.s_singular,
         clipped: start < 0.0,
     }
 }
@@ -179,6 +184,7 @@ pub(crate) fn plan_all(
             // The return transient of the previous window needs about a window half-width.
             if p.s_activate <= prev.s_deactivate + prev.activation_distance {
                 prev.s_deactivate = prev.s_deactivate.max(p.s_deactivate);
+                prev.s_singular = prev.s_singular.max(p.s_singular);
                 prev.theta = prev.theta.max(p.theta);
                 continue;
             }

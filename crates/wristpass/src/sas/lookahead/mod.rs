@@ -166,4 +166,11 @@ pub struct LookaheadReport {
     pub cycles: usize,
     /// Candidates skipped because the real SAS had already reached their window (deferred search only).
     pub expired: usize,
+    /// The segment ends at rest and the chosen plan's run ended with θ̃ ≠ 0 ([`RestEnd::CutWindow`]).
+    ///
+    /// [`RestEnd::CutWindow`]: super::RestEnd::CutWindow
+    pub ended_tilted: bool,
+    /// The last window's end s_d (m) committed instead, moved back so that the segment ends at rest, if one
+    /// of the cuts was feasible.
+    pub rest_cut: Option<f64>,
 }

@@ -3,7 +3,7 @@
 
 use super::super::checker::StrictChecker;
 use super::super::detector::{Detection, MAX_SINGULARITIES};
-use super::super::{Manageability, Plans, Sas, SasModel, Unmanageable};
+use super::super::{Manageability, Plans, RestEnd, Sas, SasModel, Unmanageable};
 use super::candidates;
 use super::simulation::{verdict, Checkpoints, LimitGuard, Progress, Run, Samples, SimError, Stop};
 use super::{Candidate, LookaheadConfig, LookaheadReport};
@@ -22,6 +22,9 @@ enum Phase {
     Candidates { pass: u8, index: usize },
     /// The pattern search (see [`LookaheadSearch::start_refine`]): step level and neighbour.
     Refine { level: u8, neighbour: u8 },
+    /// The committed plan ends tilted on a segment that ends at rest: its last window's end moved back,
+    /// [`REST_CUTS`]`[index]` (see [`LookaheadSearch::start_rest_cut`]).
+    RestCut { index: usize },
     /// Finished.
     Done,
 }
@@ -115,8 +118,19 @@ pub struct LookaheadSearch {
     refine_runs: usize,
     /// The real SAS has entered the window it follows: nothing else can be committed.
     locked: bool,
+    /// The segment ends at rest and [`RestEnd::CutWindow`] is on.
+    rest_end: bool,
+    /// The fallback: the first feasible plans (and candidate) that ended tilted at the stop, which the
+    /// window-end cuts start from.
+    cut_base: Option<(Plans, Option<Candidate>)>,
+    /// The window-end cuts have been started.
+    cuts_started: bool,
     outcome: Option<Manageability>,
 }
+
+/// λ of the window-end cuts tried when a segment ends at rest ([`RestEnd::CutWindow`]): s_d' = s_sing +
+/// λ·(s_d − s_sing) for the last window, the mildest cut first.
+pub const REST_CUTS: [f64; 4] = [0.75, 0.5, 0.25, 0.0];
 
 fn start_of(plans: &Plans) -> f64 {
     plans.first().map_or(f64::INFINITY, |p| p.s_activate)
@@ -201,6 +215,9 @@ impl LookaheadSearch {
             furthest: None,
             refine_runs: 0,
             locked: false,
+            rest_end: model.config.rest_end == RestEnd::CutWindow && segment.time_law.end_speed() == 0.0,
+            cut_base: None,
+            cuts_started: false,
             outcome: if enabled { None } else { Some(Manageability::NotChecked) },
         }
     }
@@ -285,7 +302,7 @@ impl LookaheadSearch {
         }
         match self.phase {
             Phase::Prefix | Phase::Paper | Phase::Done => {}
-            Phase::Nominal | Phase::Candidates { .. } | Phase::Refine { .. } => {
+            Phase::Nominal | Phase::Candidates { .. } | Phase::Refine { .. } | Phase::RestCut { .. } => {
                 self.running = false;
                 self.phase = if self.paper_done { Phase::Done } else { Phase::Paper };
             }
@@ -329,6 +346,12 @@ impl LookaheadSearch {
     }
 
     fn commit(&mut self, sas: &mut Sas) {
+        self.install(sas);
+        self.best = Some(self.run.key);
+    }
+
+    /// Makes the run just over the SAS's plan and the reported choice.
+    fn install(&mut self, sas: &mut Sas) {
         let run = &self.run;
         self.report.chosen = run.candidate;
         self.report.peak_velocity_ratio = run.checker.peak_velocity_ratio;
@@ -338,7 +361,6 @@ impl LookaheadSearch {
             sas.set_plans(run.plans.clone());
             self.installed = run.plans.clone();
         }
-        self.best = Some(run.key);
     }
 
     /// Starts the next run of the current phase, or moves the phase on (to `Done` at the end).
@@ -357,7 +379,55 @@ impl LookaheadSearch {
             }
             Phase::Candidates { .. } => self.start_candidate(sas),
             Phase::Refine { .. } => self.start_refine(sas),
-            Phase::Done => {}
+            Phase::RestCut { .. } => self.start_rest_cut(sas),
+            Phase::Done => {
+                // Only a fallback that ends tilted at a stop: try it with its last window cut, once.
+                let cut = self.best.is_none() && self.cut_base.is_some() && !self.cuts_started && !self.locked;
+                if cut && !self.report.budget_exhausted {
+                    self.cuts_started = true;
+                    self.phase = Phase::RestCut { index: 0 };
+                }
+            }
+        }
+    }
+
+    /// The run just over went to the end of a segment that ends at rest ([`RestEnd::CutWindow`]) without
+    /// getting back to θ̃ = 0 exactly (a run that stopped settled is at rest).
+    fn ends_tilted(&self) -> bool {
+        self.rest_end && !self.run.state.filter_at_rest()
+    }
+
+    /// The run just over stayed within the bounds but ends tilted at a stop: the first such run (the one
+    /// preferred by the search order) is installed in the SAS, so that the SAS follows a feasible plan,
+    /// and the search goes on for one that ends at rest.
+    fn keep_fallback(&mut self, sas: &mut Sas) {
+        if self.cut_base.is_none() {
+            self.install(sas);
+            self.cut_base = Some((self.run.plans.clone(), self.run.candidate));
+        }
+    }
+
+    /// Starts the next window-end cut worth a run, or ends the search: the last plan of the committed
+    /// plans with s_d' = s_sing + λ·(s_d − s_sing), λ from [`REST_CUTS`]. A cut that changes nothing (s_d
+    /// already at or before s_sing) or whose window the real SAS has reached is skipped.
+    fn start_rest_cut(&mut self, sas: &Sas) {
+        while let Phase::RestCut { index } = self.phase {
+            let (Some(&lambda), Some((base, candidate))) = (REST_CUTS.get(index), self.cut_base.as_ref()) else {
+                self.phase = Phase::Done;
+                return;
+            };
+            let mut plans = base.clone();
+            let cut = plans.last_mut().and_then(|p| {
+                let s_d = p.s_singular + lambda * (p.s_deactivate - p.s_singular);
+                (s_d < p.s_deactivate).then(|| p.s_deactivate = s_d.max(p.s_activate))
+            });
+            if cut.is_none() || !self.committable(sas, &plans) {
+                self.phase = Phase::RestCut { index: index + 1 };
+                continue;
+            }
+            let (candidate, stop) = (*candidate, self.candidate_stop());
+            self.start_run(plans, candidate, stop);
+            return;
         }
     }
 
@@ -397,8 +467,12 @@ impl LookaheadSearch {
             }
             Phase::Paper => {
                 self.paper_done = true;
-                self.paper_failed = result.is_err();
-                if result.is_ok() {
+                // A plan that ends tilted at a stop is kept as the fallback, and the search goes on.
+                let tilted = result.is_ok() && self.ends_tilted();
+                self.paper_failed = result.is_err() || tilted;
+                if tilted {
+                    self.keep_fallback(sas);
+                } else if result.is_ok() {
                     self.commit(sas);
                 } else if self.first_failure.is_none() {
                     self.first_failure = result.err();
@@ -408,7 +482,8 @@ impl LookaheadSearch {
                 self.phase = if go_on { Phase::Candidates { pass: 0, index: 0 } } else { Phase::Done };
             }
             Phase::Candidates { pass, index } => {
-                self.phase = if result.is_ok() && self.committable(sas, &self.run.plans) {
+                let feasible = result.is_ok() && self.committable(sas, &self.run.plans);
+                self.phase = if feasible && !self.ends_tilted() {
                     self.commit(sas);
                     if self.config.least_deviation {
                         Phase::Candidates { pass: pass + 1, index: 0 }
@@ -416,17 +491,23 @@ impl LookaheadSearch {
                         Phase::Done
                     }
                 } else {
-                    if result.is_err() {
+                    if feasible {
+                        self.keep_fallback(sas);
+                    } else if result.is_err() {
                         self.note_failure();
                     }
                     Phase::Candidates { pass, index: index + 1 }
                 };
             }
             Phase::Refine { level, neighbour } => {
-                if result.is_ok() && self.committable(sas, &self.run.plans) {
+                let feasible = result.is_ok() && self.committable(sas, &self.run.plans);
+                if feasible && !self.ends_tilted() {
                     self.commit(sas);
                     self.phase = Phase::Done;
                     return;
+                }
+                if feasible {
+                    self.keep_fallback(sas);
                 }
                 let centre_k = self.furthest.map_or(0, |(_, k)| k);
                 if result.is_err() && self.run.k > centre_k {
@@ -435,6 +516,15 @@ impl LookaheadSearch {
                     self.phase = Phase::Refine { level, neighbour: 0 };
                 } else {
                     self.phase = Phase::Refine { level, neighbour: neighbour + 1 };
+                }
+            }
+            Phase::RestCut { index } => {
+                if result.is_ok() && !self.ends_tilted() && self.committable(sas, &self.run.plans) {
+                    self.commit(sas);
+                    self.report.rest_cut = self.run.plans.last().map(|p| p.s_deactivate);
+                    self.phase = Phase::Done;
+                } else {
+                    self.phase = Phase::RestCut { index: index + 1 };
                 }
             }
             Phase::Done => {}
@@ -548,7 +638,9 @@ impl LookaheadSearch {
     fn finish(&mut self) -> Option<Manageability> {
         self.phase = Phase::Done;
         self.running = false;
-        let mut verdict = if self.best.is_some() {
+        // A fallback that ends tilted stayed within the bounds: still manageable, reported as tilted.
+        self.report.ended_tilted = self.best.is_none() && self.cut_base.is_some();
+        let mut verdict = if self.best.is_some() || self.cut_base.is_some() {
             Manageability::Manageable
         } else if self.report.budget_exhausted {
             Manageability::NotChecked
