@@ -4,6 +4,9 @@
 //! in that order (or, with [`LookaheadConfig::least_deviation`], to the feasible one with the smallest
 //! deviation, ties: the shortest window); when none of the list is feasible, a short pattern search around
 //! the candidate that survived longest. `Manageable` is only ever said of a run that passed the checker.
+//! On a segment that ends at rest ([`RestEnd::CutWindow`](super::RestEnd::CutWindow)), a run that passes
+//! but does not end exactly at θ̃ = 0 is only a fallback: the search goes on for one that does, and then
+//! tries the fallback's last window ended earlier (`docs/sas.md`, "A segment that ends at rest").
 //!
 //! The search is a resumable object, [`LookaheadSearch`]: [`Sas::begin_segment`](super::Sas::begin_segment) runs it to the end at
 //! once, [`Sas::begin_segment_deferred`](super::Sas::begin_segment_deferred) hands it to the caller to be run in slices, one per control cycle.

@@ -1,5 +1,5 @@
 //! The look-ahead search: its phases (shared prefix, nominal run, paper's plan, candidate list, pattern
-//! search), the choice it commits to the SAS and its verdict.
+//! search, window-end cuts at a stop), the choice it commits to the SAS and its verdict.
 
 use super::super::checker::StrictChecker;
 use super::super::detector::{Detection, MAX_SINGULARITIES};
