@@ -3,7 +3,8 @@
 //! of the length, and run from rest to rest with a trapezoidal time law
 //! ([`wristpass_campaign::rest_end`]). For each rule of [`RestEnd`], with the paper's SAS and with the
 //! predictive SAS, it counts the runs that stay within the joint bounds and limits at every sample, those
-//! that end at rest (θ̃ = 0 and θ̃̇ = 0 exactly at the last sample), and those that do both.
+//! that end at rest (θ̃ = 0 and θ̃̇ = 0 exactly at the last sample), and those that do both; then the
+//! look-ahead's cost per rule (samples simulated at planning time over all runs: median, p99, max).
 //!
 //! ```sh
 //! cargo run --release -p wristpass-campaign --example rest_end -- [LINES_PER_OFFSET] [ACCELERATION]
@@ -47,34 +48,38 @@ fn main() {
     }
     println!();
     println!("|---|---|---|---|{}", "---|".repeat(RULES.len()));
+    let mut costs: Vec<Vec<usize>> = vec![Vec::new(); RULES.len()];
     for offset in OFFSETS_MM {
         let (lines, _) = lines_for_offset(&robot, &testset, &[], offset);
         let lines = subsample(&lines, Some(limit));
         for fraction in FRACTIONS {
             for speed in SPEEDS {
-                let (runs, counts) = lines
+                // In line order (rayon's collect keeps it): the same output for any thread count.
+                let per_line: Vec<Option<(Counts, [usize; RULES.len()])>> = lines
                     .par_iter()
                     .map(|line| {
+                        let segment = shortened(line, fraction, speed, acceleration).ok()?;
                         let mut counts: Counts = [[0; 3]; RULES.len()];
-                        let Ok(segment) = shortened(line, fraction, speed, acceleration) else { return (0, counts) };
-                        for (c, (_, rule, predictive)) in counts.iter_mut().zip(RULES) {
+                        let mut samples = [0; RULES.len()];
+                        for ((c, n), (_, rule, predictive)) in counts.iter_mut().zip(&mut samples).zip(RULES) {
                             let config = SasConfig { rest_end: rule, ..SasConfig::default() };
                             let o = run(robot, bounds, config, predictive, line, &segment);
                             *c = [o.within_bounds, o.at_rest, o.within_bounds && o.at_rest].map(usize::from);
+                            *n = o.samples_simulated;
                         }
-                        (1, counts)
+                        Some((counts, samples))
                     })
-                    .reduce(
-                        || (0, [[0; 3]; RULES.len()]),
-                        |(n, mut a), (m, b)| {
-                            for (x, y) in a.iter_mut().zip(b) {
-                                for (xi, yi) in x.iter_mut().zip(y) {
-                                    *xi += yi;
-                                }
-                            }
-                            (n + m, a)
-                        },
-                    );
+                    .collect();
+                let (mut runs, mut counts): (usize, Counts) = (0, [[0; 3]; RULES.len()]);
+                for (c, samples) in per_line.into_iter().flatten() {
+                    runs += 1;
+                    for ((x, y), (cost, n)) in counts.iter_mut().zip(c).zip(costs.iter_mut().zip(samples)) {
+                        for (xi, yi) in x.iter_mut().zip(y) {
+                            *xi += yi;
+                        }
+                        cost.push(n);
+                    }
+                }
                 let pct = |n: usize| 100.0 * n as f64 / runs.max(1) as f64;
                 print!("| {offset} | {fraction} | {speed} | {runs} |");
                 for c in counts {
@@ -83,5 +88,13 @@ fn main() {
                 println!();
             }
         }
+    }
+    println!();
+    println!("| look-ahead samples simulated per run | median | p99 | max |");
+    println!("|---|---|---|---|");
+    for ((name, _, _), mut cost) in RULES.into_iter().zip(costs) {
+        cost.sort_unstable();
+        let at = |q: f64| cost.get(((cost.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(0);
+        println!("| {name} | {} | {} | {} |", at(0.5), at(0.99), at(1.0));
     }
 }

@@ -16,6 +16,8 @@ pub struct RestEndOutcome {
     pub within_bounds: bool,
     /// θ̃ = 0 and θ̃̇ = 0 exactly at the last sample.
     pub at_rest: bool,
+    /// Samples the look-ahead simulated at planning time (its cost).
+    pub samples_simulated: usize,
 }
 
 /// `line` from its start, shortened so that its centre lies at `fraction` (in [0.5, 1)) of the length, from
@@ -45,9 +47,11 @@ pub fn run(
         return RestEndOutcome::default();
     };
     let Ok(mut program) = Program::<1>::new(config.sample_time) else { return RestEndOutcome::default() };
-    if sas.reset(&line.q_start).is_err() || sas.begin_segment(segment).is_err() || program.push(*segment).is_err() {
+    if sas.reset(&line.q_start).is_err() || program.push(*segment).is_err() {
         return RestEndOutcome::default();
     }
+    let Ok(prediction) = sas.begin_segment(segment) else { return RestEndOutcome::default() };
+    let samples_simulated = prediction.lookahead.samples_simulated;
     let mut checker =
         StrictChecker::new(&robot, bounds, config.sample_time).with_history(line.q_start, line.q_start, 2);
     let (mut sample, mut out, mut k, mut within_bounds) = (Sample::default(), SasOutput::default(), 0, true);
@@ -55,9 +59,9 @@ pub fn run(
         k += 1;
         let status = sas.step(&sample, &mut out);
         if !matches!(status, SasStatus::Nominal | SasStatus::Active | SasStatus::BoundsInfeasible) {
-            return RestEndOutcome::default();
+            return RestEndOutcome { samples_simulated, ..RestEndOutcome::default() };
         }
         within_bounds &= checker.push(&out.q);
     }
-    RestEndOutcome { within_bounds, at_rest: out.theta == 0.0 && out.theta_rate == 0.0 }
+    RestEndOutcome { within_bounds, at_rest: out.theta == 0.0 && out.theta_rate == 0.0, samples_simulated }
 }

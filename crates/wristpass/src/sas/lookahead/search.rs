@@ -467,9 +467,10 @@ impl LookaheadSearch {
             }
             Phase::Paper => {
                 self.paper_done = true;
-                // A plan that ends tilted at a stop is kept as the fallback, and the search goes on.
+                // A plan that ends tilted at a stop is kept as the fallback, and the search goes on through
+                // the smaller candidates only (as after a feasible paper's plan: a larger θ returns later).
                 let tilted = result.is_ok() && self.ends_tilted();
-                self.paper_failed = result.is_err() || tilted;
+                self.paper_failed = result.is_err();
                 if tilted {
                     self.keep_fallback(sas);
                 } else if result.is_ok() {
@@ -478,7 +479,8 @@ impl LookaheadSearch {
                     self.first_failure = result.err();
                 }
                 // Without the least-deviation search, a feasible paper's plan ends it.
-                let go_on = self.predictive && !self.locked && (self.paper_failed || self.config.least_deviation);
+                let go_on =
+                    self.predictive && !self.locked && (self.paper_failed || tilted || self.config.least_deviation);
                 self.phase = if go_on { Phase::Candidates { pass: 0, index: 0 } } else { Phase::Done };
             }
             Phase::Candidates { pass, index } => {
