@@ -99,12 +99,14 @@ pub enum WindowEnd {
 pub enum RestEnd {
     /// The window ends at s_d whatever the time left (presets v1 and v2): the segment may end with θ̃ ≠ 0.
     Ignore,
-    /// At planning time, when the look-ahead's run of the chosen plan stays within the bounds but ends
-    /// with θ̃ ≠ 0, it tries the last window's end moved back towards its singular point,
-    /// s_d' = s_sing + λ·(s_d − s_sing) for λ = 0.75, 0.5, 0.25, 0 in turn, and commits the first that stays
-    /// within the bounds and ends exactly at rest; if none does, the plan stays as it was. Never before the
-    /// singular point: on a line that crosses it, that would be worse than ending tilted. Needs the
-    /// look-ahead (`LookaheadConfig::enabled`, the default). Preset v3.
+    /// At planning time the look-ahead takes a run that stays within the bounds but ends with θ̃ ≠ 0 as a
+    /// fallback only: the predictive SAS searches on for a plan that ends at rest (after a tilted paper's
+    /// plan, through the smaller candidates only); then, in both modes, the fallback's last window end is
+    /// moved back towards its singular point, s_d' = s_sing + λ·(s_d − s_sing) for λ = 0.75, 0.5, 0.25, 0
+    /// in turn, and the first cut that stays within the bounds and ends exactly at rest is committed; if
+    /// none does, the fallback stays (`LookaheadReport::ended_tilted`). Never before the singular point:
+    /// on a line that crosses it, that would be worse than ending tilted. Needs the look-ahead
+    /// (`LookaheadConfig::enabled`, the default). Preset v3.
     #[default]
     CutWindow,
 }
