@@ -532,3 +532,53 @@ fn sas_study_keys_and_preset_in_the_trajectory_file() {
         &["sas.rest_end", "brake"],
     );
 }
+
+/// One rest-to-rest line through the wrist singularity at 0.3 m (the first line of `serve_cli.rs`'s
+/// two-segment program), `length` m long (docs/sas.md, "A segment that ends at rest").
+fn rest_to_rest_line(length: f64) -> String {
+    let (start, end) = ([1.097635, -0.287348, -0.015506], [1.270044, 0.287348, -0.015506]);
+    let to: Vec<String> = start.iter().zip(end).map(|(a, b)| format!("{:.6}", a + (b - a) * length / 0.6)).collect();
+    format!(
+        "robot = \"comau-smart-six\"\nsample_time_s = 0.002\n\n[limits]\njoint_velocity = 10.0\n\
+         joint_acceleration = 25.0\n\n[initial]\nposition = [{}]\nquaternion = [0.0, 0.9238795325112867, 0.0, \
+         0.3826834323650897]\nnear_joints = [0.0, -0.7853981633974483, 0.0, 0.0, 0.0, 0.0]\n\n[[segments]]\n\
+         kind = \"line\"\nto = [{}]\nspeed = 0.5\ntime_law = \"trapezoid\"\nmax_acceleration = 1.5\n",
+        start.map(|v| v.to_string()).join(", "),
+        to.join(", ")
+    )
+}
+
+#[test]
+fn a_segment_that_ends_at_rest_is_cut_to_end_at_rest_or_warns() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = |name: &str, length: f64, extra: &[&str]| {
+        let file = tmp.path().join(format!("{name}.toml"));
+        fs::write(&file, rest_to_rest_line(length)).unwrap();
+        let out = tmp.path().join(name);
+        let mut args = vec!["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        run_ok(&args)
+    };
+    // 0.6 m: the look-ahead cuts the window's end, and the line ends at the nominal orientation.
+    let cut = run("cut", 0.6, &[]);
+    let lookahead = &cut["segments"][0]["prediction"]["lookahead"];
+    assert_eq!(lookahead["ended_tilted"], false, "{cut}");
+    let s_d = lookahead["rest_cut_m"].as_f64().expect("a cut");
+    assert!(s_d > 0.3 && s_d < 0.6, "{s_d}");
+    assert!(cut["final_deviation_rad"].as_f64().unwrap() < 1e-12, "{cut}");
+    assert_eq!(cut["warnings"].as_array().unwrap().len(), 0, "{}", cut["warnings"]);
+    // 0.45 m: no plan gets back in time; the run is feasible, ends tilted and says so.
+    let tilted = run("tilted", 0.45, &[]);
+    assert_eq!(tilted["feasible"], true, "{tilted}");
+    assert_eq!(tilted["segments"][0]["prediction"]["lookahead"]["ended_tilted"], true);
+    assert!(tilted["final_deviation_rad"].as_f64().unwrap() > 1e-3);
+    let warnings = tilted["warnings"].to_string();
+    assert!(warnings.contains("ends at rest") && warnings.contains("--predictive"), "{warnings}");
+    // With the rule off, the 0.6 m line ends tilted and nothing is reported.
+    let file = tmp.path().join("ignore.toml");
+    fs::write(&file, rest_to_rest_line(0.6) + "\n[sas]\nrest_end = \"ignore\"\n").unwrap();
+    let out = tmp.path().join("ignore");
+    let ignore = run_ok(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(ignore["final_deviation_rad"].as_f64().unwrap() > 1e-4, "{ignore}");
+    assert_eq!(ignore["segments"][0]["prediction"]["lookahead"]["ended_tilted"], false);
+}

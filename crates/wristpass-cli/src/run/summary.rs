@@ -51,6 +51,14 @@ pub fn warnings(spec: &RunSpec, result: &RunResult) -> Vec<String> {
                 planned.prediction.detection.len()
             ));
         }
+        if planned.prediction.lookahead.ended_tilted {
+            let hint = if spec.predictive { "" } else { "; --predictive searches more plans" };
+            out.push(format!(
+                "{}: the segment ends at rest, but no plan the look-ahead tried both stays within the bounds and \
+                 is back at the nominal orientation by then (docs/sas.md, \"A segment that ends at rest\"){hint}",
+                info.path
+            ));
+        }
     }
     out
 }
