@@ -47,7 +47,7 @@ pub fn run(
         return RestEndOutcome::default();
     };
     let Ok(mut program) = Program::<1>::new(config.sample_time) else { return RestEndOutcome::default() };
-    if sas.reset(&line.q_start).is_err() || program.push(*segment).is_err() {
+    if sas.reset_at_rest(&line.q_start).is_err() || program.push(*segment).is_err() {
         return RestEndOutcome::default();
     }
     let Ok(prediction) = sas.begin_segment(segment) else { return RestEndOutcome::default() };

@@ -3,8 +3,8 @@
 
 use clap::Args;
 use wristpass::sas::{
-    AxisRule, GammaSign, LeastViolation, RestEnd, SasConfig, SlopeMeasure, StarDistance, WindowEnd, WindowShape,
-    PRESETS,
+    AxisRule, DeviationCap, GammaSign, LeastViolation, RestEnd, SasConfig, SlopeMeasure, StarDistance, WindowEnd,
+    WindowShape, PRESETS,
 };
 
 use crate::numbers::parse_list;
@@ -14,8 +14,9 @@ use crate::numbers::parse_list;
 pub struct SasFlags {
     /// Start from a named set of SAS choices: `v1` (the reconstruction's first choices: δ = 10 mm fixed,
     /// local slope, wrist-ellipse axis, γ = 0.85, the paper's coefficients), `v2` (v1 with s* moved out of
-    /// a near miss's rounded minimum, γ = 1.15, a = 0.04, θ̄0 = 0.08) or `v3` (the default: v2 with s* 4
-    /// half-widths back and the window's end anchored at s_sing − δ; docs/sas.md).
+    /// a near miss's rounded minimum, γ = 1.15, a = 0.04, θ̄0 = 0.08), `v3` (v2 with s* 4 half-widths back,
+    /// the window's end anchored at s_sing − δ, the window cut at a stop) or `v4` (the default: v3 with the
+    /// deviation bounded by the maximum deviation, not the plan's θ; docs/sas.md).
     #[arg(long, value_name = "NAME")]
     pub preset: Option<String>,
     /// δ of the detector (mm): s* lies δ before the singular point (scaled by --star-distance).
@@ -49,7 +50,7 @@ pub struct SasFlags {
     #[arg(long = "activation-law", value_name = "K,D0,D1,QBAR")]
     pub activation_law: Option<String>,
     /// How the least-violating filter acceleration is found when no u meets every joint bound: `exact`
-    /// (the envelope's minimum, presets v2, v3) or `golden` (80-step golden-section search, preset v1).
+    /// (the envelope's minimum, presets v2–v4) or `golden` (80-step golden-section search, preset v1).
     #[arg(long = "least-violation", value_name = "RULE")]
     pub least_violation: Option<String>,
     /// Shape of the activation window `LEAD,TRAIL,END`: s_a = s* − LEAD·d_a, s_d = anchor + TRAIL·d_a, the
@@ -57,9 +58,13 @@ pub struct SasFlags {
     #[arg(long, value_name = "LEAD,TRAIL,END")]
     pub window: Option<String>,
     /// On a segment that ends at rest: `cut` (when the chosen plan ends tilted, the look-ahead tries its
-    /// last window's end moved back towards the singular point; preset v3) or `ignore` (v1, v2).
+    /// last window's end moved back towards the singular point; presets v3, v4) or `ignore` (v1, v2).
     #[arg(long = "rest-end", value_name = "RULE")]
     pub rest_end: Option<String>,
+    /// What bounds θ̃ during a transient: `plan` (the plan's θ; presets v1–v3) or `max` (the maximum
+    /// deviation; v4).
+    #[arg(long = "deviation-cap", value_name = "RULE")]
+    pub deviation_cap: Option<String>,
 }
 
 /// The preset called `name`, or an error listing the names.
@@ -151,6 +156,18 @@ pub fn rest_end(text: &str) -> Result<RestEnd, String> {
     }
 }
 
+/// Parses a [`DeviationCap`]: `plan` or `max`.
+///
+/// # Errors
+/// Any other name.
+pub fn deviation_cap(text: &str) -> Result<DeviationCap, String> {
+    match text.trim() {
+        "plan" => Ok(DeviationCap::Plan),
+        "max" => Ok(DeviationCap::MaxDeviation),
+        other => Err(format!("`{other}` is not a deviation cap (expected plan or max)")),
+    }
+}
+
 /// Parses a [`WindowShape`]: `LEAD,TRAIL,END` with END `star` or `singular`.
 ///
 /// # Errors
@@ -222,6 +239,9 @@ impl SasFlags {
         if let Some(t) = &self.rest_end {
             c.rest_end = rest_end(t).map_err(|e| format!("--rest-end: {e}"))?;
         }
+        if let Some(t) = &self.deviation_cap {
+            c.deviation_cap = deviation_cap(t).map_err(|e| format!("--deviation-cap: {e}"))?;
+        }
         if let Some(t) = &self.theta_law {
             let [a, b, cc, theta0] = four("--theta-law", t)?;
             c.theta_law = wristpass::sas::ThetaLaw { a, b, c: cc, theta0, ..c.theta_law };
@@ -261,6 +281,9 @@ mod tests {
         assert_eq!(rest_end("ignore"), Ok(RestEnd::Ignore));
         assert_eq!(rest_end(" cut "), Ok(RestEnd::CutWindow));
         assert!(rest_end("brake").unwrap_err().contains("brake"));
+        assert_eq!(deviation_cap("max"), Ok(DeviationCap::MaxDeviation));
+        assert_eq!(deviation_cap("plan"), Ok(DeviationCap::Plan));
+        assert!(deviation_cap("0.1").unwrap_err().contains("0.1"));
         assert_eq!(window("1.5, 1,singular"), Ok(WindowShape { lead: 1.5, trail: 1.0, end: WindowEnd::Singular }));
         assert!(window("1,1").unwrap_err().contains("LEAD,TRAIL,END"));
         assert!(window("1,x,star").unwrap_err().contains("`x`"));

@@ -202,13 +202,9 @@ sample_time_s = 0.002
 joint_velocity = 10.0
 joint_acceleration = 25.0
 
-# Pinned to preset v2 (this test is about the hold count). With v3, the default since issue #13, the first
-# line's window is cut so that it ends at rest (docs/sas.md, activation distance, "A segment that ends at
-# rest"), but the second line's own v3 plan is infeasible (q4 6.8 times its acceleration bound: a wide near
-# miss at the start of a segment that starts from rest) and its prediction says so. v2's short window on
-# the second line ([0, 25] mm) stays within the bounds and returns in time.
-[sas]
-preset = "v2"
+# The default SAS (preset v4). With v3 the first line ends at rest (its window is cut, docs/sas.md, "A
+# segment that ends at rest") but the second line's plan is infeasible: θ̃ is stopped at the plan's θ while
+# still rising (q4 at 6.8 times its acceleration bound); v4 bounds θ̃ by the maximum deviation instead.
 
 [initial]
 position = [1.097635, -0.287348, -0.015506]

@@ -85,6 +85,7 @@ fn args(options: &Bound<'_, PyDict>) -> PyResult<CampaignArgs> {
             window: get(options, "window")?,
             // The test set's lines run at constant speed and never end at rest: the rule has nothing to act on.
             rest_end: None,
+            deviation_cap: get(options, "deviation_cap")?,
         },
         quiet: true,
     })
@@ -128,12 +129,13 @@ pub fn campaign_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("activation_law", a.sas.activation_law)?;
     d.set_item("least_violation", a.sas.least_violation)?;
     d.set_item("window", a.sas.window)?;
+    d.set_item("deviation_cap", a.sas.deviation_cap)?;
     d.set_item("ignore_position_limits", a.ignore_position_limits)?;
     Ok(d)
 }
 
 /// The option keys, as the CLI's `campaign` flags (without `--out` and `--quiet`).
-pub const OPTIONS: [&str; 27] = [
+pub const OPTIONS: [&str; 28] = [
     "robot",
     "speeds",
     "offsets_mm",
@@ -160,6 +162,7 @@ pub const OPTIONS: [&str; 27] = [
     "activation_law",
     "least_violation",
     "window",
+    "deviation_cap",
     "ignore_position_limits",
 ];
 

@@ -6,7 +6,8 @@ use wristpass::kinematics::{presets, Joints, Robot};
 use wristpass::sas::detector::{detect, Singularity};
 use wristpass::sas::orientation_modifier::{plan, rotation_axis, rotation_axis_with};
 use wristpass::sas::{
-    AxisRule, ConfigError, DetectorConfig, RestEnd, SasConfig, SlopeMeasure, StarDistance, WindowEnd, WindowShape,
+    AxisRule, ConfigError, DetectorConfig, DeviationCap, RestEnd, SasConfig, SlopeMeasure, StarDistance, WindowEnd,
+    WindowShape,
 };
 use wristpass::trajectory::{Line, Orientation, Path, Segment, TimeLaw};
 
@@ -99,8 +100,16 @@ fn the_arm_jacobian_axis_lies_in_the_tool_plane_and_tilts_away_from_the_singular
 fn presets_and_new_fields_are_validated() {
     assert_eq!(SasConfig::preset("v1"), Some(SasConfig::reconstruction_v1()));
     assert_eq!(SasConfig::preset("v2"), Some(SasConfig::fidelity_v2()));
-    assert_eq!(SasConfig::preset("v3"), Some(SasConfig::default()));
-    assert_eq!(SasConfig::preset("v4"), None);
+    assert_eq!(SasConfig::preset("v3"), Some(SasConfig::fidelity_v3()));
+    assert_eq!(SasConfig::preset("v4"), Some(SasConfig::default()));
+    assert_eq!(SasConfig::preset("v5"), None);
+    // v4 is v3 with the deviation bounded by the maximum deviation only.
+    let v4 = SasConfig::fidelity_v4();
+    assert_eq!(
+        (SasConfig::fidelity_v3().deviation_cap, v4.deviation_cap),
+        (DeviationCap::Plan, DeviationCap::MaxDeviation)
+    );
+    assert_eq!(SasConfig { deviation_cap: DeviationCap::Plan, ..v4 }, SasConfig::fidelity_v3());
     // v3 is v2 with the two near-miss choices and the rest-end rule only.
     let (v2, v3) = (SasConfig::fidelity_v2(), SasConfig::fidelity_v3());
     assert_eq!(v3.detector.star_distance, StarDistance::WidthScaled { factor: 4.0 });

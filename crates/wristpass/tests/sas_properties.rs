@@ -7,7 +7,8 @@ use proptest::prelude::*;
 use wristpass::kinematics::{presets, Joints};
 use wristpass::math::rotation_angle_between;
 use wristpass::sas::{
-    JointBounds, LookaheadConfig, Manageability, Plans, Sas, SasConfig, SasOutput, SasStatus, StrictChecker,
+    DeviationCap, JointBounds, LookaheadConfig, Manageability, Plans, Sas, SasConfig, SasOutput, SasStatus,
+    StrictChecker,
 };
 use wristpass::tolerances::POSITION_KEPT_M;
 use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
@@ -118,7 +119,8 @@ fn run_case_to_the_end(c: &Case, mode: Mode) -> Option<Outcome> {
     if mode != Mode::Paper {
         sas = sas.with_lookahead(LookaheadConfig::predictive()).unwrap();
     }
-    sas.reset(&q0).unwrap();
+    // A line that starts at rest starts from a robot standing at q0 (`Sas::reset_at_rest`), judged so too.
+    if c.stop.is_some() { sas.reset_at_rest(&q0) } else { sas.reset(&q0) }.unwrap();
     let (mut manageable, mut search, mut ended_tilted) = match mode {
         Mode::Spread(_) => {
             let (prediction, search) = sas.begin_segment_deferred(&segment, 0.0).ok()?;
@@ -157,6 +159,9 @@ fn run_case_to_the_end(c: &Case, mode: Mode) -> Option<Outcome> {
     program.push(segment).unwrap();
     let (mut sample, mut out) = (Sample::default(), SasOutput::default());
     let mut checker = StrictChecker::new(&robot, bounds, 0.002);
+    if c.stop.is_some() {
+        checker = checker.with_history(q0, q0, 2);
+    }
     let mut nominal = q0;
     let mut k = 0;
     while program.sample(k, &mut sample) {
@@ -177,7 +182,12 @@ fn run_case_to_the_end(c: &Case, mode: Mode) -> Option<Outcome> {
         assert!((p - sample.position).norm() <= POSITION_KEPT_M, "position not kept at k = {k}");
         let dev = rotation_angle_between(&sample.rotation, &r);
         assert!(dev <= out.theta.abs() + DEVIATION_SLACK_RAD, "deviation {dev} above θ̃ {}", out.theta);
-        assert!(out.theta.abs() <= max_theta + 1e-15, "θ̃ {} above θ {}", out.theta, max_theta);
+        // The deviation bound comes first (docs/sas.md): the plan's θ (v1–v3) or the maximum deviation (v4).
+        let cap = match SasConfig::default().deviation_cap {
+            DeviationCap::Plan => max_theta,
+            DeviationCap::MaxDeviation => SasConfig::default().max_deviation,
+        };
+        assert!(out.theta.abs() <= cap + 1e-15, "θ̃ {} above its cap {}", out.theta, cap);
         // While θ̃ = 0 the output is the nominal branch-continuous IK, bit for bit.
         if status == SasStatus::Nominal {
             nominal = robot.inverse_near_matrix(&sample.position, sample.rotation.matrix(), &nominal).unwrap();

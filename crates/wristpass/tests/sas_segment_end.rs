@@ -1,5 +1,5 @@
 //! A segment that ends at rest (docs/sas.md, activation distance, "A segment that ends at rest"): with
-//! `RestEnd::CutWindow` (preset v3) the SAS is back at θ̃ = 0 with zero rate by the segment's end, within
+//! `RestEnd::CutWindow` (presets v3, v4) the SAS is back at θ̃ = 0 with zero rate by the segment's end, within
 //! the joint bounds; with `RestEnd::Ignore` (v1, v2) the same line ends tilted.
 
 use nalgebra::Vector3;
@@ -29,7 +29,7 @@ fn run(config: SasConfig) -> (SasOutput, Option<f64>) {
     let (p0, r0) = segment.pose_at_s(0.0);
     let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &near).unwrap();
     let mut sas = Sas::new(robot, bounds, config).unwrap();
-    sas.reset(&q0).unwrap();
+    sas.reset_at_rest(&q0).unwrap();
     let prediction = sas.begin_segment(&segment).unwrap();
     let plan = prediction.plan.expect("a singular point is planned");
     assert!(plan.s_deactivate < segment.path.length());

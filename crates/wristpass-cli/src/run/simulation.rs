@@ -151,6 +151,10 @@ pub fn simulate(spec: &RunSpec, spread: Option<usize>) -> Result<RunResult, CliE
     planning_ns[0] = first_planning_ns;
     let mut slice_max_ns = vec![0u128; planning_ns.len()];
     let mut checker = StrictChecker::new(&spec.robot, spec.bounds, spec.program.sample_time());
+    // A program that starts at rest is judged from rest, as the controller plans it (`Sas::reset_at_rest`).
+    if spec.program.segments().first().is_some_and(|s| s.time_law.start_speed() == 0.0) {
+        checker = checker.with_history(spec.initial, spec.initial, 2);
+    }
     let mut out = ControllerOutput::default();
     let (mut cycle_ns_total, mut cycle_ns_max, mut cycles) = (0u128, 0u128, 0usize);
     let mut first_limit_violation = None;

@@ -583,7 +583,7 @@ impl Builder<'_> {
         }
         if coefficients.is_empty() {
             let paper = config.theta_law == ThetaLaw::default() && config.activation_law == ActivationLaw::default();
-            coefficients = if paper { "paper" } else { "default (preset v3, docs/sas.md)" }.to_string();
+            coefficients = if paper { "paper" } else { "default (preset v4, docs/sas.md)" }.to_string();
         }
         if overrides.no_sas {
             enabled = false;
@@ -632,6 +632,9 @@ impl Builder<'_> {
         if let Some((t, span)) = text(&s.rest_end) {
             let v = f::rest_end(&t).map_err(|e| self.err(&span, "sas.rest_end", e))?;
             self.set_sas(config, (&span, "sas.rest_end", &t), |c| c.rest_end = v)?;
+        }
+        if let Some((t, span)) = text(&s.deviation_cap) {
+            config.deviation_cap = f::deviation_cap(&t).map_err(|e| self.err(&span, "sas.deviation_cap", e))?;
         }
         Ok(())
     }

@@ -180,8 +180,10 @@ pub(super) struct SasSpec {
     pub(super) window: Option<Spanned<String>>,
     /// `exact` or `golden`.
     pub(super) least_violation: Option<Spanned<String>>,
-    /// `ignore`, `return` or `return:F` (`sas_flags::rest_end`).
+    /// `cut` or `ignore` (`sas_flags::rest_end`).
     pub(super) rest_end: Option<Spanned<String>>,
+    /// `plan` or `max` (`sas_flags::deviation_cap`).
+    pub(super) deviation_cap: Option<Spanned<String>>,
     pub(super) coefficients: Option<Spanned<CoefficientsSpec>>,
 }
 

@@ -155,6 +155,7 @@ def campaign(
     activation_law: Optional[str] = None,
     least_violation: Optional[str] = None,
     window: Optional[str] = None,
+    deviation_cap: Optional[str] = None,
     ignore_position_limits: Optional[bool] = None,
 ) -> CampaignResult:
     """The paper's Sec. IV evaluation campaign (Table II), with every option of ``wristpass campaign``
@@ -181,8 +182,8 @@ def campaign(
         prediction: also run the paper SAS's look-ahead (``predicted_manageable``).
         half_length: half-length h of every line (m, default 0.29).
         arc_radius: the arc test set, arcs of this radius (m) instead of lines.
-        gamma: γ of the SAS (rad, default the preset's: 1.15 for ``v2`` and ``v3``, 0.85 for ``v1``).
-        preset: named SAS choices, ``v1`` (before the fidelity study), ``v2`` or ``v3`` (the default).
+        gamma: γ of the SAS (rad, default the preset's: 1.15 for ``v2``–``v4``, 0.85 for ``v1``).
+        preset: named SAS choices, ``v1`` (before the fidelity study), ``v2``, ``v3`` or ``v4`` (the default).
         delta_mm: δ of the detector (mm).
         star_distance: how δ is scaled: ``fixed``, ``speed:V_REF`` or ``width:F``.
         star_distance_max_mm: cap (mm, at least δ) on the distance of s* before the singular point.
@@ -192,10 +193,12 @@ def campaign(
         margin: margin μ in (0, 1] on the joint bounds (continuous bound evaluator).
         theta_law: eqs. 23–24 coefficients ``"a,b,c,theta0"`` (rad, rad per rad/m, rad/m, rad).
         activation_law: eqs. 25–26 coefficients ``"k,d0,d1,q_bar"``.
-        least_violation: ``exact`` (presets ``v2``, ``v3``) or ``golden`` (``v1``): how the least-violating filter
+        least_violation: ``exact`` (presets ``v2``–``v4``) or ``golden`` (``v1``): how the least-violating filter
             acceleration is found when no acceleration meets every joint bound.
         window: shape of the activation window ``"lead,trail,end"`` (end ``star`` or ``singular``;
             eq. 25: ``"1,1,star"``).
+        deviation_cap: what bounds the deviation during a transient: ``plan`` (the plan's θ; presets
+            ``v1``–``v3``) or ``max`` (the maximum deviation; ``v4``).
         ignore_position_limits: judge as the paper does (velocity and acceleration bounds only; the joint
             position limits not enforced), for comparisons with its Table II.
 
@@ -233,6 +236,7 @@ def campaign(
         activation_law=activation_law,
         least_violation=least_violation,
         window=window,
+        deviation_cap=deviation_cap,
         ignore_position_limits=ignore_position_limits,
     )
     if executor is None:

@@ -106,9 +106,23 @@ pub enum RestEnd {
     /// in turn, and the first cut that stays within the bounds and ends exactly at rest is committed; if
     /// none does, the fallback stays (`LookaheadReport::ended_tilted`). Never before the singular point:
     /// on a line that crosses it, that would be worse than ending tilted. Needs the look-ahead
-    /// (`LookaheadConfig::enabled`, the default). Preset v3.
+    /// (`LookaheadConfig::enabled`, the default). Presets v3, v4.
     #[default]
     CutWindow,
+}
+
+/// What bounds the deviation θ̃ of a transient (`docs/sas.md`, discrete enforcement, "The deviation bound
+/// comes first"): the filter's acceleration is clamped so that |θ̃_{k+1}| stays within it, even where the
+/// joint bounds cannot then be met.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DeviationCap {
+    /// The plan's θ (presets v1–v3): θ̃ never passes its reference. A filter that cannot brake in time
+    /// (the equivalent bounds tighten while θ̃ rises) is stopped at θ abruptly, beyond the joint bounds.
+    Plan,
+    /// [`SasConfig::max_deviation`], the deviation the user allows (preset v4, the default): the filter may overshoot
+    /// θ while it brakes within the joint bounds, then returns to θ.
+    #[default]
+    MaxDeviation,
 }
 
 /// Shape of the activation window around s*: s_a = s* − lead·d_a, s_d = anchor + trail·d_a, the anchor
@@ -271,8 +285,10 @@ pub struct SasConfig {
     pub window: WindowShape,
     /// Whether the last window's end is moved back so that the return is over when a segment ends at rest.
     pub rest_end: RestEnd,
+    /// What bounds θ̃ during a transient: the plan's θ or the maximum deviation.
+    pub deviation_cap: DeviationCap,
     /// γ (rad): the rotation axis is the ellipsoid axis ᵀẑ5(s*) turned by γ about ᵀẑ6 (`docs/sas.md`, rotation axis).
-    /// Paper: 0.8–0.9; preset v1: 0.85; v2 and the default (v3): 1.15.
+    /// Paper: 0.8–0.9; preset v1: 0.85; v2, v3 and the default (v4): 1.15.
     pub gamma: f64,
     /// How the sign of γ is chosen.
     pub gamma_sign: GammaSign,
@@ -307,14 +323,14 @@ pub enum LeastViolation {
 }
 
 impl Default for SasConfig {
-    /// [`SasConfig::fidelity_v3`].
+    /// [`SasConfig::fidelity_v4`].
     fn default() -> Self {
-        Self::fidelity_v3()
+        Self::fidelity_v4()
     }
 }
 
 /// Names accepted by [`SasConfig::preset`].
-pub const PRESETS: [&str; 3] = ["v1", "v2", "v3"];
+pub const PRESETS: [&str; 4] = ["v1", "v2", "v3", "v4"];
 
 impl SasConfig {
     /// The reconstruction's first set of choices (`preset = "v1"`): δ = 10 mm fixed, local slope, the
@@ -328,6 +344,7 @@ impl SasConfig {
             activation_law: ActivationLaw::default(),
             window: WindowShape::default(),
             rest_end: RestEnd::Ignore,
+            deviation_cap: DeviationCap::Plan,
             gamma: 0.85,
             gamma_sign: GammaSign::AwayFromSingularity,
             axis: AxisRule::WristEllipsoid,
@@ -357,7 +374,7 @@ impl SasConfig {
         c
     }
 
-    /// The default (`preset = "v3"`; docs/sas.md, "Fidelity study", near misses):
+    /// `preset = "v3"` (docs/sas.md, "Fidelity study", near misses; the default before v4):
     /// [`fidelity_v2`](Self::fidelity_v2) with s* = s_sing − (δ + 4w) and the window's end anchored at the
     /// fixed-δ star ([`WindowEnd::Singular`]): s_d = s_sing − δ + d_a. Both act on near misses only (w > 0);
     /// on crossings, the paper's tuning set, v3 is v2. So the coefficients stay those chosen on the d = 0
@@ -374,12 +391,24 @@ impl SasConfig {
         c
     }
 
+    /// The default (`preset = "v4"`; docs/sas.md, "Fidelity study", third round):
+    /// [`fidelity_v3`](Self::fidelity_v3) with the deviation of a transient bounded by the maximum deviation
+    /// instead of the plan's θ ([`DeviationCap::MaxDeviation`]): a filter that cannot brake in time
+    /// overshoots θ within the joint bounds instead of being stopped at θ beyond them. It raises the d = 0
+    /// lines (the tuning set) as well as the others; no coefficient changes.
+    pub fn fidelity_v4() -> Self {
+        let mut c = Self::fidelity_v3();
+        c.deviation_cap = DeviationCap::MaxDeviation;
+        c
+    }
+
     /// The preset called `name` (one of [`PRESETS`]), or `None`.
     pub fn preset(name: &str) -> Option<Self> {
         match name {
             "v1" => Some(Self::reconstruction_v1()),
             "v2" => Some(Self::fidelity_v2()),
             "v3" => Some(Self::fidelity_v3()),
+            "v4" => Some(Self::fidelity_v4()),
             _ => None,
         }
     }

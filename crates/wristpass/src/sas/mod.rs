@@ -65,8 +65,8 @@ use nalgebra::{Matrix3, Unit, Vector3};
 pub use bound_evaluator::{SampledJointBounds, DISCRETE_ITERATIONS};
 pub use checker::{StrictChecker, Violation};
 pub use config::{
-    ActivationLaw, AxisRule, BoundEvaluation, ConfigError, DetectorConfig, GammaSign, JointBounds, LeastViolation,
-    RestEnd, SasConfig, SasMode, SlopeMeasure, StarDistance, ThetaLaw, WindowEnd, WindowShape, PRESETS,
+    ActivationLaw, AxisRule, BoundEvaluation, ConfigError, DetectorConfig, DeviationCap, GammaSign, JointBounds,
+    LeastViolation, RestEnd, SasConfig, SasMode, SlopeMeasure, StarDistance, ThetaLaw, WindowEnd, WindowShape, PRESETS,
 };
 pub use detector::{Detection, DetectorError, SharedDetection, Singularity, MAX_SINGULARITIES};
 pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};
@@ -365,17 +365,33 @@ impl Sas {
         Ok(())
     }
 
-    /// Starts from the robot's current joints `q` (at rest as far as the SAS knows), clearing any plan and
-    /// the filter.
+    /// Starts from the robot's current joints `q` with no history, clearing any plan and the filter: the
+    /// first sample's velocity and the first two samples' accelerations are not known, so neither the
+    /// discrete enforcement nor the look-ahead's checker bounds them (a segment entered at speed, as the
+    /// campaign's constant-speed lines are). For a robot standing at `q`, use [`Sas::reset_at_rest`].
     ///
     /// # Errors
     /// [`SasError::NonFiniteJoints`].
     pub fn reset(&mut self, q: &Joints) -> Result<(), SasError> {
-        if !q.iter().all(|v| v.is_finite()) {
+        self.reset_with(JointHistory::at_rest(*q))
+    }
+
+    /// As [`Sas::reset`], for a robot that has been standing at `q`: the history holds `q` twice, so the
+    /// first samples' velocities and accelerations are bounded from rest, by the discrete enforcement and
+    /// by the look-ahead's checker alike. [`crate::Controller`] uses it when the program starts at rest.
+    ///
+    /// # Errors
+    /// [`SasError::NonFiniteJoints`].
+    pub fn reset_at_rest(&mut self, q: &Joints) -> Result<(), SasError> {
+        self.reset_with(JointHistory::from_parts(*q, *q, 2))
+    }
+
+    fn reset_with(&mut self, joints: JointHistory) -> Result<(), SasError> {
+        if !joints.last().iter().all(|v| v.is_finite()) {
             return Err(SasError::NonFiniteJoints);
         }
         let state = &mut self.state;
-        state.joints = JointHistory::at_rest(*q);
+        state.joints = joints;
         state.ready = true;
         state.plans.clear();
         state.current_plan = 0;
@@ -626,7 +642,10 @@ impl SasState {
                     reference = plan.theta;
                     if self.filter_at_rest() {
                         self.axis_tool = plan.axis_tool;
-                        self.theta_cap = plan.theta;
+                        self.theta_cap = match model.config.deviation_cap {
+                            DeviationCap::Plan => plan.theta,
+                            DeviationCap::MaxDeviation => model.config.max_deviation,
+                        };
                     }
                 }
             }
