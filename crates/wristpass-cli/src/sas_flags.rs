@@ -96,16 +96,25 @@ pub fn star_distance(text: &str) -> Result<StarDistance, String> {
     }
 }
 
+/// The value named `text` (trimmed) among `names`, or "`text` is not WHAT (expected A or B)".
+fn one_of<T: Copy>(text: &str, what: &str, names: [(&str, T); 2]) -> Result<T, String> {
+    let text = text.trim();
+    names.iter().find(|(name, _)| *name == text).map(|(_, value)| *value).ok_or_else(|| {
+        let [(a, _), (b, _)] = names;
+        format!("`{text}` is not {what} (expected {a} or {b})")
+    })
+}
+
 /// Parses a [`SlopeMeasure`]: `central` or `asymptote`.
 ///
 /// # Errors
 /// Any other name.
 pub fn slope(text: &str) -> Result<SlopeMeasure, String> {
-    match text.trim() {
-        "central" => Ok(SlopeMeasure::CentralDifference),
-        "asymptote" => Ok(SlopeMeasure::Asymptote),
-        other => Err(format!("`{other}` is not a slope measure (expected central or asymptote)")),
-    }
+    one_of(
+        text,
+        "a slope measure",
+        [("central", SlopeMeasure::CentralDifference), ("asymptote", SlopeMeasure::Asymptote)],
+    )
 }
 
 /// Parses an [`AxisRule`]: `wrist` or `arm-jacobian`.
@@ -113,11 +122,7 @@ pub fn slope(text: &str) -> Result<SlopeMeasure, String> {
 /// # Errors
 /// Any other name.
 pub fn axis(text: &str) -> Result<AxisRule, String> {
-    match text.trim() {
-        "wrist" => Ok(AxisRule::WristEllipsoid),
-        "arm-jacobian" => Ok(AxisRule::ArmJacobian),
-        other => Err(format!("`{other}` is not an axis rule (expected wrist or arm-jacobian)")),
-    }
+    one_of(text, "an axis rule", [("wrist", AxisRule::WristEllipsoid), ("arm-jacobian", AxisRule::ArmJacobian)])
 }
 
 /// Parses a [`GammaSign`]: `away` or `fixed`.
@@ -125,11 +130,7 @@ pub fn axis(text: &str) -> Result<AxisRule, String> {
 /// # Errors
 /// Any other name.
 pub fn gamma_sign(text: &str) -> Result<GammaSign, String> {
-    match text.trim() {
-        "away" => Ok(GammaSign::AwayFromSingularity),
-        "fixed" => Ok(GammaSign::Fixed),
-        other => Err(format!("`{other}` is not a γ sign rule (expected away or fixed)")),
-    }
+    one_of(text, "a γ sign rule", [("away", GammaSign::AwayFromSingularity), ("fixed", GammaSign::Fixed)])
 }
 
 /// Parses a [`LeastViolation`] rule: `exact` or `golden`.
@@ -137,11 +138,11 @@ pub fn gamma_sign(text: &str) -> Result<GammaSign, String> {
 /// # Errors
 /// Any other name.
 pub fn least_violation(text: &str) -> Result<LeastViolation, String> {
-    match text.trim() {
-        "exact" => Ok(LeastViolation::Exact),
-        "golden" => Ok(LeastViolation::GoldenSection),
-        other => Err(format!("`{other}` is not a least-violation rule (expected exact or golden)")),
-    }
+    one_of(
+        text,
+        "a least-violation rule",
+        [("exact", LeastViolation::Exact), ("golden", LeastViolation::GoldenSection)],
+    )
 }
 
 /// Parses a [`RestEnd`] rule: `cut` or `ignore`.
@@ -149,11 +150,7 @@ pub fn least_violation(text: &str) -> Result<LeastViolation, String> {
 /// # Errors
 /// Any other name.
 pub fn rest_end(text: &str) -> Result<RestEnd, String> {
-    match text.trim() {
-        "cut" => Ok(RestEnd::CutWindow),
-        "ignore" => Ok(RestEnd::Ignore),
-        other => Err(format!("`{other}` is not a rest-end rule (expected cut or ignore)")),
-    }
+    one_of(text, "a rest-end rule", [("cut", RestEnd::CutWindow), ("ignore", RestEnd::Ignore)])
 }
 
 /// Parses a [`DeviationCap`]: `plan` or `max`.
@@ -161,11 +158,7 @@ pub fn rest_end(text: &str) -> Result<RestEnd, String> {
 /// # Errors
 /// Any other name.
 pub fn deviation_cap(text: &str) -> Result<DeviationCap, String> {
-    match text.trim() {
-        "plan" => Ok(DeviationCap::Plan),
-        "max" => Ok(DeviationCap::MaxDeviation),
-        other => Err(format!("`{other}` is not a deviation cap (expected plan or max)")),
-    }
+    one_of(text, "a deviation cap", [("plan", DeviationCap::Plan), ("max", DeviationCap::MaxDeviation)])
 }
 
 /// Parses a [`WindowShape`]: `LEAD,TRAIL,END` with END `star` or `singular`.

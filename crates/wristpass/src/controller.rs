@@ -375,8 +375,7 @@ impl<const N: usize> Controller<N> {
             .and_then(|s| s.with_lookahead(config.effective_lookahead()))
             .map_err(sas_config_error)?;
         // A program that starts at rest starts from a robot standing at q0: its first samples are bounded too.
-        let at_rest = program.segments().first().is_some_and(|s| s.time_law.start_speed() == 0.0);
-        if at_rest { sas.reset_at_rest(&q0) } else { sas.reset(&q0) }.map_err(ControllerError::Sas)?;
+        if program.starts_at_rest() { sas.reset_at_rest(&q0) } else { sas.reset(&q0) }.map_err(ControllerError::Sas)?;
         let mut controller = Self {
             config,
             program,

@@ -152,7 +152,7 @@ pub fn simulate(spec: &RunSpec, spread: Option<usize>) -> Result<RunResult, CliE
     let mut slice_max_ns = vec![0u128; planning_ns.len()];
     let mut checker = StrictChecker::new(&spec.robot, spec.bounds, spec.program.sample_time());
     // A program that starts at rest is judged from rest, as the controller plans it (`Sas::reset_at_rest`).
-    if spec.program.segments().first().is_some_and(|s| s.time_law.start_speed() == 0.0) {
+    if spec.program.starts_at_rest() {
         checker = checker.with_history(spec.initial, spec.initial, 2);
     }
     let mut out = ControllerOutput::default();

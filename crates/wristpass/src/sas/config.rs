@@ -5,6 +5,7 @@ use core::fmt;
 
 use super::filter::FilterLaw;
 use crate::math::abs;
+use crate::trajectory::Segment;
 
 /// Rotation-angle law, paper eqs. (23)–(24):
 /// `θ̄ = a + b·min(|q5′(s*)|, c)`, `θ = θ̄0 + (θ̄ − θ̄0)·‖v_T‖ / v_ref`.
@@ -109,6 +110,13 @@ pub enum RestEnd {
     /// (`LookaheadConfig::enabled`, the default). Presets v3, v4.
     #[default]
     CutWindow,
+}
+
+impl RestEnd {
+    /// True when this rule acts on `segment`: [`RestEnd::CutWindow`] and a time law that ends at speed 0.
+    pub fn applies_to(self, segment: &Segment) -> bool {
+        self == Self::CutWindow && segment.time_law.end_speed() == 0.0
+    }
 }
 
 /// What bounds the deviation θ̃ of a transient (`docs/sas.md`, discrete enforcement, "The deviation bound

@@ -3,7 +3,7 @@
 
 use nalgebra::{Unit, Vector3};
 
-use super::config::{AxisRule, GammaSign, RestEnd, SasConfig, WindowEnd};
+use super::config::{AxisRule, GammaSign, SasConfig, WindowEnd};
 use super::detector::{Detection, Singularity};
 use super::Plans;
 use crate::kinematics::Robot;
@@ -161,7 +161,7 @@ pub fn plan(
 /// Plans every singular point of `detection` (first one with the given γ and scales, the others with the
 /// configured γ), merging windows that would overlap or leave no room for the filter to return in between:
 /// one activation then spans both singular points, with the larger θ and the first axis. With
-/// [`RestEnd::CutWindow`], a minimum at the end of a segment that ends at rest gets no plan (A20): the robot
+/// [`RestEnd::CutWindow`](super::RestEnd::CutWindow), a minimum at the end of a segment that ends at rest gets no plan (A20): the robot
 /// stops there before any wrist turn, and a window would only leave it tilted.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan_all(
@@ -175,7 +175,7 @@ pub(crate) fn plan_all(
     auto_sign: bool,
 ) -> Plans {
     let mut plans = Plans::new();
-    let stops = config.rest_end == RestEnd::CutWindow && segment.time_law.end_speed() == 0.0;
+    let stops = config.rest_end.applies_to(segment);
     for (i, singularity) in detection.iter().enumerate() {
         if stops && singularity.at_segment_end {
             continue;

@@ -247,6 +247,11 @@ impl<const N: usize> Program<N> {
         &self.segments
     }
 
+    /// True when the first segment's time law starts at speed 0: the robot stands at the start pose.
+    pub fn starts_at_rest(&self) -> bool {
+        self.segments().first().is_some_and(|s| s.time_law.start_speed() == 0.0)
+    }
+
     /// Sample time `Ts` (s).
     pub fn sample_time(&self) -> f64 {
         self.sample_time

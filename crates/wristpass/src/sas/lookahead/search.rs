@@ -3,7 +3,7 @@
 
 use super::super::checker::StrictChecker;
 use super::super::detector::{Detection, MAX_SINGULARITIES};
-use super::super::{Manageability, Plans, RestEnd, Sas, SasModel, Unmanageable};
+use super::super::{Manageability, Plans, Sas, SasModel, Unmanageable};
 use super::candidates;
 use super::simulation::{verdict, Checkpoints, LimitGuard, Progress, Run, Samples, SimError, Stop};
 use super::{Candidate, LookaheadConfig, LookaheadReport};
@@ -118,7 +118,7 @@ pub struct LookaheadSearch {
     refine_runs: usize,
     /// The real SAS has entered the window it follows: nothing else can be committed.
     locked: bool,
-    /// The segment ends at rest and [`RestEnd::CutWindow`] is on.
+    /// The segment ends at rest and [`RestEnd::CutWindow`](super::super::RestEnd::CutWindow) is on.
     rest_end: bool,
     /// The fallback: the first feasible plans (and candidate) that ended tilted at the stop, which the
     /// window-end cuts start from.
@@ -128,8 +128,9 @@ pub struct LookaheadSearch {
     outcome: Option<Manageability>,
 }
 
-/// λ of the window-end cuts tried when a segment ends at rest ([`RestEnd::CutWindow`]): s_d' = s_sing +
-/// λ·(s_d − s_sing) for the last window, the mildest cut first.
+/// λ of the window-end cuts tried when a segment ends at rest
+/// ([`RestEnd::CutWindow`](super::super::RestEnd::CutWindow)): s_d' = s_sing + λ·(s_d − s_sing) for the last window, the
+/// mildest cut first.
 pub const REST_CUTS: [f64; 4] = [0.75, 0.5, 0.25, 0.0];
 
 fn start_of(plans: &Plans) -> f64 {
@@ -215,7 +216,7 @@ impl LookaheadSearch {
             furthest: None,
             refine_runs: 0,
             locked: false,
-            rest_end: model.config.rest_end == RestEnd::CutWindow && segment.time_law.end_speed() == 0.0,
+            rest_end: model.config.rest_end.applies_to(segment),
             cut_base: None,
             cuts_started: false,
             outcome: if enabled { None } else { Some(Manageability::NotChecked) },
@@ -391,8 +392,9 @@ impl LookaheadSearch {
         }
     }
 
-    /// The run just over went to the end of a segment that ends at rest ([`RestEnd::CutWindow`]) without
-    /// getting back to θ̃ = 0 exactly (a run that stopped settled is at rest).
+    /// The run just over went to the end of a segment that ends at rest
+    /// ([`RestEnd::CutWindow`](super::super::RestEnd::CutWindow)) without getting back to θ̃ = 0 exactly (a run that
+    /// stopped settled is at rest).
     fn ends_tilted(&self) -> bool {
         self.rest_end && !self.run.state.filter_at_rest()
     }
