@@ -21,7 +21,8 @@ use wristpass::math::axis_angle;
 use wristpass::sas::detector::{self, SharedDetection, Singularity};
 use wristpass::sas::orientation_modifier::{plan, rotation_axis_with};
 use wristpass::sas::{
-    ActivationPlan, JointBounds, LookaheadConfig, Manageability, Prediction, Sas, SasConfig, SasOutput, SasStatus,
+    ActivationPlan, JointBounds, LookaheadConfig, Manageability, Plans, Prediction, Sas, SasConfig, SasOutput,
+    SasStatus,
 };
 use wristpass::trajectory::{Program, Sample, Segment};
 use wristpass::{Controller, ControllerConfig, ControllerError, ControllerOutput, InitialState, Mode, Status};
@@ -440,6 +441,15 @@ pub fn simulate_with(
     infeasible
 }
 
+/// A finished SAS run of one trajectory ([`Runner::run_sas_reusing`]): its record, the SAS settings it ran
+/// with, and the plans installed when its segment started (`None` when a spread look-ahead could change
+/// them during the run, or the controller could not start).
+struct FinishedRun {
+    sas: SasConfig,
+    plans: Option<Plans>,
+    record: Record,
+}
+
 /// The runner: the controller settings of each SAS method, validated once.
 #[derive(Clone, Debug)]
 pub struct Runner {
@@ -551,10 +561,19 @@ impl Runner {
         let shared = self.shared_detection(trajectory, &segment, cache);
         let shared = shared.as_ref();
         let mut paper_record = None;
+        // The paper SAS's run, for the predictive SAS to take when its search commits the paper's own plan.
+        let mut paper_run = None;
         for &m in &self.config.methods {
             let r = match m {
-                Method::Paper => self.run_sas(&self.paper, trajectory, &program, m, shared),
-                Method::Predictive => self.run_sas(&self.predictive, trajectory, &program, m, shared),
+                Method::Paper => {
+                    let run = self.run_sas_reusing(&self.paper, trajectory, &program, m, shared, None);
+                    let record = run.record.clone();
+                    paper_run = Some(run);
+                    record
+                }
+                Method::Predictive => {
+                    self.run_sas_reusing(&self.predictive, trajectory, &program, m, shared, paper_run.as_ref()).record
+                }
                 Method::PredictiveSpread => self.run_sas(&self.predictive_spread, trajectory, &program, m, shared),
                 Method::Bypass => self.run_sas(&self.bypass, trajectory, &program, m, shared),
                 Method::Dls => self.run_dls(trajectory, &program),
@@ -588,7 +607,26 @@ impl Runner {
         method: Method,
         shared: Option<&SharedDetection>,
     ) -> Record {
+        self.run_sas_reusing(controller, t, program, method, shared, None).record
+    }
+
+    /// [`Runner::run_sas`], taking the outcome of `earlier` (a run of the same trajectory) instead of
+    /// running again when that run is bound to be the same: same SAS settings, the whole look-ahead done
+    /// at planning time, and the same plans installed when the segment starts. From there the controller
+    /// only steps the SAS, deterministically, so every sample, and the judge's verdict, is the same. This
+    /// is what the predictive SAS does whenever its search commits the paper's own plan (most lines);
+    /// its prediction (look-ahead report, chosen candidate) is its own.
+    fn run_sas_reusing(
+        &self,
+        controller: &ControllerConfig,
+        t: &Trajectory,
+        program: &Program<1>,
+        method: Method,
+        shared: Option<&SharedDetection>,
+        earlier: Option<&FinishedRun>,
+    ) -> FinishedRun {
         let mut r = empty_record(t, method.name());
+        let sas = controller.effective_sas();
         let built = Controller::with_detection(
             self.config.robot,
             self.config.bounds,
@@ -607,9 +645,17 @@ impl Runner {
                 });
                 // A segment that cannot be started fails at its first sample; bad initial joints before.
                 r.failure_sample = matches!(e, ControllerError::Segment { .. }).then_some(0);
-                return r;
+                return FinishedRun { sas, plans: None, record: r };
             }
         };
+        let plans = controller.config().samples_per_cycle.is_none().then(|| controller.sas().current_plans().clone());
+        if let Some(done) = earlier.filter(|e| e.sas == sas && e.plans.is_some() && e.plans == plans) {
+            if let Some(prediction) = controller.prediction(0) {
+                fill_prediction(&mut r, prediction);
+            }
+            copy_outcome(&mut r, &done.record);
+            return FinishedRun { sas, plans, record: r };
+        }
         let mut judge = self.new_judge();
         let mut out = ControllerOutput::default();
         let (mut k, mut infeasible) = (0, InfeasibleSamples::default());
@@ -638,7 +684,7 @@ impl Runner {
         }
         fill_judge(&mut r, &judge);
         infeasible.fill(&mut r);
-        r
+        FinishedRun { sas, plans, record: r }
     }
 
     /// The DLS baseline.

@@ -69,7 +69,7 @@ fn reference_run_sas(
 fn campaign_records_through_the_controller_equal_the_low_level_protocol() {
     let robot = presets::comau_smart_six();
     let testset = TestSetConfig::default();
-    let (mut compared, mut with_infeasible) = (0, 0);
+    let (mut compared, mut with_infeasible, mut paper_plan_kept) = (0, 0, 0);
     for (offset_mm, share) in [(0.0, 500), (2.0, 60)] {
         let methods = vec![Method::Paper, Method::Predictive, Method::PredictiveSpread, Method::Bypass];
         let config = RunnerConfig { spread_samples_per_cycle: share, ..RunnerConfig::paper(robot, methods.clone()) };
@@ -86,6 +86,13 @@ fn campaign_records_through_the_controller_equal_the_low_level_protocol() {
                 let t = Trajectory { line, speed };
                 let (segment, program) = line.program(speed, config.sas.sample_time).unwrap();
                 let got = runner.run(&t);
+                // The predictive run that keeps the paper's plan takes the paper run's outcome
+                // (`Runner::run_sas_reusing`): it must still equal a run of its own.
+                paper_plan_kept += usize::from(
+                    got[1].chosen_gamma.is_none()
+                        && got[1].theta == got[0].theta
+                        && got[1].activation_distance == got[0].activation_distance,
+                );
                 for (m, record) in methods.iter().zip(&got) {
                     let template = match m {
                         Method::Paper => &paper,
@@ -103,6 +110,7 @@ fn campaign_records_through_the_controller_equal_the_low_level_protocol() {
     assert_eq!(compared, 2 * 10 * 2 * 4);
     // The `bounds_infeasible_samples` columns are compared on runs that have some, not only zeros.
     assert!(with_infeasible > 0, "no compared run had a BoundsInfeasible sample");
+    assert!(paper_plan_kept > 0, "no predictive run kept the paper's plan: the reused outcome went untested");
 }
 
 #[test]
