@@ -3,8 +3,8 @@
 
 use clap::Args;
 use wristpass::sas::{
-    AxisRule, DeviationCap, GammaSign, LeastViolation, RestEnd, SasConfig, SlopeMeasure, StarDistance, WindowEnd,
-    WindowShape, PRESETS,
+    Activation, AxisRule, DeviationCap, GammaSign, LeastViolation, RestEnd, SasConfig, SlopeMeasure, StarDistance,
+    WindowEnd, WindowShape, PRESETS,
 };
 
 use crate::numbers::parse_list;
@@ -65,6 +65,11 @@ pub struct SasFlags {
     /// deviation; v4).
     #[arg(long = "deviation-cap", value_name = "RULE")]
     pub deviation_cap: Option<String>,
+    /// Which segments with a detected singular point get a plan: `always` (presets v1–v4) or
+    /// `needed:MARGIN` (only where the nominal path may use more than MARGIN ∈ (0, 1] of a joint bound,
+    /// bounded from the detector's march; docs/sas.md, the need test).
+    #[arg(long, value_name = "RULE")]
+    pub activation: Option<String>,
 }
 
 /// The preset called `name`, or an error listing the names.
@@ -161,6 +166,23 @@ pub fn deviation_cap(text: &str) -> Result<DeviationCap, String> {
     one_of(text, "a deviation cap", [("plan", DeviationCap::Plan), ("max", DeviationCap::MaxDeviation)])
 }
 
+/// Parses an [`Activation`]: `always` or `needed:MARGIN`.
+///
+/// # Errors
+/// Any other rule, or a margin that is not a number in (0, 1].
+pub fn activation(text: &str) -> Result<Activation, String> {
+    let t = text.trim();
+    match t.split_once(':') {
+        None if t == "always" => Ok(Activation::Always),
+        Some(("needed", m)) => match m.trim().parse::<f64>() {
+            Ok(margin) if margin > 0.0 && margin <= 1.0 => Ok(Activation::WhenNeeded { margin }),
+            Ok(margin) if margin.is_finite() => Err(format!("`{t}`: the margin {margin} is not in (0, 1]")),
+            _ => Err(format!("`{t}`: `{m}` is not a finite number")),
+        },
+        _ => Err(format!("`{t}` is not an activation rule (expected always or needed:MARGIN)")),
+    }
+}
+
 /// Parses a [`WindowShape`]: `LEAD,TRAIL,END` with END `star` or `singular`.
 ///
 /// # Errors
@@ -235,6 +257,9 @@ impl SasFlags {
         if let Some(t) = &self.deviation_cap {
             c.deviation_cap = deviation_cap(t).map_err(|e| format!("--deviation-cap: {e}"))?;
         }
+        if let Some(t) = &self.activation {
+            c.activation = activation(t).map_err(|e| format!("--activation: {e}"))?;
+        }
         if let Some(t) = &self.theta_law {
             let [a, b, cc, theta0] = four("--theta-law", t)?;
             c.theta_law = wristpass::sas::ThetaLaw { a, b, c: cc, theta0, ..c.theta_law };
@@ -277,6 +302,11 @@ mod tests {
         assert_eq!(deviation_cap("max"), Ok(DeviationCap::MaxDeviation));
         assert_eq!(deviation_cap("plan"), Ok(DeviationCap::Plan));
         assert!(deviation_cap("0.1").unwrap_err().contains("0.1"));
+        assert_eq!(activation("always"), Ok(Activation::Always));
+        assert_eq!(activation(" needed:0.8 "), Ok(Activation::WhenNeeded { margin: 0.8 }));
+        assert!(activation("needed:nan").unwrap_err().contains("nan"));
+        assert!(activation("needed:1.5").unwrap_err().contains("(0, 1]"));
+        assert!(activation("never").unwrap_err().contains("never"));
         assert_eq!(window("1.5, 1,singular"), Ok(WindowShape { lead: 1.5, trail: 1.0, end: WindowEnd::Singular }));
         assert!(window("1,1").unwrap_err().contains("LEAD,TRAIL,END"));
         assert!(window("1,x,star").unwrap_err().contains("`x`"));

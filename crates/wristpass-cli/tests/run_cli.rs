@@ -483,7 +483,7 @@ fn sas_study_keys_and_preset_in_the_trajectory_file() {
         "max_deviation_rad = 0.18",
         "preset = \"v1\"\nmax_deviation_rad = 0.18\ndelta_mm = 20\nslope = \"asymptote\"\nstar_distance = \"width:1\"\n\
          axis = \"arm-jacobian\"\ngamma_sign = \"fixed\"\nmargin = 0.95\nwindow = \"1.2,1,singular\"\n\
-         least_violation = \"exact\"\nrest_end = \"cut\"",
+         least_violation = \"exact\"\nrest_end = \"cut\"\nactivation = \"needed:0.9\"",
     );
     let file = tmp.path().join("study.toml");
     fs::write(&file, &text).unwrap();
@@ -530,6 +530,12 @@ fn sas_study_keys_and_preset_in_the_trajectory_file() {
         &replaced("enabled = true", "enabled = true\nrest_end = \"brake\""),
         "rest_end",
         &["sas.rest_end", "brake"],
+    );
+    assert_bad_input(
+        "bad_activation",
+        &replaced("enabled = true", "enabled = true\nactivation = \"needed:1.5\""),
+        "activation",
+        &["sas.activation", "1.5"],
     );
 }
 

@@ -86,6 +86,7 @@ fn args(options: &Bound<'_, PyDict>) -> PyResult<CampaignArgs> {
             // The test set's lines run at constant speed and never end at rest: the rule has nothing to act on.
             rest_end: None,
             deviation_cap: get(options, "deviation_cap")?,
+            activation: get(options, "activation")?,
         },
         quiet: true,
     })
@@ -130,12 +131,13 @@ pub fn campaign_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("least_violation", a.sas.least_violation)?;
     d.set_item("window", a.sas.window)?;
     d.set_item("deviation_cap", a.sas.deviation_cap)?;
+    d.set_item("activation", a.sas.activation)?;
     d.set_item("ignore_position_limits", a.ignore_position_limits)?;
     Ok(d)
 }
 
 /// The option keys, as the CLI's `campaign` flags (without `--out` and `--quiet`).
-pub const OPTIONS: [&str; 28] = [
+pub const OPTIONS: [&str; 29] = [
     "robot",
     "speeds",
     "offsets_mm",
@@ -163,6 +165,7 @@ pub const OPTIONS: [&str; 28] = [
     "least_violation",
     "window",
     "deviation_cap",
+    "activation",
     "ignore_position_limits",
 ];
 

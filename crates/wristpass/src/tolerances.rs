@@ -5,6 +5,11 @@
 /// = 0 is at most this value (rad).
 pub const WRIST_SINGULAR_SIN_Q5: f64 = 1e-10;
 
+/// Need test (`Detection::needs_avoidance`): the detector's march resolves a |q5| minimum, and so bounds the
+/// nominal wrist rates around it, only when its half-width w is at least this many march steps (dimensionless).
+/// The wrist's second derivative peaks over about w; with w ≥ 4 steps a sample lies within w/8 of the peak.
+pub const NEED_TEST_RESOLVED_STEPS: f64 = 4.0;
+
 /// IK: a candidate solution is kept only if FK reproduces the requested position within this (m).
 pub const IK_VERIFY_POSITION_M: f64 = 1e-8;
 

@@ -7,7 +7,7 @@ use proptest::prelude::*;
 use wristpass::kinematics::{presets, Joints};
 use wristpass::math::rotation_angle_between;
 use wristpass::sas::{
-    DeviationCap, JointBounds, LookaheadConfig, Manageability, Plans, Sas, SasConfig, SasOutput, SasStatus,
+    Activation, DeviationCap, JointBounds, LookaheadConfig, Manageability, Plans, Sas, SasConfig, SasOutput, SasStatus,
     StrictChecker,
 };
 use wristpass::tolerances::POSITION_KEPT_M;
@@ -60,6 +60,26 @@ fn rest_case() -> impl Strategy<Value = Case> {
 fn near_q4_limit_case() -> impl Strategy<Value = Case> {
     (case(), prop_oneof![2.1f64..3.5, -3.5f64..-2.1]).prop_map(|(mut c, q4)| {
         c.q_pose[3] = q4;
+        c
+    })
+}
+
+/// Wider and slower near misses than [`case`]: offsets of 5–40 mm in any direction at 0.05–0.3 m/s, where
+/// the nominal path often stays within the bounds (the need test's cases, docs/sas.md, "After `v4`").
+fn wide_miss_case() -> impl Strategy<Value = Case> {
+    (case(), 0.005f64..0.04, (-1.5f64..1.5, 0.0f64..std::f64::consts::TAU), 0.05f64..0.3).prop_map(
+        |(mut c, off, (el, az), speed)| {
+            c.offset = Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin()) * off;
+            c.speed = speed;
+            c
+        },
+    )
+}
+
+/// [`wide_miss_case`] rest to rest (the s̈ term of the need test's bound).
+fn wide_miss_rest_case() -> impl Strategy<Value = Case> {
+    (wide_miss_case(), 0.5f64..0.9, 0.3f64..3.0).prop_map(|(mut c, fraction, acceleration)| {
+        c.stop = Some((fraction, acceleration));
         c
     })
 }
@@ -291,6 +311,45 @@ proptest! {
             if !first_out && !least_out {
                 prop_assert_eq!(first, least);
             }
+        }
+    }
+}
+
+/// `begin_segment` with the need test (`Activation::WhenNeeded`, docs/sas.md, "After `v4`") and without it:
+/// whether the test took away the plans the SAS makes without it, and the paper look-ahead's verdict on
+/// the run with the test.
+fn need_test_outcome(c: &Case) -> Option<(bool, Manageability)> {
+    let (segment, q0) = segment_of(c)?;
+    let begin = |activation| {
+        let config = SasConfig { activation, ..SasConfig::default() };
+        let mut sas = Sas::new(presets::comau_smart_six(), JointBounds::symmetric(10.0, 25.0), config).unwrap();
+        if c.stop.is_some() { sas.reset_at_rest(&q0) } else { sas.reset(&q0) }.unwrap();
+        let p = sas.begin_segment(&segment).ok()?;
+        Some((sas.current_plans().is_empty(), p.manageable))
+    };
+    let (unplanned, manageable) = begin(Activation::WhenNeeded { margin: 0.9 })?;
+    let (unplanned_always, _) = begin(Activation::Always)?;
+    Some((unplanned && !unplanned_always, manageable))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// A segment the need test leaves without a plan runs nominal, and the nominal run passes the strict
+    /// checker (the look-ahead's verdict, itself checked by the properties above): on constant-speed lines,
+    /// on rest-to-rest ones (the s̈ term of the bound), and near the q4 limit (the position limits).
+    #[test]
+    fn the_need_test_leaves_unplanned_only_segments_the_nominal_path_passes(
+        c in prop_oneof![
+            3 => wide_miss_case(),
+            3 => wide_miss_rest_case(),
+            1 => case(),
+            1 => rest_case(),
+            1 => near_q4_limit_case(),
+        ]
+    ) {
+        if let Some((true, manageable)) = need_test_outcome(&c) {
+            prop_assert_eq!(manageable, Manageability::Manageable);
         }
     }
 }

@@ -636,6 +636,9 @@ impl Builder<'_> {
         if let Some((t, span)) = text(&s.deviation_cap) {
             config.deviation_cap = f::deviation_cap(&t).map_err(|e| self.err(&span, "sas.deviation_cap", e))?;
         }
+        if let Some((t, span)) = text(&s.activation) {
+            config.activation = f::activation(&t).map_err(|e| self.err(&span, "sas.activation", e))?;
+        }
         Ok(())
     }
 

@@ -184,6 +184,8 @@ pub(super) struct SasSpec {
     pub(super) rest_end: Option<Spanned<String>>,
     /// `plan` or `max` (`sas_flags::deviation_cap`).
     pub(super) deviation_cap: Option<Spanned<String>>,
+    /// `always` or `needed:MARGIN` (`sas_flags::activation`).
+    pub(super) activation: Option<Spanned<String>>,
     pub(super) coefficients: Option<Spanned<CoefficientsSpec>>,
 }
 

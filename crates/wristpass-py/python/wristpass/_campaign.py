@@ -156,6 +156,7 @@ def campaign(
     least_violation: Optional[str] = None,
     window: Optional[str] = None,
     deviation_cap: Optional[str] = None,
+    activation: Optional[str] = None,
     ignore_position_limits: Optional[bool] = None,
 ) -> CampaignResult:
     """The paper's Sec. IV evaluation campaign (Table II), with every option of ``wristpass campaign``
@@ -199,6 +200,8 @@ def campaign(
             eq. 25: ``"1,1,star"``).
         deviation_cap: what bounds the deviation during a transient: ``plan`` (the plan's θ; presets
             ``v1``–``v3``) or ``max`` (the maximum deviation; ``v4``).
+        activation: which segments with a singular point get a plan: ``always`` (every preset) or
+            ``needed:MARGIN`` (only where the nominal path may use more than MARGIN of a joint bound).
         ignore_position_limits: judge as the paper does (velocity and acceleration bounds only; the joint
             position limits not enforced), for comparisons with its Table II.
 
@@ -237,6 +240,7 @@ def campaign(
         least_violation=least_violation,
         window=window,
         deviation_cap=deviation_cap,
+        activation=activation,
         ignore_position_limits=ignore_position_limits,
     )
     if executor is None:

@@ -133,6 +133,22 @@ pub enum DeviationCap {
     MaxDeviation,
 }
 
+/// Which detected singular points get a plan (`docs/sas.md`, the need test).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Activation {
+    /// Every minimum of |q5| below the detector's threshold (presets v1–v4; Fig. 4: the orientation
+    /// modifier acts whenever the detector finds the tool moving towards a singularity).
+    #[default]
+    Always,
+    /// Only on a segment whose nominal path may come within `margin` of a joint bound (or leave the
+    /// position limits), bounded from the detector's march ([`NominalMotion::may_exceed`](super::detector::NominalMotion::may_exceed)). Elsewhere
+    /// the segment runs nominal: a singularity passed slowly enough needs no deviation. `margin` ∈ (0, 1].
+    WhenNeeded {
+        /// Share of each joint bound the nominal may use without a plan (dimensionless, ∈ (0, 1]).
+        margin: f64,
+    },
+}
+
 /// Shape of the activation window around s*: s_a = s* − lead·d_a, s_d = anchor + trail·d_a, the anchor
 /// given by [`WindowEnd`]. `lead = trail = 1`, `end = Star` is eq. 25's symmetric window.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -295,6 +311,9 @@ pub struct SasConfig {
     pub rest_end: RestEnd,
     /// What bounds θ̃ during a transient: the plan's θ or the maximum deviation.
     pub deviation_cap: DeviationCap,
+    /// Which segments with a detected singular point get a plan: all, or only those whose nominal path
+    /// may reach the joint bounds.
+    pub activation: Activation,
     /// γ (rad): the rotation axis is the ellipsoid axis ᵀẑ5(s*) turned by γ about ᵀẑ6 (`docs/sas.md`, rotation axis).
     /// Paper: 0.8–0.9; preset v1: 0.85; v2, v3 and the default (v4): 1.15.
     pub gamma: f64,
@@ -353,6 +372,7 @@ impl SasConfig {
             window: WindowShape::default(),
             rest_end: RestEnd::Ignore,
             deviation_cap: DeviationCap::Plan,
+            activation: Activation::Always,
             gamma: 0.85,
             gamma_sign: GammaSign::AwayFromSingularity,
             axis: AxisRule::WristEllipsoid,
@@ -495,6 +515,9 @@ impl SasConfig {
         let c = self;
         range("sample_time", c.sample_time, c.sample_time > 0.0 && c.sample_time <= 1.0, "in (0, 1] s")?;
         range("max_deviation", c.max_deviation, c.max_deviation > 0.0 && c.max_deviation <= 1.5, "in (0, 1.5] rad")?;
+        if let Activation::WhenNeeded { margin } = c.activation {
+            range("activation.margin", margin, margin > 0.0 && margin <= 1.0, "in (0, 1]")?;
+        }
         let t = &c.theta_law;
         range("theta_law.a", t.a, t.a >= 0.0, ">= 0 rad")?;
         range("theta_law.b", t.b, t.b >= 0.0, ">= 0")?;

@@ -4,9 +4,10 @@
 
 use crate::kinematics::{IkError, Joints, Robot};
 use crate::math::{abs, sqrt};
+use crate::tolerances::NEED_TEST_RESOLVED_STEPS;
 use crate::trajectory::{Orientation, Path, Segment};
 
-use super::config::{DetectorConfig, SlopeMeasure, StarDistance};
+use super::config::{DetectorConfig, JointBounds, SlopeMeasure, StarDistance};
 
 /// Most singular points handled per segment (further ones are counted and reported, not managed).
 pub const MAX_SINGULARITIES: usize = 4;
@@ -33,6 +34,9 @@ pub struct Singularity {
     pub q_singular: Joints,
     /// The minimum lies at the end of the segment (the singularity may continue into the next one).
     pub at_segment_end: bool,
+    /// Half-width w of the |q5| minimum (m): |q5| at the minimum over the slope of the hyperbola's
+    /// asymptote through |q5(s*)| (`docs/sas.md`, detector); 0 for a crossing, and when no slope is found.
+    pub half_width: f64,
 }
 
 /// What the detector found on one segment.
@@ -43,6 +47,82 @@ pub struct Detection {
     pub minima_found: usize,
     /// Smallest |q5| met on the whole segment (rad).
     pub min_abs_q5: f64,
+    /// The nominal path's joint motion per metre, from the same march (the need test of
+    /// [`Activation::WhenNeeded`](super::Activation::WhenNeeded)).
+    pub nominal: NominalMotion,
+}
+
+/// How fast the nominal joints move along the segment per unit arc length, measured on the detector's
+/// march (steps of Δs = [`DetectorConfig::step`]): enough to bound the nominal joint rates at any speed
+/// law without simulating, q̇ = q′ṡ and q̈ = q″ṡ² + q′s̈ (`docs/sas.md`, the need test).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NominalMotion {
+    /// max over the march of |qᵢ′(s)| (rad/m), by first differences.
+    pub max_rate: [f64; 6],
+    /// max over the march of |qᵢ″(s)| (rad/m²), by second differences.
+    pub max_curvature: [f64; 6],
+    /// max over the march of |qᵢ‴(s)| (rad/m³), by third differences: how far q″ may rise between samples.
+    pub max_jerk: [f64; 6],
+    /// Every joint of every march sample lies within the robot's position limits.
+    pub within_limits: bool,
+    /// The march's step Δs (m).
+    pub step: f64,
+}
+
+impl Detection {
+    /// The need test of [`Activation::WhenNeeded`](super::Activation::WhenNeeded): true when the SAS must
+    /// plan this segment's singular points. It must when the march cannot resolve one of them, a minimum
+    /// whose half-width w is below [`NEED_TEST_RESOLVED_STEPS`] march steps (the wrist rates peak over
+    /// about w, between the march's samples; an exact crossing has w = 0, and there the IK even splits
+    /// q4 + q6 arbitrarily at a sample on the singular pose), and when the nominal path may come within
+    /// `margin` of a joint bound ([`NominalMotion::may_exceed`]).
+    pub fn needs_avoidance(&self, segment: &Segment, bounds: &JointBounds, margin: f64) -> bool {
+        let resolved = NEED_TEST_RESOLVED_STEPS * self.nominal.step;
+        self.items.iter().any(|s| !(s.half_width >= resolved)) || self.nominal.may_exceed(segment, bounds, margin)
+    }
+}
+
+impl NominalMotion {
+    /// True when the nominal path may come within `margin` of a joint bound somewhere on `segment`, or
+    /// leave the position limits: |q̇ᵢ| ≤ |qᵢ′|·ṡ_max and |q̈ᵢ| ≤ |qᵢ″|·ṡ_max² + |qᵢ′|·|s̈|_max, compared with
+    /// `margin` × the smaller of the two bounds of each joint. The march's differences are values between
+    /// its samples, so each derivative is bounded by its largest difference plus one step of the next
+    /// derivative: |q′| ≤ max Δq/Δs + Δs·max|q″|, |q″| ≤ max Δ²q/Δs² + Δs·max|q‴|. False only when every
+    /// such bound stays below.
+    pub fn may_exceed(&self, segment: &Segment, bounds: &JointBounds, margin: f64) -> bool {
+        if !self.within_limits {
+            return true;
+        }
+        let speed = segment.time_law.peak_speed();
+        let acceleration = abs(segment.time_law.peak_acceleration());
+        (0..6).any(|i| {
+            let curvature = self.max_curvature[i] + self.step * self.max_jerk[i];
+            let rate = self.max_rate[i] + self.step * curvature;
+            let velocity = rate * speed;
+            let accel = curvature * speed * speed + rate * acceleration;
+            let v_bound = bounds.velocity_max[i].min(-bounds.velocity_min[i]);
+            let a_bound = bounds.acceleration_max[i].min(-bounds.acceleration_min[i]);
+            // NaN-safe: a non-finite estimate counts as "may exceed".
+            !(velocity <= margin * v_bound && accel <= margin * a_bound)
+        })
+    }
+
+    /// Adds march sample `q` with the one, two and three before it (when there are as many).
+    fn note(&mut self, robot: &Robot, q: &Joints, before: (&Joints, Option<&Joints>, Option<&Joints>), ds: f64) {
+        self.within_limits &= robot.limits().check(q).is_ok();
+        let (q1, q2, q3) = before;
+        for i in 0..6 {
+            self.max_rate[i] = self.max_rate[i].max(abs(q[i] - q1[i]) / ds);
+            if let Some(q2) = q2 {
+                let second = q[i] - 2.0 * q1[i] + q2[i];
+                self.max_curvature[i] = self.max_curvature[i].max(abs(second) / (ds * ds));
+                if let Some(q3) = q3 {
+                    let third = second - (q1[i] - 2.0 * q2[i] + q3[i]);
+                    self.max_jerk[i] = self.max_jerk[i].max(abs(third) / (ds * ds * ds));
+                }
+            }
+        }
+    }
 }
 
 impl Detection {
@@ -194,11 +274,24 @@ pub fn detect(
     let ds = length / n as f64;
     let mut ring_s = [0.0f64; RING];
     let mut ring_q = [Joints::zeros(); RING];
-    let mut detection = Detection { items: heapless::Vec::new(), minima_found: 0, min_abs_q5: f64::INFINITY };
+    let mut detection = Detection {
+        items: heapless::Vec::new(),
+        minima_found: 0,
+        min_abs_q5: f64::INFINITY,
+        nominal: NominalMotion {
+            max_rate: [0.0; 6],
+            max_curvature: [0.0; 6],
+            max_jerk: [0.0; 6],
+            within_limits: true,
+            step: ds,
+        },
+    };
 
     let mut q = tracker.ik(0.0, q_start)?;
+    detection.nominal.within_limits = robot.limits().check(&q).is_ok();
     let (mut mu_prev2, mut mu_prev) = (f64::INFINITY, abs(q[4]));
     let mut q_prev2 = q;
+    let mut q_prev3 = q;
     let mut q_prev = q;
     ring_s[0] = 0.0;
     ring_q[0] = q;
@@ -207,6 +300,8 @@ pub fn detect(
         // One sample past the end (mu = +inf) closes a minimum lying at s = length.
         let mu = if i <= n {
             q = tracker.ik(ds * i as f64, &q_prev)?;
+            let before = (&q_prev, (i >= 2).then_some(&q_prev2), (i >= 3).then_some(&q_prev3));
+            detection.nominal.note(robot, &q, before, ds);
             ring_s[i % RING] = ds * i as f64;
             ring_q[i % RING] = q;
             abs(q[4])
@@ -230,6 +325,7 @@ pub fn detect(
         }
         mu_prev2 = mu_prev;
         mu_prev = mu;
+        q_prev3 = q_prev2;
         q_prev2 = q_prev;
         q_prev = q;
     }
@@ -286,7 +382,19 @@ fn characterise(
     let (s_star, q_star) = locate_star(config, s_singular, min_abs_q5, speed_singular, at)?;
     let q5_slope = measure_slope(tracker, config, s_singular, min_abs_q5, s_star, &q_star)?;
     let speed = tracker.segment.time_law.speed_at_s(s_star);
-    Ok(Singularity { s_singular, min_abs_q5, s_star, q5_slope, speed, q_star, q_singular, at_segment_end: at_end })
+    let asymptote = asymptote_slope(abs(q_star[4]), min_abs_q5, s_singular - s_star);
+    let half_width = if asymptote > 0.0 { min_abs_q5 / asymptote } else { 0.0 };
+    Ok(Singularity {
+        s_singular,
+        min_abs_q5,
+        s_star,
+        q5_slope,
+        speed,
+        q_star,
+        q_singular,
+        at_segment_end: at_end,
+        half_width,
+    })
 }
 
 /// Nominal joints at `s` on the branch of the march: restart from the newest ring sample at or before `s`,

@@ -65,8 +65,9 @@ use nalgebra::{Matrix3, Unit, Vector3};
 pub use bound_evaluator::{SampledJointBounds, DISCRETE_ITERATIONS};
 pub use checker::{StrictChecker, Violation};
 pub use config::{
-    ActivationLaw, AxisRule, BoundEvaluation, ConfigError, DetectorConfig, DeviationCap, GammaSign, JointBounds,
-    LeastViolation, RestEnd, SasConfig, SasMode, SlopeMeasure, StarDistance, ThetaLaw, WindowEnd, WindowShape, PRESETS,
+    Activation, ActivationLaw, AxisRule, BoundEvaluation, ConfigError, DetectorConfig, DeviationCap, GammaSign,
+    JointBounds, LeastViolation, RestEnd, SasConfig, SasMode, SlopeMeasure, StarDistance, ThetaLaw, WindowEnd,
+    WindowShape, PRESETS,
 };
 pub use detector::{Detection, DetectorError, SharedDetection, Singularity, MAX_SINGULARITIES};
 pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};
@@ -490,7 +491,11 @@ impl Sas {
             Some(d) => d,
             None => detector::detect(&model.robot, segment, q0, config).map_err(SasError::Detector)?,
         };
-        let plans = if model.config.mode == SasMode::Bypass {
+        let unneeded = match model.config.activation {
+            Activation::Always => false,
+            Activation::WhenNeeded { margin } => !detection.needs_avoidance(segment, &model.bounds, margin),
+        };
+        let plans = if model.config.mode == SasMode::Bypass || unneeded {
             Plans::new()
         } else {
             orientation_modifier::plan_all(
