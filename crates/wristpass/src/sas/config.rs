@@ -141,8 +141,9 @@ pub enum Activation {
     #[default]
     Always,
     /// Only on a segment whose nominal path may come within `margin` of a joint bound (or leave the
-    /// position limits), bounded from the detector's march ([`NominalMotion::may_exceed`](super::detector::NominalMotion::may_exceed)). Elsewhere
-    /// the segment runs nominal: a singularity passed slowly enough needs no deviation. `margin` ∈ (0, 1].
+    /// position limits), bounded from the detector's march, or that has a minimum too narrow for the march
+    /// ([`Detection::needs_avoidance`](super::detector::Detection::needs_avoidance)). Elsewhere the segment
+    /// runs nominal: a singularity passed slowly enough needs no deviation. `margin` ∈ (0, 1].
     WhenNeeded {
         /// Share of each joint bound the nominal may use without a plan (dimensionless, ∈ (0, 1]).
         margin: f64,
