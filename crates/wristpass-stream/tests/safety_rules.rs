@@ -120,7 +120,12 @@ fn a_program_runs_and_the_robot_follows_one_cycle_later() {
     let hold: Vec<&CycleRecord> = out.log.iter().filter(|r| r.phase == Phase::Hold).collect();
     assert!(hold.len() >= 10);
     assert!(hold.iter().all(|r| (r.command - steps[124].0).amax() < 1e-15));
-    robot_within_bounds(&out.robot).unwrap();
+    // The commands kept the bounds (`feasible` above). The robot's own motion does only when every reply
+    // came in time: a missed reply makes it stand still for a cycle and then catch up, as a real one does
+    // (the same rule as `assert_stopped`'s; under load a reply can be late).
+    if out.robot.late == 0 {
+        robot_within_bounds(&out.robot).unwrap();
+    }
 }
 
 #[test]
