@@ -560,8 +560,8 @@ impl Runner {
         };
         let shared = self.shared_detection(trajectory, &segment, cache);
         let shared = shared.as_ref();
-        let mut paper_record = None;
-        // The paper SAS's run, for the predictive SAS to take when its search commits the paper's own plan.
+        // The paper SAS's run, for the predictive SAS to take when its search commits the paper's own plan,
+        // and for the ceiling.
         let mut paper_run = None;
         for &m in &self.config.methods {
             let r = match m {
@@ -579,14 +579,11 @@ impl Runner {
                 Method::Dls => self.run_dls(trajectory, &program),
                 Method::Static => self.run_static(trajectory, &segment, &program, shared),
             };
-            if m == Method::Paper {
-                paper_record = Some(r.clone());
-            }
             records.push(r);
         }
         if let Some(grid) = &self.config.ceiling {
-            let paper = match paper_record {
-                Some(r) => r,
+            let paper = match paper_run {
+                Some(run) => run.record,
                 None => self.run_sas(&self.paper, trajectory, &program, Method::Paper, shared),
             };
             records.push(self.ceiling(trajectory, &segment, &program, grid, &paper, shared));

@@ -85,19 +85,30 @@ pub fn preset(name: &str) -> Result<SasConfig, String> {
 /// # Errors
 /// A malformed rule or a non-finite number.
 pub fn star_distance(text: &str) -> Result<StarDistance, String> {
-    let (name, arg) = text.trim().split_once(':').map_or((text.trim(), None), |(n, a)| (n, Some(a)));
+    let (name, arg) = name_and_argument(text);
     let value = |what: &str| -> Result<f64, String> {
         let a = arg.ok_or_else(|| format!("`{text}`: `{name}` needs `:{what}`"))?;
-        match a.trim().parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(format!("`{text}`: `{a}` is not a finite number")),
-        }
+        finite_argument(text, a)
     };
     match name {
         "fixed" if arg.is_none() => Ok(StarDistance::Fixed),
         "speed" => Ok(StarDistance::SpeedScaled { reference_speed: value("V_REF")? }),
         "width" => Ok(StarDistance::WidthScaled { factor: value("F")? }),
         _ => Err(format!("`{text}` is not a rule (expected fixed, speed:V_REF or width:F)")),
+    }
+}
+
+/// A rule `NAME` or `NAME:ARG` (trimmed): the name and the argument, if any.
+fn name_and_argument(text: &str) -> (&str, Option<&str>) {
+    let text = text.trim();
+    text.split_once(':').map_or((text, None), |(n, a)| (n, Some(a)))
+}
+
+/// The rule `text`'s argument `arg` as a finite number, or "`text`: `arg` is not a finite number".
+fn finite_argument(text: &str, arg: &str) -> Result<f64, String> {
+    match arg.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("`{text}`: `{arg}` is not a finite number")),
     }
 }
 
@@ -172,12 +183,11 @@ pub fn deviation_cap(text: &str) -> Result<DeviationCap, String> {
 /// Any other rule, or a margin that is not a number in (0, 1].
 pub fn activation(text: &str) -> Result<Activation, String> {
     let t = text.trim();
-    match t.split_once(':') {
-        None if t == "always" => Ok(Activation::Always),
-        Some(("needed", m)) => match m.trim().parse::<f64>() {
-            Ok(margin) if margin > 0.0 && margin <= 1.0 => Ok(Activation::WhenNeeded { margin }),
-            Ok(margin) if margin.is_finite() => Err(format!("`{t}`: the margin {margin} is not in (0, 1]")),
-            _ => Err(format!("`{t}`: `{m}` is not a finite number")),
+    match name_and_argument(t) {
+        ("always", None) => Ok(Activation::Always),
+        ("needed", Some(m)) => match finite_argument(t, m)? {
+            margin if margin > 0.0 && margin <= 1.0 => Ok(Activation::WhenNeeded { margin }),
+            margin => Err(format!("`{t}`: the margin {margin} is not in (0, 1]")),
         },
         _ => Err(format!("`{t}` is not an activation rule (expected always or needed:MARGIN)")),
     }

@@ -117,6 +117,12 @@ fn segment_of(c: &Case) -> Option<(Segment, Joints)> {
     Some((segment, q0))
 }
 
+/// Resets `sas` at the start `q0` of `c`: a line that starts at rest starts from a robot standing at q0
+/// (`Sas::reset_at_rest`, as the controller does), and is judged so too.
+fn reset(sas: &mut Sas, c: &Case, q0: &Joints) {
+    if c.stop.is_some() { sas.reset_at_rest(q0) } else { sas.reset(q0) }.unwrap();
+}
+
 fn run_case(c: &Case, mode: Mode) -> Option<(bool, Manageability)> {
     run_case_to_the_end(c, mode).map(|o| (o.feasible, o.manageable))
 }
@@ -139,8 +145,7 @@ fn run_case_to_the_end(c: &Case, mode: Mode) -> Option<Outcome> {
     if mode != Mode::Paper {
         sas = sas.with_lookahead(LookaheadConfig::predictive()).unwrap();
     }
-    // A line that starts at rest starts from a robot standing at q0 (`Sas::reset_at_rest`), judged so too.
-    if c.stop.is_some() { sas.reset_at_rest(&q0) } else { sas.reset(&q0) }.unwrap();
+    reset(&mut sas, c, &q0);
     let (mut manageable, mut search, mut ended_tilted) = match mode {
         Mode::Spread(_) => {
             let (prediction, search) = sas.begin_segment_deferred(&segment, 0.0).ok()?;
@@ -323,7 +328,7 @@ fn need_test_outcome(c: &Case) -> Option<(bool, Manageability)> {
     let begin = |activation| {
         let config = SasConfig { activation, ..SasConfig::default() };
         let mut sas = Sas::new(presets::comau_smart_six(), JointBounds::symmetric(10.0, 25.0), config).unwrap();
-        if c.stop.is_some() { sas.reset_at_rest(&q0) } else { sas.reset(&q0) }.unwrap();
+        reset(&mut sas, c, &q0);
         let p = sas.begin_segment(&segment).ok()?;
         Some((sas.current_plans().is_empty(), p.manageable))
     };

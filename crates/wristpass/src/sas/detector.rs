@@ -274,6 +274,7 @@ pub fn detect(
     let ds = length / n as f64;
     let mut ring_s = [0.0f64; RING];
     let mut ring_q = [Joints::zeros(); RING];
+    let mut q = tracker.ik(0.0, q_start)?;
     let mut detection = Detection {
         items: heapless::Vec::new(),
         minima_found: 0,
@@ -282,13 +283,10 @@ pub fn detect(
             max_rate: [0.0; 6],
             max_curvature: [0.0; 6],
             max_jerk: [0.0; 6],
-            within_limits: true,
+            within_limits: robot.limits().check(&q).is_ok(),
             step: ds,
         },
     };
-
-    let mut q = tracker.ik(0.0, q_start)?;
-    detection.nominal.within_limits = robot.limits().check(&q).is_ok();
     let (mut mu_prev2, mut mu_prev) = (f64::INFINITY, abs(q[4]));
     let mut q_prev2 = q;
     let mut q_prev3 = q;
