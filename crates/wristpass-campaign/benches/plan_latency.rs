@@ -14,13 +14,14 @@
 //! WRISTPASS_PLAN_LINES=all cargo bench -p wristpass-campaign --bench plan_latency # the full test set
 //! ```
 //! `WRISTPASS_PLAN_LINES` is the number of lines per offset (or `all`), `WRISTPASS_PLAN_REPEATS` the repeats
-//! per trajectory (default 3).
+//! per trajectory (default 3), `WRISTPASS_PLAN_PRESET` the SAS preset (default: the library's default,
+//! [`SasConfig::default`]), so that two presets can be timed in one script.
 
 use std::hint::black_box;
 use std::time::Instant;
 
 use wristpass::kinematics::presets;
-use wristpass::sas::{LookaheadConfig, Sas};
+use wristpass::sas::{LookaheadConfig, Sas, SasConfig, PRESETS};
 use wristpass::trajectory::Segment;
 use wristpass_campaign::campaign::CampaignConfig;
 use wristpass_campaign::run::Method;
@@ -109,15 +110,26 @@ fn summary(name: &str, unit: &str, scale: f64, v: &[f64]) -> [f64; 4] {
     s
 }
 
+/// The SAS preset named by `WRISTPASS_PLAN_PRESET`, or the default.
+fn preset() -> Result<SasConfig, String> {
+    match std::env::var("WRISTPASS_PLAN_PRESET") {
+        Err(_) => Ok(SasConfig::default()),
+        Ok(name) => SasConfig::preset(&name).ok_or_else(|| {
+            format!("WRISTPASS_PLAN_PRESET: unknown preset {name:?} (expected one of {})", PRESETS.join(", "))
+        }),
+    }
+}
+
 fn main() {
-    let (limit, repeats) = match (lines_per_offset(), repeats()) {
-        (Ok(l), Ok(r)) => (l, r),
-        (Err(e), _) | (_, Err(e)) => {
+    let (limit, repeats, config) = match (lines_per_offset(), repeats(), preset()) {
+        (Ok(l), Ok(r), Ok(c)) => (l, r, c),
+        (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => {
             eprintln!("plan_latency: {e}");
             std::process::exit(2);
         }
     };
-    let campaign = CampaignConfig::paper(presets::comau_smart_six(), vec![Method::Paper, Method::Predictive]);
+    let mut campaign = CampaignConfig::paper(presets::comau_smart_six(), vec![Method::Paper, Method::Predictive]);
+    campaign.runner.sas = config;
     let runner = &campaign.runner;
     let sas = |lookahead: LookaheadConfig| {
         Sas::new(runner.robot, runner.bounds, runner.sas)

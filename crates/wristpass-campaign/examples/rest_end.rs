@@ -11,7 +11,8 @@
 //! ```
 //!
 //! Defaults: 100 lines per offset (a deterministic subsample, as `campaign --limit-lines`), offsets 0 and
-//! 10 mm, 1.5 m/s² (the serve fixture's), the default preset with each rule.
+//! 10 mm, 1.5 m/s² (the serve fixture's), preset `v4` with each rule (the default when the table of
+//! docs/sas.md was measured; it stays pinned so that the table reproduces).
 
 use rayon::prelude::*;
 use wristpass::kinematics::presets;
@@ -62,7 +63,7 @@ fn main() {
                         let mut counts: Counts = [[0; 3]; RULES.len()];
                         let mut samples = [0; RULES.len()];
                         for ((c, n), (_, rule, predictive)) in counts.iter_mut().zip(&mut samples).zip(RULES) {
-                            let config = SasConfig { rest_end: rule, ..SasConfig::default() };
+                            let config = SasConfig { rest_end: rule, ..SasConfig::fidelity_v4() };
                             let o = run(robot, bounds, config, predictive, line, &segment);
                             *c = [o.within_bounds, o.at_rest, o.within_bounds && o.at_rest].map(usize::from);
                             *n = o.samples_simulated;

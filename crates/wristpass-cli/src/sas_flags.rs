@@ -15,8 +15,9 @@ pub struct SasFlags {
     /// Start from a named set of SAS choices: `v1` (the reconstruction's first choices: δ = 10 mm fixed,
     /// local slope, wrist-ellipse axis, γ = 0.85, the paper's coefficients), `v2` (v1 with s* moved out of
     /// a near miss's rounded minimum, γ = 1.15, a = 0.04, θ̄0 = 0.08), `v3` (v2 with s* 4 half-widths back,
-    /// the window's end anchored at s_sing − δ, the window cut at a stop) or `v4` (the default: v3 with the
-    /// deviation bounded by the maximum deviation, not the plan's θ; docs/sas.md).
+    /// the window's end anchored at s_sing − δ, the window cut at a stop), `v4` (v3 with the deviation
+    /// bounded by the maximum deviation, not the plan's θ) or `v5` (the default: v4 with two near-miss
+    /// choices, `--gamma-sign clearance --activation needed:0.9`; docs/sas.md).
     #[arg(long, value_name = "NAME")]
     pub preset: Option<String>,
     /// δ of the detector (mm): s* lies δ before the singular point (scaled by --star-distance).
@@ -37,7 +38,9 @@ pub struct SasFlags {
     /// manipulability ellipsoid of the whole arm with the TCP held).
     #[arg(long, value_name = "RULE")]
     pub axis: Option<String>,
-    /// Sign of γ: `away` (per singular point, the side that tilts away from it) or `fixed`.
+    /// Sign of γ: `away` (per singular point, the side whose tilt gives the larger |q5| at it; presets
+    /// v1–v4), `clearance` (the side whose tilted path keeps the larger smallest |q5| up to the end of the
+    /// window's return; v5) or `fixed`.
     #[arg(long = "gamma-sign", value_name = "RULE")]
     pub gamma_sign: Option<String>,
     /// Margin μ ∈ (0, 1] on the joint bounds in the continuous bound evaluator.
@@ -62,12 +65,12 @@ pub struct SasFlags {
     #[arg(long = "rest-end", value_name = "RULE")]
     pub rest_end: Option<String>,
     /// What bounds θ̃ during a transient: `plan` (the plan's θ; presets v1–v3) or `max` (the maximum
-    /// deviation; v4).
+    /// deviation; v4, v5).
     #[arg(long = "deviation-cap", value_name = "RULE")]
     pub deviation_cap: Option<String>,
     /// Which segments with a detected singular point get a plan: `always` (presets v1–v4) or
     /// `needed:MARGIN` (only where the nominal path may use more than MARGIN ∈ (0, 1] of a joint bound,
-    /// bounded from the detector's march; docs/sas.md, the need test).
+    /// bounded from the detector's march; docs/sas.md, the need test; v5: `needed:0.9`).
     #[arg(long, value_name = "RULE")]
     pub activation: Option<String>,
 }
@@ -113,11 +116,16 @@ fn finite_argument(text: &str, arg: &str) -> Result<f64, String> {
 }
 
 /// The value named `text` (trimmed) among `names`, or "`text` is not WHAT (expected A or B)".
-fn one_of<T: Copy>(text: &str, what: &str, names: [(&str, T); 2]) -> Result<T, String> {
+fn one_of<T: Copy, const N: usize>(text: &str, what: &str, names: [(&str, T); N]) -> Result<T, String> {
     let text = text.trim();
     names.iter().find(|(name, _)| *name == text).map(|(_, value)| *value).ok_or_else(|| {
-        let [(a, _), (b, _)] = names;
-        format!("`{text}` is not {what} (expected {a} or {b})")
+        let listed: Vec<&str> = names.iter().map(|(name, _)| *name).collect();
+        let expected = match listed.split_last() {
+            Some((last, [])) => (*last).to_string(),
+            Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+            None => String::new(),
+        };
+        format!("`{text}` is not {what} (expected {expected})")
     })
 }
 
@@ -141,12 +149,16 @@ pub fn axis(text: &str) -> Result<AxisRule, String> {
     one_of(text, "an axis rule", [("wrist", AxisRule::WristEllipsoid), ("arm-jacobian", AxisRule::ArmJacobian)])
 }
 
-/// Parses a [`GammaSign`]: `away` or `fixed`.
+/// Parses a [`GammaSign`]: `away`, `fixed` or `clearance`.
 ///
 /// # Errors
 /// Any other name.
 pub fn gamma_sign(text: &str) -> Result<GammaSign, String> {
-    one_of(text, "a γ sign rule", [("away", GammaSign::AwayFromSingularity), ("fixed", GammaSign::Fixed)])
+    one_of(
+        text,
+        "a γ sign rule",
+        [("away", GammaSign::AwayFromSingularity), ("fixed", GammaSign::Fixed), ("clearance", GammaSign::Clearance)],
+    )
 }
 
 /// Parses a [`LeastViolation`] rule: `exact` or `golden`.
@@ -304,6 +316,8 @@ mod tests {
         assert!(slope("steep").unwrap_err().contains("steep"));
         assert!(axis("z").unwrap_err().contains("`z`"));
         assert!(gamma_sign("up").unwrap_err().contains("up"));
+        assert!(gamma_sign("up").unwrap_err().contains("away, fixed or clearance"));
+        assert_eq!(gamma_sign("clearance"), Ok(GammaSign::Clearance));
         assert_eq!(least_violation("golden"), Ok(LeastViolation::GoldenSection));
         assert!(least_violation("fast").unwrap_err().contains("fast"));
         assert_eq!(rest_end("ignore"), Ok(RestEnd::Ignore));

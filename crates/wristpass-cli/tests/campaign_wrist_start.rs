@@ -39,6 +39,8 @@ fn the_wrist_start_variant_runs_and_is_recorded() {
 
 /// `--ignore-position-limits` judges as the paper does: the paper SAS's runs that fail only by the q4 limit
 /// in the wrist-start variant succeed or fail on the bounds instead, and table2.json says which criterion.
+/// Run with preset `v4`, whose sign rule turns the wrist past the limit on these lines; the default `v5`
+/// checks the limits when it chooses the side of the tilt and hits the limit less often.
 #[test]
 fn ignore_position_limits_removes_the_limit_failures_and_is_recorded() {
     let tmp = tempfile::tempdir().unwrap();
@@ -62,12 +64,14 @@ fn ignore_position_limits_removes_the_limit_failures_and_is_recorded() {
         let json = serde_json::from_str(&fs::read_to_string(out.join("table2.json")).unwrap()).unwrap();
         (fs::read_to_string(out.join("records.csv")).unwrap(), json)
     };
-    let (enforced, json_enforced) = run("enforced", &[]);
-    let (ignored, json_ignored) = run("ignored", &["--ignore-position-limits"]);
+    let (enforced, json_enforced) = run("enforced", &["--preset", "v4"]);
+    let (ignored, json_ignored) = run("ignored", &["--preset", "v4", "--ignore-position-limits"]);
+    let (default, _) = run("default", &[]);
     assert_eq!(json_enforced["position_limits_enforced"], serde_json::json!(true));
     assert_eq!(json_ignored["position_limits_enforced"], serde_json::json!(false));
     let limit_failures = |records: &str| records.lines().filter(|l| l.split(',').nth(10) == Some("limits")).count();
     assert!(limit_failures(&enforced) > 0, "the variant should hit the q4 limit: {enforced}");
     assert_eq!(limit_failures(&ignored), 0);
+    assert!(limit_failures(&default) < limit_failures(&enforced), "{default}");
     assert_eq!(enforced.lines().count(), ignored.lines().count(), "the same test set either way");
 }

@@ -427,8 +427,10 @@ fn missing_file_is_an_input_error() {
     assert!(!out.exists());
 }
 
-/// A line whose paper turn takes q4 past +210° (the case of `crates/wristpass/tests/joint_limits.rs`):
-/// the run is held at the limit and reported not feasible; the predictive SAS turns the other way.
+/// A line whose paper turn takes q4 past +210° with preset `v4` (the case of
+/// `crates/wristpass/tests/joint_limits.rs`): the run is held at the limit and reported not feasible; the
+/// predictive SAS turns the other way, and so does the default `v5`'s paper SAS (its sign rule checks the
+/// limits).
 #[test]
 fn joint_position_limits_make_a_run_infeasible() {
     let tmp = tempfile::tempdir().unwrap();
@@ -452,6 +454,7 @@ near_joints = [0.0, -0.7853981633974483, 0.0, 2.6179938779914944, 0.0, 0.0]
 [sas]
 enabled = true
 max_deviation_rad = 0.18
+preset = "v4"
 
 [[segments]]
 kind = "line"
@@ -474,6 +477,12 @@ time_law = "constant"
     assert_eq!(p["feasible"], true, "{p}");
     assert_eq!(p["joint_limits_respected"], true);
     assert_eq!(p["status_counts"]["out_of_limits"], 0);
+    let default_file = tmp.path().join("q4_limit_default.toml");
+    fs::write(&default_file, fs::read_to_string(&trajectory).unwrap().replace("preset = \"v4\"\n", "")).unwrap();
+    let default = tmp.path().join("default");
+    let d = run_ok(&["run", default_file.to_str().unwrap(), "--out", default.to_str().unwrap()]);
+    assert_eq!(d["joint_limits_respected"], true, "{d}");
+    assert_eq!(d["feasible"], true, "{d}");
 }
 
 #[test]

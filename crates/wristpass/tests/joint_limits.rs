@@ -3,6 +3,10 @@
 //! The case: the Smart SiX (q4 within ±210°) on a 0.58 m line at 0.4 m/s along (1, 1, 0)/√2, 1 mm above
 //! the singular pose q = (0, −45°, 0, 150°, 0, 0). The line starts with q4 ≈ 135°, and the paper's turn
 //! takes q4 up past +210° (to ≈ 341° on a robot without limits); turned the other way it stays inside.
+//!
+//! The paper SAS here is preset `v4`, whose sign of γ (`GammaSign::AwayFromSingularity`) makes that turn:
+//! the tests are about what happens at the limit. With the default `v5` (`GammaSign::Clearance`) the paper
+//! SAS already turns the other way on this line (the last test).
 
 use nalgebra::Vector3;
 use wristpass::kinematics::{presets, JointLimits, Joints, Robot};
@@ -49,8 +53,12 @@ struct Run {
 }
 
 fn run(robot: Robot, lookahead: LookaheadConfig) -> Run {
+    run_with(robot, lookahead, SasConfig::fidelity_v4())
+}
+
+fn run_with(robot: Robot, lookahead: LookaheadConfig, config: SasConfig) -> Run {
     let (segment, program, q0) = case();
-    let mut sas = Sas::new(robot, bounds(), SasConfig::default()).unwrap().with_lookahead(lookahead).unwrap();
+    let mut sas = Sas::new(robot, bounds(), config).unwrap().with_lookahead(lookahead).unwrap();
     sas.reset(&q0).unwrap();
     let manageable = sas.begin_segment(&segment).unwrap().manageable;
     let (mut sample, mut out) = (Sample::default(), SasOutput::default());
@@ -137,7 +145,7 @@ fn the_paper_sas_holds_at_the_limit_with_a_typed_status_and_predicts_it() {
 fn the_controller_reports_the_limit_and_holds_the_joints() {
     let robot = presets::comau_smart_six();
     let (_, program, q0) = case();
-    let config = ControllerConfig::new(Mode::Paper);
+    let config = ControllerConfig { sas: SasConfig::fidelity_v4(), ..ControllerConfig::new(Mode::Paper) };
     let mut controller = Controller::new(robot, bounds(), config, program, InitialState::Joints(q0)).unwrap();
     let mut out = ControllerOutput::default();
     let mut previous = q0;
@@ -196,4 +204,17 @@ fn the_predictive_sas_turns_the_other_way_and_stays_inside() {
     let (lo, hi) = q4_range(&predictive.q);
     assert!(free_lo >= q0[3] - 1e-9 && free_hi > limits.upper[3]);
     assert!(hi < limits.upper[3] && lo < q0[3] - std::f64::consts::FRAC_PI_2, "q4 in [{lo}, {hi}] rad");
+}
+
+#[test]
+fn the_default_paper_sas_turns_the_way_that_stays_inside() {
+    let robot = presets::comau_smart_six();
+    let (_, _, q0) = case();
+    let free = run_with(
+        robot.with_limits(JointLimits::unlimited()).unwrap(),
+        LookaheadConfig::default(),
+        SasConfig::default(),
+    );
+    let (lo, hi) = q4_range(&free.q);
+    assert!(hi < robot.limits().upper[3] && lo < q0[3], "q4 in [{lo}, {hi}] rad");
 }

@@ -126,8 +126,8 @@ fn the_search_object_stays_within_32_kib() {
 
 #[test]
 fn holding_at_a_joint_limit_allocates_nothing() {
-    // The paper's turn takes q4 past +210° on this line (tests/joint_limits.rs): every later sample is
-    // held at the limit with the typed status.
+    // With preset v4 the paper's turn takes q4 past +210° on this line (tests/joint_limits.rs): every
+    // later sample is held at the limit with the typed status. (The default v5 turns the other way.)
     let robot = presets::comau_smart_six();
     let q_pose = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 150f64.to_radians(), 0.0, 0.0);
     let (centre, rotation) = robot.forward_matrix(&q_pose);
@@ -141,7 +141,7 @@ fn holding_at_a_joint_limit_allocates_nothing() {
     program.push(segment).unwrap();
     let (p0, r0) = segment.pose_at_s(0.0);
     let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &q_pose).unwrap();
-    let mut sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::default()).unwrap();
+    let mut sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), SasConfig::fidelity_v4()).unwrap();
     let (mut sample, mut out) = (Sample::default(), SasOutput::default());
     let before = allocations();
     let mut held = 0usize;

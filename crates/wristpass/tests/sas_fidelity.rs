@@ -6,8 +6,8 @@ use wristpass::kinematics::{presets, Joints, Robot};
 use wristpass::sas::detector::{detect, Singularity};
 use wristpass::sas::orientation_modifier::{plan, rotation_axis, rotation_axis_with};
 use wristpass::sas::{
-    AxisRule, ConfigError, DetectorConfig, DeviationCap, RestEnd, SasConfig, SlopeMeasure, StarDistance, WindowEnd,
-    WindowShape,
+    Activation, AxisRule, ConfigError, DetectorConfig, DeviationCap, GammaSign, RestEnd, SasConfig, SlopeMeasure,
+    StarDistance, WindowEnd, WindowShape,
 };
 use wristpass::trajectory::{Line, Orientation, Path, Segment, TimeLaw};
 
@@ -101,8 +101,17 @@ fn presets_and_new_fields_are_validated() {
     assert_eq!(SasConfig::preset("v1"), Some(SasConfig::reconstruction_v1()));
     assert_eq!(SasConfig::preset("v2"), Some(SasConfig::fidelity_v2()));
     assert_eq!(SasConfig::preset("v3"), Some(SasConfig::fidelity_v3()));
-    assert_eq!(SasConfig::preset("v4"), Some(SasConfig::default()));
-    assert_eq!(SasConfig::preset("v5"), None);
+    assert_eq!(SasConfig::preset("v4"), Some(SasConfig::fidelity_v4()));
+    assert_eq!(SasConfig::preset("v5"), Some(SasConfig::default()));
+    assert_eq!(SasConfig::preset("v6"), None);
+    // v5 is v4 with the two near-miss choices only.
+    let v5 = SasConfig::near_miss_v5();
+    assert_eq!((v5.gamma_sign, v5.activation), (GammaSign::Clearance, Activation::WhenNeeded { margin: 0.9 }));
+    assert_eq!(
+        SasConfig { gamma_sign: GammaSign::AwayFromSingularity, activation: Activation::Always, ..v5 },
+        SasConfig::fidelity_v4()
+    );
+    assert!(v5.validate().is_ok());
     // v4 is v3 with the deviation bounded by the maximum deviation only.
     let v4 = SasConfig::fidelity_v4();
     assert_eq!(

@@ -6,9 +6,10 @@ use nalgebra::Vector3;
 use proptest::prelude::*;
 use wristpass::kinematics::{presets, Joints};
 use wristpass::math::rotation_angle_between;
+use wristpass::sas::orientation_modifier::rotation_axis_with;
 use wristpass::sas::{
-    Activation, DeviationCap, JointBounds, LookaheadConfig, Manageability, Plans, Sas, SasConfig, SasOutput, SasStatus,
-    StrictChecker,
+    Activation, DeviationCap, GammaSign, JointBounds, LookaheadConfig, Manageability, Plans, Sas, SasConfig, SasOutput,
+    SasStatus, StrictChecker,
 };
 use wristpass::tolerances::POSITION_KEPT_M;
 use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
@@ -355,6 +356,48 @@ proptest! {
     ) {
         if let Some((true, manageable)) = need_test_outcome(&c) {
             prop_assert_eq!(manageable, Manageability::Manageable);
+        }
+    }
+}
+
+/// The plans of `begin_segment` with preset `v5`, every segment planned, and the sign of γ by `sign`; and
+/// the detection they were made from.
+fn plans_with_sign(c: &Case, sign: GammaSign) -> Option<(Plans, wristpass::sas::detector::Detection)> {
+    let (segment, q0) = segment_of(c)?;
+    let config = SasConfig { gamma_sign: sign, activation: Activation::Always, ..SasConfig::near_miss_v5() };
+    let mut sas = Sas::new(presets::comau_smart_six(), JointBounds::symmetric(10.0, 25.0), config).unwrap();
+    reset(&mut sas, c, &q0);
+    let prediction = sas.begin_segment(&segment).ok()?;
+    Some((sas.current_plans().clone(), prediction.detection))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// `GammaSign::Clearance` (docs/sas.md, rotation axis, item 5) chooses the side of the tilt and nothing
+    /// else: the same windows and θ as `AwayFromSingularity`, and for a plan of one singular point an axis
+    /// that is one of the two, ᵀk̂(+γ) or ᵀk̂(−γ), both rules choose from.
+    #[test]
+    fn the_clearance_sign_changes_only_the_side_of_the_tilt(
+        c in prop_oneof![3 => wide_miss_case(), 1 => case(), 1 => near_q4_limit_case()]
+    ) {
+        let (Some((away, detection)), Some((clearance, _))) =
+            (plans_with_sign(&c, GammaSign::AwayFromSingularity), plans_with_sign(&c, GammaSign::Clearance))
+        else {
+            return Ok(());
+        };
+        prop_assert_eq!(away.len(), clearance.len());
+        let robot = presets::comau_smart_six();
+        let config = SasConfig::near_miss_v5();
+        for (a, k) in away.iter().zip(clearance.iter()) {
+            prop_assert_eq!(
+                (a.theta, a.s_activate, a.s_deactivate, a.s_star, a.s_singular),
+                (k.theta, k.s_activate, k.s_deactivate, k.s_star, k.s_singular)
+            );
+            if let Some(singularity) = detection.iter().find(|x| x.s_star == k.s_star && x.s_singular == k.s_singular) {
+                let sides = [config.gamma, -config.gamma].map(|g| rotation_axis_with(&robot, singularity, g, config.axis));
+                prop_assert!(sides.contains(&k.axis_tool), "{:?} is neither of {:?}", k.axis_tool, sides);
+            }
         }
     }
 }

@@ -68,7 +68,8 @@ pub struct RunSpec {
     pub sas_enabled: bool,
     /// Predictive look-ahead.
     pub predictive: bool,
-    /// Where the coefficients come from: `paper` (preset v1), the default preset, `inline` or the file path.
+    /// Where the coefficients come from: `paper` (preset v1), the fidelity study's (presets v2–v5), `inline` or
+    /// the file path.
     pub coefficients: String,
     /// Initial joints (rad, Table-I convention).
     pub initial: Joints,
@@ -583,7 +584,7 @@ impl Builder<'_> {
         }
         if coefficients.is_empty() {
             let paper = config.theta_law == ThetaLaw::default() && config.activation_law == ActivationLaw::default();
-            coefficients = if paper { "paper" } else { "default (preset v4, docs/sas.md)" }.to_string();
+            coefficients = if paper { "paper" } else { "fidelity study (presets v2–v5, docs/sas.md)" }.to_string();
         }
         if overrides.no_sas {
             enabled = false;

@@ -271,6 +271,12 @@ pub enum GammaSign {
     /// Fig. 5a suggests). One IK per sign at planning time.
     #[default]
     AwayFromSingularity,
+    /// Per singular point, the sign whose constant tilt keeps the larger smallest |q5| along the path
+    /// from s* to the end of the window's return, s_d + trail·d_a (within the segment): on a wide near
+    /// miss a tilt can lift |q5| at the singular point and still bring the tilted path to q5 = 0 further
+    /// on, where the return then turns the wrist (`docs/sas.md`, rotation axis, "The sign of γ"). One
+    /// march of the continuity IK per sign at planning time, in the detector's steps.
+    Clearance,
 }
 
 /// How the rotation axis ᵀk̂ is built before it is turned by γ (the paper refers to its ref. \[30\]).
@@ -351,14 +357,14 @@ pub enum LeastViolation {
 }
 
 impl Default for SasConfig {
-    /// [`SasConfig::fidelity_v4`].
+    /// [`SasConfig::near_miss_v5`].
     fn default() -> Self {
-        Self::fidelity_v4()
+        Self::near_miss_v5()
     }
 }
 
 /// Names accepted by [`SasConfig::preset`].
-pub const PRESETS: [&str; 4] = ["v1", "v2", "v3", "v4"];
+pub const PRESETS: [&str; 5] = ["v1", "v2", "v3", "v4", "v5"];
 
 impl SasConfig {
     /// The reconstruction's first set of choices (`preset = "v1"`): δ = 10 mm fixed, local slope, the
@@ -420,7 +426,7 @@ impl SasConfig {
         c
     }
 
-    /// The default (`preset = "v4"`; docs/sas.md, "Fidelity study", third round):
+    /// `preset = "v4"` (docs/sas.md, "Fidelity study", third round; the default before v5):
     /// [`fidelity_v3`](Self::fidelity_v3) with the deviation of a transient bounded by the maximum deviation
     /// instead of the plan's θ ([`DeviationCap::MaxDeviation`]): a filter that cannot brake in time
     /// overshoots θ within the joint bounds instead of being stopped at θ beyond them. It raises the d = 0
@@ -431,6 +437,20 @@ impl SasConfig {
         c
     }
 
+    /// The default (`preset = "v5"`; docs/sas.md, "After `v4`"): [`fidelity_v4`](Self::fidelity_v4) with
+    /// two choices that act on near misses: the sign of γ by the tilted path's clearance
+    /// ([`GammaSign::Clearance`]), and no plan where the nominal path stays within 0.9 of every joint bound
+    /// ([`Activation::WhenNeeded`]). They were chosen on the d = 1 and 10 mm lines and checked on the
+    /// held-out d = 2 and 5 mm ones; no coefficient changes. On the d = 0 lines, the paper's tuning set, they
+    /// are neutral (a few lines per cell either way), so, like v3's near-miss choices, the paper's procedure
+    /// alone could not have selected them.
+    pub fn near_miss_v5() -> Self {
+        let mut c = Self::fidelity_v4();
+        c.gamma_sign = GammaSign::Clearance;
+        c.activation = Activation::WhenNeeded { margin: 0.9 };
+        c
+    }
+
     /// The preset called `name` (one of [`PRESETS`]), or `None`.
     pub fn preset(name: &str) -> Option<Self> {
         match name {
@@ -438,6 +458,7 @@ impl SasConfig {
             "v2" => Some(Self::fidelity_v2()),
             "v3" => Some(Self::fidelity_v3()),
             "v4" => Some(Self::fidelity_v4()),
+            "v5" => Some(Self::near_miss_v5()),
             _ => None,
         }
     }

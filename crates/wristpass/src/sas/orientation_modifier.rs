@@ -1,12 +1,12 @@
 //! Orientation modifier (paper Fig. 4, eqs. 22–26; `docs/sas.md`): the rotation axis ᵀk̂, the target
 //! angle θ and the activation window [s_a, s_d] of one singular point.
 
-use nalgebra::{Unit, Vector3};
+use nalgebra::{Matrix3, Unit, Vector3};
 
 use super::config::{AxisRule, GammaSign, SasConfig, WindowEnd};
 use super::detector::{Detection, Singularity};
 use super::Plans;
-use crate::kinematics::Robot;
+use crate::kinematics::{JointLimits, Joints, Robot};
 use crate::math::{abs, atan2, axis_angle, hypot, sin_cos};
 use crate::tolerances::ISOTROPIC_COST_RELATIVE;
 use crate::trajectory::Segment;
@@ -125,6 +125,67 @@ pub fn gamma_away_from_singularity(
     }
 }
 
+/// Steps of the return from θ to 0 in [`gamma_with_clearance`]'s limit check (the continuity IK follows a
+/// change of the tilt of θ/8 ≤ 0.023 rad per step).
+pub const CLEARANCE_RETURN_STEPS: usize = 8;
+
+/// The sign of γ by [`GammaSign::Clearance`]: the one whose constant tilt by the plan's θ keeps the
+/// larger smallest |q5| on [s*, s_d + trail·d_a] (clipped to the segment), marched with the continuity IK
+/// in the detector's steps from q(s*). A sign whose tilted path leaves the workspace has no clearance.
+/// So does one that leaves the robot's joint position limits: the wrist turn can take q4 or q6 past them.
+/// As the return after the window decides on which turn of the wrist the robot goes on, a robot with
+/// limits also follows each tilted path back to the nominal orientation at its end (θ to 0 in
+/// [`CLEARANCE_RETURN_STEPS`] steps) and then the nominal path to the segment's end, checking the limits
+/// there too. When neither sign has any clearance, the choice falls back to
+/// [`gamma_away_from_singularity`].
+pub fn gamma_with_clearance(
+    robot: &Robot,
+    segment: &Segment,
+    singularity: &Singularity,
+    config: &SasConfig,
+    gamma: f64,
+    plan: &ActivationPlan,
+) -> f64 {
+    let length = segment.path.length();
+    let end = (plan.s_deactivate + config.window.trail * plan.activation_distance).min(length);
+    let limited = *robot.limits() != JointLimits::unlimited();
+    let start = singularity.s_star.min(end);
+    let steps = ((end - start) / config.detector.step).ceil().max(1.0) as usize;
+    // One continuity-IK step; None when the pose is out of reach or the joints leave the limits.
+    let follow = |p: &Vector3<f64>, r: &Matrix3<f64>, near: &Joints| -> Option<Joints> {
+        robot.inverse_near_matrix(p, r, near).ok().filter(|q| robot.limits().check(q).is_ok())
+    };
+    let clearance = |g: f64| -> Option<f64> {
+        let axis = rotation_axis_with(robot, singularity, g, config.axis);
+        let tilt = axis_angle(&axis, plan.theta);
+        let mut q = singularity.q_star;
+        let mut smallest = f64::INFINITY;
+        for i in 0..=steps {
+            let (p, r) = segment.pose_at_s(start + (end - start) * (i as f64) / (steps as f64));
+            q = follow(&p, &(r.matrix() * tilt.matrix()), &q)?;
+            smallest = smallest.min(abs(q[4]));
+        }
+        if limited {
+            let (p, r) = segment.pose_at_s(end);
+            for i in 1..=CLEARANCE_RETURN_STEPS {
+                let back = axis_angle(&axis, plan.theta * (1.0 - i as f64 / CLEARANCE_RETURN_STEPS as f64));
+                q = follow(&p, &(r.matrix() * back.matrix()), &q)?;
+            }
+            let rest = ((length - end) / config.detector.step).ceil() as usize;
+            for i in 1..=rest {
+                let (p, r) = segment.pose_at_s(end + (length - end) * (i as f64) / (rest as f64));
+                q = follow(&p, r.matrix(), &q)?;
+            }
+        }
+        Some(smallest)
+    };
+    match (clearance(-gamma), clearance(gamma)) {
+        (None, None) => gamma_away_from_singularity(robot, segment, singularity, config, gamma, plan.theta),
+        (Some(minus), plus) if plus.is_none_or(|plus| minus > plus) => -gamma,
+        _ => gamma,
+    }
+}
+
 /// Plans the orientation change for `singularity` with the laws and settings of `config`, scaled by
 /// `theta_scale` and `distance_scale` (1, 1 for the paper's SAS) and with rotation `gamma` (rad).
 pub fn plan(
@@ -182,9 +243,17 @@ pub(crate) fn plan_all(
         }
         let (g, ts, ds) = if i == 0 { (gamma, theta_scale, distance_scale) } else { (config.gamma, 1.0, 1.0) };
         let mut p = plan(robot, singularity, config, g, ts, ds);
-        if (auto_sign || i > 0) && config.gamma_sign == GammaSign::AwayFromSingularity {
-            let g = gamma_away_from_singularity(robot, segment, singularity, config, g, p.theta);
-            p.axis_tool = rotation_axis_with(robot, singularity, g, config.axis);
+        if auto_sign || i > 0 {
+            let chosen = match config.gamma_sign {
+                GammaSign::Fixed => None,
+                GammaSign::AwayFromSingularity => {
+                    Some(gamma_away_from_singularity(robot, segment, singularity, config, g, p.theta))
+                }
+                GammaSign::Clearance => Some(gamma_with_clearance(robot, segment, singularity, config, g, &p)),
+            };
+            if let Some(g) = chosen {
+                p.axis_tool = rotation_axis_with(robot, singularity, g, config.axis);
+            }
         }
         if let Some(prev) = plans.last_mut() {
             // The return transient of the previous window needs about a window half-width.
