@@ -53,7 +53,7 @@ pub struct SasFlags {
     #[arg(long = "activation-law", value_name = "K,D0,D1,QBAR")]
     pub activation_law: Option<String>,
     /// How the least-violating filter acceleration is found when no u meets every joint bound: `exact`
-    /// (the envelope's minimum, presets v2–v4) or `golden` (80-step golden-section search, preset v1).
+    /// (the envelope's minimum, presets v2–v5) or `golden` (80-step golden-section search, preset v1).
     #[arg(long = "least-violation", value_name = "RULE")]
     pub least_violation: Option<String>,
     /// Shape of the activation window `LEAD,TRAIL,END`: s_a = s* − LEAD·d_a, s_d = anchor + TRAIL·d_a, the
@@ -61,7 +61,7 @@ pub struct SasFlags {
     #[arg(long, value_name = "LEAD,TRAIL,END")]
     pub window: Option<String>,
     /// On a segment that ends at rest: `cut` (when the chosen plan ends tilted, the look-ahead tries its
-    /// last window's end moved back towards the singular point; presets v3, v4) or `ignore` (v1, v2).
+    /// last window's end moved back towards the singular point; presets v3–v5) or `ignore` (v1, v2).
     #[arg(long = "rest-end", value_name = "RULE")]
     pub rest_end: Option<String>,
     /// What bounds θ̃ during a transient: `plan` (the plan's θ; presets v1–v3) or `max` (the maximum

@@ -51,6 +51,11 @@ pub fn abs(x: f64) -> f64 {
 pub fn floor(x: f64) -> f64 {
     Float::floor(x)
 }
+/// ⌈x⌉.
+#[inline(always)]
+pub fn ceil(x: f64) -> f64 {
+    Float::ceil(x)
+}
 /// x rounded half away from zero. Bit for bit `f64::round`, without its library call for |x| < 2⁵²
 /// (every angle the solvers unwrap): the integer conversion truncates exactly there, and x − trunc x is exact.
 #[inline(always)]

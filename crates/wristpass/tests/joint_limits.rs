@@ -188,33 +188,42 @@ fn the_predictive_sas_turns_the_other_way_and_stays_inside() {
     let (_, _, q0) = case();
     let free = run(robot.with_limits(JointLimits::unlimited()).unwrap(), LookaheadConfig::default());
     let predictive = run(robot, LookaheadConfig::predictive());
-    assert_eq!(predictive.manageable, Manageability::Manageable);
+    // The paper's turn raises q4; the predictive one lowers it (the wrist goes round the other way).
+    let (free_lo, free_hi) = q4_range(&free.q);
+    assert!(free_lo >= q0[3] - 1e-9 && free_hi > limits.upper[3]);
+    assert_feasible_the_other_way(&robot, &predictive, &q0);
+}
+
+/// `run` was predicted manageable, stepped without a bad status, passes the strict checker on `robot`
+/// (limits included), and turned q4 down from `q0`'s by more than π/2, staying below its upper limit.
+fn assert_feasible_the_other_way(robot: &Robot, run: &Run, q0: &Joints) {
+    assert_eq!(run.manageable, Manageability::Manageable);
     assert!(
-        predictive.statuses.iter().all(|s| matches!(s, SasStatus::Nominal | SasStatus::Active)),
+        run.statuses.iter().all(|s| matches!(s, SasStatus::Nominal | SasStatus::Active)),
         "{:?}",
-        predictive.statuses.iter().find(|s| !matches!(s, SasStatus::Nominal | SasStatus::Active))
+        run.statuses.iter().find(|s| !matches!(s, SasStatus::Nominal | SasStatus::Active))
     );
-    let mut checker = StrictChecker::new(&robot, bounds(), 0.002);
-    for q in &predictive.q {
+    let mut checker = StrictChecker::new(robot, bounds(), 0.002);
+    for q in &run.q {
         checker.push(q);
     }
     assert!(checker.feasible(), "{:?}", checker.first_violation);
-    // The paper's turn raises q4; the predictive one lowers it (the wrist goes round the other way).
-    let (free_lo, free_hi) = q4_range(&free.q);
-    let (lo, hi) = q4_range(&predictive.q);
-    assert!(free_lo >= q0[3] - 1e-9 && free_hi > limits.upper[3]);
-    assert!(hi < limits.upper[3] && lo < q0[3] - std::f64::consts::FRAC_PI_2, "q4 in [{lo}, {hi}] rad");
+    let (lo, hi) = q4_range(&run.q);
+    assert!(hi < robot.limits().upper[3] && lo < q0[3] - std::f64::consts::FRAC_PI_2, "q4 in [{lo}, {hi}] rad");
 }
 
 #[test]
 fn the_default_paper_sas_turns_the_way_that_stays_inside() {
+    // With the limits (the clearance sign checks them on both sides' tilted paths) and without them.
     let robot = presets::comau_smart_six();
     let (_, _, q0) = case();
+    let limited = run_with(robot, LookaheadConfig::default(), SasConfig::default());
+    assert_feasible_the_other_way(&robot, &limited, &q0);
+    // On the robot without limits the sign is the same here: the clearance along the path decides.
     let free = run_with(
         robot.with_limits(JointLimits::unlimited()).unwrap(),
         LookaheadConfig::default(),
         SasConfig::default(),
     );
-    let (lo, hi) = q4_range(&free.q);
-    assert!(hi < robot.limits().upper[3] && lo < q0[3], "q4 in [{lo}, {hi}] rad");
+    assert_eq!(free.q, limited.q);
 }

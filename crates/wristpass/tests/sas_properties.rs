@@ -2,10 +2,11 @@
 //! kept at every sample, the orientation deviation never exceeds θ ≤ the configured maximum, and far from
 //! singularities the output is the nominal IK exactly.
 
-use nalgebra::Vector3;
+use nalgebra::{Unit, Vector3};
 use proptest::prelude::*;
-use wristpass::kinematics::{presets, Joints};
+use wristpass::kinematics::{presets, JointLimits, Joints, Robot};
 use wristpass::math::rotation_angle_between;
+use wristpass::sas::detector::Detection;
 use wristpass::sas::orientation_modifier::rotation_axis_with;
 use wristpass::sas::{
     Activation, DeviationCap, GammaSign, JointBounds, LookaheadConfig, Manageability, Plans, Sas, SasConfig, SasOutput,
@@ -360,46 +361,87 @@ proptest! {
     }
 }
 
-/// The plans of `begin_segment` with preset `v5`, every segment planned, and the sign of γ by `sign`; and
-/// the detection they were made from.
-fn plans_with_sign(c: &Case, sign: GammaSign) -> Option<(Plans, wristpass::sas::detector::Detection)> {
+/// The plans of `begin_segment` on `robot` with preset `v5`, every segment planned, and the sign of γ by
+/// `sign`; the detection they were made from; and the segment.
+fn plans_with_sign(c: &Case, robot: Robot, sign: GammaSign) -> Option<(Plans, Detection, Segment)> {
     let (segment, q0) = segment_of(c)?;
     let config = SasConfig { gamma_sign: sign, activation: Activation::Always, ..SasConfig::near_miss_v5() };
-    let mut sas = Sas::new(presets::comau_smart_six(), JointBounds::symmetric(10.0, 25.0), config).unwrap();
+    let mut sas = Sas::new(robot, JointBounds::symmetric(10.0, 25.0), config).unwrap();
     reset(&mut sas, c, &q0);
     let prediction = sas.begin_segment(&segment).ok()?;
-    Some((sas.current_plans().clone(), prediction.detection))
+    Some((sas.current_plans().clone(), prediction.detection, segment))
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+/// Smallest |q5| on the path tilted by a constant `theta` about `axis` (tool frame) over [a, b], marched
+/// with the continuity IK every 0.5 mm from `q` (half the SAS's own step, so computed independently of
+/// it); None where the IK fails.
+fn tilted_clearance(
+    robot: &Robot,
+    segment: &Segment,
+    axis: &Unit<Vector3<f64>>,
+    theta: f64,
+    (a, b): (f64, f64),
+    mut q: Joints,
+) -> Option<f64> {
+    let n = ((b - a) / 0.0005).ceil().max(1.0) as usize;
+    let tilt = wristpass::math::axis_angle(axis, theta);
+    let mut smallest = f64::INFINITY;
+    for i in 0..=n {
+        let (p, r) = segment.pose_at_s(a + (b - a) * i as f64 / n as f64);
+        q = robot.inverse_near_matrix(&p, &(r.matrix() * tilt.matrix()), &q).ok()?;
+        smallest = smallest.min(q[4].abs());
+    }
+    Some(smallest)
+}
 
-    /// `GammaSign::Clearance` (docs/sas.md, rotation axis, item 5) chooses the side of the tilt and nothing
-    /// else: the same windows and θ as `AwayFromSingularity`, and for a plan of one singular point an axis
-    /// that is one of the two, ᵀk̂(+γ) or ᵀk̂(−γ), both rules choose from.
-    #[test]
-    fn the_clearance_sign_changes_only_the_side_of_the_tilt(
-        c in prop_oneof![3 => wide_miss_case(), 1 => case(), 1 => near_q4_limit_case()]
-    ) {
-        let (Some((away, detection)), Some((clearance, _))) =
-            (plans_with_sign(&c, GammaSign::AwayFromSingularity), plans_with_sign(&c, GammaSign::Clearance))
-        else {
-            return Ok(());
+/// `GammaSign::Clearance` (docs/sas.md, rotation axis, item 5), on random lines (wide near misses and the
+/// crossings of [`case`]) and a robot without position limits, where only |q5| decides: it changes only
+/// the side of the tilt (the same windows and θ as `AwayFromSingularity`, an axis ᵀk̂(±γ)), and the side
+/// it takes keeps at least the smallest |q5| of the other side on [s*, s_d + trail·d_a], recomputed here
+/// on a finer march. The cases must include plans where it chooses differently from `away`.
+#[test]
+fn the_clearance_sign_takes_the_side_with_the_larger_clearance() {
+    use proptest::strategy::ValueTree;
+    let robot = presets::comau_smart_six().with_limits(JointLimits::unlimited()).unwrap();
+    let config = SasConfig::near_miss_v5();
+    let strategy = prop_oneof![3 => wide_miss_case(), 1 => case()];
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let (mut checked, mut differs) = (0, 0);
+    for _ in 0..40 {
+        let c = strategy.new_tree(&mut runner).unwrap().current();
+        let (Some((away, detection, segment)), Some((clearance, _, _))) = (
+            plans_with_sign(&c, robot, GammaSign::AwayFromSingularity),
+            plans_with_sign(&c, robot, GammaSign::Clearance),
+        ) else {
+            continue;
         };
-        prop_assert_eq!(away.len(), clearance.len());
-        let robot = presets::comau_smart_six();
-        let config = SasConfig::near_miss_v5();
+        assert_eq!(away.len(), clearance.len(), "{c:?}");
         for (a, k) in away.iter().zip(clearance.iter()) {
-            prop_assert_eq!(
+            assert_eq!(
                 (a.theta, a.s_activate, a.s_deactivate, a.s_star, a.s_singular),
-                (k.theta, k.s_activate, k.s_deactivate, k.s_star, k.s_singular)
+                (k.theta, k.s_activate, k.s_deactivate, k.s_star, k.s_singular),
+                "{c:?}"
             );
-            if let Some(singularity) = detection.iter().find(|x| x.s_star == k.s_star && x.s_singular == k.s_singular) {
-                let sides = [config.gamma, -config.gamma].map(|g| rotation_axis_with(&robot, singularity, g, config.axis));
-                prop_assert!(sides.contains(&k.axis_tool), "{:?} is neither of {:?}", k.axis_tool, sides);
+            // A plan of one singular point (merged windows keep the first point's axis).
+            let Some(x) = detection.iter().find(|x| x.s_star == k.s_star && x.s_singular == k.s_singular) else {
+                continue;
+            };
+            let sides = [config.gamma, -config.gamma].map(|g| rotation_axis_with(&robot, x, g, config.axis));
+            let chosen = sides.iter().position(|s| *s == k.axis_tool).expect("the axis is one of the two sides");
+            let end = (k.s_deactivate + config.window.trail * k.activation_distance).min(segment.path.length());
+            let range = (x.s_star.min(end), end);
+            let mine = tilted_clearance(&robot, &segment, &sides[chosen], k.theta, range, x.q_star);
+            let other = tilted_clearance(&robot, &segment, &sides[1 - chosen], k.theta, range, x.q_star);
+            if let (Some(mine), Some(other)) = (mine, other) {
+                // The two marches sample differently: a V-shaped minimum can differ by slope × step.
+                assert!(mine >= other - 2e-3, "{c:?}: chosen side {mine} rad, other side {other} rad");
+                checked += 1;
             }
+            differs += usize::from(a.axis_tool != k.axis_tool);
         }
     }
+    assert!(checked >= 10, "only {checked} plans checked");
+    assert!(differs > 0, "the clearance sign never chose differently from `away`: the cases test nothing");
 }
 
 #[test]

@@ -172,7 +172,7 @@ pub(super) struct SasSpec {
     pub(super) slope: Option<Spanned<String>>,
     /// `wrist` or `arm-jacobian`.
     pub(super) axis: Option<Spanned<String>>,
-    /// `away` or `fixed`.
+    /// `away`, `clearance` or `fixed`.
     pub(super) gamma_sign: Option<Spanned<String>>,
     /// μ of the continuous bound evaluator.
     pub(super) margin: Option<Num>,

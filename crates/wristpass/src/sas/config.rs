@@ -107,7 +107,7 @@ pub enum RestEnd {
     /// in turn, and the first cut that stays within the bounds and ends exactly at rest is committed; if
     /// none does, the fallback stays (`LookaheadReport::ended_tilted`). Never before the singular point:
     /// on a line that crosses it, that would be worse than ending tilted. Needs the look-ahead
-    /// (`LookaheadConfig::enabled`, the default). Presets v3, v4.
+    /// (`LookaheadConfig::enabled`, the default). Presets v3–v5.
     #[default]
     CutWindow,
 }
@@ -127,7 +127,7 @@ pub enum DeviationCap {
     /// The plan's θ (presets v1–v3): θ̃ never passes its reference. A filter that cannot brake in time
     /// (the equivalent bounds tighten while θ̃ rises) is stopped at θ abruptly, beyond the joint bounds.
     Plan,
-    /// [`SasConfig::max_deviation`], the deviation the user allows (preset v4, the default): the filter may overshoot
+    /// [`SasConfig::max_deviation`], the deviation the user allows (presets v4 and v5, the default): the filter may overshoot
     /// θ while it brakes within the joint bounds, then returns to θ.
     #[default]
     MaxDeviation,
@@ -143,7 +143,8 @@ pub enum Activation {
     /// Only on a segment whose nominal path may come within `margin` of a joint bound (or leave the
     /// position limits), bounded from the detector's march, or that has a minimum too narrow for the march
     /// ([`Detection::needs_avoidance`](super::detector::Detection::needs_avoidance)). Elsewhere the segment
-    /// runs nominal: a singularity passed slowly enough needs no deviation. `margin` ∈ (0, 1].
+    /// runs nominal: a singularity passed slowly enough needs no deviation. `margin` ∈ (0, 1]. Preset v5,
+    /// the default configuration, uses 0.9 (this enum's own `Default` stays `Always`).
     WhenNeeded {
         /// Share of each joint bound the nominal may use without a plan (dimensionless, ∈ (0, 1]).
         margin: f64,
@@ -274,8 +275,12 @@ pub enum GammaSign {
     /// Per singular point, the sign whose constant tilt keeps the larger smallest |q5| along the path
     /// from s* to the end of the window's return, s_d + trail·d_a (within the segment): on a wide near
     /// miss a tilt can lift |q5| at the singular point and still bring the tilted path to q5 = 0 further
-    /// on, where the return then turns the wrist (`docs/sas.md`, rotation axis, "The sign of γ"). One
-    /// march of the continuity IK per sign at planning time, in the detector's steps.
+    /// on, where the return then turns the wrist (`docs/sas.md`, rotation axis, item 5). A side that
+    /// leaves the workspace or, on a robot with limits, the joint position limits (also on its return and
+    /// the nominal path after it) has no clearance ([`gamma_with_clearance`]). Preset v5, the default
+    /// configuration (this enum's own `Default` stays the older rule).
+    ///
+    /// [`gamma_with_clearance`]: crate::sas::orientation_modifier::gamma_with_clearance
     Clearance,
 }
 
@@ -322,7 +327,7 @@ pub struct SasConfig {
     /// may reach the joint bounds.
     pub activation: Activation,
     /// γ (rad): the rotation axis is the ellipsoid axis ᵀẑ5(s*) turned by γ about ᵀẑ6 (`docs/sas.md`, rotation axis).
-    /// Paper: 0.8–0.9; preset v1: 0.85; v2, v3 and the default (v4): 1.15.
+    /// Paper: 0.8–0.9; preset v1: 0.85; v2–v5 (the default v5): 1.15.
     pub gamma: f64,
     /// How the sign of γ is chosen.
     pub gamma_sign: GammaSign,
@@ -437,11 +442,11 @@ impl SasConfig {
         c
     }
 
-    /// The default (`preset = "v5"`; docs/sas.md, "After `v4`"): [`fidelity_v4`](Self::fidelity_v4) with
+    /// The default (`preset = "v5"`; docs/sas.md, "Fourth round"): [`fidelity_v4`](Self::fidelity_v4) with
     /// two choices that act on near misses: the sign of γ by the tilted path's clearance
     /// ([`GammaSign::Clearance`]), and no plan where the nominal path stays within 0.9 of every joint bound
-    /// ([`Activation::WhenNeeded`]). They were chosen on the d = 1 and 10 mm lines and checked on the
-    /// held-out d = 2 and 5 mm ones; no coefficient changes. On the d = 0 lines, the paper's tuning set, they
+    /// ([`Activation::WhenNeeded`]). They were chosen on the d = 1 and 10 mm lines (the need test's margin on
+    /// every offset) and the sign rule checked on the held-out d = 2 and 5 mm ones; no coefficient changes. On the d = 0 lines, the paper's tuning set, they
     /// are neutral (a few lines per cell either way), so, like v3's near-miss choices, the paper's procedure
     /// alone could not have selected them.
     pub fn near_miss_v5() -> Self {

@@ -507,6 +507,7 @@ impl Sas {
                 1.0,
                 1.0,
                 true,
+                None,
             )
         };
         self.state.set_plans(plans);

@@ -4,10 +4,10 @@
 use nalgebra::{Matrix3, Unit, Vector3};
 
 use super::config::{AxisRule, GammaSign, SasConfig, WindowEnd};
-use super::detector::{Detection, Singularity};
+use super::detector::{Detection, Singularity, MAX_SINGULARITIES};
 use super::Plans;
 use crate::kinematics::{JointLimits, Joints, Robot};
-use crate::math::{abs, atan2, axis_angle, hypot, sin_cos};
+use crate::math::{abs, atan2, axis_angle, ceil, hypot, sin_cos};
 use crate::tolerances::ISOTROPIC_COST_RELATIVE;
 use crate::trajectory::Segment;
 
@@ -150,7 +150,7 @@ pub fn gamma_with_clearance(
     let end = (plan.s_deactivate + config.window.trail * plan.activation_distance).min(length);
     let limited = *robot.limits() != JointLimits::unlimited();
     let start = singularity.s_star.min(end);
-    let steps = ((end - start) / config.detector.step).ceil().max(1.0) as usize;
+    let steps = ceil((end - start) / config.detector.step).max(1.0) as usize;
     // One continuity-IK step; None when the pose is out of reach or the joints leave the limits.
     let follow = |p: &Vector3<f64>, r: &Matrix3<f64>, near: &Joints| -> Option<Joints> {
         robot.inverse_near_matrix(p, r, near).ok().filter(|q| robot.limits().check(q).is_ok())
@@ -171,7 +171,7 @@ pub fn gamma_with_clearance(
                 let back = axis_angle(&axis, plan.theta * (1.0 - i as f64 / CLEARANCE_RETURN_STEPS as f64));
                 q = follow(&p, &(r.matrix() * back.matrix()), &q)?;
             }
-            let rest = ((length - end) / config.detector.step).ceil() as usize;
+            let rest = ceil((length - end) / config.detector.step) as usize;
             for i in 1..=rest {
                 let (p, r) = segment.pose_at_s(end + (length - end) * (i as f64) / (rest as f64));
                 q = follow(&p, r.matrix(), &q)?;
@@ -219,11 +219,53 @@ pub fn plan(
     }
 }
 
+/// The signed γ of each singular point of `detection` after the first (index i holds point i's; index 0
+/// is unused), as [`plan_all`] chooses them: they depend on neither the first point's γ nor its scales, so
+/// the look-ahead computes them once per segment instead of once per candidate (with
+/// [`GammaSign::Clearance`] each costs two marches of the tilted path).
+pub(crate) type LaterGammas = heapless::Vec<f64, MAX_SINGULARITIES>;
+
+/// [`LaterGammas`] of `detection` on `segment`.
+pub(crate) fn later_gammas(robot: &Robot, segment: &Segment, detection: &Detection, config: &SasConfig) -> LaterGammas {
+    let mut gammas = LaterGammas::new();
+    let stops = config.rest_end.applies_to(segment);
+    for (i, singularity) in detection.iter().enumerate() {
+        let g = if i == 0 || (stops && singularity.at_segment_end) {
+            config.gamma
+        } else {
+            let p = plan(robot, singularity, config, config.gamma, 1.0, 1.0);
+            signed_gamma(robot, segment, singularity, config, config.gamma, &p).unwrap_or(config.gamma)
+        };
+        // At most MAX_SINGULARITIES points, the capacity.
+        let _ = gammas.push(g);
+    }
+    gammas
+}
+
+/// γ with the sign chosen by `config.gamma_sign` for `plan` of `singularity`; None for [`GammaSign::Fixed`].
+fn signed_gamma(
+    robot: &Robot,
+    segment: &Segment,
+    singularity: &Singularity,
+    config: &SasConfig,
+    gamma: f64,
+    plan: &ActivationPlan,
+) -> Option<f64> {
+    match config.gamma_sign {
+        GammaSign::Fixed => None,
+        GammaSign::AwayFromSingularity => {
+            Some(gamma_away_from_singularity(robot, segment, singularity, config, gamma, plan.theta))
+        }
+        GammaSign::Clearance => Some(gamma_with_clearance(robot, segment, singularity, config, gamma, plan)),
+    }
+}
+
 /// Plans every singular point of `detection` (first one with the given γ and scales, the others with the
 /// configured γ), merging windows that would overlap or leave no room for the filter to return in between:
 /// one activation then spans both singular points, with the larger θ and the first axis. With
 /// [`RestEnd::CutWindow`](super::RestEnd::CutWindow), a minimum at the end of a segment that ends at rest gets no plan (A20): the robot
-/// stops there before any wrist turn, and a window would only leave it tilted.
+/// stops there before any wrist turn, and a window would only leave it tilted. `later`: the signed γ of
+/// the points after the first, when already known ([`later_gammas`]; the same values).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan_all(
     robot: &Robot,
@@ -234,6 +276,7 @@ pub(crate) fn plan_all(
     theta_scale: f64,
     distance_scale: f64,
     auto_sign: bool,
+    later: Option<&LaterGammas>,
 ) -> Plans {
     let mut plans = Plans::new();
     let stops = config.rest_end.applies_to(segment);
@@ -243,17 +286,14 @@ pub(crate) fn plan_all(
         }
         let (g, ts, ds) = if i == 0 { (gamma, theta_scale, distance_scale) } else { (config.gamma, 1.0, 1.0) };
         let mut p = plan(robot, singularity, config, g, ts, ds);
-        if auto_sign || i > 0 {
-            let chosen = match config.gamma_sign {
-                GammaSign::Fixed => None,
-                GammaSign::AwayFromSingularity => {
-                    Some(gamma_away_from_singularity(robot, segment, singularity, config, g, p.theta))
-                }
-                GammaSign::Clearance => Some(gamma_with_clearance(robot, segment, singularity, config, g, &p)),
-            };
-            if let Some(g) = chosen {
-                p.axis_tool = rotation_axis_with(robot, singularity, g, config.axis);
-            }
+        let known = if i > 0 { later.and_then(|l| l.get(i).copied()) } else { None };
+        let chosen = match known {
+            Some(g) => Some(g),
+            None if auto_sign || i > 0 => signed_gamma(robot, segment, singularity, config, g, &p),
+            None => None,
+        };
+        if let Some(g) = chosen {
+            p.axis_tool = rotation_axis_with(robot, singularity, g, config.axis);
         }
         if let Some(prev) = plans.last_mut() {
             // The return transient of the previous window needs about a window half-width.

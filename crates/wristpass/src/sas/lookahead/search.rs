@@ -3,6 +3,7 @@
 
 use super::super::checker::StrictChecker;
 use super::super::detector::{Detection, MAX_SINGULARITIES};
+use super::super::orientation_modifier::{later_gammas, LaterGammas};
 use super::super::{Manageability, Plans, Sas, SasModel, Unmanageable};
 use super::candidates;
 use super::simulation::{verdict, Checkpoints, LimitGuard, Progress, Run, Samples, SimError, Stop};
@@ -83,6 +84,8 @@ pub struct LookaheadSearch {
     config: LookaheadConfig,
     samples: Option<Samples>,
     detection: Detection,
+    /// The signed γ of the singular points after the first, chosen once for every candidate.
+    later_gammas: LaterGammas,
     paper_plans: Plans,
     candidates: candidates::List,
     segment: Segment,
@@ -189,10 +192,16 @@ impl LookaheadSearch {
                 .filter_map(|(_, _, d)| first.map(|s| (s.s_star - d).max(0.0)))
                 .chain(paper_plans.first().map(|p| p.s_activate)),
         );
+        let later_gammas = if predictive && detection.len() > 1 {
+            later_gammas(&model.robot, segment, detection, &model.config)
+        } else {
+            LaterGammas::new()
+        };
         Self {
             config: la,
             samples,
             detection: detection.clone(),
+            later_gammas,
             installed: paper_plans.clone(),
             paper_plans,
             candidates,
@@ -546,6 +555,7 @@ impl LookaheadSearch {
             candidate.theta_scale,
             candidate.distance_scale,
             false,
+            Some(&self.later_gammas),
         )
     }
 
