@@ -127,8 +127,8 @@ pub enum DeviationCap {
     /// The plan's θ (presets v1–v3): θ̃ never passes its reference. A filter that cannot brake in time
     /// (the equivalent bounds tighten while θ̃ rises) is stopped at θ abruptly, beyond the joint bounds.
     Plan,
-    /// [`SasConfig::max_deviation`], the deviation the user allows (presets v4 and v5, the default): the filter may overshoot
-    /// θ while it brakes within the joint bounds, then returns to θ.
+    /// [`SasConfig::max_deviation`], the deviation the user allows (presets v4 and v5, the default): the
+    /// filter may overshoot θ while it brakes within the joint bounds, then returns to θ.
     #[default]
     MaxDeviation,
 }
@@ -445,10 +445,10 @@ impl SasConfig {
     /// The default (`preset = "v5"`; docs/sas.md, "Fourth round"): [`fidelity_v4`](Self::fidelity_v4) with
     /// two choices that act on near misses: the sign of γ by the tilted path's clearance
     /// ([`GammaSign::Clearance`]), and no plan where the nominal path stays within 0.9 of every joint bound
-    /// ([`Activation::WhenNeeded`]). They were chosen on the d = 1 and 10 mm lines (the need test's margin on
-    /// every offset) and the sign rule checked on the held-out d = 2 and 5 mm ones; no coefficient changes. On the d = 0 lines, the paper's tuning set, they
-    /// are neutral (a few lines per cell either way), so, like v3's near-miss choices, the paper's procedure
-    /// alone could not have selected them.
+    /// ([`Activation::WhenNeeded`]). They were chosen on the d = 1 and 10 mm lines (the need test's margin
+    /// on every offset), and the sign rule was checked on the held-out d = 2 and 5 mm ones; no coefficient
+    /// changes. On the d = 0 lines, the paper's tuning set, they are neutral (a few lines per cell either
+    /// way), so, like v3's near-miss choices, the paper's procedure alone could not have selected them.
     pub fn near_miss_v5() -> Self {
         let mut c = Self::fidelity_v4();
         c.gamma_sign = GammaSign::Clearance;
