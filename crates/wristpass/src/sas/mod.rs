@@ -495,7 +495,14 @@ impl Sas {
             Activation::Always => false,
             Activation::WhenNeeded { margin } => !detection.needs_avoidance(segment, &model.bounds, margin),
         };
-        let plans = if model.config.mode == SasMode::Bypass || unneeded {
+        let bypass = model.config.mode == SasMode::Bypass;
+        // The sides of the later singular points, chosen once for the paper's plan and every candidate.
+        let later = if !bypass && detection.len() > 1 && (!unneeded || model.lookahead.predictive) {
+            orientation_modifier::later_gammas(&model.robot, segment, &detection, &model.config)
+        } else {
+            orientation_modifier::LaterGammas::new()
+        };
+        let plans = if bypass || unneeded {
             Plans::new()
         } else {
             orientation_modifier::plan_all(
@@ -507,12 +514,12 @@ impl Sas {
                 1.0,
                 1.0,
                 true,
-                None,
+                Some(&later),
             )
         };
         self.state.set_plans(plans);
         self.state.last_s = f64::NEG_INFINITY;
-        let mut search = LookaheadSearch::new(self, segment, first_sample_offset, &detection);
+        let mut search = LookaheadSearch::new(self, segment, first_sample_offset, &detection, later);
         if self.model.config.mode == SasMode::Bypass {
             search.disable();
         }

@@ -221,8 +221,8 @@ pub fn plan(
 
 /// The signed γ of each singular point of `detection` after the first (index i holds point i's; index 0
 /// is unused), as [`plan_all`] chooses them: they depend on neither the first point's γ nor its scales, so
-/// the look-ahead computes them once per segment instead of once per candidate (with
-/// [`GammaSign::Clearance`] each costs two marches of the tilted path).
+/// `begin_segment` computes them once per segment, for the paper's plan and every look-ahead candidate
+/// (with [`GammaSign::Clearance`] each costs two marches of the tilted path).
 pub(crate) type LaterGammas = heapless::Vec<f64, MAX_SINGULARITIES>;
 
 /// [`LaterGammas`] of `detection` on `segment`.

@@ -3,7 +3,7 @@
 
 use super::super::checker::StrictChecker;
 use super::super::detector::{Detection, MAX_SINGULARITIES};
-use super::super::orientation_modifier::{later_gammas, LaterGammas};
+use super::super::orientation_modifier::LaterGammas;
 use super::super::{Manageability, Plans, Sas, SasModel, Unmanageable};
 use super::candidates;
 use super::simulation::{verdict, Checkpoints, LimitGuard, Progress, Run, Samples, SimError, Stop};
@@ -142,7 +142,15 @@ fn start_of(plans: &Plans) -> f64 {
 
 impl LookaheadSearch {
     /// Sets up the search for `sas`, whose plans are the paper's, at the start of `segment`.
-    pub(crate) fn new(sas: &Sas, segment: &Segment, first_sample_offset: f64, detection: &Detection) -> Self {
+    /// `later_gammas`: the signed γ of the singular points after the first ([`LaterGammas`]; empty: chosen
+    /// per candidate).
+    pub(crate) fn new(
+        sas: &Sas,
+        segment: &Segment,
+        first_sample_offset: f64,
+        detection: &Detection,
+        later_gammas: LaterGammas,
+    ) -> Self {
         let (model, state) = (sas.model(), sas.state());
         let la = model.lookahead;
         let paper_plans = state.plans().clone();
@@ -192,11 +200,6 @@ impl LookaheadSearch {
                 .filter_map(|(_, _, d)| first.map(|s| (s.s_star - d).max(0.0)))
                 .chain(paper_plans.first().map(|p| p.s_activate)),
         );
-        let later_gammas = if predictive && detection.len() > 1 {
-            later_gammas(&model.robot, segment, detection, &model.config)
-        } else {
-            LaterGammas::new()
-        };
         Self {
             config: la,
             samples,
