@@ -7,7 +7,9 @@
 //! predictive look-ahead ([`LookaheadConfig::predictive`], which commits the first feasible plan), the same
 //! with [`LookaheadConfig::least_deviation`] (the search before issue #14's item 3, as the baseline) and the
 //! paper's single-plan look-ahead ([`LookaheadConfig::default`]) are timed in the same process, interleaved
-//! per trajectory, and their ratios are printed.
+//! per trajectory, and their ratios are printed. The planning cycle of the spread look-ahead
+//! ([`Sas::begin_segment_deferred`] and its first slice of [`DEFAULT_SPREAD_SAMPLES_PER_CYCLE`] samples, what
+//! a controller with `samples_per_cycle` runs in the segment's first cycle) is timed the same way.
 //!
 //! ```text
 //! cargo bench -p wristpass-campaign --bench plan_latency                          # 8 lines per offset
@@ -24,7 +26,7 @@ use wristpass::kinematics::presets;
 use wristpass::sas::{LookaheadConfig, Sas, SasConfig, PRESETS};
 use wristpass::trajectory::Segment;
 use wristpass_campaign::campaign::CampaignConfig;
-use wristpass_campaign::run::Method;
+use wristpass_campaign::run::{Method, DEFAULT_SPREAD_SAMPLES_PER_CYCLE};
 use wristpass_campaign::testset::{lines_for_offset, subsample, TestLine};
 
 const DEFAULT_LINES_PER_OFFSET: usize = 8;
@@ -88,6 +90,26 @@ fn fastest_plan(sas0: &Sas, line: &TestLine, segment: &Segment, repeats: usize) 
     (best, samples, candidates)
 }
 
+/// The fastest of `repeats` planning cycles of a spread look-ahead (seconds): the call that starts the
+/// segment, [`Sas::begin_segment_deferred`] (detection, the paper's plan with its sign of γ, the search set
+/// up), then the first slice of [`DEFAULT_SPREAD_SAMPLES_PER_CYCLE`] simulated samples, as the controller
+/// runs them in the segment's first cycle with `samples_per_cycle`.
+fn fastest_deferred_start(sas0: &Sas, line: &TestLine, segment: &Segment, repeats: usize) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..repeats {
+        let mut sas = sas0.clone();
+        if sas.reset(&line.q_start).is_err() {
+            return f64::NAN;
+        }
+        let t0 = Instant::now();
+        if let Ok((_, mut search)) = black_box(sas.begin_segment_deferred(black_box(segment), 0.0)) {
+            black_box(search.advance(&mut sas, DEFAULT_SPREAD_SAMPLES_PER_CYCLE));
+        }
+        best = best.min(t0.elapsed().as_secs_f64());
+    }
+    best
+}
+
 /// The value at quantile `q` of sorted `v` (nearest rank).
 fn quantile(v: &[f64], q: f64) -> f64 {
     let rank = (q * v.len() as f64).ceil() as usize;
@@ -144,8 +166,10 @@ fn main() {
     let mut predictive_runs = Vec::with_capacity(cases.len());
     let mut least_deviation_runs = Vec::with_capacity(cases.len());
     let mut paper_runs = Vec::with_capacity(cases.len());
+    let mut deferred_starts = Vec::with_capacity(cases.len());
     for (line, segment) in &cases {
         paper_runs.push(fastest_plan(&paper, line, segment, repeats));
+        deferred_starts.push(fastest_deferred_start(&predictive, line, segment, repeats));
         predictive_runs.push(fastest_plan(&predictive, line, segment, repeats));
         least_deviation_runs.push(fastest_plan(&least_deviation, line, segment, repeats));
     }
@@ -182,6 +206,9 @@ fn main() {
     let cycle = campaign.testset.sample_time;
     let over = times_predictive.iter().filter(|t| **t > cycle).count();
     println!("predictive plans longer than one {:.0} ms cycle: {over} of {}", cycle * 1e3, times_predictive.len());
+    summary(&format!("spread planning cycle ({DEFAULT_SPREAD_SAMPLES_PER_CYCLE})"), "ms", 1e3, &deferred_starts);
+    let over = deferred_starts.iter().filter(|t| **t > cycle).count();
+    println!("spread planning cycles longer than one {:.0} ms cycle: {over} of {}", cycle * 1e3, deferred_starts.len());
     let column = |runs: &[(f64, f64, f64)], i: usize| runs.iter().map(|r| [r.0, r.1, r.2][i]).collect::<Vec<_>>();
     summary("predictive samples", "  ", 1.0, &column(&predictive_runs, 1));
     summary("predictive candidates", "  ", 1.0, &column(&predictive_runs, 2));

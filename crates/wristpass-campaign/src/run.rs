@@ -754,7 +754,7 @@ impl Runner {
     }
 
     /// The ceiling search (issue #7): success if the paper SAS succeeds, or no modification (θ = 0) does, or
-    /// any grid point (γ, θ factor, d_a factor) does, via [`Sas::override_plan`] on the first singular point. The nominal prefix up to
+    /// any grid point (γ, θ factor, d_a factor) does, via [`Sas::override_first_point_plan`] on the first singular point. The nominal prefix up to
     /// the earliest window start is simulated once and shared; each candidate stops at its first failure.
     /// `shared` as in [`Runner::run_sas`].
     pub fn ceiling(
@@ -818,7 +818,7 @@ impl Runner {
         for (cand, p) in &plans {
             r.lookahead_candidates += 1;
             let mut sim = sas.clone();
-            sim.override_plan(0, *p);
+            sim.override_first_point_plan(*p);
             let mut jj = judge;
             let mut kk = k;
             let rest = simulate(&mut sim, program, &mut kk, &mut jj, None, true);

@@ -424,7 +424,7 @@ fn activation_min(
         p.s_deactivate = singularity.s_star + d;
         p.clipped = singularity.s_star - d < 0.0;
         let mut sim = base.clone();
-        if !sim.override_plan(0, p) {
+        if !sim.override_first_point_plan(p) {
             return false;
         }
         let mut judge = Judge::new(cfg.robot, cfg.bounds, config.sample_time, config.max_deviation);

@@ -3,8 +3,8 @@
 
 use clap::Args;
 use wristpass::sas::{
-    Activation, AxisRule, DeviationCap, GammaSign, LeastViolation, RestEnd, SasConfig, SlopeMeasure, StarDistance,
-    WindowEnd, WindowShape, PRESETS,
+    Activation, AxisRule, ClippedWindow, DeviationCap, GammaSign, LeastViolation, RestEnd, SasConfig, SlopeMeasure,
+    StarDistance, WindowEnd, WindowShape, PRESETS,
 };
 
 use crate::numbers::parse_list;
@@ -16,8 +16,9 @@ pub struct SasFlags {
     /// local slope, wrist-ellipse axis, γ = 0.85, the paper's coefficients), `v2` (v1 with s* moved out of
     /// a near miss's rounded minimum, γ = 1.15, a = 0.04, θ̄0 = 0.08), `v3` (v2 with s* 4 half-widths back,
     /// the window's end anchored at s_sing − δ, the window cut at a stop), `v4` (v3 with the deviation
-    /// bounded by the maximum deviation, not the plan's θ) or `v5` (the default: v4 with two near-miss
-    /// choices, `--gamma-sign clearance --activation needed:0.9`; docs/sas.md).
+    /// bounded by the maximum deviation, not the plan's θ), `v5` (v4 with two near-miss choices,
+    /// `--gamma-sign clearance --activation needed:0.9`) or `v6` (the default: v5 with
+    /// `--clipped-window skip-narrow`; docs/sas.md).
     #[arg(long, value_name = "NAME")]
     pub preset: Option<String>,
     /// δ of the detector (mm): s* lies δ before the singular point (scaled by --star-distance).
@@ -40,7 +41,7 @@ pub struct SasFlags {
     pub axis: Option<String>,
     /// Sign of γ: `away` (per singular point, the side whose tilt gives the larger |q5| at it; presets
     /// v1–v4), `clearance` (the side whose tilted path keeps the larger smallest |q5| up to the end of the
-    /// window's return; v5) or `fixed`.
+    /// window's return; v5, v6) or `fixed`.
     #[arg(long = "gamma-sign", value_name = "RULE")]
     pub gamma_sign: Option<String>,
     /// Margin μ ∈ (0, 1] on the joint bounds in the continuous bound evaluator.
@@ -53,7 +54,7 @@ pub struct SasFlags {
     #[arg(long = "activation-law", value_name = "K,D0,D1,QBAR")]
     pub activation_law: Option<String>,
     /// How the least-violating filter acceleration is found when no u meets every joint bound: `exact`
-    /// (the envelope's minimum, presets v2–v5) or `golden` (80-step golden-section search, preset v1).
+    /// (the envelope's minimum, presets v2–v6) or `golden` (80-step golden-section search, preset v1).
     #[arg(long = "least-violation", value_name = "RULE")]
     pub least_violation: Option<String>,
     /// Shape of the activation window `LEAD,TRAIL,END`: s_a = s* − LEAD·d_a, s_d = anchor + TRAIL·d_a, the
@@ -61,18 +62,24 @@ pub struct SasFlags {
     #[arg(long, value_name = "LEAD,TRAIL,END")]
     pub window: Option<String>,
     /// On a segment that ends at rest: `cut` (when the chosen plan ends tilted, the look-ahead tries its
-    /// last window's end moved back towards the singular point; presets v3–v5) or `ignore` (v1, v2).
+    /// last window's end moved back towards the singular point; presets v3–v6) or `ignore` (v1, v2).
     #[arg(long = "rest-end", value_name = "RULE")]
     pub rest_end: Option<String>,
     /// What bounds θ̃ during a transient: `plan` (the plan's θ; presets v1–v3) or `max` (the maximum
-    /// deviation; v4, v5).
+    /// deviation; v4–v6).
     #[arg(long = "deviation-cap", value_name = "RULE")]
     pub deviation_cap: Option<String>,
     /// Which segments with a detected singular point get a plan: `always` (presets v1–v4) or
     /// `needed:MARGIN` (only where the nominal path may use more than MARGIN ∈ (0, 1] of a joint bound,
-    /// bounded from the detector's march; docs/sas.md, the need test; v5: `needed:0.9`).
+    /// bounded from the detector's march; docs/sas.md, the need test; v5, v6: `needed:0.9`).
     #[arg(long, value_name = "RULE")]
     pub activation: Option<String>,
+    /// A singular point whose window would open before the segment starts: `plan` (presets v1–v5) or
+    /// `skip-narrow` (v6; no plan when its |q5| minimum is narrower than one sample's travel, w < v·T: the
+    /// continuity IK steps over it as over a crossing; the paper's plan only, the predictive search's
+    /// candidates plan it; docs/sas.md, "Fifth round").
+    #[arg(long = "clipped-window", value_name = "RULE")]
+    pub clipped_window: Option<String>,
 }
 
 /// The preset called `name`, or an error listing the names.
@@ -205,6 +212,14 @@ pub fn activation(text: &str) -> Result<Activation, String> {
     }
 }
 
+/// Parses a [`ClippedWindow`] rule: `plan` or `skip-narrow`.
+///
+/// # Errors
+/// Any other name.
+pub fn clipped_window(text: &str) -> Result<ClippedWindow, String> {
+    one_of(text, "a clipped-window rule", [("plan", ClippedWindow::Plan), ("skip-narrow", ClippedWindow::SkipNarrow)])
+}
+
 /// Parses a [`WindowShape`]: `LEAD,TRAIL,END` with END `star` or `singular`.
 ///
 /// # Errors
@@ -282,6 +297,9 @@ impl SasFlags {
         if let Some(t) = &self.activation {
             c.activation = activation(t).map_err(|e| format!("--activation: {e}"))?;
         }
+        if let Some(t) = &self.clipped_window {
+            c.clipped_window = clipped_window(t).map_err(|e| format!("--clipped-window: {e}"))?;
+        }
         if let Some(t) = &self.theta_law {
             let [a, b, cc, theta0] = four("--theta-law", t)?;
             c.theta_law = wristpass::sas::ThetaLaw { a, b, c: cc, theta0, ..c.theta_law };
@@ -331,6 +349,10 @@ mod tests {
         assert!(activation("needed:nan").unwrap_err().contains("nan"));
         assert!(activation("needed:1.5").unwrap_err().contains("(0, 1]"));
         assert!(activation("never").unwrap_err().contains("never"));
+        assert_eq!(clipped_window("skip-narrow"), Ok(ClippedWindow::SkipNarrow));
+        assert_eq!(clipped_window(" plan"), Ok(ClippedWindow::Plan));
+        assert!(clipped_window("skip").unwrap_err().contains("`skip`"));
+        assert!(clipped_window("skip").unwrap_err().contains("plan or skip-narrow"));
         assert_eq!(window("1.5, 1,singular"), Ok(WindowShape { lead: 1.5, trail: 1.0, end: WindowEnd::Singular }));
         assert!(window("1,1").unwrap_err().contains("LEAD,TRAIL,END"));
         assert!(window("1,x,star").unwrap_err().contains("`x`"));

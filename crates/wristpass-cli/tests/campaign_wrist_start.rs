@@ -39,8 +39,8 @@ fn the_wrist_start_variant_runs_and_is_recorded() {
 
 /// `--ignore-position-limits` judges as the paper does: the paper SAS's runs that fail only by the q4 limit
 /// in the wrist-start variant succeed or fail on the bounds instead, and table2.json says which criterion.
-/// Run with preset `v4`, whose sign rule turns the wrist past the limit on these lines; the default `v5`
-/// checks the limits when it chooses the side of the tilt and hits the limit less often.
+/// Run with preset `v4`, whose sign rule turns the wrist past the limit on these lines; the default (`v5`,
+/// `v6`) checks the limits when it chooses the side of the tilt and hits the limit less often.
 #[test]
 fn ignore_position_limits_removes_the_limit_failures_and_is_recorded() {
     let tmp = tempfile::tempdir().unwrap();

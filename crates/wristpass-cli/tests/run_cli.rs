@@ -429,7 +429,7 @@ fn missing_file_is_an_input_error() {
 
 /// A line whose paper turn takes q4 past +210° with preset `v4` (the case of
 /// `crates/wristpass/tests/joint_limits.rs`): the run is held at the limit and reported not feasible; the
-/// predictive SAS turns the other way, and so does the default `v5`'s paper SAS (its sign rule checks the
+/// predictive SAS turns the other way, and so does the default paper SAS (`v5`, `v6`) (its sign rule checks the
 /// limits).
 #[test]
 fn joint_position_limits_make_a_run_infeasible() {
@@ -492,7 +492,8 @@ fn sas_study_keys_and_preset_in_the_trajectory_file() {
         "max_deviation_rad = 0.18",
         "preset = \"v1\"\nmax_deviation_rad = 0.18\ndelta_mm = 20\nslope = \"asymptote\"\nstar_distance = \"width:1\"\n\
          axis = \"arm-jacobian\"\ngamma_sign = \"fixed\"\nmargin = 0.95\nwindow = \"1.2,1,singular\"\n\
-         least_violation = \"exact\"\nrest_end = \"cut\"\nactivation = \"needed:0.9\"",
+         least_violation = \"exact\"\nrest_end = \"cut\"\nactivation = \"needed:0.9\"\n\
+         clipped_window = \"skip-narrow\"",
     );
     let file = tmp.path().join("study.toml");
     fs::write(&file, &text).unwrap();
@@ -545,6 +546,12 @@ fn sas_study_keys_and_preset_in_the_trajectory_file() {
         &replaced("enabled = true", "enabled = true\nactivation = \"needed:1.5\""),
         "activation",
         &["sas.activation", "1.5"],
+    );
+    assert_bad_input(
+        "bad_clipped_window",
+        &replaced("enabled = true", "enabled = true\nclipped_window = \"skip\""),
+        "clipped_window",
+        &["sas.clipped_window", "skip"],
     );
 }
 

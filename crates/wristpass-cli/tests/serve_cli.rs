@@ -202,7 +202,7 @@ sample_time_s = 0.002
 joint_velocity = 10.0
 joint_acceleration = 25.0
 
-# The default SAS (preset v5; v4 behaves the same here). With v3 the first line ends at rest (its window is cut, docs/sas.md, "A
+# The default SAS (preset v6; v4 and v5 behave the same here). With v3 the first line ends at rest (its window is cut, docs/sas.md, "A
 # segment that ends at rest") but the second line's plan is infeasible: θ̃ is stopped at the plan's θ while
 # still rising (q4 at 6.8 times its acceleration bound); v4 bounds θ̃ by the maximum deviation instead.
 

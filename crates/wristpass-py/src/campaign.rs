@@ -87,6 +87,7 @@ fn args(options: &Bound<'_, PyDict>) -> PyResult<CampaignArgs> {
             rest_end: None,
             deviation_cap: get(options, "deviation_cap")?,
             activation: get(options, "activation")?,
+            clipped_window: get(options, "clipped_window")?,
         },
         quiet: true,
     })
@@ -132,12 +133,13 @@ pub fn campaign_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("window", a.sas.window)?;
     d.set_item("deviation_cap", a.sas.deviation_cap)?;
     d.set_item("activation", a.sas.activation)?;
+    d.set_item("clipped_window", a.sas.clipped_window)?;
     d.set_item("ignore_position_limits", a.ignore_position_limits)?;
     Ok(d)
 }
 
 /// The option keys, as the CLI's `campaign` flags (without `--out` and `--quiet`).
-pub const OPTIONS: [&str; 29] = [
+pub const OPTIONS: [&str; 30] = [
     "robot",
     "speeds",
     "offsets_mm",
@@ -166,6 +168,7 @@ pub const OPTIONS: [&str; 29] = [
     "window",
     "deviation_cap",
     "activation",
+    "clipped_window",
     "ignore_position_limits",
 ];
 

@@ -5,7 +5,8 @@
 use nalgebra::Vector3;
 use wristpass::kinematics::{presets, Joints, Robot};
 use wristpass::sas::{
-    JointBounds, LookaheadConfig, LookaheadSearch, Manageability, Prediction, Sas, SasConfig, SasOutput, SasStatus,
+    ClippedWindow, JointBounds, LookaheadConfig, LookaheadSearch, Manageability, Prediction, Sas, SasConfig, SasOutput,
+    SasStatus,
 };
 use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
 use wristpass::{Controller, ControllerConfig, ControllerError, ControllerOutput, InitialState, Mode, Status};
@@ -53,8 +54,13 @@ fn start_joints(robot: &Robot, program: &Program<2>) -> Joints {
     robot.inverse_near_matrix(&s.position, s.rotation.matrix(), &q_sing()).unwrap()
 }
 
+/// The controller's configuration for these tests. They are about the per-cycle protocol, and the junction
+/// tests need a window that opens at a segment's first sample: their minimum is narrower than one sample,
+/// which the default (preset v6, `ClippedWindow::SkipNarrow`) would leave to the IK. So clipped windows are
+/// planned here, as in preset v5.
 fn config(mode: Mode, samples_per_cycle: Option<usize>) -> ControllerConfig {
-    ControllerConfig { samples_per_cycle, ..ControllerConfig::new(mode) }
+    let base = ControllerConfig::new(mode);
+    ControllerConfig { samples_per_cycle, sas: SasConfig { clipped_window: ClippedWindow::Plan, ..base.sas }, ..base }
 }
 
 /// The protocol every front end wrote by hand before the controller, kept here as the reference: plan each

@@ -5,7 +5,7 @@
 //! takes q4 up past +210° (to ≈ 341° on a robot without limits); turned the other way it stays inside.
 //!
 //! The paper SAS here is preset `v4`, whose sign of γ (`GammaSign::AwayFromSingularity`) makes that turn:
-//! the tests are about what happens at the limit. With the default `v5` (`GammaSign::Clearance`) the paper
+//! the tests are about what happens at the limit. With the default (`v6`, like `v5`: `GammaSign::Clearance`) the paper
 //! SAS already turns the other way on this line (the last test).
 
 use nalgebra::Vector3;

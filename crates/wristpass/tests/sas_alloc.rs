@@ -127,7 +127,7 @@ fn the_search_object_stays_within_32_kib() {
 #[test]
 fn holding_at_a_joint_limit_allocates_nothing() {
     // With preset v4 the paper's turn takes q4 past +210° on this line (tests/joint_limits.rs): every
-    // later sample is held at the limit with the typed status. (The default v5 turns the other way.)
+    // later sample is held at the limit with the typed status. (The default, v6 like v5, turns the other way.)
     let robot = presets::comau_smart_six();
     let q_pose = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 150f64.to_radians(), 0.0, 0.0);
     let (centre, rotation) = robot.forward_matrix(&q_pose);

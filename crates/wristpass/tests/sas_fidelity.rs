@@ -6,8 +6,8 @@ use wristpass::kinematics::{presets, Joints, Robot};
 use wristpass::sas::detector::{detect, Singularity};
 use wristpass::sas::orientation_modifier::{plan, rotation_axis, rotation_axis_with};
 use wristpass::sas::{
-    Activation, AxisRule, ConfigError, DetectorConfig, DeviationCap, GammaSign, RestEnd, SasConfig, SlopeMeasure,
-    StarDistance, WindowEnd, WindowShape,
+    Activation, AxisRule, ClippedWindow, ConfigError, DetectorConfig, DeviationCap, GammaSign, RestEnd, SasConfig,
+    SlopeMeasure, StarDistance, WindowEnd, WindowShape,
 };
 use wristpass::trajectory::{Line, Orientation, Path, Segment, TimeLaw};
 
@@ -102,8 +102,14 @@ fn presets_and_new_fields_are_validated() {
     assert_eq!(SasConfig::preset("v2"), Some(SasConfig::fidelity_v2()));
     assert_eq!(SasConfig::preset("v3"), Some(SasConfig::fidelity_v3()));
     assert_eq!(SasConfig::preset("v4"), Some(SasConfig::fidelity_v4()));
-    assert_eq!(SasConfig::preset("v5"), Some(SasConfig::default()));
-    assert_eq!(SasConfig::preset("v6"), None);
+    assert_eq!(SasConfig::preset("v5"), Some(SasConfig::near_miss_v5()));
+    assert_eq!(SasConfig::preset("v6"), Some(SasConfig::default()));
+    assert_eq!(SasConfig::preset("v7"), None);
+    // v6 is v5 with clipped narrow minima left to the IK only.
+    let v6 = SasConfig::clipped_v6();
+    assert_eq!(v6.clipped_window, ClippedWindow::SkipNarrow);
+    assert_eq!(SasConfig { clipped_window: ClippedWindow::Plan, ..v6 }, SasConfig::near_miss_v5());
+    assert!(v6.validate().is_ok());
     // v5 is v4 with the two near-miss choices only.
     let v5 = SasConfig::near_miss_v5();
     assert_eq!((v5.gamma_sign, v5.activation), (GammaSign::Clearance, Activation::WhenNeeded { margin: 0.9 }));

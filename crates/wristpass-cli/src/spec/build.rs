@@ -68,7 +68,7 @@ pub struct RunSpec {
     pub sas_enabled: bool,
     /// Predictive look-ahead.
     pub predictive: bool,
-    /// Where the coefficients come from: `paper` (preset v1), the fidelity study's (presets v2–v5), `inline` or
+    /// Where the coefficients come from: `paper` (preset v1), the fidelity study's (presets v2–v6), `inline` or
     /// the file path.
     pub coefficients: String,
     /// Initial joints (rad, Table-I convention).
@@ -584,7 +584,7 @@ impl Builder<'_> {
         }
         if coefficients.is_empty() {
             let paper = config.theta_law == ThetaLaw::default() && config.activation_law == ActivationLaw::default();
-            coefficients = if paper { "paper" } else { "fidelity study (presets v2–v5, docs/sas.md)" }.to_string();
+            coefficients = if paper { "paper" } else { "fidelity study (presets v2–v6, docs/sas.md)" }.to_string();
         }
         if overrides.no_sas {
             enabled = false;
@@ -639,6 +639,9 @@ impl Builder<'_> {
         }
         if let Some((t, span)) = text(&s.activation) {
             config.activation = f::activation(&t).map_err(|e| self.err(&span, "sas.activation", e))?;
+        }
+        if let Some((t, span)) = text(&s.clipped_window) {
+            config.clipped_window = f::clipped_window(&t).map_err(|e| self.err(&span, "sas.clipped_window", e))?;
         }
         Ok(())
     }

@@ -186,6 +186,8 @@ pub(super) struct SasSpec {
     pub(super) deviation_cap: Option<Spanned<String>>,
     /// `always` or `needed:MARGIN` (`sas_flags::activation`).
     pub(super) activation: Option<Spanned<String>>,
+    /// `plan` or `skip-narrow` (`sas_flags::clipped_window`).
+    pub(super) clipped_window: Option<Spanned<String>>,
     pub(super) coefficients: Option<Spanned<CoefficientsSpec>>,
 }
 

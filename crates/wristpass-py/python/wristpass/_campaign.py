@@ -157,6 +157,7 @@ def campaign(
     window: Optional[str] = None,
     deviation_cap: Optional[str] = None,
     activation: Optional[str] = None,
+    clipped_window: Optional[str] = None,
     ignore_position_limits: Optional[bool] = None,
 ) -> CampaignResult:
     """The paper's Sec. IV evaluation campaign (Table II), with every option of ``wristpass campaign``
@@ -183,26 +184,29 @@ def campaign(
         prediction: also run the paper SAS's look-ahead (``predicted_manageable``).
         half_length: half-length h of every line (m, default 0.29).
         arc_radius: the arc test set, arcs of this radius (m) instead of lines.
-        gamma: γ of the SAS (rad, default the preset's: 1.15 for ``v2``–``v5``, 0.85 for ``v1``).
-        preset: named SAS choices, ``v1`` (before the fidelity study), ``v2``, ``v3``, ``v4`` or ``v5`` (the default).
+        gamma: γ of the SAS (rad, default the preset's: 1.15 for ``v2``–``v6``, 0.85 for ``v1``).
+        preset: named SAS choices, ``v1`` (before the fidelity study), ``v2``, ``v3``, ``v4``, ``v5`` or ``v6`` (the default).
         delta_mm: δ of the detector (mm).
         star_distance: how δ is scaled: ``fixed``, ``speed:V_REF`` or ``width:F``.
         star_distance_max_mm: cap (mm, at least δ) on the distance of s* before the singular point.
         slope: how |q5'(s*)| is measured: ``central`` or ``asymptote``.
         axis: rotation axis rule: ``wrist`` or ``arm-jacobian``.
-        gamma_sign: ``away`` (presets ``v1``–``v4``), ``clearance`` (``v5``) or ``fixed``.
+        gamma_sign: ``away`` (presets ``v1``–``v4``), ``clearance`` (``v5``, ``v6``) or ``fixed``.
         margin: margin μ in (0, 1] on the joint bounds (continuous bound evaluator).
         theta_law: eqs. 23–24 coefficients ``"a,b,c,theta0"`` (rad, rad per rad/m, rad/m, rad).
         activation_law: eqs. 25–26 coefficients ``"k,d0,d1,q_bar"``.
-        least_violation: ``exact`` (presets ``v2``–``v5``) or ``golden`` (``v1``): how the least-violating filter
+        least_violation: ``exact`` (presets ``v2``–``v6``) or ``golden`` (``v1``): how the least-violating filter
             acceleration is found when no acceleration meets every joint bound.
         window: shape of the activation window ``"lead,trail,end"`` (end ``star`` or ``singular``;
             eq. 25: ``"1,1,star"``).
         deviation_cap: what bounds the deviation during a transient: ``plan`` (the plan's θ; presets
-            ``v1``–``v3``) or ``max`` (the maximum deviation; ``v4``, ``v5``).
+            ``v1``–``v3``) or ``max`` (the maximum deviation; ``v4``–``v6``).
         activation: which segments with a singular point get a plan: ``always`` (presets ``v1``–``v4``)
-            or ``needed:MARGIN`` (only where the nominal path may use more than MARGIN of a joint bound; ``v5``:
+            or ``needed:MARGIN`` (only where the nominal path may use more than MARGIN of a joint bound; ``v5``, ``v6``:
             ``needed:0.9``).
+        clipped_window: a singular point whose window would open before the line starts: ``plan``
+            (presets ``v1``–``v5``) or ``skip-narrow`` (``v6``; no plan when its |q5| minimum is narrower than one
+            sample's travel; the paper's plan only, the predictive search's candidates still plan it).
         ignore_position_limits: judge as the paper does (velocity and acceleration bounds only; the joint
             position limits not enforced), for comparisons with its Table II.
 
@@ -242,6 +246,7 @@ def campaign(
         window=window,
         deviation_cap=deviation_cap,
         activation=activation,
+        clipped_window=clipped_window,
         ignore_position_limits=ignore_position_limits,
     )
     if executor is None:

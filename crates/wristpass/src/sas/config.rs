@@ -107,7 +107,7 @@ pub enum RestEnd {
     /// in turn, and the first cut that stays within the bounds and ends exactly at rest is committed; if
     /// none does, the fallback stays (`LookaheadReport::ended_tilted`). Never before the singular point:
     /// on a line that crosses it, that would be worse than ending tilted. Needs the look-ahead
-    /// (`LookaheadConfig::enabled`, the default). Presets v3–v5.
+    /// (`LookaheadConfig::enabled`, the default). Presets v3–v6.
     #[default]
     CutWindow,
 }
@@ -127,7 +127,7 @@ pub enum DeviationCap {
     /// The plan's θ (presets v1–v3): θ̃ never passes its reference. A filter that cannot brake in time
     /// (the equivalent bounds tighten while θ̃ rises) is stopped at θ abruptly, beyond the joint bounds.
     Plan,
-    /// [`SasConfig::max_deviation`], the deviation the user allows (presets v4 and v5, the default): the
+    /// [`SasConfig::max_deviation`], the deviation the user allows (presets v4–v6; v6 is the default): the
     /// filter may overshoot θ while it brakes within the joint bounds, then returns to θ.
     #[default]
     MaxDeviation,
@@ -142,13 +142,34 @@ pub enum Activation {
     Always,
     /// Only on a segment whose nominal path may come within `margin` of a joint bound (or leave the
     /// position limits), bounded from the detector's march, or that has a minimum too narrow for the march
-    /// ([`Detection::needs_avoidance`](super::detector::Detection::needs_avoidance)). Elsewhere the segment
-    /// runs nominal: a singularity passed slowly enough needs no deviation. `margin` ∈ (0, 1]. Preset v5,
-    /// the default configuration, uses 0.9 (this enum's own `Default` stays `Always`).
+    /// ([`Detection::needs_avoidance`](super::detector::Detection::needs_avoidance); not one that the paper's
+    /// plan leaves to the IK, [`ClippedWindow::SkipNarrow`]). Elsewhere the segment
+    /// runs nominal: a singularity passed slowly enough needs no deviation. `margin` ∈ (0, 1]. Presets v5
+    /// and v6 (the default configuration) use 0.9 (this enum's own `Default` stays `Always`).
     WhenNeeded {
         /// Share of each joint bound the nominal may use without a plan (dimensionless, ∈ (0, 1]).
         margin: f64,
     },
+}
+
+/// What the orientation modifier does with a singular point whose window is clipped: s* − lead·d_a < 0, so
+/// the window would open before the segment starts, and the filter, starting at s = 0, cannot reach θ by
+/// s* (`docs/sas.md`, "Fifth round").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ClippedWindow {
+    /// Plan it as any other (presets v1–v5; this enum's own `Default`).
+    #[default]
+    Plan,
+    /// No plan for a minimum narrower than one sample's travel, half-width w < v(s*)·T (an exact crossing
+    /// has w = 0): the sampled continuity IK steps over such a minimum as over a crossing (it takes the
+    /// mirrored wrist branch, q4 ± π, −q5, q6 ± π), which it passes; a partly ramped tilt would turn it
+    /// into a near miss the filter has no time for. Wider minima with a clipped window are still planned,
+    /// and so are the segment's other singular points; if the next window would open before the path is
+    /// one sample past the minimum, or the window before it is still returning there, the minimum is
+    /// planned after all (the tilt would be under way there). It applies to the paper's plan: the
+    /// predictive look-ahead's candidates plan every point, so its search keeps the whole family. Preset
+    /// v6, the default configuration.
+    SkipNarrow,
 }
 
 /// Shape of the activation window around s*: s_a = s* − lead·d_a, s_d = anchor + trail·d_a, the anchor
@@ -277,7 +298,7 @@ pub enum GammaSign {
     /// miss a tilt can lift |q5| at the singular point and still bring the tilted path to q5 = 0 further
     /// on, where the return then turns the wrist (`docs/sas.md`, rotation axis, item 5). A side that
     /// leaves the workspace or, on a robot with limits, the joint position limits (also on its return and
-    /// the nominal path after it) has no clearance ([`gamma_with_clearance`]). Preset v5, the default
+    /// the nominal path after it) has no clearance ([`gamma_with_clearance`]). Presets v5 and v6, the default
     /// configuration (this enum's own `Default` stays the older rule).
     ///
     /// [`gamma_with_clearance`]: crate::sas::orientation_modifier::gamma_with_clearance
@@ -326,8 +347,10 @@ pub struct SasConfig {
     /// Which segments with a detected singular point get a plan: all, or only those whose nominal path
     /// may reach the joint bounds.
     pub activation: Activation,
+    /// Whether a minimum narrower than one sample's travel gets a plan when its window is clipped.
+    pub clipped_window: ClippedWindow,
     /// γ (rad): the rotation axis is the ellipsoid axis ᵀẑ5(s*) turned by γ about ᵀẑ6 (`docs/sas.md`, rotation axis).
-    /// Paper: 0.8–0.9; preset v1: 0.85; v2–v5 (the default v5): 1.15.
+    /// Paper: 0.8–0.9; preset v1: 0.85; v2–v6 (the default v6): 1.15.
     pub gamma: f64,
     /// How the sign of γ is chosen.
     pub gamma_sign: GammaSign,
@@ -362,14 +385,14 @@ pub enum LeastViolation {
 }
 
 impl Default for SasConfig {
-    /// [`SasConfig::near_miss_v5`].
+    /// [`SasConfig::clipped_v6`].
     fn default() -> Self {
-        Self::near_miss_v5()
+        Self::clipped_v6()
     }
 }
 
 /// Names accepted by [`SasConfig::preset`].
-pub const PRESETS: [&str; 5] = ["v1", "v2", "v3", "v4", "v5"];
+pub const PRESETS: [&str; 6] = ["v1", "v2", "v3", "v4", "v5", "v6"];
 
 impl SasConfig {
     /// The reconstruction's first set of choices (`preset = "v1"`): δ = 10 mm fixed, local slope, the
@@ -385,6 +408,7 @@ impl SasConfig {
             rest_end: RestEnd::Ignore,
             deviation_cap: DeviationCap::Plan,
             activation: Activation::Always,
+            clipped_window: ClippedWindow::Plan,
             gamma: 0.85,
             gamma_sign: GammaSign::AwayFromSingularity,
             axis: AxisRule::WristEllipsoid,
@@ -442,7 +466,7 @@ impl SasConfig {
         c
     }
 
-    /// The default (`preset = "v5"`; docs/sas.md, "Fourth round"): [`fidelity_v4`](Self::fidelity_v4) with
+    /// `preset = "v5"` (docs/sas.md, "Fourth round"; the default before v6): [`fidelity_v4`](Self::fidelity_v4) with
     /// two choices that act on near misses: the sign of γ by the tilted path's clearance
     /// ([`GammaSign::Clearance`]), and no plan where the nominal path stays within 0.9 of every joint bound
     /// ([`Activation::WhenNeeded`]). They were chosen on the d = 1 and 10 mm lines (the need test's margin
@@ -456,6 +480,17 @@ impl SasConfig {
         c
     }
 
+    /// The default (`preset = "v6"`; docs/sas.md, "Fifth round"): [`near_miss_v5`](Self::near_miss_v5) with
+    /// no plan for a |q5| minimum narrower than one sample's travel whose window would open before the
+    /// segment starts ([`ClippedWindow::SkipNarrow`]): the continuity IK steps over it as over a crossing.
+    /// Its threshold, w < v·T, is the sample grid's, not a fitted value; it raises every cell of the
+    /// campaign, the d = 0 lines (the paper's tuning set) included.
+    pub fn clipped_v6() -> Self {
+        let mut c = Self::near_miss_v5();
+        c.clipped_window = ClippedWindow::SkipNarrow;
+        c
+    }
+
     /// The preset called `name` (one of [`PRESETS`]), or `None`.
     pub fn preset(name: &str) -> Option<Self> {
         match name {
@@ -464,6 +499,7 @@ impl SasConfig {
             "v3" => Some(Self::fidelity_v3()),
             "v4" => Some(Self::fidelity_v4()),
             "v5" => Some(Self::near_miss_v5()),
+            "v6" => Some(Self::clipped_v6()),
             _ => None,
         }
     }

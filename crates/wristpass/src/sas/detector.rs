@@ -75,10 +75,19 @@ impl Detection {
     /// whose half-width w is below [`NEED_TEST_RESOLVED_STEPS`] march steps (the wrist rates peak over
     /// about w, between the march's samples; an exact crossing has w = 0, and there the IK even splits
     /// q4 + q6 arbitrarily at a sample on the singular pose), and when the nominal path may come within
-    /// `margin` of a joint bound ([`NominalMotion::may_exceed`]).
-    pub fn needs_avoidance(&self, segment: &Segment, bounds: &JointBounds, margin: f64) -> bool {
+    /// `margin` of a joint bound ([`NominalMotion::may_exceed`]). A minimum for which `left_to_ik` is true
+    /// (the paper's plan leaves it to the IK, [`ClippedWindow::SkipNarrow`](super::ClippedWindow::SkipNarrow))
+    /// does not force one (never true unless `SasConfig::clipped_window` is `SkipNarrow`).
+    pub fn needs_avoidance(
+        &self,
+        segment: &Segment,
+        bounds: &JointBounds,
+        margin: f64,
+        left_to_ik: impl Fn(&Singularity) -> bool,
+    ) -> bool {
         let resolved = NEED_TEST_RESOLVED_STEPS * self.nominal.step;
-        self.items.iter().any(|s| !(s.half_width >= resolved)) || self.nominal.may_exceed(segment, bounds, margin)
+        self.items.iter().any(|s| !(s.half_width >= resolved) && !left_to_ik(s))
+            || self.nominal.may_exceed(segment, bounds, margin)
     }
 }
 

@@ -65,9 +65,9 @@ use nalgebra::{Matrix3, Unit, Vector3};
 pub use bound_evaluator::{SampledJointBounds, DISCRETE_ITERATIONS};
 pub use checker::{StrictChecker, Violation};
 pub use config::{
-    Activation, ActivationLaw, AxisRule, BoundEvaluation, ConfigError, DetectorConfig, DeviationCap, GammaSign,
-    JointBounds, LeastViolation, RestEnd, SasConfig, SasMode, SlopeMeasure, StarDistance, ThetaLaw, WindowEnd,
-    WindowShape, PRESETS,
+    Activation, ActivationLaw, AxisRule, BoundEvaluation, ClippedWindow, ConfigError, DetectorConfig, DeviationCap,
+    GammaSign, JointBounds, LeastViolation, RestEnd, SasConfig, SasMode, SlopeMeasure, StarDistance, ThetaLaw,
+    WindowEnd, WindowShape, PRESETS,
 };
 pub use detector::{Detection, DetectorError, SharedDetection, Singularity, MAX_SINGULARITIES};
 pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};
@@ -194,7 +194,8 @@ pub enum Unmanageable {
 pub struct Prediction {
     /// What the detector found.
     pub detection: Detection,
-    /// The plan of the first singular point (θ, axis, window), if any.
+    /// The first plan (θ, axis, window), if any: that of the first singular point, unless that point got
+    /// no plan ([`ClippedWindow::SkipNarrow`]).
     pub plan: Option<ActivationPlan>,
     /// Manageability, from the look-ahead.
     pub manageable: Manageability,
@@ -493,7 +494,9 @@ impl Sas {
         };
         let unneeded = match model.config.activation {
             Activation::Always => false,
-            Activation::WhenNeeded { margin } => !detection.needs_avoidance(segment, &model.bounds, margin),
+            Activation::WhenNeeded { margin } => !detection.needs_avoidance(segment, &model.bounds, margin, |s| {
+                orientation_modifier::left_to_ik(&model.robot, s, &model.config)
+            }),
         };
         let bypass = model.config.mode == SasMode::Bypass;
         // The sides of the later singular points, chosen once for the paper's plan and every candidate.
@@ -533,8 +536,8 @@ impl Sas {
         Ok((prediction, search))
     }
 
-    /// Replaces the plan of singular point `index` (0-based, in path order) after [`Sas::begin_segment`],
-    /// or adds one right after the last, e.g. for the tuning procedure (constant θ, shorter d_a) or an
+    /// Replaces plan `index` (0-based, in path order: a merged window is one plan, and a point left
+    /// unplanned has none) after [`Sas::begin_segment`], or adds one right after the last, e.g. for the tuning procedure (constant θ, shorter d_a) or an
     /// offline search. It may be called at any sample: the new window is read from the next `step` on,
     /// and a transient already under way keeps its axis until θ̃ is back at 0. The prediction of
     /// `begin_segment` no longer applies. Returns false (and changes nothing) if `index` is past the
@@ -547,6 +550,22 @@ impl Sas {
                 true
             }
             None => index == plans.len() && plans.push(plan).is_ok(),
+        }
+    }
+
+    /// Makes `plan`, a plan of the segment's first singular point ([`orientation_modifier::plan`]), that
+    /// point's plan after [`Sas::begin_segment`]: it replaces the first plan when that one is the first
+    /// point's (the same s*), and is put in front of the others when the first point got no plan (e.g. a
+    /// clipped narrow minimum, [`ClippedWindow::SkipNarrow`]). For the offline searches (tuning, ceiling)
+    /// that try plans of the first point. Returns false (and changes nothing) when there is no room.
+    pub fn override_first_point_plan(&mut self, plan: ActivationPlan) -> bool {
+        let plans = &mut self.state.plans;
+        match plans.first_mut() {
+            Some(first) if first.s_star == plan.s_star => {
+                *first = plan;
+                true
+            }
+            _ => plans.insert(0, plan).is_ok(),
         }
     }
 

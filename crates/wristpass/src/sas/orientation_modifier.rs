@@ -3,7 +3,7 @@
 
 use nalgebra::{Matrix3, Unit, Vector3};
 
-use super::config::{AxisRule, GammaSign, SasConfig, WindowEnd};
+use super::config::{AxisRule, ClippedWindow, GammaSign, SasConfig, WindowEnd};
 use super::detector::{Detection, Singularity, MAX_SINGULARITIES};
 use super::Plans;
 use crate::kinematics::{JointLimits, Joints, Robot};
@@ -155,7 +155,8 @@ pub fn gamma_with_clearance(
     let follow = |p: &Vector3<f64>, r: &Matrix3<f64>, near: &Joints| -> Option<Joints> {
         robot.inverse_near_matrix(p, r, near).ok().filter(|q| robot.limits().check(q).is_ok())
     };
-    let clearance = |g: f64| -> Option<f64> {
+    // The tilted path from q(s*) to `end`: its smallest |q5|, the joints and the axis at its end.
+    let window = |g: f64| -> Option<(f64, Joints, Unit<Vector3<f64>>)> {
         let axis = rotation_axis_with(robot, singularity, g, config.axis);
         let tilt = axis_angle(&axis, plan.theta);
         let mut q = singularity.q_star;
@@ -165,24 +166,51 @@ pub fn gamma_with_clearance(
             q = follow(&p, &(r.matrix() * tilt.matrix()), &q)?;
             smallest = smallest.min(abs(q[4]));
         }
-        if limited {
-            let (p, r) = segment.pose_at_s(end);
-            for i in 1..=CLEARANCE_RETURN_STEPS {
-                let back = axis_angle(&axis, plan.theta * (1.0 - i as f64 / CLEARANCE_RETURN_STEPS as f64));
-                q = follow(&p, &(r.matrix() * back.matrix()), &q)?;
-            }
-            let rest = ceil((length - end) / config.detector.step) as usize;
-            for i in 1..=rest {
-                let (p, r) = segment.pose_at_s(end + (length - end) * (i as f64) / (rest as f64));
-                q = follow(&p, r.matrix(), &q)?;
+        Some((smallest, q, axis))
+    };
+    // On a robot with limits: the return to the nominal orientation at `end`, then the nominal path to
+    // the segment's end, within the limits.
+    let continues = |(_, q_end, axis): &(f64, Joints, Unit<Vector3<f64>>)| -> bool {
+        if !limited {
+            return true;
+        }
+        let mut q = *q_end;
+        let (p, r) = segment.pose_at_s(end);
+        for i in 1..=CLEARANCE_RETURN_STEPS {
+            let back = axis_angle(axis, plan.theta * (1.0 - i as f64 / CLEARANCE_RETURN_STEPS as f64));
+            match follow(&p, &(r.matrix() * back.matrix()), &q) {
+                Some(next) => q = next,
+                None => return false,
             }
         }
-        Some(smallest)
+        let rest = ceil((length - end) / config.detector.step) as usize;
+        for i in 1..=rest {
+            let (p, r) = segment.pose_at_s(end + (length - end) * (i as f64) / (rest as f64));
+            match follow(&p, r.matrix(), &q) {
+                Some(next) => q = next,
+                None => return false,
+            }
+        }
+        true
     };
-    match (clearance(-gamma), clearance(gamma)) {
-        (None, None) => gamma_away_from_singularity(robot, segment, singularity, config, gamma, plan.theta),
-        (Some(minus), plus) if plus.is_none_or(|plus| minus > plus) => -gamma,
-        _ => gamma,
+    // A side has clearance when its tilted path and its continuation both hold. The continuation (most of
+    // the work on a robot with limits) is followed for the side with the larger smallest |q5| first (+γ on
+    // a tie, as the comparison below), and for the other only when that one fails: the choice is the same
+    // as with both computed.
+    let (minus, plus) = (window(-gamma), window(gamma));
+    let minus_first = match (&minus, &plus) {
+        (Some(m), Some(p)) => m.0 > p.0,
+        (Some(_), None) => true,
+        _ => false,
+    };
+    let (first, second, first_gamma, second_gamma) =
+        if minus_first { (minus, plus, -gamma, gamma) } else { (plus, minus, gamma, -gamma) };
+    if first.as_ref().is_some_and(&continues) {
+        first_gamma
+    } else if second.as_ref().is_some_and(&continues) {
+        second_gamma
+    } else {
+        gamma_away_from_singularity(robot, segment, singularity, config, gamma, plan.theta)
     }
 }
 
@@ -260,12 +288,32 @@ fn signed_gamma(
     }
 }
 
+/// True when `config` leaves clipped narrow minima to the IK ([`ClippedWindow::SkipNarrow`]) and the |q5|
+/// minimum of `singularity` is narrower than the path's travel in one sample at s*, w < v(s*)·T.
+fn skips_narrow(singularity: &Singularity, config: &SasConfig) -> bool {
+    config.clipped_window == ClippedWindow::SkipNarrow
+        && singularity.half_width < singularity.speed * config.sample_time
+}
+
+/// True when [`plan_all`] gives `singularity` no plan by [`ClippedWindow::SkipNarrow`] with the paper's
+/// scales (1, 1): a minimum narrower than one sample's travel whose window would open before the segment
+/// starts. The need test does not plan a segment for such a minimum.
+pub(crate) fn left_to_ik(robot: &Robot, singularity: &Singularity, config: &SasConfig) -> bool {
+    skips_narrow(singularity, config) && plan(robot, singularity, config, config.gamma, 1.0, 1.0).clipped
+}
+
 /// Plans every singular point of `detection` (first one with the given γ and scales, the others with the
 /// configured γ), merging windows that would overlap or leave no room for the filter to return in between:
 /// one activation then spans both singular points, with the larger θ and the first axis. With
 /// [`RestEnd::CutWindow`](super::RestEnd::CutWindow), a minimum at the end of a segment that ends at rest gets no plan (A20): the robot
 /// stops there before any wrist turn, and a window would only leave it tilted. `later`: the signed γ of
-/// the points after the first, when already known ([`later_gammas`]; the same values).
+/// the points after the first, when already known ([`later_gammas`]; the same values). With
+/// [`ClippedWindow::SkipNarrow`], a minimum narrower than one sample's travel whose window is clipped gets
+/// no plan either, unless a kept window would be under way there (the one before it still returning, or
+/// the next one opening before the path is one sample past it). `paper_plan`: the
+/// paper's plan (the first point's γ signed by `config.gamma_sign`, `config.clipped_window` applied), or
+/// a look-ahead candidate (γ as given, every point planned: the search keeps the whole family and tries
+/// the paper's plan first).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan_all(
     robot: &Robot,
@@ -275,37 +323,67 @@ pub(crate) fn plan_all(
     gamma: f64,
     theta_scale: f64,
     distance_scale: f64,
-    auto_sign: bool,
+    paper_plan: bool,
     later: Option<&LaterGammas>,
 ) -> Plans {
     let mut plans = Plans::new();
     let stops = config.rest_end.applies_to(segment);
-    for (i, singularity) in detection.iter().enumerate() {
-        if stops && singularity.at_segment_end {
-            continue;
-        }
-        let (g, ts, ds) = if i == 0 { (gamma, theta_scale, distance_scale) } else { (config.gamma, 1.0, 1.0) };
-        let mut p = plan(robot, singularity, config, g, ts, ds);
+    // The side of the tilt, not chosen for a point left to the IK (with `Clearance` it costs two marches).
+    let signed = |i: usize, singularity: &Singularity, g: f64, mut p: ActivationPlan| -> ActivationPlan {
         let known = if i > 0 { later.and_then(|l| l.get(i).copied()) } else { None };
         let chosen = match known {
             Some(g) => Some(g),
-            None if auto_sign || i > 0 => signed_gamma(robot, segment, singularity, config, g, &p),
+            None if paper_plan || i > 0 => signed_gamma(robot, segment, singularity, config, g, &p),
             None => None,
         };
         if let Some(g) = chosen {
             p.axis_tool = rotation_axis_with(robot, singularity, g, config.axis);
         }
-        if let Some(prev) = plans.last_mut() {
-            // The return transient of the previous window needs about a window half-width.
-            if p.s_activate <= prev.s_deactivate + prev.activation_distance {
-                prev.s_deactivate = prev.s_deactivate.max(p.s_deactivate);
-                prev.s_singular = prev.s_singular.max(p.s_singular);
-                prev.theta = prev.theta.max(p.theta);
-                continue;
+        p
+    };
+    // Clipped narrow minima left to the IK (`ClippedWindow::SkipNarrow`), held until the next kept window is
+    // known. One is planned after all when a kept window would be under way there: the window before it
+    // still returning (its end plus a window half-width, as in `merge_or_push`), or the next one opening
+    // before the path is one sample past it. The tilt would then turn the crossing into a near miss.
+    let mut held: heapless::Vec<(usize, &Singularity, f64, ActivationPlan), MAX_SINGULARITIES> = heapless::Vec::new();
+    let travel = |s: &Singularity| s.speed * config.sample_time;
+    for (i, singularity) in detection.iter().enumerate() {
+        if stops && singularity.at_segment_end {
+            continue;
+        }
+        let (g, ts, ds) = if i == 0 { (gamma, theta_scale, distance_scale) } else { (config.gamma, 1.0, 1.0) };
+        let p = plan(robot, singularity, config, g, ts, ds);
+        let returning = plans.last().is_some_and(|prev| {
+            prev.s_deactivate + prev.activation_distance >= singularity.s_singular - travel(singularity)
+        });
+        if paper_plan && p.clipped && skips_narrow(singularity, config) && !returning {
+            // At most MAX_SINGULARITIES points, the capacity.
+            let _ = held.push((i, singularity, g, p));
+            continue;
+        }
+        for &(hi, hs, hg, hp) in held.iter() {
+            if p.s_activate < hs.s_singular + travel(hs) {
+                merge_or_push(&mut plans, signed(hi, hs, hg, hp));
             }
         }
-        // At most one plan per singular point: there is room.
-        let _ = plans.push(p);
+        held.clear();
+        merge_or_push(&mut plans, signed(i, singularity, g, p));
     }
     plans
+}
+
+/// Appends `p` to `plans`, or merges it into the last plan when the two windows would overlap or leave no
+/// room for the filter to return in between.
+fn merge_or_push(plans: &mut Plans, p: ActivationPlan) {
+    if let Some(prev) = plans.last_mut() {
+        // The return transient of the previous window needs about a window half-width.
+        if p.s_activate <= prev.s_deactivate + prev.activation_distance {
+            prev.s_deactivate = prev.s_deactivate.max(p.s_deactivate);
+            prev.s_singular = prev.s_singular.max(p.s_singular);
+            prev.theta = prev.theta.max(p.theta);
+            return;
+        }
+    }
+    // At most one plan per singular point: there is room.
+    let _ = plans.push(p);
 }

@@ -136,6 +136,15 @@ pub struct LookaheadSearch {
 /// mildest cut first.
 pub const REST_CUTS: [f64; 4] = [0.75, 0.5, 0.25, 0.0];
 
+/// (θ, d_a) of the first singular point's plan, the key the candidates are ordered by; (0, 0) when that
+/// point has no plan (the nominal run, or a point the paper's plan leaves to the IK).
+fn first_point_key(plans: &Plans, detection: &Detection) -> (f64, f64) {
+    match (plans.first(), detection.get(0)) {
+        (Some(p), Some(s)) if p.s_star == s.s_star => (p.theta, p.activation_distance),
+        _ => (0.0, 0.0),
+    }
+}
+
 fn start_of(plans: &Plans) -> f64 {
     plans.first().map_or(f64::INFINITY, |p| p.s_activate)
 }
@@ -326,7 +335,7 @@ impl LookaheadSearch {
         let mut run = self.checkpoints.base_for(start_of(&plans), &self.prefix);
         run.state.set_plans(plans.clone());
         run.stop = stop;
-        run.key = plans.first().map_or((0.0, 0.0), |p| (p.theta, p.activation_distance));
+        run.key = first_point_key(&plans, &self.detection);
         let planned = !plans.is_empty();
         run.plans = plans;
         run.candidate = candidate;
@@ -571,7 +580,7 @@ impl LookaheadSearch {
     /// commit, so pass 1 runs only when pass 0 found nothing, and the list not at all when the paper's plan
     /// passed. Candidates whose window the real SAS has already reached are skipped.
     fn start_candidate(&mut self, sas: &Sas) {
-        let paper_key = self.paper_plans.first().map_or((0.0, 0.0), |p| (p.theta, p.activation_distance));
+        let paper_key = first_point_key(&self.paper_plans, &self.detection);
         let passes = if self.paper_failed { 2 } else { 1 };
         while let Phase::Candidates { pass, index } = self.phase {
             if usize::from(pass) >= passes {

@@ -1,0 +1,58 @@
+//! `ClippedWindow::SkipNarrow` (docs/sas.md, "Fifth round"): a |q5| minimum narrower than one sample's
+//! travel whose window would open before the line starts gets no plan; the continuity IK steps over it as
+//! over a crossing. The line below (d = 10 mm, pose 4, 0.4 m/s, the paper's criterion) has such a minimum
+//! 8 cm after its start and a second singular point further on: planned, the first minimum makes the paper
+//! SAS fail there; left to the IK, the line passes with the second point's plan alone.
+
+use wristpass::kinematics::{presets, JointLimits};
+use wristpass::sas::{ClippedWindow, Sas, SasConfig};
+use wristpass_campaign::campaign::CampaignConfig;
+use wristpass_campaign::run::{Method, Record, Runner, Trajectory};
+use wristpass_campaign::testset::lines_for_offset;
+
+const SPEED: f64 = 0.4;
+const LINE: &str = "d10-p4-c3-l193";
+
+/// The record of the line's run with `rule`, and the SAS planned on its own for the same line.
+fn run(rule: ClippedWindow) -> (Record, Sas, wristpass::trajectory::Segment) {
+    let mut cfg = CampaignConfig::paper(presets::comau_smart_six(), vec![Method::Paper]);
+    cfg.runner.position_limits = false;
+    cfg.runner.sas.clipped_window = rule;
+    let (lines, _) = lines_for_offset(&cfg.runner.robot, &cfg.testset, &[4], 10.0);
+    let line = *lines.iter().find(|l| l.id() == LINE).expect("the test line is in the test set");
+    let runner = Runner::new(cfg.runner.clone()).unwrap();
+    let record = runner.run(&Trajectory { line, speed: SPEED }).remove(0);
+    let robot = cfg.runner.robot.with_limits(JointLimits::unlimited()).unwrap();
+    let mut sas = Sas::new(robot, cfg.runner.bounds, cfg.runner.sas).unwrap();
+    let (segment, _) = line.program(SPEED, cfg.runner.sas.sample_time).unwrap();
+    sas.reset(&line.q_start).unwrap();
+    (record, sas, segment)
+}
+
+#[test]
+fn a_clipped_minimum_narrower_than_a_sample_is_left_to_the_ik() {
+    assert_eq!(SasConfig::default().clipped_window, ClippedWindow::SkipNarrow, "the default skips them");
+    let (planned, mut sas_planned, segment) = run(ClippedWindow::Plan);
+    let (skipped, mut sas_skipped, _) = run(ClippedWindow::SkipNarrow);
+    let prediction = sas_planned.begin_segment(&segment).unwrap();
+    let first = *prediction.detection.get(0).expect("the line has singular points");
+    assert!(prediction.detection.len() >= 2, "the line should have a second singular point");
+    let travel = first.speed * wristpass::sas::SasConfig::default().sample_time;
+    assert!(first.half_width < travel, "the first minimum is {} m wide, one sample is {travel} m", first.half_width);
+    let plan = prediction.plan.expect("planned");
+    assert!(plan.clipped && plan.s_activate == 0.0, "the first window is clipped: {plan:?}");
+    assert!(!planned.success, "the planned clipped minimum passes now: the test no longer shows the case");
+    let failure_s = planned.failure_sample.unwrap() as f64 * 0.002 * SPEED;
+    assert!(failure_s < first.s_singular + 0.05, "failed at s = {failure_s} m, not near the first minimum");
+
+    // Left to the IK: the first plan is the second point's, and its window opens after the first minimum.
+    let prediction = sas_skipped.begin_segment(&segment).unwrap();
+    let kept = prediction.plan.expect("the second point is still planned");
+    assert!(kept.s_activate >= first.s_singular + travel, "the window opens at {} m", kept.s_activate);
+    assert!(kept.s_singular > first.s_singular);
+    assert!(
+        skipped.success,
+        "left to the IK, the line fails: {:?} at sample {:?}",
+        skipped.failure, skipped.failure_sample
+    );
+}
