@@ -56,3 +56,33 @@ fn a_clipped_minimum_narrower_than_a_sample_is_left_to_the_ik() {
         skipped.failure, skipped.failure_sample
     );
 }
+
+/// A clipped narrow minimum over which the window before it is still returning (d = 10 mm, pose 5,
+/// 0.3 m/s): there the tilt is under way, so the rule plans it after all, and the plans are `v5`'s.
+#[test]
+fn a_narrow_minimum_under_the_previous_window_s_return_is_planned_after_all() {
+    let planned_with = |rule: ClippedWindow| {
+        let mut cfg = CampaignConfig::paper(presets::comau_smart_six(), vec![Method::Paper]);
+        cfg.runner.sas.clipped_window = rule;
+        let (lines, _) = lines_for_offset(&cfg.runner.robot, &cfg.testset, &[5], 10.0);
+        let line = *lines.iter().find(|l| l.id() == "d10-p5-c0-l203").expect("the test line is in the test set");
+        let robot = cfg.runner.robot.with_limits(JointLimits::unlimited()).unwrap();
+        let mut sas = Sas::new(robot, cfg.runner.bounds, cfg.runner.sas).unwrap();
+        let (segment, _) = line.program(0.3, cfg.runner.sas.sample_time).unwrap();
+        sas.reset(&line.q_start).unwrap();
+        let prediction = sas.begin_segment(&segment).unwrap();
+        (prediction.detection, sas.current_plans().clone())
+    };
+    let (detection, planned) = planned_with(ClippedWindow::Plan);
+    let (_, skipping) = planned_with(ClippedWindow::SkipNarrow);
+    let sample_time = SasConfig::default().sample_time;
+    // Some point after the first is clipped and narrower than a sample, under the window before it.
+    let under_return = detection.iter().skip(1).any(|s| {
+        s.half_width < s.speed * sample_time
+            && planned
+                .iter()
+                .any(|p| p.s_activate <= s.s_singular && s.s_singular <= p.s_deactivate + p.activation_distance)
+    });
+    assert!(under_return, "the line no longer has a narrow minimum under a window: {detection:?} {planned:?}");
+    assert_eq!(skipping, planned, "the narrow minimum under the previous window's return was left to the IK");
+}
