@@ -17,9 +17,10 @@ Use records of a preset that plans clipped windows (v1-v5): with v6 a line's fir
 segment, so on a line whose later minimum is deeper, w is an estimate of the wrong point's width.
 """
 import collections
-import csv
 import math
 import sys
+
+import records
 
 SAMPLE_TIME = 0.002
 
@@ -32,14 +33,8 @@ def number(text):
 
 
 def main(paths):
-    paper, bypass = {}, {}
-    for path in paths:
-        with open(path, newline="") as f:
-            for r in csv.DictReader(f):
-                if r["method"] == "paper":
-                    paper[r["id"]] = r
-                elif r["method"] == "bypass":
-                    bypass[r["id"]] = r
+    rows = records.by_method(paths, ("paper", "bypass"))
+    paper, bypass = rows["paper"], rows["bypass"]
     if not paper or not bypass:
         sys.exit("need `paper` and `bypass` records: run `wristpass campaign --methods bypass ...`")
     bins = collections.defaultdict(collections.Counter)

@@ -12,19 +12,14 @@ sample to act. The last column counts those that the predictive SAS fails as wel
 round"): lines that no plan of the paper's SAS is likely to save.
 """
 import collections
-import csv
 import sys
+
+import records
 
 
 def main(paths):
-    bypass, predictive = {}, {}
-    for path in paths:
-        with open(path, newline="") as f:
-            for r in csv.DictReader(f):
-                if r["method"] == "bypass":
-                    bypass[r["id"]] = r
-                elif r["method"] == "predictive":
-                    predictive[r["id"]] = r
+    rows = records.by_method(paths, ("bypass", "predictive"))
+    bypass, predictive = rows["bypass"], rows["predictive"]
     if not bypass:
         sys.exit("no `bypass` records: run `wristpass campaign --methods bypass ...`")
     lines, at_start, also_predictive = collections.Counter(), collections.Counter(), collections.Counter()

@@ -70,24 +70,30 @@ fn trajectories(campaign: &CampaignConfig, limit: Option<usize>) -> Vec<(TestLin
     out
 }
 
-/// The fastest of `repeats` plans of `segment` from `line`'s start (seconds; the reset is not timed), and
-/// the work of the plan: simulated samples and candidates tried (deterministic, unlike the time).
-fn fastest_plan(sas0: &Sas, line: &TestLine, segment: &Segment, repeats: usize) -> (f64, f64, f64) {
-    let (mut best, mut samples, mut candidates) = (f64::INFINITY, f64::NAN, f64::NAN);
+/// Runs `call` on a fresh copy of `sas0` reset to `line`'s start, `repeats` times (the reset is not timed),
+/// and returns the fastest time (seconds) with the last call's result; `None` when the reset fails.
+fn fastest<R>(sas0: &Sas, line: &TestLine, repeats: usize, mut call: impl FnMut(&mut Sas) -> R) -> Option<(f64, R)> {
+    let mut best = f64::INFINITY;
+    let mut last = None;
     for _ in 0..repeats {
         let mut sas = sas0.clone();
-        if sas.reset(&line.q_start).is_err() {
-            return (f64::NAN, f64::NAN, f64::NAN);
-        }
+        sas.reset(&line.q_start).ok()?;
         let t0 = Instant::now();
-        let prediction = black_box(sas.begin_segment(black_box(segment)));
+        let result = black_box(call(&mut sas));
         best = best.min(t0.elapsed().as_secs_f64());
-        if let Ok(p) = prediction {
-            samples = p.lookahead.samples_simulated as f64;
-            candidates = p.lookahead.candidates_tried as f64;
-        }
+        last = Some(result);
     }
-    (best, samples, candidates)
+    last.map(|r| (best, r))
+}
+
+/// The fastest of `repeats` plans of `segment` from `line`'s start (seconds), and the work of the plan:
+/// simulated samples and candidates tried (deterministic, unlike the time).
+fn fastest_plan(sas0: &Sas, line: &TestLine, segment: &Segment, repeats: usize) -> (f64, f64, f64) {
+    match fastest(sas0, line, repeats, |sas| sas.begin_segment(black_box(segment))) {
+        Some((best, Ok(p))) => (best, p.lookahead.samples_simulated as f64, p.lookahead.candidates_tried as f64),
+        Some((best, Err(_))) => (best, f64::NAN, f64::NAN),
+        None => (f64::NAN, f64::NAN, f64::NAN),
+    }
 }
 
 /// The fastest of `repeats` planning cycles of a spread look-ahead (seconds): the call that starts the
@@ -95,19 +101,12 @@ fn fastest_plan(sas0: &Sas, line: &TestLine, segment: &Segment, repeats: usize) 
 /// up), then the first slice of [`DEFAULT_SPREAD_SAMPLES_PER_CYCLE`] simulated samples, as the controller
 /// runs them in the segment's first cycle with `samples_per_cycle`.
 fn fastest_deferred_start(sas0: &Sas, line: &TestLine, segment: &Segment, repeats: usize) -> f64 {
-    let mut best = f64::INFINITY;
-    for _ in 0..repeats {
-        let mut sas = sas0.clone();
-        if sas.reset(&line.q_start).is_err() {
-            return f64::NAN;
+    let cycle = |sas: &mut Sas| {
+        if let Ok((_, mut search)) = sas.begin_segment_deferred(black_box(segment), 0.0) {
+            black_box(search.advance(sas, DEFAULT_SPREAD_SAMPLES_PER_CYCLE));
         }
-        let t0 = Instant::now();
-        if let Ok((_, mut search)) = black_box(sas.begin_segment_deferred(black_box(segment), 0.0)) {
-            black_box(search.advance(&mut sas, DEFAULT_SPREAD_SAMPLES_PER_CYCLE));
-        }
-        best = best.min(t0.elapsed().as_secs_f64());
-    }
-    best
+    };
+    fastest(sas0, line, repeats, cycle).map_or(f64::NAN, |(best, ())| best)
 }
 
 /// The value at quantile `q` of sorted `v` (nearest rank).

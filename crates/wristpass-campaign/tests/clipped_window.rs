@@ -37,12 +37,13 @@ fn a_clipped_minimum_narrower_than_a_sample_is_left_to_the_ik() {
     let prediction = sas_planned.begin_segment(&segment).unwrap();
     let first = *prediction.detection.get(0).expect("the line has singular points");
     assert!(prediction.detection.len() >= 2, "the line should have a second singular point");
-    let travel = first.speed * wristpass::sas::SasConfig::default().sample_time;
+    let sample_time = SasConfig::default().sample_time;
+    let travel = first.speed * sample_time;
     assert!(first.half_width < travel, "the first minimum is {} m wide, one sample is {travel} m", first.half_width);
     let plan = prediction.plan.expect("planned");
     assert!(plan.clipped && plan.s_activate == 0.0, "the first window is clipped: {plan:?}");
     assert!(!planned.success, "the planned clipped minimum passes now: the test no longer shows the case");
-    let failure_s = planned.failure_sample.unwrap() as f64 * 0.002 * SPEED;
+    let failure_s = planned.failure_sample.unwrap() as f64 * sample_time * SPEED;
     assert!(failure_s < first.s_singular + 0.05, "failed at s = {failure_s} m, not near the first minimum");
 
     // Left to the IK: the first plan is the second point's, and its window opens after the first minimum.

@@ -161,8 +161,8 @@ pub enum ClippedWindow {
     #[default]
     Plan,
     /// No plan for a minimum narrower than one sample's travel, half-width w < v(s*)·T (an exact crossing
-    /// has w = 0): the sampled continuity IK steps over such a minimum as over a crossing (it takes the
-    /// mirrored wrist branch, q4 ± π, −q5, q6 ± π), which it passes; a partly ramped tilt would turn it
+    /// has w = 0): the sampled continuity IK steps over such a minimum as it steps over a crossing, which it
+    /// passes (the campaign's plain-IK records show it); a partly ramped tilt would turn it
     /// into a near miss the filter has no time for. Wider minima with a clipped window are still planned,
     /// and so are the segment's other singular points; if the next window would open before the path is
     /// one sample past the minimum, or the window before it is still returning there, the minimum is
