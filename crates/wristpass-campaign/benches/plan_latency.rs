@@ -5,9 +5,11 @@
 //! (every offset of the default campaign, [`subsample`] of its lines, × the 4 speeds). Each trajectory is
 //! planned `REPEATS` times and the fastest repeat is kept, so that a busy machine inflates the tail less. The
 //! predictive look-ahead ([`LookaheadConfig::predictive`], which commits the first feasible plan), the same
-//! with [`LookaheadConfig::least_deviation`] (the search before issue #14's item 3, as the baseline) and the
-//! paper's single-plan look-ahead ([`LookaheadConfig::default`]) are timed in the same process, interleaved
-//! per trajectory, and their ratios are printed. The planning cycle of the spread look-ahead
+//! with [`LookaheadConfig::least_deviation`] (the search before issue #14's item 3, as the baseline), the
+//! same with the other order of its first two runs ([`LookaheadConfig::paper_first`]), the paper's
+//! single-plan look-ahead ([`LookaheadConfig::default`]) and `begin_segment` without any look-ahead (the
+//! detector and the orientation modifier alone, what every mode pays first) are timed in the same process,
+//! interleaved per trajectory, and their ratios are printed. The planning cycle of the spread look-ahead
 //! ([`Sas::begin_segment_deferred`] and its first slice of [`DEFAULT_SPREAD_SAMPLES_PER_CYCLE`] samples, what
 //! a controller with `samples_per_cycle` runs in the segment's first cycle) is timed the same way.
 //!
@@ -160,17 +162,24 @@ fn main() {
     let predictive = sas(runner.predictive_lookahead);
     let least_deviation = sas(LookaheadConfig { least_deviation: true, ..runner.predictive_lookahead });
     let paper = sas(runner.paper_lookahead);
+    let no_lookahead = sas(LookaheadConfig { enabled: false, ..runner.paper_lookahead });
+    let other_order =
+        sas(LookaheadConfig { paper_first: !runner.predictive_lookahead.paper_first, ..runner.predictive_lookahead });
 
     let cases = trajectories(&campaign, limit);
     let mut predictive_runs = Vec::with_capacity(cases.len());
     let mut least_deviation_runs = Vec::with_capacity(cases.len());
     let mut paper_runs = Vec::with_capacity(cases.len());
     let mut deferred_starts = Vec::with_capacity(cases.len());
+    let mut other_order_runs = Vec::with_capacity(cases.len());
+    let mut no_lookahead_runs = Vec::with_capacity(cases.len());
     for (line, segment) in &cases {
         paper_runs.push(fastest_plan(&paper, line, segment, repeats));
         deferred_starts.push(fastest_deferred_start(&predictive, line, segment, repeats));
         predictive_runs.push(fastest_plan(&predictive, line, segment, repeats));
         least_deviation_runs.push(fastest_plan(&least_deviation, line, segment, repeats));
+        other_order_runs.push(fastest_plan(&other_order, line, segment, repeats));
+        no_lookahead_runs.push(fastest_plan(&no_lookahead, line, segment, repeats));
     }
     let times = |runs: &[(f64, f64, f64)]| runs.iter().map(|r| r.0).filter(|t| t.is_finite()).collect::<Vec<_>>();
     let times_paper = times(&paper_runs);
@@ -191,6 +200,9 @@ fn main() {
     let p = summary("predictive", "ms", 1e3, &times_predictive);
     let l = summary("least deviation", "ms", 1e3, &times_least_deviation);
     let b = summary("paper", "ms", 1e3, &times_paper);
+    let other_name = if runner.predictive_lookahead.paper_first { "nominal first" } else { "paper first" };
+    let o = summary(other_name, "ms", 1e3, &times(&other_order_runs));
+    summary("no look-ahead", "ms", 1e3, &times(&no_lookahead_runs));
     let ratio = |name: &str, a: [f64; 4], b: [f64; 4]| {
         println!(
             "ratio {name}: p50 {:.2}   p90 {:.2}   p99 {:.2}   max {:.2}",
@@ -202,6 +214,7 @@ fn main() {
     };
     ratio("predictive/paper", p, b);
     ratio("predictive/least deviation", p, l);
+    ratio(&format!("predictive/{other_name}"), p, o);
     let cycle = campaign.testset.sample_time;
     let over = times_predictive.iter().filter(|t| **t > cycle).count();
     println!("predictive plans longer than one {:.0} ms cycle: {over} of {}", cycle * 1e3, times_predictive.len());
@@ -214,4 +227,5 @@ fn main() {
     summary("least deviation samples", "  ", 1.0, &column(&least_deviation_runs, 1));
     summary("least dev. candidates", "  ", 1.0, &column(&least_deviation_runs, 2));
     summary("paper samples", "  ", 1.0, &column(&paper_runs, 1));
+    summary(&format!("{other_name} samples"), "  ", 1.0, &column(&other_order_runs, 1));
 }

@@ -89,8 +89,9 @@ pub struct CeilingConfig {
     /// Factors on d_a of eq. 25. Default 0.5, 0.9, …, 2.5.
     pub distance_scales: Vec<f64>,
     /// When no grid point passes: the predictive look-ahead run offline with this much more effort
-    /// (sample budget, pattern-search runs and levels). Its run sequence extends the real-time one's, so
-    /// the ceiling is never below the predictive SAS on the same trajectory.
+    /// (sample budget, pattern-search runs and levels). Its runs include the real-time search's, in
+    /// either order of the first two ([`LookaheadConfig::paper_first`]), so the ceiling is never below the
+    /// predictive SAS on the same trajectory.
     #[serde(skip)]
     pub search: LookaheadConfig,
 }

@@ -55,6 +55,10 @@ pub struct CampaignArgs {
     /// (`LookaheadConfig::least_deviation`; the default commits the first feasible plan).
     #[arg(long = "least-deviation")]
     pub least_deviation: bool,
+    /// `predictive`, `predictive-spread`: which run the search judges first, `nominal` (no modification)
+    /// or `paper` (the paper's plan); `LookaheadConfig::paper_first`. Default: the library's.
+    #[arg(long = "search-order", value_name = "FIRST", value_parser = ["nominal", "paper"])]
+    pub search_order: Option<String>,
     /// `predictive-spread`: most look-ahead samples simulated per 2 ms control cycle.
     #[arg(long = "samples-per-cycle", value_name = "N", default_value_t = DEFAULT_SPREAD_SAMPLES_PER_CYCLE)]
     pub samples_per_cycle: usize,
@@ -380,6 +384,9 @@ pub fn campaign_config(args: &CampaignArgs) -> Result<(CampaignConfig, Vec<Metho
         None => {}
     }
     config.runner.predictive_lookahead.least_deviation = args.least_deviation;
+    if let Some(first) = &args.search_order {
+        config.runner.predictive_lookahead.paper_first = first == "paper";
+    }
     if args.ceiling {
         config.runner.ceiling = Some(CeilingConfig::default());
     }
@@ -746,6 +753,19 @@ mod tests {
         }
         let zero = Campaign::try_parse_from(["x", "--out", "o", "-j", "0"]).unwrap();
         assert!(campaign_config(&zero.args).unwrap_err().starts_with("--jobs: 0"));
+    }
+
+    #[test]
+    fn search_order_sets_paper_first() {
+        let order = |extra: &[&str]| {
+            let c = Campaign::try_parse_from(["x", "--out", "o"].iter().chain(extra)).unwrap();
+            campaign_config(&c.args).unwrap().0.runner.predictive_lookahead.paper_first
+        };
+        assert!(!order(&[]), "the library's default: nominal first");
+        assert!(order(&["--search-order", "paper"]));
+        assert!(!order(&["--search-order", "nominal"]));
+        let bad = Campaign::try_parse_from(["x", "--out", "o", "--search-order", "candidates"]).err().unwrap();
+        assert!(bad.to_string().contains("candidates"), "{bad}");
     }
 
     #[test]

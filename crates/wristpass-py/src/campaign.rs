@@ -59,8 +59,10 @@ fn args(options: &Bound<'_, PyDict>) -> PyResult<CampaignArgs> {
         methods: get(options, "methods")?,
         lookahead_samples: get(options, "lookahead_samples")?,
         samples_per_cycle: get(options, "samples_per_cycle")?,
-        // A CLI flag only, like the wrist-start variant: Python runs the default (first feasible) search.
+        // CLI flags only, like the wrist-start variant: Python runs the default search (first feasible,
+        // the nominal run first).
         least_deviation: false,
+        search_order: None,
         ceiling: get(options, "ceiling")?,
         limit_lines: get(options, "limit_lines")?,
         prediction: get(options, "prediction")?,

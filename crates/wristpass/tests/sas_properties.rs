@@ -95,6 +95,20 @@ enum Mode {
     Predictive,
     /// The predictive SAS, look-ahead spread over the cycles, at most this many samples per cycle.
     Spread(usize),
+    /// The predictive SAS judging the paper's plan before the nominal run (`LookaheadConfig::paper_first`).
+    PaperFirst,
+    /// [`Mode::PaperFirst`], spread over the cycles as [`Mode::Spread`].
+    SpreadPaperFirst(usize),
+}
+
+impl Mode {
+    /// The most samples per cycle of a spread look-ahead (`None`: run at once).
+    fn slice(self) -> Option<usize> {
+        match self {
+            Mode::Spread(n) | Mode::SpreadPaperFirst(n) => Some(n),
+            _ => None,
+        }
+    }
 }
 
 /// The segment of `c` and the IK of its start nearest the pose.
@@ -145,23 +159,21 @@ fn run_case_to_the_end(c: &Case, mode: Mode) -> Option<Outcome> {
     let bounds = JointBounds::symmetric(10.0, 25.0);
     let mut sas = Sas::new(robot, bounds, SasConfig::default()).unwrap();
     if mode != Mode::Paper {
-        sas = sas.with_lookahead(LookaheadConfig::predictive()).unwrap();
+        let paper_first = matches!(mode, Mode::PaperFirst | Mode::SpreadPaperFirst(_));
+        sas = sas.with_lookahead(LookaheadConfig { paper_first, ..LookaheadConfig::predictive() }).unwrap();
     }
     reset(&mut sas, c, &q0);
-    let (mut manageable, mut search, mut ended_tilted) = match mode {
-        Mode::Spread(_) => {
-            let (prediction, search) = sas.begin_segment_deferred(&segment, 0.0).ok()?;
-            (prediction.manageable, Some(search), false)
-        }
-        _ => {
-            let prediction = sas.begin_segment(&segment).ok()?;
-            (prediction.manageable, None, prediction.lookahead.ended_tilted)
-        }
+    let (mut manageable, mut search, mut ended_tilted) = if mode.slice().is_some() {
+        let (prediction, search) = sas.begin_segment_deferred(&segment, 0.0).ok()?;
+        (prediction.manageable, Some(search), false)
+    } else {
+        let prediction = sas.begin_segment(&segment).ok()?;
+        (prediction.manageable, None, prediction.lookahead.ended_tilted)
     };
     // One slice of the spread search after the sample at `s_now`: bounded work, the verdict once over, and
     // a switch away from the followed plan only while neither window has been reached.
     let mut advance = |sas: &mut Sas, s_now: f64| {
-        if let (Some(search), Mode::Spread(slice)) = (search.as_mut(), mode) {
+        if let (Some(search), Some(slice)) = (search.as_mut(), mode.slice()) {
             let before = search.report().samples_simulated;
             let plans_before = sas.current_plans().clone();
             if let Some(m) = search.advance(sas, slice) {
@@ -252,8 +264,10 @@ proptest! {
 
     #[test]
     fn predictive_prediction_never_lies(c in case()) {
-        if let Some((feasible, manageable)) = run_case(&c, Mode::Predictive) {
-            check_prediction(feasible, manageable)?;
+        for mode in [Mode::Predictive, Mode::PaperFirst] {
+            if let Some((feasible, manageable)) = run_case(&c, mode) {
+                check_prediction(feasible, manageable)?;
+            }
         }
     }
 
@@ -270,7 +284,9 @@ proptest! {
     /// plan it does not report tilted ends exactly at rest, one it reports tilted does not.
     #[test]
     fn at_a_stop_the_tilted_end_report_never_lies(c in rest_case()) {
-        for mode in [Mode::Paper, Mode::Predictive, Mode::Spread(300)] {
+        let modes =
+            [Mode::Paper, Mode::Predictive, Mode::PaperFirst, Mode::Spread(300), Mode::SpreadPaperFirst(300)];
+        for mode in modes {
             if let Some(o) = run_case_to_the_end(&c, mode) {
                 check_prediction(o.feasible, o.manageable)?;
                 if o.manageable == Manageability::Manageable {
@@ -282,26 +298,23 @@ proptest! {
 
     #[test]
     fn spread_lookahead_is_bounded_per_cycle_and_never_lies(c in case(), slice in 20usize..800) {
-        if let Some((feasible, manageable)) = run_case(&c, Mode::Spread(slice)) {
-            check_prediction(feasible, manageable)?;
+        for mode in [Mode::Spread(slice), Mode::SpreadPaperFirst(slice)] {
+            if let Some((feasible, manageable)) = run_case(&c, mode) {
+                check_prediction(feasible, manageable)?;
+            }
         }
     }
 }
 
-/// `begin_segment` with the first-feasible search (the default) and with the least-deviation search on the
-/// same line: the verdict and the samples.
-fn first_feasible_and_least_deviation(c: &Case) -> Option<[(Manageability, usize, bool); 2]> {
+/// `begin_segment` of the predictive SAS with the look-ahead `lookahead` on the line of `c`: the verdict,
+/// the simulated samples and whether the budget ran out.
+fn predictive_plan(c: &Case, bounds: JointBounds, lookahead: LookaheadConfig) -> Option<(Manageability, usize, bool)> {
     let (segment, q0) = segment_of(c)?;
-    let plan = |least_deviation: bool| {
-        let mut sas = Sas::new(presets::comau_smart_six(), JointBounds::symmetric(10.0, 25.0), SasConfig::default())
-            .unwrap()
-            .with_lookahead(LookaheadConfig { least_deviation, ..LookaheadConfig::predictive() })
-            .unwrap();
-        sas.reset(&q0).unwrap();
-        let p = sas.begin_segment(&segment).ok()?;
-        Some((p.manageable, p.lookahead.samples_simulated, p.lookahead.budget_exhausted))
-    };
-    Some([plan(false)?, plan(true)?])
+    let mut sas =
+        Sas::new(presets::comau_smart_six(), bounds, SasConfig::default()).unwrap().with_lookahead(lookahead).unwrap();
+    reset(&mut sas, c, &q0);
+    let p = sas.begin_segment(&segment).ok()?;
+    Some((p.manageable, p.lookahead.samples_simulated, p.lookahead.budget_exhausted))
 }
 
 proptest! {
@@ -311,12 +324,34 @@ proptest! {
     /// are a prefix of that search's), with at most as many simulated samples.
     #[test]
     fn first_feasible_solves_what_least_deviation_solves(c in case()) {
-        if let Some([(first, first_samples, first_out), (least, least_samples, least_out)]) =
-            first_feasible_and_least_deviation(&c)
+        let bounds = JointBounds::symmetric(10.0, 25.0);
+        let first = LookaheadConfig { least_deviation: false, ..LookaheadConfig::predictive() };
+        let least = LookaheadConfig { least_deviation: true, ..first };
+        if let (Some((first, first_samples, first_out)), Some((least, least_samples, least_out))) =
+            (predictive_plan(&c, bounds, first), predictive_plan(&c, bounds, least))
         {
             prop_assert!(first_samples <= least_samples, "{first_samples} > {least_samples} samples");
             if !first_out && !least_out {
                 prop_assert_eq!(first, least);
+            }
+        }
+    }
+
+    /// docs/sas.md: the order of the nominal run and the paper's plan (`LookaheadConfig::paper_first`)
+    /// changes which feasible plan is committed, never the verdict (unless the sample budget runs out).
+    #[test]
+    fn paper_first_solves_what_nominal_first_solves(
+        c in prop_oneof![case(), rest_case()],
+        tight in 0.05f64..0.4,
+    ) {
+        let bounds = JointBounds::symmetric(10.0 * tight, 25.0 * tight);
+        let nominal_first = LookaheadConfig { paper_first: false, ..LookaheadConfig::predictive() };
+        let paper_first = LookaheadConfig { paper_first: true, ..nominal_first };
+        if let (Some((a, _, a_out)), Some((b, _, b_out))) =
+            (predictive_plan(&c, bounds, nominal_first), predictive_plan(&c, bounds, paper_first))
+        {
+            if !a_out && !b_out {
+                prop_assert_eq!(a, b);
             }
         }
     }

@@ -77,7 +77,10 @@ impl Detection {
     /// q4 + q6 arbitrarily at a sample on the singular pose), and when the nominal path may come within
     /// `margin` of a joint bound ([`NominalMotion::may_exceed`]). A minimum for which `left_to_ik` is true
     /// (the paper's plan leaves it to the IK, [`ClippedWindow::SkipNarrow`](super::ClippedWindow::SkipNarrow))
-    /// does not force one (never true unless `SasConfig::clipped_window` is `SkipNarrow`).
+    /// does not force one. The SAS passes
+    /// [`orientation_modifier::left_to_ik`](super::orientation_modifier::left_to_ik), never true unless
+    /// `SasConfig::clipped_window` is `SkipNarrow`; `|_| false` gives preset `v5`'s need test (`v1`–`v4`
+    /// plan every segment).
     pub fn needs_avoidance(
         &self,
         segment: &Segment,
@@ -150,6 +153,17 @@ impl Detection {
     /// Singular point `i`.
     pub fn get(&self, i: usize) -> Option<&Singularity> {
         self.items.get(i)
+    }
+}
+
+#[cfg(test)]
+impl Detection {
+    /// This detection with its points replaced by `points` (unit tests of the planner).
+    pub(crate) fn with_points(&self, points: &[Singularity]) -> Self {
+        let mut detection = self.clone();
+        detection.items = points.iter().copied().collect();
+        detection.minima_found = points.len();
+        detection
     }
 }
 

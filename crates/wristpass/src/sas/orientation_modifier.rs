@@ -295,10 +295,12 @@ fn skips_narrow(singularity: &Singularity, config: &SasConfig) -> bool {
         && singularity.half_width < singularity.speed * config.sample_time
 }
 
-/// True when [`plan_all`] gives `singularity` no plan by [`ClippedWindow::SkipNarrow`] with the paper's
-/// scales (1, 1): a minimum narrower than one sample's travel whose window would open before the segment
-/// starts. The need test does not plan a segment for such a minimum.
-pub(crate) fn left_to_ik(robot: &Robot, singularity: &Singularity, config: &SasConfig) -> bool {
+/// True when the paper's plan gives `singularity` no window by [`ClippedWindow::SkipNarrow`] (with the
+/// paper's scales, 1 and 1): a minimum narrower than one sample's travel whose window would open before the
+/// segment starts. The need test does not plan a segment for such a minimum: the SAS's own need test is
+/// `detection.needs_avoidance(segment, bounds, margin, |s| left_to_ik(robot, s, config))`
+/// ([`Detection::needs_avoidance`]). Always false unless `config.clipped_window` is `SkipNarrow`.
+pub fn left_to_ik(robot: &Robot, singularity: &Singularity, config: &SasConfig) -> bool {
     skips_narrow(singularity, config) && plan(robot, singularity, config, config.gamma, 1.0, 1.0).clipped
 }
 
@@ -386,4 +388,90 @@ fn merge_or_push(plans: &mut Plans, p: ActivationPlan) {
     }
     // At most one plan per singular point: there is room.
     let _ = plans.push(p);
+}
+
+#[cfg(test)]
+mod tests {
+    //! [`plan_all`]'s chain of held points (`ClippedWindow::SkipNarrow`) on made-up singular points: two
+    //! narrow minima whose windows would open before the segment starts, then a wide one.
+
+    use super::*;
+    use crate::kinematics::presets;
+    use crate::sas::config::DetectorConfig;
+    use crate::sas::detector::detect;
+    use crate::trajectory::{Line, Orientation, Path, Segment, TimeLaw};
+
+    const SPEED: f64 = 0.2;
+
+    /// A real line through the Smart SiX's wrist singularity and its detected point, the template of the
+    /// made-up ones.
+    fn setup() -> (Robot, Segment, Detection, Singularity) {
+        let robot = presets::comau_smart_six();
+        let q_sing = Joints::new(0.0, -core::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0);
+        let (centre, rotation) = robot.forward_matrix(&q_sing);
+        let dir = Vector3::new(0.0, 1.0, 0.0);
+        let line = Line::new(centre - dir * 0.29, centre + dir * 0.29).unwrap();
+        let segment = Segment::new(
+            Path::Line(line),
+            Orientation::constant(rotation),
+            TimeLaw::constant_speed(0.58, SPEED).unwrap(),
+        )
+        .unwrap();
+        let (p0, r0) = segment.pose_at_s(0.0);
+        let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap();
+        let detection = detect(&robot, &segment, &q0, &DetectorConfig::default()).unwrap();
+        let template = *detection.get(0).expect("the line crosses the singularity");
+        (robot, segment, detection, template)
+    }
+
+    /// A point at s_sing with its s* one millimetre before and the given half-width.
+    fn point(template: &Singularity, s_singular: f64, half_width: f64) -> Singularity {
+        Singularity { s_singular, s_star: s_singular - 0.001, half_width, at_segment_end: false, ..*template }
+    }
+
+    /// The s* of each plan of [`plan_all`] (the paper's plan) for narrow points at 4 and 8 mm (s* at 3 and
+    /// 7 mm) and a wide one whose window opens at `wide_opens`, with the three points' s*.
+    fn plan_stars(config: &SasConfig, wide_opens: f64) -> (heapless::Vec<f64, MAX_SINGULARITIES>, [f64; 3]) {
+        let (robot, segment, detection, template) = setup();
+        let narrow = 0.25 * SPEED * config.sample_time;
+        let (first, second) = (point(&template, 0.004, narrow), point(&template, 0.008, narrow));
+        let skip = config.clipped_window == ClippedWindow::SkipNarrow;
+        for p in [&first, &second] {
+            assert!(plan(&robot, p, config, config.gamma, 1.0, 1.0).clipped, "the narrow points' windows are clipped");
+            assert_eq!(left_to_ik(&robot, p, config), skip);
+        }
+        // The wide point's s* puts its window's start at `wide_opens`.
+        let mut wide = point(&template, 0.3, 0.01);
+        let lead = config.window.lead * plan(&robot, &wide, config, config.gamma, 1.0, 1.0).activation_distance;
+        wide.s_star = wide_opens + lead;
+        wide.s_singular = wide.s_star + 0.001;
+        assert!(wide.s_singular > second.s_singular, "the points are in path order");
+        let wide_plan = plan(&robot, &wide, config, config.gamma, 1.0, 1.0);
+        assert!(!wide_plan.clipped && (wide_plan.s_activate - wide_opens).abs() < 1e-12);
+        assert!(!left_to_ik(&robot, &wide, config));
+        let detection = detection.with_points(&[first, second, wide]);
+        let plans = plan_all(&robot, &segment, &detection, config, config.gamma, 1.0, 1.0, true, None);
+        (plans.iter().map(|p| p.s_star).collect(), [first.s_star, second.s_star, wide.s_star])
+    }
+
+    #[test]
+    fn held_narrow_points_are_planned_only_under_a_kept_window() {
+        let config = SasConfig::default();
+        assert_eq!(config.clipped_window, ClippedWindow::SkipNarrow);
+        // One sample's travel is 0.4 mm: the narrow points are one until 4.4 mm, the other until 8.4 mm.
+        // The wide window opens after both: both are left to the IK.
+        let (stars, [_, _, wide]) = plan_stars(&config, 0.1);
+        assert_eq!(stars.as_slice(), &[wide]);
+        // It opens between them: the second is planned (and the wide window merged into its plan).
+        let (stars, [_, second, _]) = plan_stars(&config, 0.006);
+        assert_eq!(stars.as_slice(), &[second]);
+        // It opens before the path is past the first: the first is planned too, and its window leads (the
+        // later windows merge into it).
+        let (stars, [first, _, _]) = plan_stars(&config, 0.002);
+        assert_eq!(stars.first(), Some(&first));
+        // With clipped windows planned, the first point's window leads even when the wide one opens late.
+        let plan_clipped = SasConfig { clipped_window: ClippedWindow::Plan, ..config };
+        let (stars, [first, _, _]) = plan_stars(&plan_clipped, 0.1);
+        assert_eq!(stars.first(), Some(&first));
+    }
 }

@@ -1,8 +1,9 @@
 //! Look-ahead at planning time (beyond the paper): run the real per-sample SAS over the segment on a copy,
 //! judge it with the strict checker, and — in predictive mode — try a bounded list of candidate corrections
-//! (no correction, the paper's plan, γ and its sign, θ and d_a scaled) and commit to the first feasible one
-//! in that order (or, with [`LookaheadConfig::least_deviation`], to the feasible one with the smallest
-//! deviation, ties: the shortest window); when none of the list is feasible, a short pattern search around
+//! (no correction, the paper's plan, γ and its sign, θ and d_a scaled; the first two swapped with
+//! [`LookaheadConfig::paper_first`]) and commit to the first feasible one in that order (or, with
+//! [`LookaheadConfig::least_deviation`], to the feasible one with the smallest deviation, ties: the
+//! shortest window); when none of the list is feasible, a short pattern search around
 //! the candidate that survived longest. `Manageable` is only ever said of a run that passed the checker.
 //! On a segment that ends at rest ([`RestEnd::CutWindow`](super::RestEnd::CutWindow)), a run that passes
 //! but does not end exactly at θ̃ = 0 is only a fallback: the search goes on for one that does, and then
@@ -62,8 +63,8 @@ pub struct LookaheadConfig {
     pub distance_scales: [f64; MAX_DISTANCE_SCALES],
     /// Budget: most samples simulated in one look-ahead (bounds the planning time).
     pub max_samples: usize,
-    /// In predictive mode, first try no modification at all (θ = 0): chosen when the nominal path is
-    /// already feasible. Default true.
+    /// In predictive mode, try no modification at all (θ = 0), first unless [`Self::paper_first`]: chosen
+    /// when the nominal path is already feasible. Default true.
     pub try_nominal: bool,
     /// In predictive mode, when no candidate of the list is feasible: most runs of a local pattern search
     /// around the failed candidate that survived longest (γ ± δ, θ and d_a × or ÷ a factor, the steps
@@ -74,11 +75,22 @@ pub struct LookaheadConfig {
     pub refine_levels: u8,
     /// In predictive mode, once a plan is proven feasible, go on looking for a feasible candidate with a
     /// smaller deviation (θ, then d_a) and commit the least one. Off: commit the first feasible plan in
-    /// the search order (no modification, the paper's plan, the list, the pattern search). Both solve the
-    /// same trajectories: the runs of the first-feasible search are a prefix of the least-deviation one's,
-    /// and it stops at the first plan that one would also have found feasible. Off costs about a quarter
-    /// of the samples (docs/results.md, "Planning time"). Default false.
+    /// the search order (no modification, the paper's plan, the list, the pattern search; the first two
+    /// swapped with [`Self::paper_first`]). Both solve the same trajectories: the runs of the
+    /// first-feasible search are a prefix of the least-deviation one's, and it stops at the first plan that
+    /// one would also have found feasible. Off costs about a quarter of the samples (docs/results.md,
+    /// "Planning time"). Default false.
     pub least_deviation: bool,
+    /// In predictive mode, judge the paper's plan before the nominal run (θ = 0). Off: the nominal run
+    /// comes first and is committed whenever it is feasible, so the predictive SAS modifies the path only
+    /// where the nominal one breaks a bound. On: a feasible paper's plan is committed without any nominal
+    /// run (unless [`Self::least_deviation`] goes on for smaller deviations). Where the nominal path fails
+    /// and the paper's plan passes, that saves the paper's run from its window to where it settles (it
+    /// runs on to the segment's end instead, without the nominal's last violation to stop at). The verdict
+    /// is the same unless the sample budget runs out; what changes is the plan committed where both the
+    /// nominal path and the paper's plan pass, and with it the deviation (docs/results.md, "Planning
+    /// time"). Default false.
+    pub paper_first: bool,
 }
 
 impl Default for LookaheadConfig {
@@ -94,6 +106,7 @@ impl Default for LookaheadConfig {
             refine_runs: 48,
             refine_levels: 3,
             least_deviation: false,
+            paper_first: false,
         }
     }
 }

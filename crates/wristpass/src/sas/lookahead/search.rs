@@ -106,6 +106,8 @@ pub struct LookaheadSearch {
     paper_failed: bool,
     /// The paper's plan has been judged.
     paper_done: bool,
+    /// The paper's plan passed but ended tilted at a stop (kept as the fallback).
+    tilted_paper: bool,
     /// The no-modification run went to the end: its last violation bounds the later runs.
     nominal_done: bool,
     nominal_last_violation: Option<usize>,
@@ -229,6 +231,7 @@ impl LookaheadSearch {
             best: None,
             paper_failed: false,
             paper_done: false,
+            tilted_paper: false,
             nominal_done: false,
             nominal_last_violation: None,
             nominal_travel: None,
@@ -454,6 +457,28 @@ impl LookaheadSearch {
         }
     }
 
+    /// The nominal run is part of this search (predictive mode, [`LookaheadConfig::try_nominal`]) and the
+    /// real SAS has not reached a window yet.
+    fn wants_nominal(&self) -> bool {
+        self.predictive && self.config.try_nominal && !self.locked
+    }
+
+    /// After the paper's plan was judged, the search goes on: predictive mode, and the plan failed, or
+    /// ended tilted at a stop, or the least-deviation search wants the smaller candidates. Without the
+    /// least-deviation search, a feasible paper's plan ends it.
+    fn go_on(&self) -> bool {
+        self.predictive && !self.locked && (self.paper_failed || self.tilted_paper || self.config.least_deviation)
+    }
+
+    /// The phase after the paper's plan and (if any) the nominal run: the candidate list, or the end.
+    fn after_paper(&self) -> Phase {
+        if self.go_on() {
+            Phase::Candidates { pass: 0, index: 0 }
+        } else {
+            Phase::Done
+        }
+    }
+
     /// Notes a failed candidate run: the one that got furthest is the pattern search's centre.
     fn note_failure(&mut self) {
         if let Some(c) = self.run.candidate {
@@ -472,7 +497,7 @@ impl LookaheadSearch {
                     return;
                 }
                 self.prefix = self.run.clone();
-                let nominal_first = self.predictive && self.config.try_nominal && !self.locked;
+                let nominal_first = self.wants_nominal() && !self.config.paper_first;
                 self.phase = if nominal_first { Phase::Nominal } else { Phase::Paper };
             }
             Phase::Nominal => {
@@ -485,8 +510,10 @@ impl LookaheadSearch {
                 self.nominal_last_violation = self.run.checker.last_violation_k;
                 self.nominal_travel =
                     self.guard.reached_end.then_some((self.run.travel, self.guard.travel_at_violation));
+                // The nominal path's failure is the reason reported when nothing passes, in either order (with
+                // `paper_first` it replaces the paper's plan's), so that the verdict does not depend on it.
                 self.first_failure = result.err();
-                self.phase = Phase::Paper;
+                self.phase = if self.paper_done { self.after_paper() } else { Phase::Paper };
             }
             Phase::Paper => {
                 self.paper_done = true;
@@ -501,10 +528,13 @@ impl LookaheadSearch {
                 } else if self.first_failure.is_none() {
                     self.first_failure = result.err();
                 }
-                // Without the least-deviation search, a feasible paper's plan ends it.
-                let go_on =
-                    self.predictive && !self.locked && (self.paper_failed || tilted || self.config.least_deviation);
-                self.phase = if go_on { Phase::Candidates { pass: 0, index: 0 } } else { Phase::Done };
+                self.tilted_paper = tilted;
+                // With `paper_first`, the nominal run comes next; else the paper's plan is judged after it.
+                self.phase = if self.wants_nominal() && !self.nominal_done && self.go_on() {
+                    Phase::Nominal
+                } else {
+                    self.after_paper()
+                };
             }
             Phase::Candidates { pass, index } => {
                 let feasible = result.is_ok() && self.committable(sas, &self.run.plans);
