@@ -385,7 +385,12 @@ pub fn campaign_config(args: &CampaignArgs) -> Result<(CampaignConfig, Vec<Metho
     }
     config.runner.predictive_lookahead.least_deviation = args.least_deviation;
     if let Some(first) = &args.search_order {
-        config.runner.predictive_lookahead.paper_first = first == "paper";
+        // Checked here too: the Python binding builds these arguments without the CLI's parser.
+        config.runner.predictive_lookahead.paper_first = match first.as_str() {
+            "nominal" => false,
+            "paper" => true,
+            other => return Err(format!("--search-order: unknown order `{other}` (expected nominal or paper)")),
+        };
     }
     if args.ceiling {
         config.runner.ceiling = Some(CeilingConfig::default());
@@ -766,6 +771,10 @@ mod tests {
         assert!(!order(&["--search-order", "nominal"]));
         let bad = Campaign::try_parse_from(["x", "--out", "o", "--search-order", "candidates"]).err().unwrap();
         assert!(bad.to_string().contains("candidates"), "{bad}");
+        let mut unparsed = Campaign::try_parse_from(["x", "--out", "o"]).unwrap().args;
+        unparsed.search_order = Some("candidates".into());
+        let e = campaign_config(&unparsed).unwrap_err();
+        assert!(e.starts_with("--search-order: unknown order `candidates`"), "{e}");
     }
 
     #[test]

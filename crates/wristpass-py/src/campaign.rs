@@ -59,10 +59,8 @@ fn args(options: &Bound<'_, PyDict>) -> PyResult<CampaignArgs> {
         methods: get(options, "methods")?,
         lookahead_samples: get(options, "lookahead_samples")?,
         samples_per_cycle: get(options, "samples_per_cycle")?,
-        // CLI flags only, like the wrist-start variant: Python runs the default search (first feasible,
-        // the nominal run first).
-        least_deviation: false,
-        search_order: None,
+        least_deviation: get(options, "least_deviation")?,
+        search_order: get(options, "search_order")?,
         ceiling: get(options, "ceiling")?,
         limit_lines: get(options, "limit_lines")?,
         prediction: get(options, "prediction")?,
@@ -115,6 +113,8 @@ pub fn campaign_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("methods", a.methods)?;
     d.set_item("lookahead_samples", a.lookahead_samples)?;
     d.set_item("samples_per_cycle", a.samples_per_cycle)?;
+    d.set_item("least_deviation", a.least_deviation)?;
+    d.set_item("search_order", a.search_order)?;
     d.set_item("ceiling", a.ceiling)?;
     d.set_item("limit_lines", a.limit_lines)?;
     d.set_item("prediction", a.prediction)?;
@@ -141,7 +141,7 @@ pub fn campaign_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
 }
 
 /// The option keys, as the CLI's `campaign` flags (without `--out` and `--quiet`).
-pub const OPTIONS: [&str; 30] = [
+pub const OPTIONS: [&str; 32] = [
     "robot",
     "speeds",
     "offsets_mm",
@@ -150,6 +150,8 @@ pub const OPTIONS: [&str; 30] = [
     "methods",
     "lookahead_samples",
     "samples_per_cycle",
+    "least_deviation",
+    "search_order",
     "ceiling",
     "limit_lines",
     "prediction",

@@ -1,6 +1,7 @@
 """`campaign`: the records and Table II equal `wristpass campaign`'s, in process, on a ProcessPoolExecutor and
 on a real two-process Dask cluster, whatever the chunking; bad options name the keyword."""
 
+import csv
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 
 import numpy as np
@@ -97,6 +98,28 @@ def test_any_executor_and_column_types(in_process):
     assert r["id"].dtype.kind == "U" and (r["failure"][r["success"]] == "").all()
 
 
+def test_search_orders_equal_the_cli_and_keep_the_verdicts(cli, tmp_path):
+    """`search_order` and `least_deviation` reach the look-ahead as the CLI's flags do: the records equal
+    `wristpass campaign --search-order paper`'s, and the verdicts do not depend on the order."""
+    subset = dict(SUBSET, methods=["paper", "predictive"], offsets_mm=[0, 10], limit_lines=8)
+    flags = ["--poses", "9", "--offsets-mm", "0,10", "--speeds", "0.4", "--limit-lines", "8",
+             "--methods", "paper,predictive", "--prediction"]
+    out = tmp_path / "paper-first"
+    cli("campaign", "--out", str(out), "-q", *flags, "--search-order", "paper")
+    with open(out / "records.csv", newline="") as f:
+        want = csv_columns(list(csv.DictReader(f)))
+    paper_first = wp.campaign(**subset, search_order="paper")
+    assert_same_records(paper_first.records, want)
+    predictive = paper_first.records["method"] == "predictive"
+    for other in (wp.campaign(**subset), wp.campaign(**subset, search_order="nominal", least_deviation=True)):
+        assert list(other.records["success"][predictive]) == list(paper_first.records["success"][predictive])
+    # The order changes what is simulated on these lines, not only the verdicts' bookkeeping.
+    default = wp.campaign(**subset)
+    assert list(default.records["lookahead_samples"][predictive]) != list(
+        paper_first.records["lookahead_samples"][predictive]
+    )
+
+
 @pytest.mark.parametrize(
     "kwargs, message",
     [
@@ -115,6 +138,8 @@ def test_any_executor_and_column_types(in_process):
         (dict(limit_lines=-3), r"^limit_lines: expected an int >= 0"),
         (dict(threads=1.5), r"^threads: expected an int >= 0"),
         (dict(chunk_size=0), r"^chunk_size: expected an int >= 1"),
+        (dict(search_order="candidates"), r"^search_order: unknown order `candidates`"),
+        (dict(least_deviation="yes"), r"^least_deviation: "),
     ],
 )
 def test_bad_options_name_the_keyword(kwargs, message):

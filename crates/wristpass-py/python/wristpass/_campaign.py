@@ -138,6 +138,8 @@ def campaign(
     threads: Optional[int] = None,
     lookahead_samples: Optional[int] = None,
     samples_per_cycle: Optional[int] = None,
+    least_deviation: Optional[bool] = None,
+    search_order: Optional[str] = None,
     ceiling: Optional[bool] = None,
     prediction: Optional[bool] = None,
     half_length: Optional[float] = None,
@@ -180,6 +182,11 @@ def campaign(
             it.
         lookahead_samples: look-ahead budget of ``predictive``/``predictive-spread`` (samples).
         samples_per_cycle: ``predictive-spread``: most look-ahead samples per 2 ms cycle (default 500).
+        least_deviation: ``predictive``, ``predictive-spread``: once a plan is feasible, go on for the
+            least-deviation one (default False: the first feasible plan is committed).
+        search_order: ``predictive``, ``predictive-spread``: which run the search judges first,
+            ``nominal`` (no modification; the default) or ``paper`` (the paper's plan: less planning time,
+            a larger deviation; ``docs/sas.md``, "The order of the first two runs").
         ceiling: also run the offline ceiling search on every trajectory the paper SAS fails (slow).
         prediction: also run the paper SAS's look-ahead (``predicted_manageable``).
         half_length: half-length h of every line (m, default 0.29).
@@ -227,6 +234,8 @@ def campaign(
         threads=threads,
         lookahead_samples=lookahead_samples,
         samples_per_cycle=samples_per_cycle,
+        least_deviation=least_deviation,
+        search_order=search_order,
         ceiling=ceiling,
         prediction=prediction,
         half_length=half_length,
