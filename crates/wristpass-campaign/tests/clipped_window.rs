@@ -6,26 +6,35 @@
 
 use wristpass::kinematics::{presets, JointLimits};
 use wristpass::sas::{ClippedWindow, Sas, SasConfig};
+use wristpass::trajectory::Segment;
 use wristpass_campaign::campaign::CampaignConfig;
 use wristpass_campaign::run::{Method, Record, Runner, Trajectory};
-use wristpass_campaign::testset::lines_for_offset;
+use wristpass_campaign::testset::{lines_for_offset, TestLine};
 
 const SPEED: f64 = 0.4;
 const LINE: &str = "d10-p4-c3-l193";
 
-/// The record of the line's run with `rule`, and the SAS planned on its own for the same line.
-fn run(rule: ClippedWindow) -> (Record, Sas, wristpass::trajectory::Segment) {
+/// The campaign's paper-SAS configuration with `rule`, the test line `id` of `pose` at d = 10 mm, and a SAS
+/// reset at its start and the line's segment at `speed`, for planning it on its own (joint position limits
+/// not applied, the paper's criterion).
+fn setup(rule: ClippedWindow, pose: usize, id: &str, speed: f64) -> (CampaignConfig, TestLine, Sas, Segment) {
     let mut cfg = CampaignConfig::paper(presets::comau_smart_six(), vec![Method::Paper]);
-    cfg.runner.position_limits = false;
     cfg.runner.sas.clipped_window = rule;
-    let (lines, _) = lines_for_offset(&cfg.runner.robot, &cfg.testset, &[4], 10.0);
-    let line = *lines.iter().find(|l| l.id() == LINE).expect("the test line is in the test set");
-    let runner = Runner::new(cfg.runner.clone()).unwrap();
-    let record = runner.run(&Trajectory { line, speed: SPEED }).remove(0);
+    let (lines, _) = lines_for_offset(&cfg.runner.robot, &cfg.testset, &[pose], 10.0);
+    let line = *lines.iter().find(|l| l.id() == id).expect("the test line is in the test set");
     let robot = cfg.runner.robot.with_limits(JointLimits::unlimited()).unwrap();
     let mut sas = Sas::new(robot, cfg.runner.bounds, cfg.runner.sas).unwrap();
-    let (segment, _) = line.program(SPEED, cfg.runner.sas.sample_time).unwrap();
+    let (segment, _) = line.program(speed, cfg.runner.sas.sample_time).unwrap();
     sas.reset(&line.q_start).unwrap();
+    (cfg, line, sas, segment)
+}
+
+/// The record of the line's run with `rule`, and the SAS planned on its own for the same line.
+fn run(rule: ClippedWindow) -> (Record, Sas, Segment) {
+    let (mut cfg, line, sas, segment) = setup(rule, 4, LINE, SPEED);
+    cfg.runner.position_limits = false;
+    let runner = Runner::new(cfg.runner.clone()).unwrap();
+    let record = runner.run(&Trajectory { line, speed: SPEED }).remove(0);
     (record, sas, segment)
 }
 
@@ -63,14 +72,7 @@ fn a_clipped_minimum_narrower_than_a_sample_is_left_to_the_ik() {
 #[test]
 fn a_narrow_minimum_under_the_previous_window_s_return_is_planned_after_all() {
     let planned_with = |rule: ClippedWindow| {
-        let mut cfg = CampaignConfig::paper(presets::comau_smart_six(), vec![Method::Paper]);
-        cfg.runner.sas.clipped_window = rule;
-        let (lines, _) = lines_for_offset(&cfg.runner.robot, &cfg.testset, &[5], 10.0);
-        let line = *lines.iter().find(|l| l.id() == "d10-p5-c0-l203").expect("the test line is in the test set");
-        let robot = cfg.runner.robot.with_limits(JointLimits::unlimited()).unwrap();
-        let mut sas = Sas::new(robot, cfg.runner.bounds, cfg.runner.sas).unwrap();
-        let (segment, _) = line.program(0.3, cfg.runner.sas.sample_time).unwrap();
-        sas.reset(&line.q_start).unwrap();
+        let (_, _, mut sas, segment) = setup(rule, 5, "d10-p5-c0-l203", 0.3);
         let prediction = sas.begin_segment(&segment).unwrap();
         (prediction.detection, sas.current_plans().clone())
     };

@@ -170,28 +170,22 @@ pub fn gamma_with_clearance(
     };
     // On a robot with limits: the return to the nominal orientation at `end`, then the nominal path to
     // the segment's end, within the limits.
-    let continues = |(_, q_end, axis): &(f64, Joints, Unit<Vector3<f64>>)| -> bool {
+    let continues = |(_, q_end, axis): &(f64, Joints, Unit<Vector3<f64>>)| -> Option<()> {
         if !limited {
-            return true;
+            return Some(());
         }
         let mut q = *q_end;
         let (p, r) = segment.pose_at_s(end);
         for i in 1..=CLEARANCE_RETURN_STEPS {
             let back = axis_angle(axis, plan.theta * (1.0 - i as f64 / CLEARANCE_RETURN_STEPS as f64));
-            match follow(&p, &(r.matrix() * back.matrix()), &q) {
-                Some(next) => q = next,
-                None => return false,
-            }
+            q = follow(&p, &(r.matrix() * back.matrix()), &q)?;
         }
         let rest = ceil((length - end) / config.detector.step) as usize;
         for i in 1..=rest {
             let (p, r) = segment.pose_at_s(end + (length - end) * (i as f64) / (rest as f64));
-            match follow(&p, r.matrix(), &q) {
-                Some(next) => q = next,
-                None => return false,
-            }
+            q = follow(&p, r.matrix(), &q)?;
         }
-        true
+        Some(())
     };
     // A side has clearance when its tilted path and its continuation both hold. The continuation (most of
     // the work on a robot with limits) is followed for the side with the larger smallest |q5| first (+γ on
@@ -205,9 +199,10 @@ pub fn gamma_with_clearance(
     };
     let (first, second, first_gamma, second_gamma) =
         if minus_first { (minus, plus, -gamma, gamma) } else { (plus, minus, gamma, -gamma) };
-    if first.as_ref().is_some_and(&continues) {
+    let holds = |side: &Option<(f64, Joints, Unit<Vector3<f64>>)>| side.as_ref().and_then(continues).is_some();
+    if holds(&first) {
         first_gamma
-    } else if second.as_ref().is_some_and(&continues) {
+    } else if holds(&second) {
         second_gamma
     } else {
         gamma_away_from_singularity(robot, segment, singularity, config, gamma, plan.theta)
