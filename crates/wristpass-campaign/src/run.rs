@@ -212,9 +212,9 @@ pub struct Record {
     pub theta: Option<f64>,
     /// d_a of the (first) plan (m).
     pub activation_distance: Option<f64>,
-    /// |q5′(s*)| (rad/m).
+    /// |q5′(s*)| (rad/m) of the singular point the first plan is for (the first point when there is no plan).
     pub q5_slope: Option<f64>,
-    /// s* (m).
+    /// s* (m) of the same point.
     pub s_star: Option<f64>,
     /// Smallest nominal |q5| on the segment (rad), from the detector.
     pub min_abs_q5: Option<f64>,
@@ -339,11 +339,14 @@ pub(crate) fn fill_judge(r: &mut Record, judge: &Judge) {
 }
 
 pub(crate) fn fill_prediction(r: &mut Record, p: &Prediction) {
-    let first = p.detection.get(0);
+    // s* and |q5′(s*)| of the point the first plan is for, so that they go with its θ and d_a: with
+    // `ClippedWindow::SkipNarrow` the first point may get no plan. With no plan, the first point's.
+    let planned = p.plan.and_then(|plan| p.detection.iter().find(|s| s.s_star == plan.s_star));
+    let point = planned.or(p.detection.get(0));
     r.singularities = p.detection.minima_found;
     r.min_abs_q5 = Some(p.detection.min_abs_q5);
-    r.q5_slope = first.map(|s| s.q5_slope);
-    r.s_star = first.map(|s| s.s_star);
+    r.q5_slope = point.map(|s| s.q5_slope);
+    r.s_star = point.map(|s| s.s_star);
     r.theta = p.plan.map(|pl| pl.theta);
     r.activation_distance = p.plan.map(|pl| pl.activation_distance);
     r.predicted_manageable = match p.manageable {

@@ -60,6 +60,11 @@ fn a_clipped_minimum_narrower_than_a_sample_is_left_to_the_ik() {
     let kept = prediction.plan.expect("the second point is still planned");
     assert!(kept.s_activate >= first.s_singular + travel, "the window opens at {} m", kept.s_activate);
     assert!(kept.s_singular > first.s_singular);
+    // The record's s* and |q5′(s*)| are those of the point its θ and d_a are for (docs/campaign.md).
+    let point = prediction.detection.iter().find(|s| s.s_star == kept.s_star).expect("the kept plan's point");
+    assert_eq!((skipped.s_star, skipped.q5_slope), (Some(point.s_star), Some(point.q5_slope)));
+    assert_eq!((skipped.theta, skipped.activation_distance), (Some(kept.theta), Some(kept.activation_distance)));
+    assert_eq!((planned.s_star, planned.q5_slope), (Some(first.s_star), Some(first.q5_slope)));
     assert!(
         skipped.success,
         "left to the IK, the line fails: {:?} at sample {:?}",

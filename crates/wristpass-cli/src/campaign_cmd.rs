@@ -9,6 +9,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use wristpass::kinematics::{presets, Robot};
+use wristpass::sas::DEFAULT_PRESET;
 use wristpass_campaign::campaign::{
     run_campaign_streaming, CampaignConfig, CampaignResult, Progress, MAX_SPEED, MIN_SPEED,
 };
@@ -424,8 +425,28 @@ pub fn table2_value(
         "wrist_start_deg": [config.testset.q1_q4_q6_deg[1], config.testset.q1_q4_q6_deg[2]],
         "position_limits_enforced": config.runner.position_limits,
         "gamma": config.runner.sas.gamma,
+        "settings": settings_value(args, config),
     });
     tables::table2_json(cells, &result.workspace, &args.robot, extra)
+}
+
+/// Every setting the runs used, so that a `table2.json` says how it was made: the SAS preset the flags
+/// started from and the resolved configurations, written with Rust's `Debug` format (complete by
+/// construction, and exact: an f64 prints as the shortest text that reads back to the same value).
+fn settings_value(args: &CampaignArgs, config: &CampaignConfig) -> serde_json::Value {
+    let r = &config.runner;
+    json!({
+        "wristpass_version": env!("CARGO_PKG_VERSION"),
+        "preset": args.sas.preset.as_deref().unwrap_or(DEFAULT_PRESET),
+        "joint_velocity_bound": r.bounds.velocity_max,
+        "joint_acceleration_bound": r.bounds.acceleration_max,
+        "sas": format!("{:?}", r.sas),
+        "paper_lookahead": format!("{:?}", r.paper_lookahead),
+        "predictive_lookahead": format!("{:?}", r.predictive_lookahead),
+        "spread_samples_per_cycle": r.spread_samples_per_cycle,
+        "dls": format!("{:?}", r.dls),
+        "ceiling": r.ceiling.as_ref().map(|c| format!("{c:?}")),
+    })
 }
 
 /// `wristpass campaign`.
@@ -696,6 +717,7 @@ fn print_tune(r: &TuneResult) {
 #[cfg(test)]
 mod tests {
     use clap::Parser;
+    use wristpass::sas::SasConfig;
 
     use super::*;
 
@@ -758,6 +780,25 @@ mod tests {
         }
         let zero = Campaign::try_parse_from(["x", "--out", "o", "-j", "0"]).unwrap();
         assert!(campaign_config(&zero.args).unwrap_err().starts_with("--jobs: 0"));
+    }
+
+    #[test]
+    fn table2_records_every_setting() {
+        let settings = |extra: &[&str]| {
+            let c = Campaign::try_parse_from(["x", "--out", "o"].iter().chain(extra)).unwrap();
+            let (config, _) = campaign_config(&c.args).unwrap();
+            settings_value(&c.args, &config)
+        };
+        let default = settings(&[]);
+        assert_eq!(default["preset"], DEFAULT_PRESET);
+        assert_eq!(default["sas"], format!("{:?}", SasConfig::default()));
+        assert!(default["predictive_lookahead"].as_str().unwrap().contains("paper_first: false"), "{default}");
+        let v5 = settings(&["--preset", "v5", "--gamma", "1.0", "--search-order", "paper"]);
+        assert_eq!(v5["preset"], "v5");
+        let expected = SasConfig { gamma: 1.0, ..SasConfig::preset("v5").unwrap() };
+        assert_eq!(v5["sas"], format!("{expected:?}"));
+        assert!(v5["predictive_lookahead"].as_str().unwrap().contains("paper_first: true"), "{v5}");
+        assert_eq!(v5["joint_velocity_bound"][0], 10.0);
     }
 
     #[test]

@@ -185,6 +185,9 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
             spec.source.name, args.cycle_ms, config.cycle
         )));
     }
+    // What `run` would warn about (e.g. a segment that ends at rest with the tool still tilted): said before
+    // anything moves, and kept in summary.json.
+    let warnings = run::warnings(&spec, &dry);
     let controller = Controller::new(
         spec.robot,
         spec.bounds,
@@ -209,6 +212,9 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
     let start = config.convention.to_maker(&spec.initial);
     let start: Vec<String> = start.iter().map(|q| format!("{:.4}", q.to_degrees())).collect();
     println!("  the robot must stand at A1..A6 = [{}]° (within 0.01°) when the first datagram comes", start.join(", "));
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
     let _ = std::io::stdout().flush();
 
     // The log holds the program, the hold and a braking stop; a longer hold is counted, not stored.
@@ -219,8 +225,16 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
     if report.ending != Ending::NoRobot {
         let out = OutputDir::begin("--out", &args.out, OUTPUTS)?;
         write_csv(&out.file("joints.csv"), &log).map_err(|e| out.failure(format!("joints.csv: {e}")))?;
-        let summary =
-            summary(&spec, &config, &report, &log, (file_sample_time, args.samples_per_cycle), bound.to_string());
+        let planned = Planned { warnings: &warnings, final_deviation: dry.records.last().map_or(0.0, |r| r.deviation) };
+        let summary = summary(
+            &spec,
+            &config,
+            &report,
+            &log,
+            (file_sample_time, args.samples_per_cycle),
+            bound.to_string(),
+            &planned,
+        );
         let text = serde_json::to_string_pretty(&summary).map_err(|e| out.failure(format!("summary.json: {e}")))?;
         fs::write(out.file("summary.json"), text + "\n").map_err(|e| out.failure(format!("summary.json: {e}")))?;
         out.commit()?;
@@ -324,6 +338,15 @@ fn violation_text(v: &Option<Violation>) -> Option<String> {
     })
 }
 
+/// What the dry run before the session said about the program.
+struct Planned<'a> {
+    /// `run`'s warnings.
+    warnings: &'a [String],
+    /// The orientation deviation (rad) at the program's last sample: not 0 when a segment that ends at
+    /// rest ends tilted.
+    final_deviation: f64,
+}
+
 fn summary(
     spec: &RunSpec,
     config: &ServeConfig,
@@ -331,6 +354,7 @@ fn summary(
     log: &[CycleRecord],
     (file_sample_time, samples_per_cycle): (f64, usize),
     address: String,
+    planned: &Planned,
 ) -> serde_json::Value {
     let (median, p99, max) = latency_us(log);
     let s = &report.statuses;
@@ -382,6 +406,8 @@ fn summary(
             "invalid_sample": s.invalid_sample,
             "other_failure": s.other_failure,
         },
+        "planned_final_deviation_rad": planned.final_deviation,
+        "warnings": planned.warnings,
     })
 }
 

@@ -6,7 +6,7 @@ mod common;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use common::{assert_input_error, repo_root, stderr, stdout, wristpass};
+use common::{assert_input_error, repo_root, rest_to_rest_line, stderr, stdout, wristpass};
 
 const SUMMARY_KEYS: [&str; 14] = [
     "feasible",
@@ -553,21 +553,6 @@ fn sas_study_keys_and_preset_in_the_trajectory_file() {
         "clipped_window",
         &["sas.clipped_window", "skip"],
     );
-}
-
-/// One rest-to-rest line through the wrist singularity at 0.3 m (the first line of `serve_cli.rs`'s
-/// two-segment program), `length` m long (docs/sas.md, "A segment that ends at rest").
-fn rest_to_rest_line(length: f64) -> String {
-    let (start, end) = ([1.097635, -0.287348, -0.015506], [1.270044, 0.287348, -0.015506]);
-    let to: Vec<String> = start.iter().zip(end).map(|(a, b)| format!("{:.6}", a + (b - a) * length / 0.6)).collect();
-    format!(
-        "robot = \"comau-smart-six\"\nsample_time_s = 0.002\n\n[limits]\njoint_velocity = 10.0\n\
-         joint_acceleration = 25.0\n\n[initial]\nposition = [{}]\nquaternion = [0.0, 0.9238795325112867, 0.0, \
-         0.3826834323650897]\nnear_joints = [0.0, -0.7853981633974483, 0.0, 0.0, 0.0, 0.0]\n\n[[segments]]\n\
-         kind = \"line\"\nto = [{}]\nspeed = 0.5\ntime_law = \"trapezoid\"\nmax_acceleration = 1.5\n",
-        start.map(|v| v.to_string()).join(", "),
-        to.join(", ")
-    )
 }
 
 #[test]

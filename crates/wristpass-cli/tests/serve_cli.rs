@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::repo_root;
+use common::{repo_root, rest_to_rest_line};
 use wristpass::kinematics::Joints;
 use wristpass::math::rotation_angle_between;
 use wristpass::trajectory::Sample;
@@ -250,6 +250,40 @@ fn a_two_segment_program_rest_to_rest() {
     assert_eq!(s["program_cycles"], program.sample_count());
     // --hold-s 0.04 at 4 ms: 10 cycles at rest after the end (the program ends at rest).
     assert_eq!(s["hold_cycles"], 11, "{s}");
+}
+
+/// A rest-to-rest line too short for the window's return (docs/sas.md, "A segment that ends at rest"): the
+/// robot stops with the tool still tilted. `serve` says so before anything moves, as `run` does, and keeps
+/// the warning in summary.json; a line long enough to return has no warning.
+#[test]
+fn a_program_that_ends_tilted_is_reported_before_it_moves() {
+    let session = |name: &str, length: f64| {
+        let (tmp, out) = out_dir(name);
+        let file = tmp.path().join(format!("{name}.toml"));
+        std::fs::write(&file, rest_to_rest_line(length)).unwrap();
+        let (spec, program) = planned(&file);
+        let server = spawn(&file, &out, &["--hold-s", "0.02"]);
+        let config = EmulatorConfig {
+            pace: Pace::Lockstep,
+            ..EmulatorConfig::new(start_deg(&spec), program.sample_count() + 100)
+        };
+        let robot = robot(server.address, &config);
+        let (code, stdout, stderr) = finish(server);
+        assert_eq!(code, Some(0), "{stdout}{stderr}");
+        check_robot(&spec, &program, &robot, 0);
+        (summary(&out), stderr, tmp)
+    };
+    let (tilted, stderr, _tmp) = session("tilted", 0.45);
+    assert_eq!(tilted["feasible"], true, "{tilted}");
+    let warnings = tilted["warnings"].as_array().unwrap();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(warnings[0].as_str().unwrap().contains("ends at rest"), "{warnings:?}");
+    assert!(stderr.contains("warning: segments[0]: the segment ends at rest"), "{stderr}");
+    assert!(tilted["planned_final_deviation_rad"].as_f64().unwrap() > 1e-3, "{tilted}");
+    let (back, stderr, _tmp) = session("back", 0.6);
+    assert_eq!(back["warnings"].as_array().unwrap().len(), 0, "{back}");
+    assert!(!stderr.contains("warning"), "{stderr}");
+    assert!(back["planned_final_deviation_rad"].as_f64().unwrap() < 1e-12, "{back}");
 }
 
 #[test]

@@ -104,6 +104,7 @@ fn presets_and_new_fields_are_validated() {
     assert_eq!(SasConfig::preset("v4"), Some(SasConfig::fidelity_v4()));
     assert_eq!(SasConfig::preset("v5"), Some(SasConfig::near_miss_v5()));
     assert_eq!(SasConfig::preset("v6"), Some(SasConfig::default()));
+    assert_eq!(SasConfig::preset(wristpass::sas::DEFAULT_PRESET), Some(SasConfig::default()));
     assert_eq!(SasConfig::preset("v7"), None);
     // v6 is v5 with clipped narrow minima left to the IK only.
     let v6 = SasConfig::clipped_v6();

@@ -394,6 +394,9 @@ impl Default for SasConfig {
 /// Names accepted by [`SasConfig::preset`].
 pub const PRESETS: [&str; 6] = ["v1", "v2", "v3", "v4", "v5", "v6"];
 
+/// The preset that [`SasConfig::default`] is.
+pub const DEFAULT_PRESET: &str = "v6";
+
 impl SasConfig {
     /// The reconstruction's first set of choices (`preset = "v1"`): δ = 10 mm fixed, local slope, the
     /// wrist ellipse axis, γ = 0.85, the paper's coefficients. Kept so that results of that version stay

@@ -67,7 +67,7 @@ pub use checker::{StrictChecker, Violation};
 pub use config::{
     Activation, ActivationLaw, AxisRule, BoundEvaluation, ClippedWindow, ConfigError, DetectorConfig, DeviationCap,
     GammaSign, JointBounds, LeastViolation, RestEnd, SasConfig, SasMode, SlopeMeasure, StarDistance, ThetaLaw,
-    WindowEnd, WindowShape, PRESETS,
+    WindowEnd, WindowShape, DEFAULT_PRESET, PRESETS,
 };
 pub use detector::{Detection, DetectorError, SharedDetection, Singularity, MAX_SINGULARITIES};
 pub use filter::{FilterBounds, FilterLaw, FilterStatus, SecondOrderFilter};
