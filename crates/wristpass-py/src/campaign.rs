@@ -29,7 +29,6 @@ use wristpass_campaign::tables;
 use wristpass_campaign::testset::{Direction, TestLine, WorkspaceCount};
 use wristpass_cli::campaign_cmd::{campaign_config, table2_value, CampaignArgs};
 use wristpass_cli::run::num;
-use wristpass_cli::sas_flags::SasFlags;
 
 use crate::errors::value_error;
 use crate::records::{from_columns, to_columns};
@@ -37,144 +36,85 @@ use crate::records::{from_columns, to_columns};
 /// Numbers per trajectory row of [`campaign_plan`].
 pub const ROW_WIDTH: usize = 38;
 
+/// The options, each once: the Python key, which is the [`CampaignArgs`] field it sets (the CLI's `campaign`
+/// flag with `_` for `-`), the top-level ones, then those of the SAS flags ([`wristpass_cli::sas_flags::SasFlags`]). Generates
+/// [`OPTIONS`], the dict → arguments conversion and the defaults dict.
+macro_rules! campaign_options {
+    (args: [$($arg:ident),* $(,)?], sas: [$($sas:ident),* $(,)?]) => {
+        /// The option keys, as the CLI's `campaign` flags (without `--out` and `--quiet`).
+        pub const OPTIONS: &[&str] = &[$(stringify!($arg),)* $(stringify!($sas),)*];
+
+        /// Sets every option of `args` from `options`; each key must be present.
+        fn set_options(args: &mut CampaignArgs, options: &Bound<'_, PyDict>) -> PyResult<()> {
+            $(args.$arg = get(options, stringify!($arg))?;)*
+            $(args.sas.$sas = get(options, stringify!($sas))?;)*
+            Ok(())
+        }
+
+        /// Every option of `args`, into `dict`.
+        fn put_options(args: CampaignArgs, dict: &Bound<'_, PyDict>) -> PyResult<()> {
+            $(dict.set_item(stringify!($arg), args.$arg)?;)*
+            $(dict.set_item(stringify!($sas), args.sas.$sas)?;)*
+            Ok(())
+        }
+    };
+}
+
+campaign_options!(
+    args: [
+        robot, speeds, offsets_mm, poses, threads, methods, lookahead_samples, samples_per_cycle, least_deviation,
+        search_order, ceiling, limit_lines, prediction, half_length, arc_radius, gamma, ignore_position_limits,
+    ],
+    sas: [
+        preset, delta_mm, star_distance, star_distance_max_mm, slope, axis, gamma_sign, margin, theta_law,
+        activation_law, least_violation, window, deviation_cap, activation, clipped_window,
+    ]
+);
+
+/// The value of `key` in `options`, converted to the field's type.
+fn get<'py, T: FromPyObjectOwned<'py>>(options: &Bound<'py, PyDict>, key: &str) -> PyResult<T> {
+    let value = options.get_item(key)?.ok_or_else(|| value_error(format!("options: `{key}` is missing")))?;
+    value.extract().map_err(|e| value_error(format!("{key}: {}", Into::<PyErr>::into(e))))
+}
+
+/// The CLI's campaign arguments with its defaults, as `wristpass campaign --out unused` parses them.
+fn cli_defaults() -> PyResult<CampaignArgs> {
+    #[derive(clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: CampaignArgs,
+    }
+    <Cli as clap::Parser>::try_parse_from(["campaign", "--out", "unused"])
+        .map(|cli| cli.args)
+        .map_err(|e| value_error(e.to_string()))
+}
+
 /// The CLI's campaign arguments from the options dict.
 fn args(options: &Bound<'_, PyDict>) -> PyResult<CampaignArgs> {
-    fn get<'py, T: FromPyObjectOwned<'py>>(options: &Bound<'py, PyDict>, key: &str) -> PyResult<T> {
-        let value = options.get_item(key)?.ok_or_else(|| value_error(format!("options: `{key}` is missing")))?;
-        value.extract().map_err(|e| value_error(format!("{key}: {}", Into::<PyErr>::into(e))))
-    }
     for key in options.keys() {
         let key: String = key.extract()?;
         if !OPTIONS.contains(&key.as_str()) {
             return Err(value_error(format!("options: unknown option `{key}` (known: {})", OPTIONS.join(", "))));
         }
     }
-    Ok(CampaignArgs {
-        out: PathBuf::new(),
-        robot: get(options, "robot")?,
-        speeds: get(options, "speeds")?,
-        offsets_mm: get(options, "offsets_mm")?,
-        poses: get(options, "poses")?,
-        threads: get(options, "threads")?,
-        methods: get(options, "methods")?,
-        lookahead_samples: get(options, "lookahead_samples")?,
-        samples_per_cycle: get(options, "samples_per_cycle")?,
-        least_deviation: get(options, "least_deviation")?,
-        search_order: get(options, "search_order")?,
-        ceiling: get(options, "ceiling")?,
-        limit_lines: get(options, "limit_lines")?,
-        prediction: get(options, "prediction")?,
-        half_length: get(options, "half_length")?,
-        arc_radius: get(options, "arc_radius")?,
-        gamma: get(options, "gamma")?,
-        // The wrist-start variant is a CLI flag only (docs/campaign.md); Python runs the protocol's poses.
-        wrist_start_deg: None,
-        ignore_position_limits: get(options, "ignore_position_limits")?,
-        sas: SasFlags {
-            preset: get(options, "preset")?,
-            delta_mm: get(options, "delta_mm")?,
-            star_distance: get(options, "star_distance")?,
-            star_distance_max_mm: get(options, "star_distance_max_mm")?,
-            slope: get(options, "slope")?,
-            axis: get(options, "axis")?,
-            gamma_sign: get(options, "gamma_sign")?,
-            margin: get(options, "margin")?,
-            theta_law: get(options, "theta_law")?,
-            activation_law: get(options, "activation_law")?,
-            least_violation: get(options, "least_violation")?,
-            window: get(options, "window")?,
-            // The test set's lines run at constant speed and never end at rest: the rule has nothing to act on.
-            rest_end: None,
-            deviation_cap: get(options, "deviation_cap")?,
-            activation: get(options, "activation")?,
-            clipped_window: get(options, "clipped_window")?,
-        },
-        quiet: true,
-    })
+    let mut a = cli_defaults()?;
+    set_options(&mut a, options)?;
+    a.out = PathBuf::new();
+    a.quiet = true;
+    // The wrist-start variant is a CLI flag only (docs/campaign.md); Python runs the protocol's poses.
+    a.wrist_start_deg = None;
+    // The test set's lines run at constant speed and never end at rest: the rule has nothing to act on.
+    a.sas.rest_end = None;
+    Ok(a)
 }
 
 /// The CLI's default for every option, as the CLI parses them (`wristpass campaign --help`).
 #[pyfunction]
 pub fn campaign_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-    #[derive(clap::Parser)]
-    struct Cli {
-        #[command(flatten)]
-        args: CampaignArgs,
-    }
-    let a = <Cli as clap::Parser>::try_parse_from(["campaign", "--out", "unused"])
-        .map_err(|e| value_error(e.to_string()))?
-        .args;
     let d = PyDict::new(py);
-    d.set_item("robot", a.robot)?;
-    d.set_item("speeds", a.speeds)?;
-    d.set_item("offsets_mm", a.offsets_mm)?;
-    d.set_item("poses", a.poses)?;
-    d.set_item("threads", a.threads)?;
-    d.set_item("methods", a.methods)?;
-    d.set_item("lookahead_samples", a.lookahead_samples)?;
-    d.set_item("samples_per_cycle", a.samples_per_cycle)?;
-    d.set_item("least_deviation", a.least_deviation)?;
-    d.set_item("search_order", a.search_order)?;
-    d.set_item("ceiling", a.ceiling)?;
-    d.set_item("limit_lines", a.limit_lines)?;
-    d.set_item("prediction", a.prediction)?;
-    d.set_item("half_length", a.half_length)?;
-    d.set_item("arc_radius", a.arc_radius)?;
-    d.set_item("gamma", a.gamma)?;
-    d.set_item("preset", a.sas.preset)?;
-    d.set_item("delta_mm", a.sas.delta_mm)?;
-    d.set_item("star_distance", a.sas.star_distance)?;
-    d.set_item("star_distance_max_mm", a.sas.star_distance_max_mm)?;
-    d.set_item("slope", a.sas.slope)?;
-    d.set_item("axis", a.sas.axis)?;
-    d.set_item("gamma_sign", a.sas.gamma_sign)?;
-    d.set_item("margin", a.sas.margin)?;
-    d.set_item("theta_law", a.sas.theta_law)?;
-    d.set_item("activation_law", a.sas.activation_law)?;
-    d.set_item("least_violation", a.sas.least_violation)?;
-    d.set_item("window", a.sas.window)?;
-    d.set_item("deviation_cap", a.sas.deviation_cap)?;
-    d.set_item("activation", a.sas.activation)?;
-    d.set_item("clipped_window", a.sas.clipped_window)?;
-    d.set_item("ignore_position_limits", a.ignore_position_limits)?;
+    put_options(cli_defaults()?, &d)?;
     Ok(d)
 }
-
-/// The option keys, as the CLI's `campaign` flags (without `--out` and `--quiet`).
-pub const OPTIONS: [&str; 32] = [
-    "robot",
-    "speeds",
-    "offsets_mm",
-    "poses",
-    "threads",
-    "methods",
-    "lookahead_samples",
-    "samples_per_cycle",
-    "least_deviation",
-    "search_order",
-    "ceiling",
-    "limit_lines",
-    "prediction",
-    "half_length",
-    "arc_radius",
-    "gamma",
-    "preset",
-    "delta_mm",
-    "star_distance",
-    "star_distance_max_mm",
-    "slope",
-    "axis",
-    "gamma_sign",
-    "margin",
-    "theta_law",
-    "activation_law",
-    "least_violation",
-    "window",
-    "deviation_cap",
-    "activation",
-    "clipped_window",
-    "ignore_position_limits",
-];
 
 fn config(args: &CampaignArgs) -> PyResult<CampaignConfig> {
     campaign_config(args).map(|(c, _)| c).map_err(value_error)
