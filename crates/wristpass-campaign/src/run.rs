@@ -342,6 +342,8 @@ pub(crate) fn fill_prediction(r: &mut Record, p: &Prediction) {
     // s* and |q5′(s*)| of the point the first plan is for, so that they go with its θ and d_a: with
     // `ClippedWindow::SkipNarrow` the first point may get no plan. With no plan, the first point's.
     let planned = p.plan.and_then(|plan| p.detection.iter().find(|s| s.s_star == plan.s_star));
+    // Every plan copies its s* from a detected point (`orientation_modifier::plan`).
+    debug_assert!(p.plan.is_none() || planned.is_some(), "a plan whose s* is no detected point's");
     let point = planned.or(p.detection.get(0));
     r.singularities = p.detection.minima_found;
     r.min_abs_q5 = Some(p.detection.min_abs_q5);
@@ -833,8 +835,11 @@ impl Runner {
                 r.chosen_gamma = Some(cand.0);
                 r.chosen_theta_scale = Some(cand.1);
                 r.chosen_distance_scale = Some(cand.2);
+                // The grid plans the first point: its s* and slope go with this θ and d_a.
                 r.theta = Some(p.theta);
                 r.activation_distance = Some(p.activation_distance);
+                r.s_star = Some(singularity.s_star);
+                r.q5_slope = Some(singularity.q5_slope);
                 return r;
             }
         }
@@ -850,6 +855,8 @@ impl Runner {
                 r.chosen_distance_scale = searched.chosen_distance_scale;
                 r.theta = searched.theta;
                 r.activation_distance = searched.activation_distance;
+                r.s_star = searched.s_star;
+                r.q5_slope = searched.q5_slope;
             }
         }
         r

@@ -62,6 +62,7 @@ fn a_clipped_minimum_narrower_than_a_sample_is_left_to_the_ik() {
     assert!(kept.s_singular > first.s_singular);
     // The record's s* and |q5′(s*)| are those of the point its θ and d_a are for (docs/campaign.md).
     let point = prediction.detection.iter().find(|s| s.s_star == kept.s_star).expect("the kept plan's point");
+    assert_ne!(point.s_star, first.s_star, "the kept plan is another point's");
     assert_eq!((skipped.s_star, skipped.q5_slope), (Some(point.s_star), Some(point.q5_slope)));
     assert_eq!((skipped.theta, skipped.activation_distance), (Some(kept.theta), Some(kept.activation_distance)));
     assert_eq!((planned.s_star, planned.q5_slope), (Some(first.s_star), Some(first.q5_slope)));

@@ -799,6 +799,12 @@ mod tests {
         assert_eq!(v5["sas"], format!("{expected:?}"));
         assert!(v5["predictive_lookahead"].as_str().unwrap().contains("paper_first: true"), "{v5}");
         assert_eq!(v5["joint_velocity_bound"][0], 10.0);
+        assert_eq!(v5["spread_samples_per_cycle"], DEFAULT_SPREAD_SAMPLES_PER_CYCLE);
+        assert!(v5["dls"].as_str().unwrap().starts_with("DlsConfig {"), "{v5}");
+        assert!(v5["ceiling"].is_null(), "{v5}");
+        let ceiling = settings(&["--ceiling", "--samples-per-cycle", "60"]);
+        assert!(ceiling["ceiling"].as_str().unwrap().starts_with("CeilingConfig {"), "{ceiling}");
+        assert_eq!(ceiling["spread_samples_per_cycle"], 60);
     }
 
     #[test]

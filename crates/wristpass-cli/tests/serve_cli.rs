@@ -262,7 +262,12 @@ fn a_program_that_ends_tilted_is_reported_before_it_moves() {
         let file = tmp.path().join(format!("{name}.toml"));
         std::fs::write(&file, rest_to_rest_line(length)).unwrap();
         let (spec, program) = planned(&file);
-        let server = spawn(&file, &out, &["--hold-s", "0.02"]);
+        let mut server = spawn(&file, &out, &["--hold-s", "0.02"]);
+        let mut before = String::new();
+        if name == "tilted" {
+            // Said before the first datagram: read while the server still waits for the robot.
+            BufReader::new(server.child.stderr.as_mut().unwrap()).read_line(&mut before).unwrap();
+        }
         let config = EmulatorConfig {
             pace: Pace::Lockstep,
             ..EmulatorConfig::new(start_deg(&spec), program.sample_count() + 100)
@@ -271,7 +276,7 @@ fn a_program_that_ends_tilted_is_reported_before_it_moves() {
         let (code, stdout, stderr) = finish(server);
         assert_eq!(code, Some(0), "{stdout}{stderr}");
         check_robot(&spec, &program, &robot, 0);
-        (summary(&out), stderr, tmp)
+        (summary(&out), before + &stderr, tmp)
     };
     let (tilted, stderr, _tmp) = session("tilted", 0.45);
     assert_eq!(tilted["feasible"], true, "{tilted}");

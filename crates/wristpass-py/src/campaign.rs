@@ -51,6 +51,19 @@ macro_rules! campaign_options {
             Ok(())
         }
 
+        /// Every field of [`CampaignArgs`] is an option or set by [`args`]: a new field is a compile error
+        /// here until it is added to the list or to [`args`].
+        #[allow(dead_code)]
+        fn every_field_is_handled(a: CampaignArgs) {
+            let CampaignArgs {
+                out: _,
+                quiet: _,
+                wrist_start_deg: _,
+                sas: wristpass_cli::sas_flags::SasFlags { rest_end: _, $($sas: _,)* },
+                $($arg: _,)*
+            } = a;
+        }
+
         /// Every option of `args`, into `dict`.
         fn put_options(args: CampaignArgs, dict: &Bound<'_, PyDict>) -> PyResult<()> {
             $(dict.set_item(stringify!($arg), args.$arg)?;)*
