@@ -15,8 +15,8 @@ use crate::errors::value_error;
 type Joints3<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// One cycle's result: `(status, k, t, s, segment, (q, qd, qdd), theta, active, started_segment,
-/// lookahead_running, error)`; see `wristpass.ControllerStep`.
-type Step<'py> = (&'static str, usize, f64, f64, usize, Joints3<'py>, f64, bool, bool, bool, Option<String>);
+/// lookahead_running, lookahead_samples, error)`; see `wristpass.ControllerStep`.
+type Step<'py> = (&'static str, usize, f64, f64, usize, Joints3<'py>, f64, bool, bool, bool, usize, Option<String>);
 
 /// The SAS controller of one trajectory file. See `wristpass.Controller` for the documented API.
 #[pyclass(module = "wristpass._native", name = "Controller")]
@@ -93,6 +93,7 @@ impl Controller {
             c.active,
             o.started_segment,
             o.lookahead_running,
+            o.lookahead_samples,
             error,
         ))
     }

@@ -82,10 +82,12 @@ pub struct ControllerConfig {
     /// Paper, predictive or bypass.
     pub mode: Mode,
     /// Most look-ahead samples simulated per cycle. `None`: the whole look-ahead runs when the segment is
-    /// planned (in the cycle of its first sample). `Some(n)`: the cycle that plans a segment gives the
-    /// search one share of `n` before its step, and every cycle one share after its step, until the
-    /// verdict; the cycles after it plan the next segment ahead, one share of `n` each (from the predicted
-    /// junction state; see `docs/ARCHITECTURE.md`).
+    /// planned (in the cycle of its first sample). `Some(n)`: at most `n` simulated samples per cycle
+    /// ([`ControllerOutput::lookahead_samples`]). The cycle that starts a segment gives its search a slice
+    /// before its step, and what is left of `n` after it; every other cycle one slice after its step, until
+    /// the verdict; the cycles after it plan the next segment ahead within the same budget (from the
+    /// predicted junction state; see `docs/ARCHITECTURE.md`). The detector's march of a segment planned in
+    /// a cycle comes on top.
     pub samples_per_cycle: Option<usize>,
     /// The SAS settings (sample time, laws, margins, …).
     pub sas: SasConfig,
@@ -275,6 +277,10 @@ pub struct ControllerOutput {
     pub started_segment: bool,
     /// A spread look-ahead is still under way after this cycle.
     pub lookahead_running: bool,
+    /// Samples the spread look-ahead simulated in this cycle: its searches' runs and the steps that plan the
+    /// next segment ahead. At most [`ControllerConfig::samples_per_cycle`] (the detector's march of a
+    /// segment planned in this cycle comes on top); 0 without a spread look-ahead.
+    pub lookahead_samples: usize,
 }
 
 /// The SAS driven by one call per control cycle. See the [module documentation](self).
@@ -296,6 +302,8 @@ pub struct Controller<const N: usize> {
     ahead: Option<Ahead>,
     /// One per segment started so far.
     predictions: heapless::Vec<Prediction, N>,
+    /// Simulated samples of the spread look-ahead in this cycle (reset by each `update`).
+    spent: usize,
     /// The error that stopped the controller (a segment that cannot be started).
     stopped: Option<ControllerError>,
     last_sample: Sample,
@@ -385,6 +393,7 @@ impl<const N: usize> Controller<N> {
             search: None,
             ahead: None,
             predictions: heapless::Vec::new(),
+            spent: 0,
             stopped: None,
             last_sample: first,
             shared,
@@ -404,6 +413,8 @@ impl<const N: usize> Controller<N> {
     /// its prediction keeps what it had. [`ControllerError::Segment`]: the controller stops.
     pub fn update(&mut self, out: &mut ControllerOutput) -> Result<Status, ControllerError> {
         out.started_segment = false;
+        self.spent = 0;
+        out.lookahead_samples = 0;
         if let Some(e) = self.stopped {
             self.hold(out);
             return Err(e);
@@ -443,6 +454,7 @@ impl<const N: usize> Controller<N> {
             self.ahead = None;
         }
         out.lookahead_running = self.search.is_some();
+        out.lookahead_samples = self.spent;
         result
     }
 
@@ -525,8 +537,9 @@ impl<const N: usize> Controller<N> {
             (Some(share), Some(Ahead { sas: planned, planned: Some((mut prediction, mut search)), .. }))
                 if self.sas.adopt_planned(&planned) =>
             {
-                // Planned from the predicted junction state, which is the real one: the search goes on.
-                let verdict = search.advance(&mut self.sas, share);
+                // Planned from the predicted junction state, which is the real one: the search goes on, before
+                // the step (a window may open at the segment's first sample) and within this cycle's share.
+                let verdict = Self::slice(&mut self.spent, &mut search, &mut self.sas, share);
                 Self::refresh(&mut prediction, &self.sas, &search, verdict);
                 if verdict.is_none() {
                     self.search = Some((index, search));
@@ -558,8 +571,9 @@ impl<const N: usize> Controller<N> {
             Some(share) => {
                 let (mut prediction, mut search) =
                     self.sas.begin_segment_deferred_shared(segment, offset, self.shared.as_ref())?;
-                // The planning cycle gives the search its share too.
-                let verdict = search.advance(&mut self.sas, share);
+                // The planning cycle gives the search its share too (before the step; the slice after the step
+                // gets what is left of the share).
+                let verdict = Self::slice(&mut self.spent, &mut search, &mut self.sas, share);
                 Self::refresh(&mut prediction, &self.sas, &search, verdict);
                 if verdict.is_none() {
                     self.search = Some((index, search));
@@ -575,11 +589,15 @@ impl<const N: usize> Controller<N> {
         let Some(share) = self.config.samples_per_cycle else {
             return;
         };
+        let share = share.saturating_sub(self.spent);
+        if share == 0 {
+            return;
+        }
         let Some((index, search)) = self.search.as_mut() else {
             self.plan_ahead(share);
             return;
         };
-        let verdict = search.advance(&mut self.sas, share);
+        let verdict = Self::slice(&mut self.spent, search, &mut self.sas, share);
         if let Some(prediction) = self.predictions.get_mut(*index) {
             Self::refresh(prediction, &self.sas, search, verdict);
         }
@@ -631,6 +649,7 @@ impl<const N: usize> Controller<N> {
                 return;
             }
             left -= 1;
+            self.spent += 1;
             if !matches!(
                 ahead.sas.step(&sample, &mut out),
                 SasStatus::Nominal | SasStatus::Active | SasStatus::BoundsInfeasible
@@ -643,10 +662,18 @@ impl<const N: usize> Controller<N> {
         }
         if let Some((prediction, search)) = ahead.planned.as_mut() {
             if left > 0 && search.outcome().is_none() {
-                let verdict = search.advance(&mut ahead.sas, left);
+                let verdict = Self::slice(&mut self.spent, search, &mut ahead.sas, left);
                 Self::refresh(prediction, &ahead.sas, search, verdict);
             }
         }
+    }
+
+    /// One slice of at most `budget` simulated samples of `search`, counted in `spent`.
+    fn slice(spent: &mut usize, search: &mut LookaheadSearch, sas: &mut Sas, budget: usize) -> Option<Manageability> {
+        let before = search.report().samples_simulated;
+        let verdict = search.advance(sas, budget);
+        *spent += search.report().samples_simulated - before;
+        verdict
     }
 
     /// The prediction as the search left it: its report, the plan the SAS follows, and the verdict.

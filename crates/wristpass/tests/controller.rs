@@ -330,14 +330,20 @@ fn update_allocates_nothing() {
 
 /// A line at right angles ending `before` m ahead of a wrist-singular point, then the line through it.
 fn window_at_the_junction(speed: f64, before: f64) -> (Robot, Program<2>) {
+    approach_then_singular(speed, before, 0.15)
+}
+
+/// [`window_at_the_junction`] with a first line `approach` m long.
+fn approach_then_singular(speed: f64, before: f64, approach: f64) -> (Robot, Program<2>) {
     let robot = presets::comau_smart_six();
     let (centre, rotation) = robot.forward_matrix(&q_sing());
     let centre = centre + Vector3::new(0.0, 0.0, 1e-4);
     let d = Vector3::new(0.0, 1.0, 0.0);
     let b = centre - d * before;
-    let (a, c) = (b + Vector3::new(0.0, 0.0, -0.15), centre + d * 0.25);
+    let (a, c) = (b + Vector3::new(0.0, 0.0, -approach), centre + d * 0.25);
     let first =
-        Segment::new(Path::Line(Line::new(a, b).unwrap()), Orientation::constant(rotation), law(0.15, speed)).unwrap();
+        Segment::new(Path::Line(Line::new(a, b).unwrap()), Orientation::constant(rotation), law(approach, speed))
+            .unwrap();
     let second =
         Segment::new(Path::Line(Line::new(b, c).unwrap()), Orientation::constant(rotation), law(before + 0.25, speed))
             .unwrap();
@@ -392,4 +398,43 @@ fn a_spread_lookahead_plans_the_next_segment_ahead_and_commits_at_the_junction()
     for (k, (g, (_, w))) in trace.iter().zip(&blocking).enumerate() {
         assert_eq!(g, w, "sample {k}");
     }
+}
+
+/// The spread look-ahead's budget holds in every cycle: at most `samples_per_cycle` simulated samples per
+/// `update` (`ControllerOutput::lookahead_samples`), the cycles that start a segment included: there the
+/// slice before the step and the one after it share the cycle's budget. The programs have searches still
+/// under way when the next segment starts, and the reported samples add up to the searches' reports.
+#[test]
+fn no_cycle_simulates_more_than_its_share() {
+    let share = 10;
+    // The last two: a short first line, so that the second one's search is still under way at the junction.
+    let programs =
+        [two_segments(0.4, 1e-4), approach_then_singular(0.4, 0.1, 0.03), approach_then_singular(0.2, 0.2, 0.02)];
+    let mut shared_starts = 0;
+    for (robot, program) in programs {
+        let q0 = start_joints(&robot, &program);
+        let config = config(Mode::Predictive, Some(share));
+        let mut controller =
+            Controller::new(robot, bounds(), config, program.clone(), InitialState::Joints(q0)).unwrap();
+        // What the construction's planning of the first segment simulated (before any cycle).
+        let at_construction = controller.prediction(0).unwrap().lookahead.samples_simulated;
+        let mut out = ControllerOutput::default();
+        let (mut total, mut full_cycles) = (0, 0);
+        while !matches!(controller.update(&mut out), Ok(Status::Finished)) {
+            assert!(
+                out.lookahead_samples <= share,
+                "cycle {}: {} samples, share {share}",
+                out.k,
+                out.lookahead_samples
+            );
+            total += out.lookahead_samples;
+            full_cycles += usize::from(out.lookahead_samples == share);
+            shared_starts += usize::from(out.started_segment && out.lookahead_samples > 0);
+        }
+        assert!(full_cycles > 10, "the budget is used: {full_cycles} full cycles");
+        // Every search sample is counted in some cycle; the steps planning ahead come on top.
+        let searched: usize = (0..2).map(|i| controller.prediction(i).unwrap().lookahead.samples_simulated).sum();
+        assert!(total >= searched - at_construction, "{total} counted, {searched} searched");
+    }
+    assert!(shared_starts > 0, "no segment started with a search under way in its cycle");
 }

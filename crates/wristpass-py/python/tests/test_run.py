@@ -82,6 +82,7 @@ def test_controller_gives_the_runs_joints():
         assert np.array_equal([s.theta for s in steps], r.theta)
         assert [s.status for s in steps] == list(r.status)
         assert not any(s.started_segment for s in steps)  # one segment, planned by the constructor
+        assert any(s.lookahead_samples for s in steps) == ("samples_per_cycle" in kwargs)
         last = c.update()
         assert last.status == "finished" and np.array_equal(last.q, r.joints[-1]) and np.array_equal(c.joints, last.q)
         p = c.prediction(0)
@@ -90,6 +91,8 @@ def test_controller_gives_the_runs_joints():
     spread = wp.Controller(text, predictive=True, samples_per_cycle=400)
     first = spread.update()
     assert first.lookahead_running and spread.lookahead_segment == 0
+    assert first.lookahead_samples == 400  # the cycle's whole share: the search goes on
+    assert all(s.lookahead_samples <= 400 for s in spread)
 
 
 def test_bad_trajectory_files_name_line_and_field(tmp_path):

@@ -30,6 +30,8 @@ class ControllerStep(NamedTuple):
         started_segment: this cycle planned a segment (detector, orientation modifier, look-ahead); the
             first segment is planned by the constructor.
         lookahead_running: a spread look-ahead is still under way.
+        lookahead_samples: samples the spread look-ahead simulated in this cycle (at most
+            ``samples_per_cycle``; 0 without it).
         error: the message of ``ik-failed`` / ``invalid-sample``, else None.
     """
 
@@ -45,6 +47,7 @@ class ControllerStep(NamedTuple):
     active: bool
     started_segment: bool
     lookahead_running: bool
+    lookahead_samples: int
     error: Optional[str]
 
 
@@ -87,8 +90,8 @@ class Controller:
 
         Raises ``ValueError`` only if the controller has stopped (a segment that cannot be started).
         """
-        status, k, t, s, segment, (q, qd, qdd), theta, active, started, running, error = self._native.update()
-        return ControllerStep(status, k, t, s, segment, q, qd, qdd, theta, active, started, running, error)
+        status, k, t, s, segment, (q, qd, qdd), theta, active, started, running, samples, error = self._native.update()
+        return ControllerStep(status, k, t, s, segment, q, qd, qdd, theta, active, started, running, samples, error)
 
     def __iter__(self) -> Iterator[ControllerStep]:
         """:meth:`update` until the program is finished (the ``finished`` step is not yielded)."""
