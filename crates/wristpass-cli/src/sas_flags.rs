@@ -41,7 +41,8 @@ pub struct SasFlags {
     pub axis: Option<String>,
     /// Sign of γ: `away` (per singular point, the side whose tilt gives the larger |q5| at it; presets
     /// v1–v4), `clearance` (the side whose tilted path keeps the larger smallest |q5| up to the end of the
-    /// window's return; v5, v6) or `fixed`.
+    /// window's return; v5, v6), `turn` (the side whose same tilted path turns the wrist less per step) or
+    /// `fixed`.
     #[arg(long = "gamma-sign", value_name = "RULE")]
     pub gamma_sign: Option<String>,
     /// Margin μ ∈ (0, 1] on the joint bounds in the continuous bound evaluator.
@@ -156,7 +157,7 @@ pub fn axis(text: &str) -> Result<AxisRule, String> {
     one_of(text, "an axis rule", [("wrist", AxisRule::WristEllipsoid), ("arm-jacobian", AxisRule::ArmJacobian)])
 }
 
-/// Parses a [`GammaSign`]: `away`, `fixed` or `clearance`.
+/// Parses a [`GammaSign`]: `away`, `fixed`, `clearance` or `turn`.
 ///
 /// # Errors
 /// Any other name.
@@ -164,7 +165,12 @@ pub fn gamma_sign(text: &str) -> Result<GammaSign, String> {
     one_of(
         text,
         "a γ sign rule",
-        [("away", GammaSign::AwayFromSingularity), ("fixed", GammaSign::Fixed), ("clearance", GammaSign::Clearance)],
+        [
+            ("away", GammaSign::AwayFromSingularity),
+            ("fixed", GammaSign::Fixed),
+            ("clearance", GammaSign::Clearance),
+            ("turn", GammaSign::WristTurn),
+        ],
     )
 }
 
@@ -334,8 +340,9 @@ mod tests {
         assert!(slope("steep").unwrap_err().contains("steep"));
         assert!(axis("z").unwrap_err().contains("`z`"));
         assert!(gamma_sign("up").unwrap_err().contains("up"));
-        assert!(gamma_sign("up").unwrap_err().contains("away, fixed or clearance"));
+        assert!(gamma_sign("up").unwrap_err().contains("away, fixed, clearance or turn"));
         assert_eq!(gamma_sign("clearance"), Ok(GammaSign::Clearance));
+        assert_eq!(gamma_sign("turn"), Ok(GammaSign::WristTurn));
         assert_eq!(least_violation("golden"), Ok(LeastViolation::GoldenSection));
         assert!(least_violation("fast").unwrap_err().contains("fast"));
         assert_eq!(rest_end("ignore"), Ok(RestEnd::Ignore));

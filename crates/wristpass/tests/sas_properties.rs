@@ -479,6 +479,79 @@ fn the_clearance_sign_takes_the_side_with_the_larger_clearance() {
     assert!(differs > 0, "the clearance sign never chose differently from `away`: the cases test nothing");
 }
 
+/// Largest wrist turn per step, max(|Δq4|, |Δq6|) (rad), on the path tilted by a constant `theta` about
+/// `axis` (tool frame) over [a, b], marched with the continuity IK from `q` in the steps the SAS's rule uses
+/// (the detector's step, rounded to a whole number of steps over [a, b]): the per-step turn depends on the
+/// step (a crossing of q5 = 0 turns the wrist between two steps), so this recomputes the rule's own measure,
+/// from the first tilted pose on. None where the IK fails.
+fn tilted_turn(
+    robot: &Robot,
+    segment: &Segment,
+    axis: &Unit<Vector3<f64>>,
+    theta: f64,
+    (a, b): (f64, f64),
+    mut q: Joints,
+) -> Option<f64> {
+    let n = ((b - a) / SasConfig::default().detector.step).ceil().max(1.0) as usize;
+    let tilt = wristpass::math::axis_angle(axis, theta);
+    let mut largest: f64 = 0.0;
+    for i in 0..=n {
+        let (p, r) = segment.pose_at_s(a + (b - a) * i as f64 / n as f64);
+        let before = q;
+        q = robot.inverse_near_matrix(&p, &(r.matrix() * tilt.matrix()), &q).ok()?;
+        if i > 0 {
+            largest = largest.max((q[3] - before[3]).abs()).max((q[5] - before[5]).abs());
+        }
+    }
+    Some(largest)
+}
+
+/// `GammaSign::WristTurn` (docs/sas.md, "After `v6`"), on the cases of the clearance test: it changes only
+/// the side of the tilt (the windows and θ of `Clearance`), and the side it takes has the smaller largest
+/// wrist turn per step on [s*, s_d + trail·d_a], recomputed here. The cases must include plans where it
+/// chooses differently from `Clearance`.
+#[test]
+fn the_turn_sign_takes_the_side_with_the_gentler_wrist_turn() {
+    use proptest::strategy::ValueTree;
+    let robot = presets::comau_smart_six().with_limits(JointLimits::unlimited()).unwrap();
+    let config = SasConfig::near_miss_v5();
+    let strategy = prop_oneof![3 => wide_miss_case(), 1 => case()];
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let (mut checked, mut differs) = (0, 0);
+    for _ in 0..40 {
+        let c = strategy.new_tree(&mut runner).unwrap().current();
+        let (Some((clearance, detection, segment)), Some((turn, _, _))) =
+            (plans_with_sign(&c, robot, GammaSign::Clearance), plans_with_sign(&c, robot, GammaSign::WristTurn))
+        else {
+            continue;
+        };
+        assert_eq!(clearance.len(), turn.len(), "{c:?}");
+        for (a, k) in clearance.iter().zip(turn.iter()) {
+            assert_eq!(
+                (a.theta, a.s_activate, a.s_deactivate, a.s_star, a.s_singular),
+                (k.theta, k.s_activate, k.s_deactivate, k.s_star, k.s_singular),
+                "{c:?}"
+            );
+            let Some(x) = detection.iter().find(|x| x.s_star == k.s_star && x.s_singular == k.s_singular) else {
+                continue;
+            };
+            let sides = [config.gamma, -config.gamma].map(|g| rotation_axis_with(&robot, x, g, config.axis));
+            let chosen = sides.iter().position(|s| *s == k.axis_tool).expect("the axis is one of the two sides");
+            let end = (k.s_deactivate + config.window.trail * k.activation_distance).min(segment.path.length());
+            let range = (x.s_star.min(end), end);
+            let mine = tilted_turn(&robot, &segment, &sides[chosen], k.theta, range, x.q_star);
+            let other = tilted_turn(&robot, &segment, &sides[1 - chosen], k.theta, range, x.q_star);
+            if let (Some(mine), Some(other)) = (mine, other) {
+                assert!(mine <= other, "{c:?}: chosen side turns {mine} rad in a step, the other {other} rad");
+                checked += 1;
+            }
+            differs += usize::from(a.axis_tool != k.axis_tool);
+        }
+    }
+    assert!(checked >= 10, "only {checked} plans checked");
+    assert!(differs > 0, "the turn sign never chose differently from `clearance`: the cases test nothing");
+}
+
 #[test]
 fn far_from_singularities_the_sas_stays_off() {
     let robot = presets::comau_smart_six();

@@ -198,7 +198,7 @@ def campaign(
         star_distance_max_mm: cap (mm, at least δ) on the distance of s* before the singular point.
         slope: how |q5'(s*)| is measured: ``central`` or ``asymptote``.
         axis: rotation axis rule: ``wrist`` or ``arm-jacobian``.
-        gamma_sign: ``away`` (presets ``v1``–``v4``), ``clearance`` (``v5``, ``v6``) or ``fixed``.
+        gamma_sign: ``away`` (presets ``v1``–``v4``), ``clearance`` (``v5``, ``v6``), ``turn`` or ``fixed``.
         margin: margin μ in (0, 1] on the joint bounds (continuous bound evaluator).
         theta_law: eqs. 23–24 coefficients ``"a,b,c,theta0"`` (rad, rad per rad/m, rad/m, rad).
         activation_law: eqs. 25–26 coefficients ``"k,d0,d1,q_bar"``.

@@ -303,6 +303,11 @@ pub enum GammaSign {
     ///
     /// [`gamma_with_clearance`]: crate::sas::orientation_modifier::gamma_with_clearance
     Clearance,
+    /// As [`Clearance`](Self::Clearance), with the other measure of the same tilted path: the side whose
+    /// largest wrist turn per march step, max(|Δq4|, |Δq6|), is the smaller (the wrist's rates, where
+    /// `Clearance` takes the distance to q5 = 0 as their proxy). The same limits, continuation and
+    /// fallback. Measured against `Clearance` in `docs/sas.md` ("After `v6`"); no preset uses it.
+    WristTurn,
 }
 
 /// How the rotation axis ᵀk̂ is built before it is turned by γ (the paper refers to its ref. \[30\]).

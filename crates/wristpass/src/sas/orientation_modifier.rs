@@ -131,7 +131,8 @@ pub const CLEARANCE_RETURN_STEPS: usize = 8;
 
 /// The sign of γ by [`GammaSign::Clearance`]: the one whose constant tilt by the plan's θ keeps the
 /// larger smallest |q5| on [s*, s_d + trail·d_a] (clipped to the segment), marched with the continuity IK
-/// in the detector's steps from q(s*). A sign whose tilted path leaves the workspace has no clearance.
+/// in the detector's steps from q(s*). With [`GammaSign::WristTurn`], the one whose largest wrist turn per
+/// step of that march, max(|Δq4|, |Δq6|), is the smaller; the rest as with `Clearance`. A sign whose tilted path leaves the workspace has no clearance.
 /// So does one that leaves the robot's joint position limits: the wrist turn can take q4 or q6 past them.
 /// As the return after the window decides on which turn of the wrist the robot goes on, a robot with
 /// limits also follows each tilted path back to the nominal orientation at its end (θ to 0 in
@@ -155,18 +156,25 @@ pub fn gamma_with_clearance(
     let follow = |p: &Vector3<f64>, r: &Matrix3<f64>, near: &Joints| -> Option<Joints> {
         robot.inverse_near_matrix(p, r, near).ok().filter(|q| robot.limits().check(q).is_ok())
     };
-    // The tilted path from q(s*) to `end`: its smallest |q5|, the joints and the axis at its end.
+    let by_turn = config.gamma_sign == GammaSign::WristTurn;
+    // The tilted path from q(s*) to `end`: its score (the larger the better: the smallest |q5|, or minus
+    // the largest wrist turn per step), the joints and the axis at its end.
     let window = |g: f64| -> Option<(f64, Joints, Unit<Vector3<f64>>)> {
         let axis = rotation_axis_with(robot, singularity, g, config.axis);
         let tilt = axis_angle(&axis, plan.theta);
         let mut q = singularity.q_star;
-        let mut smallest = f64::INFINITY;
+        let (mut smallest, mut turn) = (f64::INFINITY, 0.0f64);
         for i in 0..=steps {
             let (p, r) = segment.pose_at_s(start + (end - start) * (i as f64) / (steps as f64));
+            let before = q;
             q = follow(&p, &(r.matrix() * tilt.matrix()), &q)?;
             smallest = smallest.min(abs(q[4]));
+            // From the first tilted pose on (the step from the nominal q(s*) to it is the tilt, not a turn).
+            if i > 0 {
+                turn = turn.max(abs(q[3] - before[3])).max(abs(q[5] - before[5]));
+            }
         }
-        Some((smallest, q, axis))
+        Some((if by_turn { -turn } else { smallest }, q, axis))
     };
     // On a robot with limits: the return to the nominal orientation at `end`, then the nominal path to
     // the segment's end, within the limits.
@@ -188,9 +196,9 @@ pub fn gamma_with_clearance(
         Some(())
     };
     // A side has clearance when its tilted path and its continuation both hold. The continuation (most of
-    // the work on a robot with limits) is followed for the side with the larger smallest |q5| first (+γ on
-    // a tie, as the comparison below), and for the other only when that one fails: the choice is the same
-    // as with both computed.
+    // the work on a robot with limits) is followed for the side with the better score first (+γ on a tie,
+    // as the comparison below), and for the other only when that one fails: the choice is the same as with
+    // both computed.
     let (minus, plus) = (window(-gamma), window(gamma));
     let minus_first = match (&minus, &plus) {
         (Some(m), Some(p)) => m.0 > p.0,
@@ -279,7 +287,9 @@ fn signed_gamma(
         GammaSign::AwayFromSingularity => {
             Some(gamma_away_from_singularity(robot, segment, singularity, config, gamma, plan.theta))
         }
-        GammaSign::Clearance => Some(gamma_with_clearance(robot, segment, singularity, config, gamma, plan)),
+        GammaSign::Clearance | GammaSign::WristTurn => {
+            Some(gamma_with_clearance(robot, segment, singularity, config, gamma, plan))
+        }
     }
 }
 
