@@ -429,13 +429,20 @@ fn tilted_clearance(
     Some(smallest)
 }
 
-/// `GammaSign::Clearance` (docs/sas.md, rotation axis, item 5), on random lines (wide near misses and the
-/// crossings of [`case`]) and a robot without position limits, where only |q5| decides: it changes only
-/// the side of the tilt (the same windows and θ as `AwayFromSingularity`, an axis ᵀk̂(±γ)), and the side
-/// it takes keeps at least the smallest |q5| of the other side on [s*, s_d + trail·d_a], recomputed here
-/// on a finer march. The cases must include plans where it chooses differently from `away`.
-#[test]
-fn the_clearance_sign_takes_the_side_with_the_larger_clearance() {
+/// A measure of one side's tilted path: (robot, segment, axis, θ, [a, b], q(s*)) → value, None where the IK
+/// fails.
+type SideMeasure = fn(&Robot, &Segment, &Unit<Vector3<f64>>, f64, (f64, f64), Joints) -> Option<f64>;
+
+/// The sign rule `rule` against `base` on random lines (wide near misses and the crossings of [`case`]) and
+/// a robot without position limits: it must change only the side of the tilt (the same windows and θ, an
+/// axis ᵀk̂(±γ)), and `holds(mine, other)` must accept `measure` on [s*, s_d + trail·d_a] of the side it took
+/// against the other side. Returns (plans checked, plans whose side differs from `base`'s).
+fn compare_sign_rules(
+    base: GammaSign,
+    rule: GammaSign,
+    measure: SideMeasure,
+    holds: fn(f64, f64) -> bool,
+) -> (usize, usize) {
     use proptest::strategy::ValueTree;
     let robot = presets::comau_smart_six().with_limits(JointLimits::unlimited()).unwrap();
     let config = SasConfig::near_miss_v5();
@@ -444,14 +451,13 @@ fn the_clearance_sign_takes_the_side_with_the_larger_clearance() {
     let (mut checked, mut differs) = (0, 0);
     for _ in 0..40 {
         let c = strategy.new_tree(&mut runner).unwrap().current();
-        let (Some((away, detection, segment)), Some((clearance, _, _))) = (
-            plans_with_sign(&c, robot, GammaSign::AwayFromSingularity),
-            plans_with_sign(&c, robot, GammaSign::Clearance),
-        ) else {
+        let (Some((base_plans, detection, segment)), Some((plans, _, _))) =
+            (plans_with_sign(&c, robot, base), plans_with_sign(&c, robot, rule))
+        else {
             continue;
         };
-        assert_eq!(away.len(), clearance.len(), "{c:?}");
-        for (a, k) in away.iter().zip(clearance.iter()) {
+        assert_eq!(base_plans.len(), plans.len(), "{c:?}");
+        for (a, k) in base_plans.iter().zip(plans.iter()) {
             assert_eq!(
                 (a.theta, a.s_activate, a.s_deactivate, a.s_star, a.s_singular),
                 (k.theta, k.s_activate, k.s_deactivate, k.s_star, k.s_singular),
@@ -465,16 +471,29 @@ fn the_clearance_sign_takes_the_side_with_the_larger_clearance() {
             let chosen = sides.iter().position(|s| *s == k.axis_tool).expect("the axis is one of the two sides");
             let end = (k.s_deactivate + config.window.trail * k.activation_distance).min(segment.path.length());
             let range = (x.s_star.min(end), end);
-            let mine = tilted_clearance(&robot, &segment, &sides[chosen], k.theta, range, x.q_star);
-            let other = tilted_clearance(&robot, &segment, &sides[1 - chosen], k.theta, range, x.q_star);
+            let mine = measure(&robot, &segment, &sides[chosen], k.theta, range, x.q_star);
+            let other = measure(&robot, &segment, &sides[1 - chosen], k.theta, range, x.q_star);
             if let (Some(mine), Some(other)) = (mine, other) {
-                // The two marches sample differently: a V-shaped minimum can differ by slope × step.
-                assert!(mine >= other - 2e-3, "{c:?}: chosen side {mine} rad, other side {other} rad");
+                assert!(holds(mine, other), "{c:?}: chosen side {mine}, other side {other}");
                 checked += 1;
             }
             differs += usize::from(a.axis_tool != k.axis_tool);
         }
     }
+    (checked, differs)
+}
+
+/// `GammaSign::Clearance` (docs/sas.md, rotation axis, item 5), on random lines (wide near misses and the
+/// crossings of [`case`]) and a robot without position limits, where only |q5| decides: it changes only
+/// the side of the tilt (the same windows and θ as `AwayFromSingularity`, an axis ᵀk̂(±γ)), and the side
+/// it takes keeps at least the smallest |q5| of the other side on [s*, s_d + trail·d_a], recomputed here
+/// on a finer march. The cases must include plans where it chooses differently from `away`.
+#[test]
+fn the_clearance_sign_takes_the_side_with_the_larger_clearance() {
+    // The two marches sample differently: a V-shaped minimum can differ by slope × step.
+    let larger = |mine: f64, other: f64| mine >= other - 2e-3;
+    let (checked, differs) =
+        compare_sign_rules(GammaSign::AwayFromSingularity, GammaSign::Clearance, tilted_clearance, larger);
     assert!(checked >= 10, "only {checked} plans checked");
     assert!(differs > 0, "the clearance sign never chose differently from `away`: the cases test nothing");
 }
@@ -512,42 +531,8 @@ fn tilted_turn(
 /// chooses differently from `Clearance`.
 #[test]
 fn the_turn_sign_takes_the_side_with_the_gentler_wrist_turn() {
-    use proptest::strategy::ValueTree;
-    let robot = presets::comau_smart_six().with_limits(JointLimits::unlimited()).unwrap();
-    let config = SasConfig::near_miss_v5();
-    let strategy = prop_oneof![3 => wide_miss_case(), 1 => case()];
-    let mut runner = proptest::test_runner::TestRunner::deterministic();
-    let (mut checked, mut differs) = (0, 0);
-    for _ in 0..40 {
-        let c = strategy.new_tree(&mut runner).unwrap().current();
-        let (Some((clearance, detection, segment)), Some((turn, _, _))) =
-            (plans_with_sign(&c, robot, GammaSign::Clearance), plans_with_sign(&c, robot, GammaSign::WristTurn))
-        else {
-            continue;
-        };
-        assert_eq!(clearance.len(), turn.len(), "{c:?}");
-        for (a, k) in clearance.iter().zip(turn.iter()) {
-            assert_eq!(
-                (a.theta, a.s_activate, a.s_deactivate, a.s_star, a.s_singular),
-                (k.theta, k.s_activate, k.s_deactivate, k.s_star, k.s_singular),
-                "{c:?}"
-            );
-            let Some(x) = detection.iter().find(|x| x.s_star == k.s_star && x.s_singular == k.s_singular) else {
-                continue;
-            };
-            let sides = [config.gamma, -config.gamma].map(|g| rotation_axis_with(&robot, x, g, config.axis));
-            let chosen = sides.iter().position(|s| *s == k.axis_tool).expect("the axis is one of the two sides");
-            let end = (k.s_deactivate + config.window.trail * k.activation_distance).min(segment.path.length());
-            let range = (x.s_star.min(end), end);
-            let mine = tilted_turn(&robot, &segment, &sides[chosen], k.theta, range, x.q_star);
-            let other = tilted_turn(&robot, &segment, &sides[1 - chosen], k.theta, range, x.q_star);
-            if let (Some(mine), Some(other)) = (mine, other) {
-                assert!(mine <= other, "{c:?}: chosen side turns {mine} rad in a step, the other {other} rad");
-                checked += 1;
-            }
-            differs += usize::from(a.axis_tool != k.axis_tool);
-        }
-    }
+    let gentler = |mine: f64, other: f64| mine <= other;
+    let (checked, differs) = compare_sign_rules(GammaSign::Clearance, GammaSign::WristTurn, tilted_turn, gentler);
     assert!(checked >= 10, "only {checked} plans checked");
     assert!(differs > 0, "the turn sign never chose differently from `clearance`: the cases test nothing");
 }
