@@ -277,7 +277,12 @@ fn write_csv(path: &Path, log: &[CycleRecord]) -> Result<(), String> {
     let mut header = vec!["cycle".to_string(), "ipoc".into(), "t_s".into(), "phase".into(), "status".into()];
     header.extend((1..=6).map(|i| format!("q{i}_cmd_rad")));
     header.extend((1..=6).map(|i| format!("q{i}_actual_rad")));
-    header.extend(["tracking_error_rad".into(), "latency_us".into(), "late_replies".into()]);
+    header.extend([
+        "tracking_error_rad".into(),
+        "latency_us".into(),
+        "late_replies".into(),
+        "lookahead_samples".into(),
+    ]);
     w.write_record(&header).map_err(|e| e.to_string())?;
     let mut previous = None;
     for (k, r) in log.iter().enumerate() {
@@ -289,6 +294,7 @@ fn write_csv(path: &Path, log: &[CycleRecord]) -> Result<(), String> {
         row.push(num(tracking));
         row.push(num(r.latency_ns as f64 / 1000.0));
         row.push(r.late_replies.map_or(String::new(), |d| d.to_string()));
+        row.push(r.lookahead_samples.to_string());
         w.write_record(&row).map_err(|e| e.to_string())?;
         previous = Some(r.command);
     }
@@ -398,6 +404,7 @@ fn summary(
             "first_violation": violation_text(&report.checker.first_violation),
         },
         "samples_per_cycle": samples_per_cycle,
+        "lookahead_samples_per_cycle_max": log.iter().map(|r| r.lookahead_samples).max().unwrap_or(0),
         "sas_status_counts": {
             "nominal": s.nominal,
             "active": s.active,

@@ -149,6 +149,9 @@ fn fig10_is_feasible_with_the_sas_and_infeasible_without() {
     assert!(lookahead["cycles"].as_u64().unwrap() > 1, "{lookahead}");
     let per_cycle = lookahead["samples_simulated"].as_u64().unwrap() / lookahead["cycles"].as_u64().unwrap();
     assert!(per_cycle <= 200, "{lookahead}");
+    // Every cycle within its share, and the share used (the search ran over several cycles).
+    assert_eq!(q["lookahead_samples_per_cycle_max"], 200, "{q}");
+    assert_eq!(p["lookahead_samples_per_cycle_max"], 0, "the look-ahead ran at once: {p}");
     let bad = wristpass([&args[..], &["--samples-per-cycle", "0"]].concat());
     assert_eq!(bad.status.code(), Some(2));
     assert!(stderr(&bad).contains("--samples-per-cycle: 0"), "{}", stderr(&bad));

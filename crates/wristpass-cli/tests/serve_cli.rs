@@ -232,7 +232,8 @@ fn a_two_segment_program_rest_to_rest() {
     let file = tmp.path().join("two.toml");
     std::fs::write(&file, TWO_SEGMENTS).unwrap();
     let (spec, program) = planned(&file);
-    let server = spawn(&file, &out, &["--hold-s", "0.04"]);
+    // The predictive SAS, its look-ahead spread over the cycles (the second segment is planned ahead).
+    let server = spawn(&file, &out, &["--hold-s", "0.04", "--predictive", "--samples-per-cycle", "50"]);
     let config =
         EmulatorConfig { pace: Pace::Lockstep, ..EmulatorConfig::new(start_deg(&spec), program.sample_count() + 200) };
     let robot = robot(server.address, &config);
@@ -250,6 +251,12 @@ fn a_two_segment_program_rest_to_rest() {
     assert_eq!(s["program_cycles"], program.sample_count());
     // --hold-s 0.04 at 4 ms: 10 cycles at rest after the end (the program ends at rest).
     assert_eq!(s["hold_cycles"], 11, "{s}");
+    // Every cycle kept the look-ahead's budget, and the look-ahead used it.
+    assert_eq!(s["lookahead_samples_per_cycle_max"], 50, "{s}");
+    let csv = std::fs::read_to_string(out.join("joints.csv")).unwrap();
+    let column = csv.lines().next().unwrap().split(',').position(|c| c == "lookahead_samples").unwrap();
+    let per_cycle: Vec<u64> = csv.lines().skip(1).map(|l| l.split(',').nth(column).unwrap().parse().unwrap()).collect();
+    assert!(per_cycle.iter().all(|&n| n <= 50) && per_cycle.iter().filter(|&&n| n > 0).count() > 5);
 }
 
 /// A rest-to-rest line too short for the window's return (docs/sas.md, "A segment that ends at rest"): the

@@ -283,6 +283,8 @@ pub struct CycleRecord {
     pub latency_ns: u64,
     /// The controller's late-reply count, if it sent one.
     pub late_replies: Option<u64>,
+    /// Samples the source's spread look-ahead simulated in this cycle (program cycles only; else 0).
+    pub lookahead_samples: usize,
 }
 
 /// What happened in a session.
@@ -476,8 +478,10 @@ pub fn serve<P: Protocol, S: JointSource>(
 
         let mut command = session.sent[0];
         let mut status = None;
+        let mut lookahead_samples = 0;
         if session.phase == Phase::Motion {
             let result = source.next(&mut command);
+            lookahead_samples = source.lookahead_samples();
             if result == Ok(Status::Finished) {
                 session.phase = Phase::Hold;
                 session.start_brake(config);
@@ -526,6 +530,7 @@ pub fn serve<P: Protocol, S: JointSource>(
             command,
             latency_ns,
             late_replies: state.late_replies,
+            lookahead_samples,
         };
         if log.len() < log.capacity() {
             log.push(record);

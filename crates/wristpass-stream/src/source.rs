@@ -20,6 +20,12 @@ pub trait JointSource {
     /// # Errors
     /// The controller's typed failure of this cycle.
     fn next(&mut self, q: &mut Joints) -> Result<Status, ControllerError>;
+
+    /// Samples the source's spread look-ahead simulated in the last [`next`](Self::next) (0 if it has
+    /// none).
+    fn lookahead_samples(&self) -> usize {
+        0
+    }
 }
 
 /// The controller drives the stream; its output buffer lives with it.
@@ -57,6 +63,10 @@ impl<const N: usize> JointSource for ControllerSource<N> {
             *q = self.out.command.q;
         }
         Ok(status)
+    }
+
+    fn lookahead_samples(&self) -> usize {
+        self.out.lookahead_samples
     }
 }
 

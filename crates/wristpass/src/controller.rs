@@ -427,6 +427,7 @@ impl<const N: usize> Controller<N> {
         if self.started <= out.sample.segment_index {
             if let Err(e) = self.start_segments_up_to(out.sample.segment_index) {
                 out.sample = self.last_sample;
+                out.lookahead_samples = self.spent;
                 return Err(e);
             }
             out.started_segment = true;
@@ -539,7 +540,8 @@ impl<const N: usize> Controller<N> {
             {
                 // Planned from the predicted junction state, which is the real one: the search goes on, before
                 // the step (a window may open at the segment's first sample) and within this cycle's share.
-                let verdict = Self::slice(&mut self.spent, &mut search, &mut self.sas, share);
+                let budget = share.saturating_sub(self.spent);
+                let verdict = Self::slice(&mut self.spent, &mut search, &mut self.sas, budget);
                 Self::refresh(&mut prediction, &self.sas, &search, verdict);
                 if verdict.is_none() {
                     self.search = Some((index, search));
@@ -573,7 +575,8 @@ impl<const N: usize> Controller<N> {
                     self.sas.begin_segment_deferred_shared(segment, offset, self.shared.as_ref())?;
                 // The planning cycle gives the search its share too (before the step; the slice after the step
                 // gets what is left of the share).
-                let verdict = Self::slice(&mut self.spent, &mut search, &mut self.sas, share);
+                let budget = share.saturating_sub(self.spent);
+                let verdict = Self::slice(&mut self.spent, &mut search, &mut self.sas, budget);
                 Self::refresh(&mut prediction, &self.sas, &search, verdict);
                 if verdict.is_none() {
                     self.search = Some((index, search));
@@ -668,8 +671,13 @@ impl<const N: usize> Controller<N> {
         }
     }
 
-    /// One slice of at most `budget` simulated samples of `search`, counted in `spent`.
+    /// One slice of at most `budget` simulated samples of `search`, counted in `spent` (none when the cycle's
+    /// share is used up). One cycle can start two segments when the first has no sample of its own; its
+    /// search then simulates nothing, but the budget is shared all the same.
     fn slice(spent: &mut usize, search: &mut LookaheadSearch, sas: &mut Sas, budget: usize) -> Option<Manageability> {
+        if budget == 0 {
+            return search.outcome();
+        }
         let before = search.report().samples_simulated;
         let verdict = search.advance(sas, budget);
         *spent += search.report().samples_simulated - before;

@@ -511,7 +511,7 @@ fn tilted_turn(
     (a, b): (f64, f64),
     mut q: Joints,
 ) -> Option<f64> {
-    let n = ((b - a) / SasConfig::default().detector.step).ceil().max(1.0) as usize;
+    let n = ((b - a) / SasConfig::near_miss_v5().detector.step).ceil().max(1.0) as usize;
     let tilt = wristpass::math::axis_angle(axis, theta);
     let mut largest: f64 = 0.0;
     for i in 0..=n {

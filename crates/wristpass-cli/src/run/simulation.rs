@@ -59,6 +59,9 @@ pub struct RunResult {
     pub step_ns_max: u128,
     /// First sample whose joints are outside the robot's position limits: (k, joint 1..=6, value rad).
     pub first_limit_violation: Option<(usize, usize, f64)>,
+    /// Most samples the spread look-ahead simulated in one `update` (`ControllerOutput::lookahead_samples`;
+    /// 0 without a spread look-ahead).
+    pub lookahead_samples_max: usize,
 }
 
 impl RunResult {
@@ -158,12 +161,14 @@ pub fn simulate(spec: &RunSpec, spread: Option<usize>) -> Result<RunResult, CliE
     let mut out = ControllerOutput::default();
     let (mut cycle_ns_total, mut cycle_ns_max, mut cycles) = (0u128, 0u128, 0usize);
     let mut first_limit_violation = None;
+    let mut lookahead_samples_max = 0;
     loop {
         // The segment whose spread look-ahead runs in this cycle, if any.
         let searching = controller.lookahead_segment();
         let start = Instant::now();
         let result = controller.update(&mut out);
         let ns = start.elapsed().as_nanos();
+        lookahead_samples_max = lookahead_samples_max.max(out.lookahead_samples);
         let status = match result {
             Ok(Status::Finished) => break,
             Ok(Status::Nominal) => SasStatus::Nominal,
@@ -219,7 +224,15 @@ pub fn simulate(spec: &RunSpec, spread: Option<usize>) -> Result<RunResult, CliE
         })
         .collect();
     let step_ns_mean = if cycles == 0 { 0.0 } else { cycle_ns_total as f64 / cycles as f64 };
-    Ok(RunResult { records, planned, checker, step_ns_mean, step_ns_max: cycle_ns_max, first_limit_violation })
+    Ok(RunResult {
+        records,
+        planned,
+        checker,
+        step_ns_mean,
+        step_ns_max: cycle_ns_max,
+        first_limit_violation,
+        lookahead_samples_max,
+    })
 }
 
 /// A controller error as a CLI error naming the file and the segment.

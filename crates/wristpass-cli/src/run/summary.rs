@@ -242,6 +242,8 @@ pub(crate) struct SummaryJson {
     step_time_ns: StepTimeJson,
     /// Time of all the controller calls that started a segment (ns).
     planning_time_ns: u128,
+    /// Most samples the spread look-ahead simulated in one cycle (at most `--samples-per-cycle`).
+    lookahead_samples_per_cycle_max: usize,
     joint_velocity_bound: [f64; 6],
     joint_acceleration_bound: [f64; 6],
     segments: Vec<SegmentJson>,
@@ -394,6 +396,7 @@ pub(crate) fn summary(spec: &RunSpec, result: &RunResult) -> SummaryJson {
         }),
         step_time_ns: StepTimeJson { mean: result.step_ns_mean, max: result.step_ns_max },
         planning_time_ns: result.planned.iter().map(|p| p.planning_ns).sum(),
+        lookahead_samples_per_cycle_max: result.lookahead_samples_max,
         joint_velocity_bound: spec.bounds.velocity_max,
         joint_acceleration_bound: spec.bounds.acceleration_max,
         segments,
