@@ -489,5 +489,8 @@ pub(crate) fn print_summary(spec: &RunSpec, result: &RunResult, dir: &Path) {
         println!("  warning: {w}");
     }
     println!("  step time: mean {:.0} ns, max {} ns (informative)", result.step_ns_mean, result.step_ns_max);
+    if result.lookahead_samples_max > 0 {
+        println!("  spread look-ahead: at most {} simulated samples in one cycle", result.lookahead_samples_max);
+    }
     println!("  wrote {}/{{{}}}", dir.display(), OUTPUT_FILES.join(", "));
 }
