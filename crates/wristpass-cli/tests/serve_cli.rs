@@ -306,7 +306,9 @@ fn a_robot_off_the_start_exits_1_and_never_moves() {
     let server = spawn(&file, &out, &[]);
     let mut start = start_deg(&spec);
     start[1] += 0.05;
-    let robot = robot(server.address, &EmulatorConfig { pace: Pace::Lockstep, ..EmulatorConfig::new(start, 50) });
+    // A 50 ms reply deadline (the emulator's cycle): the one reply is counted even on a loaded machine.
+    let config = EmulatorConfig { pace: Pace::Lockstep, cycle: 0.05, ..EmulatorConfig::new(start, 50) };
+    let robot = robot(server.address, &config);
     let (code, _, stderr) = finish(server);
     assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("joint 2 is 0.0500° off"), "{stderr}");
