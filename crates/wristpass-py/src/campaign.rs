@@ -37,8 +37,9 @@ use crate::records::{from_columns, to_columns};
 pub const ROW_WIDTH: usize = 38;
 
 /// The options, each once: the Python key, which is the [`CampaignArgs`] field it sets (the CLI's `campaign`
-/// flag with `_` for `-`), the top-level ones, then those of the SAS flags ([`wristpass_cli::sas_flags::SasFlags`]). Generates
-/// [`OPTIONS`], the dict → arguments conversion and the defaults dict.
+/// flag with `_` for `-`), the top-level ones, then those of the SAS flags
+/// ([`wristpass_cli::sas_flags::SasFlags`]). Generates [`OPTIONS`], the dict → arguments conversion and the
+/// defaults dict.
 macro_rules! campaign_options {
     (args: [$($arg:ident),* $(,)?], sas: [$($sas:ident),* $(,)?]) => {
         /// The option keys, as the CLI's `campaign` flags (without `--out` and `--quiet`).
