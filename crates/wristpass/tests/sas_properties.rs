@@ -407,31 +407,46 @@ fn plans_with_sign(c: &Case, robot: Robot, sign: GammaSign) -> Option<(Plans, De
     Some((sas.current_plans().clone(), prediction.detection, segment))
 }
 
-/// Smallest |q5| on the path tilted by a constant `theta` about `axis` (tool frame) over [a, b], marched
-/// with the continuity IK every 0.5 mm from `q` (half the SAS's own step, so computed independently of
-/// it); None where the IK fails.
-fn tilted_clearance(
+/// The clearance test's march step (m): half the SAS's own, so the clearance is computed independently of it.
+const FINER_STEP: f64 = 0.0005;
+
+/// The continuity IK's joints on the path tilted by a constant `theta` about `axis` (tool frame) over
+/// [a, b], marched from `q` in `step` (rounded to a whole number of steps over [a, b]), the first tilted
+/// pose included; None where the IK fails.
+fn tilted_march(
     robot: &Robot,
     segment: &Segment,
     axis: &Unit<Vector3<f64>>,
     theta: f64,
     (a, b): (f64, f64),
+    step: f64,
     mut q: Joints,
-) -> Option<f64> {
-    let n = ((b - a) / 0.0005).ceil().max(1.0) as usize;
+) -> Option<Vec<Joints>> {
+    let n = ((b - a) / step).ceil().max(1.0) as usize;
     let tilt = wristpass::math::axis_angle(axis, theta);
-    let mut smallest = f64::INFINITY;
-    for i in 0..=n {
-        let (p, r) = segment.pose_at_s(a + (b - a) * i as f64 / n as f64);
-        q = robot.inverse_near_matrix(&p, &(r.matrix() * tilt.matrix()), &q).ok()?;
-        smallest = smallest.min(q[4].abs());
-    }
-    Some(smallest)
+    (0..=n)
+        .map(|i| {
+            let (p, r) = segment.pose_at_s(a + (b - a) * i as f64 / n as f64);
+            q = robot.inverse_near_matrix(&p, &(r.matrix() * tilt.matrix()), &q).ok()?;
+            Some(q)
+        })
+        .collect()
 }
 
-/// A measure of one side's tilted path: (robot, segment, axis, θ, [a, b], q(s*)) → value, None where the IK
-/// fails.
-type SideMeasure = fn(&Robot, &Segment, &Unit<Vector3<f64>>, f64, (f64, f64), Joints) -> Option<f64>;
+/// Smallest |q5| of a tilted path's joints ([`tilted_march`]).
+fn clearance(joints: &[Joints]) -> f64 {
+    joints.iter().map(|q| q[4].abs()).fold(f64::INFINITY, f64::min)
+}
+
+/// Largest wrist turn per step, max(|Δq4|, |Δq6|) (rad), of a tilted path's joints ([`tilted_march`]), from
+/// the first tilted pose on.
+fn largest_turn(joints: &[Joints]) -> f64 {
+    let turn = |w: &[Joints]| (w[1][3] - w[0][3]).abs().max((w[1][5] - w[0][5]).abs());
+    joints.windows(2).map(turn).fold(0.0, f64::max)
+}
+
+/// A measure of one side's tilted path: the march step (m) and the value of its joints.
+type SideMeasure = (f64, fn(&[Joints]) -> f64);
 
 /// The sign rule `rule` against `base` on random lines (wide near misses and the crossings of [`case`]) and
 /// a robot without position limits: it must change only the side of the tilt (the same windows and θ, an
@@ -471,8 +486,11 @@ fn compare_sign_rules(
             let chosen = sides.iter().position(|s| *s == k.axis_tool).expect("the axis is one of the two sides");
             let end = (k.s_deactivate + config.window.trail * k.activation_distance).min(segment.path.length());
             let range = (x.s_star.min(end), end);
-            let mine = measure(&robot, &segment, &sides[chosen], k.theta, range, x.q_star);
-            let other = measure(&robot, &segment, &sides[1 - chosen], k.theta, range, x.q_star);
+            let (step, value) = measure;
+            let on = |side: &Unit<Vector3<f64>>| {
+                tilted_march(&robot, &segment, side, k.theta, range, step, x.q_star).map(|q| value(&q))
+            };
+            let (mine, other) = (on(&sides[chosen]), on(&sides[1 - chosen]));
             if let (Some(mine), Some(other)) = (mine, other) {
                 assert!(holds(mine, other), "{c:?}: chosen side {mine}, other side {other}");
                 checked += 1;
@@ -493,36 +511,9 @@ fn the_clearance_sign_takes_the_side_with_the_larger_clearance() {
     // The two marches sample differently: a V-shaped minimum can differ by slope × step.
     let larger = |mine: f64, other: f64| mine >= other - 2e-3;
     let (checked, differs) =
-        compare_sign_rules(GammaSign::AwayFromSingularity, GammaSign::Clearance, tilted_clearance, larger);
+        compare_sign_rules(GammaSign::AwayFromSingularity, GammaSign::Clearance, (FINER_STEP, clearance), larger);
     assert!(checked >= 10, "only {checked} plans checked");
     assert!(differs > 0, "the clearance sign never chose differently from `away`: the cases test nothing");
-}
-
-/// Largest wrist turn per step, max(|Δq4|, |Δq6|) (rad), on the path tilted by a constant `theta` about
-/// `axis` (tool frame) over [a, b], marched with the continuity IK from `q` in the steps the SAS's rule uses
-/// (the detector's step, rounded to a whole number of steps over [a, b]): the per-step turn depends on the
-/// step (a crossing of q5 = 0 turns the wrist between two steps), so this recomputes the rule's own measure,
-/// from the first tilted pose on. None where the IK fails.
-fn tilted_turn(
-    robot: &Robot,
-    segment: &Segment,
-    axis: &Unit<Vector3<f64>>,
-    theta: f64,
-    (a, b): (f64, f64),
-    mut q: Joints,
-) -> Option<f64> {
-    let n = ((b - a) / SasConfig::near_miss_v5().detector.step).ceil().max(1.0) as usize;
-    let tilt = wristpass::math::axis_angle(axis, theta);
-    let mut largest: f64 = 0.0;
-    for i in 0..=n {
-        let (p, r) = segment.pose_at_s(a + (b - a) * i as f64 / n as f64);
-        let before = q;
-        q = robot.inverse_near_matrix(&p, &(r.matrix() * tilt.matrix()), &q).ok()?;
-        if i > 0 {
-            largest = largest.max((q[3] - before[3]).abs()).max((q[5] - before[5]).abs());
-        }
-    }
-    Some(largest)
 }
 
 /// `GammaSign::WristTurn` (docs/sas.md, "After `v6`"), on the cases of the clearance test: it changes only
@@ -532,7 +523,10 @@ fn tilted_turn(
 #[test]
 fn the_turn_sign_takes_the_side_with_the_gentler_wrist_turn() {
     let gentler = |mine: f64, other: f64| mine <= other;
-    let (checked, differs) = compare_sign_rules(GammaSign::Clearance, GammaSign::WristTurn, tilted_turn, gentler);
+    // The rule's own measure in its own steps: the per-step turn depends on the step (a crossing of q5 = 0
+    // turns the wrist between two steps).
+    let measure = (SasConfig::near_miss_v5().detector.step, largest_turn as fn(&[Joints]) -> f64);
+    let (checked, differs) = compare_sign_rules(GammaSign::Clearance, GammaSign::WristTurn, measure, gentler);
     assert!(checked >= 10, "only {checked} plans checked");
     assert!(differs > 0, "the turn sign never chose differently from `clearance`: the cases test nothing");
 }
