@@ -132,8 +132,8 @@ pub const CLEARANCE_RETURN_STEPS: usize = 8;
 /// The sign of γ by [`GammaSign::Clearance`]: the one whose constant tilt by the plan's θ keeps the
 /// larger smallest |q5| on [s*, s_d + trail·d_a] (clipped to the segment), marched with the continuity IK
 /// in the detector's steps from q(s*). With [`GammaSign::WristTurn`], the one whose largest wrist turn per
-/// step of that march, max(|Δq4|, |Δq6|), is the smaller; the rest as with `Clearance`. A sign whose tilted path leaves the workspace has no clearance.
-/// So does one that leaves the robot's joint position limits: the wrist turn can take q4 or q6 past them.
+/// step of that march, max(|Δq4|, |Δq6|), is the smaller; the rest as with `Clearance`. A sign whose
+/// tilted path leaves the workspace has no clearance. So does one that leaves the robot's joint position limits: the wrist turn can take q4 or q6 past them.
 /// As the return after the window decides on which turn of the wrist the robot goes on, a robot with
 /// limits also follows each tilted path back to the nominal orientation at its end (θ to 0 in
 /// [`CLEARANCE_RETURN_STEPS`] steps) and then the nominal path to the segment's end, checking the limits

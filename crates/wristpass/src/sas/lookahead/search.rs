@@ -106,8 +106,6 @@ pub struct LookaheadSearch {
     paper_failed: bool,
     /// The paper's plan has been judged.
     paper_done: bool,
-    /// The paper's plan passed but ended tilted at a stop (kept as the fallback).
-    tilted_paper: bool,
     /// The no-modification run went to the end: its last violation bounds the later runs.
     nominal_done: bool,
     nominal_last_violation: Option<usize>,
@@ -231,7 +229,6 @@ impl LookaheadSearch {
             best: None,
             paper_failed: false,
             paper_done: false,
-            tilted_paper: false,
             nominal_done: false,
             nominal_last_violation: None,
             nominal_travel: None,
@@ -465,9 +462,12 @@ impl LookaheadSearch {
 
     /// After the paper's plan was judged, the search goes on: predictive mode, and the plan failed, or
     /// ended tilted at a stop, or the least-deviation search wants the smaller candidates. Without the
-    /// least-deviation search, a feasible paper's plan ends it.
+    /// least-deviation search, a feasible paper's plan ends it. Asked before the candidate list only: until
+    /// then only the paper's plan can have been kept as the tilted fallback (the nominal run never tilts),
+    /// so a fallback means the paper's plan ended tilted.
     fn go_on(&self) -> bool {
-        self.predictive && !self.locked && (self.paper_failed || self.tilted_paper || self.config.least_deviation)
+        let paper_tilted = self.cut_base.is_some();
+        self.predictive && !self.locked && (self.paper_failed || paper_tilted || self.config.least_deviation)
     }
 
     /// The phase after the paper's plan and (if any) the nominal run: the candidate list, or the end.
@@ -528,7 +528,6 @@ impl LookaheadSearch {
                 } else if self.first_failure.is_none() {
                     self.first_failure = result.err();
                 }
-                self.tilted_paper = tilted;
                 // With `paper_first`, the nominal run comes next; else the paper's plan is judged after it.
                 self.phase = if self.wants_nominal() && !self.nominal_done && self.go_on() {
                     Phase::Nominal
