@@ -14,9 +14,12 @@ use crate::errors::value_error;
 /// Joint positions, velocities and accelerations of one cycle.
 type Joints3<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
-/// One cycle's result: `(status, k, t, s, segment, (q, qd, qdd), theta, active, started_segment,
-/// lookahead_running, lookahead_samples, error)`; see `wristpass.ControllerStep`.
-type Step<'py> = (&'static str, usize, f64, f64, usize, Joints3<'py>, f64, bool, bool, bool, usize, Option<String>);
+/// One cycle's result: `(status, k, t, s, segment, (q, qd, qdd), theta, active, (started_segment,
+/// planned_segment, lookahead_running, lookahead_samples), error)`; see `wristpass.ControllerStep`.
+type Step<'py> = (&'static str, usize, f64, f64, usize, Joints3<'py>, f64, bool, Planning, Option<String>);
+
+/// A cycle's planning flags: `(started_segment, planned_segment, lookahead_running, lookahead_samples)`.
+type Planning = (bool, bool, bool, usize);
 
 /// The SAS controller of one trajectory file. See `wristpass.Controller` for the documented API.
 #[pyclass(module = "wristpass._native", name = "Controller")]
@@ -91,9 +94,7 @@ impl Controller {
             (six(&c.q), six(&c.qd), six(&c.qdd)),
             c.theta,
             c.active,
-            o.started_segment,
-            o.lookahead_running,
-            o.lookahead_samples,
+            (o.started_segment, o.planned_segment, o.lookahead_running, o.lookahead_samples),
             error,
         ))
     }

@@ -83,11 +83,13 @@ pub struct ControllerConfig {
     pub mode: Mode,
     /// Most look-ahead samples simulated per cycle. `None`: the whole look-ahead runs when the segment is
     /// planned (in the cycle of its first sample). `Some(n)`: at most `n` simulated samples per cycle
-    /// ([`ControllerOutput::lookahead_samples`]). The cycle that starts a segment gives its search a slice
-    /// before its step, and what is left of `n` after it; every other cycle one slice after its step, until
-    /// the verdict; the cycles after it plan the next segment ahead within the same budget (from the
-    /// predicted junction state; see `docs/ARCHITECTURE.md`). The detector's march of a segment planned in
-    /// a cycle comes on top.
+    /// ([`ControllerOutput::lookahead_samples`]). The cycle that starts a segment planned ahead gives its
+    /// search a slice before its step, and what is left of `n` after it; every other cycle one slice after
+    /// its step, until the verdict; the cycles after it plan the next segment ahead within the same budget
+    /// (from the predicted junction state; see `docs/ARCHITECTURE.md`). A cycle that runs the detector and
+    /// the paper's plan of a segment (planning ahead at the junction, or a segment that could not be planned
+    /// ahead, at its first sample) simulates nothing ([`ControllerOutput::planned_segment`]); the constructor
+    /// plans the first segment and runs its first slice outside any cycle.
     pub samples_per_cycle: Option<usize>,
     /// The SAS settings (sample time, laws, margins, …).
     pub sas: SasConfig,
@@ -278,9 +280,14 @@ pub struct ControllerOutput {
     /// A spread look-ahead is still under way after this cycle.
     pub lookahead_running: bool,
     /// Samples the spread look-ahead simulated in this cycle: its searches' runs and the steps that plan the
-    /// next segment ahead. At most [`ControllerConfig::samples_per_cycle`] (the detector's march of a
-    /// segment planned in this cycle comes on top); 0 without a spread look-ahead.
+    /// next segment ahead. At most [`ControllerConfig::samples_per_cycle`]; 0 without a spread look-ahead,
+    /// and 0 in a cycle that plans a segment ([`ControllerOutput::planned_segment`]).
     pub lookahead_samples: usize,
+    /// This cycle ran the singularity detector and the paper's plan of a segment: the one it started (unless
+    /// that one was planned ahead) or, with a spread look-ahead, the next one, planned ahead from the
+    /// predicted junction state. With a spread look-ahead such a cycle simulates no look-ahead sample: the
+    /// detector's march is its planning work, so the cycle costs the larger of the two, not their sum.
+    pub planned_segment: bool,
 }
 
 /// The SAS driven by one call per control cycle. See the [module documentation](self).
@@ -304,6 +311,9 @@ pub struct Controller<const N: usize> {
     predictions: heapless::Vec<Prediction, N>,
     /// Simulated samples of the spread look-ahead in this cycle (reset by each `update`).
     spent: usize,
+    /// This cycle planned a segment (detector and paper plan), so it simulates nothing more (reset by each
+    /// `update`).
+    planned: bool,
     /// The error that stopped the controller (a segment that cannot be started).
     stopped: Option<ControllerError>,
     last_sample: Sample,
@@ -394,6 +404,7 @@ impl<const N: usize> Controller<N> {
             ahead: None,
             predictions: heapless::Vec::new(),
             spent: 0,
+            planned: false,
             stopped: None,
             last_sample: first,
             shared,
@@ -414,7 +425,9 @@ impl<const N: usize> Controller<N> {
     pub fn update(&mut self, out: &mut ControllerOutput) -> Result<Status, ControllerError> {
         out.started_segment = false;
         self.spent = 0;
+        self.planned = false;
         out.lookahead_samples = 0;
+        out.planned_segment = false;
         if let Some(e) = self.stopped {
             self.hold(out);
             return Err(e);
@@ -428,6 +441,7 @@ impl<const N: usize> Controller<N> {
             if let Err(e) = self.start_segments_up_to(out.sample.segment_index) {
                 out.sample = self.last_sample;
                 out.lookahead_samples = self.spent;
+                out.planned_segment = self.planned;
                 return Err(e);
             }
             out.started_segment = true;
@@ -456,6 +470,7 @@ impl<const N: usize> Controller<N> {
         }
         out.lookahead_running = self.search.is_some();
         out.lookahead_samples = self.spent;
+        out.planned_segment = self.planned;
         result
     }
 
@@ -560,7 +575,8 @@ impl<const N: usize> Controller<N> {
     }
 
     /// Plans segment `index` at its first sample (the paper's protocol): detection, plan and the search
-    /// (all of it, or its first share).
+    /// (all of it; spread over the cycles, its first share at construction, and from the next cycle on when
+    /// the planning is done in a cycle).
     fn plan_segment(
         &mut self,
         index: usize,
@@ -569,13 +585,18 @@ impl<const N: usize> Controller<N> {
         samples_per_cycle: Option<usize>,
     ) -> Result<Prediction, SasError> {
         Ok(match samples_per_cycle {
-            None => self.sas.begin_segment_shared(segment, offset, self.shared.as_ref())?,
+            None => {
+                self.planned |= self.started > 0;
+                self.sas.begin_segment_shared(segment, offset, self.shared.as_ref())?
+            }
             Some(share) => {
                 let (mut prediction, mut search) =
                     self.sas.begin_segment_deferred_shared(segment, offset, self.shared.as_ref())?;
-                // The planning cycle gives the search its share too (before the step; the slice after the step
-                // gets what is left of the share).
-                let budget = share.saturating_sub(self.spent);
+                // The constructor plans segment 0 outside any cycle and gives the search its first share.
+                // A cycle that plans spends its time on the detection: the search starts in the next one.
+                let in_cycle = self.started > 0;
+                self.planned |= in_cycle;
+                let budget = if in_cycle { 0 } else { share.saturating_sub(self.spent) };
                 let verdict = Self::slice(&mut self.spent, &mut search, &mut self.sas, budget);
                 Self::refresh(&mut prediction, &self.sas, &search, verdict);
                 if verdict.is_none() {
@@ -593,7 +614,7 @@ impl<const N: usize> Controller<N> {
             return;
         };
         let share = share.saturating_sub(self.spent);
-        if share == 0 {
+        if share == 0 || self.planned {
             return;
         }
         let Some((index, search)) = self.search.as_mut() else {
@@ -614,7 +635,8 @@ impl<const N: usize> Controller<N> {
     /// junction state the segment is planned and its search run, share by share. At the junction the real
     /// SAS adopts the plan if it is in the predicted state ([`Controller::update`]), so the windows that
     /// open right at the segment's start are searched in time. Bounded: at most `share` simulated samples
-    /// (steps to the junction and search), plus the detector's march in the cycle that reaches the junction.
+    /// (steps to the junction and search) per cycle; the detection and plan at the junction get a cycle of
+    /// their own, in which nothing is simulated.
     fn plan_ahead(&mut self, share: usize) {
         if self.ahead.is_none() {
             if self.started >= self.program.segments().len() {
@@ -637,16 +659,22 @@ impl<const N: usize> Controller<N> {
                 return;
             };
             if sample.segment_index >= ahead.index {
-                // The junction; a segment without samples of its own is left to the ordinary planning.
-                let planned = (sample.segment_index == ahead.index)
-                    .then(|| ahead.sas.begin_segment_deferred_shared(&segment, offset, self.shared.as_ref()).ok())
-                    .flatten();
-                if planned.is_none() {
+                // The junction, reached with this cycle's budget partly spent: plan in the next cycle.
+                if self.spent > 0 {
+                    return;
+                }
+                // A segment without samples of its own is left to the ordinary planning.
+                if sample.segment_index != ahead.index {
                     self.ahead = None;
                     return;
                 }
-                ahead.planned = planned;
-                break;
+                // The detection and plan are this cycle's work; the search starts in the next one.
+                self.planned = true;
+                ahead.planned = ahead.sas.begin_segment_deferred_shared(&segment, offset, self.shared.as_ref()).ok();
+                if ahead.planned.is_none() {
+                    self.ahead = None;
+                }
+                return;
             }
             if left == 0 {
                 return;

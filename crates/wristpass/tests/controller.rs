@@ -438,3 +438,56 @@ fn no_cycle_simulates_more_than_its_share() {
     }
     assert!(shared_starts > 0, "no segment started with a search under way in its cycle");
 }
+
+/// The detector's march and the paper's plan of a segment are a cycle's whole planning work: a cycle that
+/// runs them (at the junction planned ahead, or at a segment's first sample) simulates no look-ahead sample,
+/// so the cycle costs the larger of the detection and the share, not their sum.
+#[test]
+fn a_cycle_that_plans_a_segment_simulates_nothing() {
+    // Share 10: the second segment is planned ahead. Share 1: the first segment's search is still under way at
+    // the junction, so the second is planned at its first sample.
+    let programs = [
+        (two_segments(0.4, 1e-4), 10),
+        (approach_then_singular(0.4, 0.1, 0.03), 10),
+        (approach_then_singular(0.2, 0.2, 0.02), 10),
+        (two_segments(0.4, 1e-4), 1),
+    ];
+    let (mut ahead, mut at_start, mut adopted) = (0, 0, 0);
+    for ((robot, program), share) in programs {
+        let q0 = start_joints(&robot, &program);
+        let mut controller =
+            Controller::new(robot, bounds(), config(Mode::Predictive, Some(share)), program, InitialState::Joints(q0))
+                .unwrap();
+        let mut out = ControllerOutput::default();
+        let mut planned_cycles = 0;
+        while !matches!(controller.update(&mut out), Ok(Status::Finished)) {
+            if out.planned_segment {
+                assert_eq!(out.lookahead_samples, 0, "cycle {} planned a segment and simulated samples", out.k);
+                planned_cycles += 1;
+            }
+            ahead += usize::from(out.planned_segment && !out.started_segment);
+            at_start += usize::from(out.planned_segment && out.started_segment);
+            adopted += usize::from(out.started_segment && !out.planned_segment);
+        }
+        // Each program has two segments: the second is planned once, ahead or at its first sample.
+        assert_eq!(planned_cycles, 1, "the second segment is planned in exactly one cycle");
+        assert!(controller.prediction(1).is_some_and(|p| p.lookahead.samples_simulated > 0));
+    }
+    assert!(
+        ahead > 0 && adopted > 0 && at_start > 0,
+        "planned ahead {ahead}, adopted {adopted}, at the start {at_start}"
+    );
+    // Without a spread look-ahead the cycle of a segment's first sample plans it.
+    let (robot, program) = two_segments(0.4, 1e-4);
+    let q0 = start_joints(&robot, &program);
+    let mut controller =
+        Controller::new(robot, bounds(), config(Mode::Predictive, None), program, InitialState::Joints(q0)).unwrap();
+    let mut out = ControllerOutput::default();
+    let mut planned = 0;
+    while !matches!(controller.update(&mut out), Ok(Status::Finished)) {
+        planned += usize::from(out.planned_segment);
+        assert_eq!(out.planned_segment, out.started_segment, "cycle {}", out.k);
+        assert_eq!(out.lookahead_samples, 0);
+    }
+    assert_eq!(planned, 1);
+}

@@ -81,7 +81,8 @@ def test_controller_gives_the_runs_joints():
         assert np.array_equal(np.array([s.q for s in steps]), r.joints)
         assert np.array_equal([s.theta for s in steps], r.theta)
         assert [s.status for s in steps] == list(r.status)
-        assert not any(s.started_segment for s in steps)  # one segment, planned by the constructor
+        # One segment, planned by the constructor.
+        assert not any(s.started_segment or s.planned_segment for s in steps)
         assert any(s.lookahead_samples for s in steps) == ("samples_per_cycle" in kwargs)
         last = c.update()
         assert last.status == "finished" and np.array_equal(last.q, r.joints[-1]) and np.array_equal(c.joints, last.q)
@@ -93,6 +94,16 @@ def test_controller_gives_the_runs_joints():
     assert first.lookahead_running and spread.lookahead_segment == 0
     assert first.lookahead_samples == 400  # the cycle's whole share: the search goes on
     assert all(s.lookahead_samples <= 400 for s in spread)
+
+
+def test_a_cycle_that_plans_a_segment_simulates_nothing():
+    # Two segments: the second is planned in a cycle of its own (ahead of its first sample, or at it), and
+    # that cycle simulates no look-ahead sample.
+    steps = list(wp.Controller(wp.example("double_s"), predictive=True, samples_per_cycle=50))
+    planned = [s for s in steps if s.planned_segment]
+    assert len(planned) == sum(s.started_segment for s in steps) > 0
+    assert all(s.lookahead_samples == 0 for s in planned)
+    assert any(s.lookahead_samples == 50 for s in steps)
 
 
 def test_bad_trajectory_files_name_line_and_field(tmp_path):

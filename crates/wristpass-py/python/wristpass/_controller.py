@@ -27,11 +27,14 @@ class ControllerStep(NamedTuple):
         qdd: joint accelerations (rad/s²), ``(6,)``.
         theta: orientation deviation θ̃ applied (rad).
         active: the SAS modified the orientation.
-        started_segment: this cycle planned a segment (detector, orientation modifier, look-ahead); the
-            first segment is planned by the constructor.
+        started_segment: this cycle started a segment (its first sample); the first segment is started by
+            the constructor.
         lookahead_running: a spread look-ahead is still under way.
         lookahead_samples: samples the spread look-ahead simulated in this cycle (at most
             ``samples_per_cycle``; 0 without it).
+        planned_segment: this cycle ran the singularity detector and the paper's plan of a segment (the one
+            it started, or the next one planned ahead with ``samples_per_cycle``); such a cycle simulates no
+            look-ahead sample.
         error: the message of ``ik-failed`` / ``invalid-sample``, else None.
     """
 
@@ -48,6 +51,7 @@ class ControllerStep(NamedTuple):
     started_segment: bool
     lookahead_running: bool
     lookahead_samples: int
+    planned_segment: bool
     error: Optional[str]
 
 
@@ -90,8 +94,11 @@ class Controller:
 
         Raises ``ValueError`` only if the controller has stopped (a segment that cannot be started).
         """
-        status, k, t, s, segment, (q, qd, qdd), theta, active, started, running, samples, error = self._native.update()
-        return ControllerStep(status, k, t, s, segment, q, qd, qdd, theta, active, started, running, samples, error)
+        status, k, t, s, segment, (q, qd, qdd), theta, active, flags, error = self._native.update()
+        started, planned, running, samples = flags
+        return ControllerStep(
+            status, k, t, s, segment, q, qd, qdd, theta, active, started, running, samples, planned, error
+        )
 
     def __iter__(self) -> Iterator[ControllerStep]:
         """:meth:`update` until the program is finished (the ``finished`` step is not yielded)."""
