@@ -23,6 +23,10 @@ use crate::outdir::{self, OutputDir, Outputs};
 use crate::sas_flags::SasFlags;
 
 /// Arguments of `wristpass campaign`.
+/// `--search-order` names and the `LookaheadConfig::paper_first` each one sets (the parser's list and the
+/// conversion of arguments built without the parser, e.g. by the Python binding).
+const SEARCH_ORDERS: [(&str, bool); 2] = [("nominal", false), ("paper", true)];
+
 #[derive(Args, Debug)]
 pub struct CampaignArgs {
     /// Output directory (created): records.csv, table2.json, timing.json, baselines.md, PNG plots.
@@ -58,7 +62,7 @@ pub struct CampaignArgs {
     pub least_deviation: bool,
     /// `predictive`, `predictive-spread`: which run the search judges first, `nominal` (no modification)
     /// or `paper` (the paper's plan); `LookaheadConfig::paper_first`. Default: the library's.
-    #[arg(long = "search-order", value_name = "FIRST", value_parser = ["nominal", "paper"])]
+    #[arg(long = "search-order", value_name = "FIRST", value_parser = SEARCH_ORDERS.map(|(name, _)| name))]
     pub search_order: Option<String>,
     /// `predictive-spread`: most look-ahead samples simulated per 2 ms control cycle.
     #[arg(long = "samples-per-cycle", value_name = "N", default_value_t = DEFAULT_SPREAD_SAMPLES_PER_CYCLE)]
@@ -387,11 +391,11 @@ pub fn campaign_config(args: &CampaignArgs) -> Result<(CampaignConfig, Vec<Metho
     config.runner.predictive_lookahead.least_deviation = args.least_deviation;
     if let Some(first) = &args.search_order {
         // Checked here too: the Python binding builds these arguments without the CLI's parser.
-        config.runner.predictive_lookahead.paper_first = match first.as_str() {
-            "nominal" => false,
-            "paper" => true,
-            other => return Err(format!("--search-order: unknown order `{other}` (expected nominal or paper)")),
+        let Some(&(_, paper_first)) = SEARCH_ORDERS.iter().find(|(name, _)| name == first) else {
+            let names = SEARCH_ORDERS.map(|(name, _)| name).join(" or ");
+            return Err(format!("--search-order: unknown order `{first}` (expected {names})"));
         };
+        config.runner.predictive_lookahead.paper_first = paper_first;
     }
     if args.ceiling {
         config.runner.ceiling = Some(CeilingConfig::default());
