@@ -19,7 +19,14 @@
 //! ```
 //! `WRISTPASS_PLAN_LINES` is the number of lines per offset (or `all`), `WRISTPASS_PLAN_REPEATS` the repeats
 //! per trajectory (default 3), `WRISTPASS_PLAN_PRESET` the SAS preset (default: the library's default,
-//! [`SasConfig::default`]), so that two presets can be timed in one script.
+//! [`SasConfig::default`]), so that two presets can be timed in one script. `WRISTPASS_PLAN_SEARCHES` is
+//! `all` (the default) or `predictive,paper`: only the predictive SAS and its baseline, the paper's
+//! single-plan look-ahead, for a run over the full test set in reasonable time:
+//!
+//! ```text
+//! WRISTPASS_PLAN_LINES=all WRISTPASS_PLAN_REPEATS=1 WRISTPASS_PLAN_SEARCHES=predictive,paper \
+//!     cargo bench -p wristpass-campaign --bench plan_latency
+//! ```
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -53,6 +60,17 @@ fn repeats() -> Result<usize, String> {
             Ok(n) if (1..=1000).contains(&n) => Ok(n),
             _ => Err(format!("WRISTPASS_PLAN_REPEATS: {v:?} is not a count in 1..=1000")),
         },
+    }
+}
+
+/// Whether every search is timed (`WRISTPASS_PLAN_SEARCHES` unset or `all`) or only the predictive SAS
+/// and the paper's (`predictive,paper`).
+fn all_searches() -> Result<bool, String> {
+    match std::env::var("WRISTPASS_PLAN_SEARCHES") {
+        Err(_) => Ok(true),
+        Ok(v) if v == "all" => Ok(true),
+        Ok(v) if v == "predictive,paper" => Ok(false),
+        Ok(v) => Err(format!("WRISTPASS_PLAN_SEARCHES: {v:?} is neither \"all\" nor \"predictive,paper\"")),
     }
 }
 
@@ -144,9 +162,9 @@ fn preset() -> Result<SasConfig, String> {
 }
 
 fn main() {
-    let (limit, repeats, config) = match (lines_per_offset(), repeats(), preset()) {
-        (Ok(l), Ok(r), Ok(c)) => (l, r, c),
-        (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => {
+    let (limit, repeats, config, all) = match (lines_per_offset(), repeats(), preset(), all_searches()) {
+        (Ok(l), Ok(r), Ok(c), Ok(a)) => (l, r, c, a),
+        (Err(e), _, _, _) | (_, Err(e), _, _) | (_, _, Err(e), _) | (_, _, _, Err(e)) => {
             eprintln!("plan_latency: {e}");
             std::process::exit(2);
         }
@@ -175,17 +193,19 @@ fn main() {
     let mut no_lookahead_runs = Vec::with_capacity(cases.len());
     for (line, segment) in &cases {
         paper_runs.push(fastest_plan(&paper, line, segment, repeats));
-        deferred_starts.push(fastest_deferred_start(&predictive, line, segment, repeats));
         predictive_runs.push(fastest_plan(&predictive, line, segment, repeats));
-        least_deviation_runs.push(fastest_plan(&least_deviation, line, segment, repeats));
-        other_order_runs.push(fastest_plan(&other_order, line, segment, repeats));
-        no_lookahead_runs.push(fastest_plan(&no_lookahead, line, segment, repeats));
+        if all {
+            deferred_starts.push(fastest_deferred_start(&predictive, line, segment, repeats));
+            least_deviation_runs.push(fastest_plan(&least_deviation, line, segment, repeats));
+            other_order_runs.push(fastest_plan(&other_order, line, segment, repeats));
+            no_lookahead_runs.push(fastest_plan(&no_lookahead, line, segment, repeats));
+        }
     }
     let times = |runs: &[(f64, f64, f64)]| runs.iter().map(|r| r.0).filter(|t| t.is_finite()).collect::<Vec<_>>();
     let times_paper = times(&paper_runs);
     let times_predictive = times(&predictive_runs);
     let times_least_deviation = times(&least_deviation_runs);
-    if times_paper.is_empty() || times_predictive.is_empty() || times_least_deviation.is_empty() {
+    if times_paper.is_empty() || times_predictive.is_empty() || (all && times_least_deviation.is_empty()) {
         eprintln!("plan_latency: no trajectory could be planned");
         std::process::exit(1);
     }
@@ -198,11 +218,7 @@ fn main() {
         repeats
     );
     let p = summary("predictive", "ms", 1e3, &times_predictive);
-    let l = summary("least deviation", "ms", 1e3, &times_least_deviation);
     let b = summary("paper", "ms", 1e3, &times_paper);
-    let other_name = if runner.predictive_lookahead.paper_first { "nominal first" } else { "paper first" };
-    let o = summary(other_name, "ms", 1e3, &times(&other_order_runs));
-    summary("no look-ahead", "ms", 1e3, &times(&no_lookahead_runs));
     let ratio = |name: &str, a: [f64; 4], b: [f64; 4]| {
         println!(
             "ratio {name}: p50 {:.2}   p90 {:.2}   p99 {:.2}   max {:.2}",
@@ -213,19 +229,26 @@ fn main() {
         );
     };
     ratio("predictive/paper", p, b);
-    ratio("predictive/least deviation", p, l);
-    ratio(&format!("predictive/{other_name}"), p, o);
     let cycle = campaign.testset.sample_time;
     let over = times_predictive.iter().filter(|t| **t > cycle).count();
     println!("predictive plans longer than one {:.0} ms cycle: {over} of {}", cycle * 1e3, times_predictive.len());
-    summary(&format!("spread planning cycle ({DEFAULT_SPREAD_SAMPLES_PER_CYCLE})"), "ms", 1e3, &deferred_starts);
-    let over = deferred_starts.iter().filter(|t| **t > cycle).count();
-    println!("spread planning cycles longer than one {:.0} ms cycle: {over} of {}", cycle * 1e3, deferred_starts.len());
     let column = |runs: &[(f64, f64, f64)], i: usize| runs.iter().map(|r| [r.0, r.1, r.2][i]).collect::<Vec<_>>();
     summary("predictive samples", "  ", 1.0, &column(&predictive_runs, 1));
     summary("predictive candidates", "  ", 1.0, &column(&predictive_runs, 2));
+    summary("paper samples", "  ", 1.0, &column(&paper_runs, 1));
+    if !all {
+        return;
+    }
+    let l = summary("least deviation", "ms", 1e3, &times_least_deviation);
+    let other_name = if runner.predictive_lookahead.paper_first { "nominal first" } else { "paper first" };
+    let o = summary(other_name, "ms", 1e3, &times(&other_order_runs));
+    summary("no look-ahead", "ms", 1e3, &times(&no_lookahead_runs));
+    ratio("predictive/least deviation", p, l);
+    ratio(&format!("predictive/{other_name}"), p, o);
+    summary(&format!("spread planning cycle ({DEFAULT_SPREAD_SAMPLES_PER_CYCLE})"), "ms", 1e3, &deferred_starts);
+    let over = deferred_starts.iter().filter(|t| **t > cycle).count();
+    println!("spread planning cycles longer than one {:.0} ms cycle: {over} of {}", cycle * 1e3, deferred_starts.len());
     summary("least deviation samples", "  ", 1.0, &column(&least_deviation_runs, 1));
     summary("least dev. candidates", "  ", 1.0, &column(&least_deviation_runs, 2));
-    summary("paper samples", "  ", 1.0, &column(&paper_runs, 1));
     summary(&format!("{other_name} samples"), "  ", 1.0, &column(&other_order_runs, 1));
 }
