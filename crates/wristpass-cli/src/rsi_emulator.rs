@@ -66,6 +66,7 @@ pub fn rsi_emulator(args: &RsiEmulatorArgs) -> Result<(), CliError> {
     socket.connect(server).map_err(|e| CliError::failure(format!("cannot reach {server}: {e}")))?;
     let config = EmulatorConfig {
         cycle: args.cycle_ms / 1000.0,
+        reply_deadline: args.cycle_ms / 1000.0,
         pace: if args.lockstep { Pace::Lockstep } else { Pace::RealTime },
         max_late_in_row: args.max_late,
         ..EmulatorConfig::new(start_deg, args.cycles)

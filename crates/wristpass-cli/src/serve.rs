@@ -325,6 +325,7 @@ fn ending_json(ending: &Ending) -> serde_json::Value {
                 Fault::Tracking { .. } => "tracking-error",
                 Fault::Controller(_) => "controller-failure",
                 Fault::Bound(_) => "joint-bound",
+                Fault::MissedReply(_) => "missed-reply",
                 Fault::RobotSilent => "robot-silent",
                 Fault::Encode(_) => "encode",
                 Fault::Socket(_) => "socket",
@@ -387,6 +388,7 @@ fn summary(
         "hold_cycles": phase_cycles(Phase::Hold),
         "stop_cycles": phase_cycles(Phase::Stop),
         "late_replies": report.late_replies,
+        "robot_held_cycles": report.held_cycles,
         "malformed_datagrams": report.malformed,
         "foreign_datagrams": report.foreign,
         "log_records_dropped": report.dropped_records,
@@ -438,11 +440,12 @@ fn print_summary(
         Ending::Fault { cycle, fault } => format!("stopped at cycle {cycle}: {fault}"),
     };
     println!(
-        "  {} cycles answered ({} of the program's {}), {ending}; late replies (robot's count) {}",
+        "  {} cycles answered ({} of the program's {}), {ending}; late replies (robot's count) {}, cycles the robot held {}",
         report.cycles,
         report.program_cycles,
         spec.program.sample_count(),
-        report.late_replies
+        report.late_replies,
+        report.held_cycles
     );
     println!(
         "  reply latency: median {median:.1} µs, p99 {p99:.1} µs, max {max:.1} µs; largest tracking error {:.4}° (q{})",

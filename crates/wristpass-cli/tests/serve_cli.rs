@@ -158,6 +158,12 @@ fn check_robot(spec: &RunSpec, program: &RunProgram, robot: &EmulatorReport, fir
     eprintln!("robot: peak |dq|/bound {peak_v:.4}, |ddq|/bound {peak_a:.4}");
 }
 
+/// The emulator in lockstep, waiting up to 20 ms for each reply: for the tests that are not about timing (a
+/// reply late under load would stop the motion at speed, `docs/serve.md`).
+fn lockstep(start_deg: [f64; 6], cycles: usize) -> EmulatorConfig {
+    EmulatorConfig { pace: Pace::Lockstep, reply_deadline: 0.02, ..EmulatorConfig::new(start_deg, cycles) }
+}
+
 fn out_dir(name: &str) -> (tempfile::TempDir, PathBuf) {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join(name);
@@ -176,11 +182,19 @@ fn fig10_through_the_singularity_at_4_ms() {
     let (code, stdout, stderr) = finish(server);
     eprintln!("{stdout}{stderr}");
     eprintln!("late replies: {} at cycles {:?} (zero expected on an idle machine)", robot.late, robot.late_cycles);
+    let s = summary(&out);
+    if robot.late > 0 && code == Some(1) {
+        // Under load a reply can miss its 4 ms: the robot stood for a cycle, and catching up at this speed
+        // would break a bound, so the server stopped there (safety_rules.rs tests that rule exactly).
+        assert_eq!(s["ending"]["fault"], "missed-reply", "{stderr}");
+        assert!(s["robot_held_cycles"].as_u64().unwrap() >= 1, "{s}");
+        return;
+    }
     assert_eq!(code, Some(0), "{stderr}");
     assert!(robot.late <= MAX_LATE, "{} late replies", robot.late);
+    assert_eq!(s["robot_held_cycles"], robot.late, "{s}");
     // The robot enters moving: its first two steps are not checked against rest.
     check_robot(&spec, &program, &robot, 3);
-    let s = summary(&out);
     assert_eq!(s["ending"]["kind"], "completed");
     assert_eq!(s["feasible"], true);
     assert_eq!(s["sample_time_s"]["file"], 0.002);
@@ -234,8 +248,7 @@ fn a_two_segment_program_rest_to_rest() {
     let (spec, program) = planned(&file);
     // The predictive SAS, its look-ahead spread over the cycles (the second segment is planned ahead).
     let server = spawn(&file, &out, &["--hold-s", "0.04", "--predictive", "--samples-per-cycle", "50"]);
-    let config =
-        EmulatorConfig { pace: Pace::Lockstep, ..EmulatorConfig::new(start_deg(&spec), program.sample_count() + 200) };
+    let config = EmulatorConfig { pace: Pace::Lockstep, ..lockstep(start_deg(&spec), program.sample_count() + 200) };
     let robot = robot(server.address, &config);
     let (code, stdout, stderr) = finish(server);
     eprintln!("{stdout}{stderr}");
@@ -275,10 +288,7 @@ fn a_program_that_ends_tilted_is_reported_before_it_moves() {
             // Said before the first datagram: read while the server still waits for the robot.
             BufReader::new(server.child.stderr.as_mut().unwrap()).read_line(&mut before).unwrap();
         }
-        let config = EmulatorConfig {
-            pace: Pace::Lockstep,
-            ..EmulatorConfig::new(start_deg(&spec), program.sample_count() + 100)
-        };
+        let config = lockstep(start_deg(&spec), program.sample_count() + 100);
         let robot = robot(server.address, &config);
         let (code, stdout, stderr) = finish(server);
         assert_eq!(code, Some(0), "{stdout}{stderr}");
@@ -324,7 +334,7 @@ fn a_tracking_error_stops_and_exits_1() {
     let (_tmp, out) = out_dir("tracking");
     let server = spawn(&file, &out, &["--max-tracking-deg", "1"]);
     let inject = Some((100, Injection::Offset { joint: 6, deg: 1.5 }));
-    let config = EmulatorConfig { pace: Pace::Lockstep, inject, ..EmulatorConfig::new(start_deg(&spec), 300) };
+    let config = EmulatorConfig { inject, ..lockstep(start_deg(&spec), 300) };
     robot(server.address, &config);
     let (code, _, stderr) = finish(server);
     assert_eq!(code, Some(1), "{stderr}");
@@ -345,7 +355,9 @@ fn interrupt_with(signal: &str, code: i32) {
     let pid = server.child.id().to_string();
     let address = server.address;
     let start = start_deg(&spec);
-    let robot = std::thread::spawn(move || robot(address, &EmulatorConfig::new(start, 400)));
+    // A 20 ms reply deadline: the test is about the signal, and a reply late under load would stop the motion.
+    let config = EmulatorConfig { reply_deadline: 0.02, ..EmulatorConfig::new(start, 400) };
+    let robot = std::thread::spawn(move || robot(address, &config));
     std::thread::sleep(Duration::from_millis(400));
     assert!(Command::new("kill").args([signal, &pid]).status().unwrap().success());
     let (code_seen, _, stderr) = finish(server);

@@ -58,8 +58,10 @@ fn session(source: &mut impl JointSource) -> (Vec<u64>, u64) {
         let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
         socket.connect(address).unwrap();
         // More cycles than the session needs: the emulator stops when the server does (25 missing replies in
-        // a row, not counted as late).
-        let config = EmulatorConfig { pace: Pace::Lockstep, ..EmulatorConfig::new(start_deg, 2000) };
+        // a row, not counted as late). It waits up to 50 ms for each reply: a reply it counted late would stop
+        // the motion at speed (the server's rule), and the latency is what the server measures anyway.
+        let config =
+            EmulatorConfig { pace: Pace::Lockstep, reply_deadline: 0.05, ..EmulatorConfig::new(start_deg, 2000) };
         emulator::run(&socket, &config).unwrap()
     });
     let mut log = Vec::with_capacity(1000);

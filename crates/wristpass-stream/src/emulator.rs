@@ -29,6 +29,9 @@ pub enum Injection {
     Garbage,
     /// Send the previous cycle's IPOC again.
     RepeatStamp,
+    /// Ignore the server's reply to this cycle, as a controller ignores one that came too late: the robot
+    /// keeps its position and the late count rises.
+    DropReply,
     /// Report this joint (1..=6) off by this many degrees from this cycle on.
     Offset {
         /// Joint 1..=6.
@@ -45,6 +48,9 @@ pub struct EmulatorConfig {
     pub start_deg: [f64; 6],
     /// Cycle (s).
     pub cycle: f64,
+    /// How long it waits for each reply (s); a reply later than that is late. A controller waits one cycle;
+    /// tests that are not about timing give a loaded machine more.
+    pub reply_deadline: f64,
     /// Most cycles sent.
     pub cycles: usize,
     /// Pace.
@@ -60,12 +66,13 @@ pub struct EmulatorConfig {
 }
 
 impl EmulatorConfig {
-    /// A 4 ms controller at `start_deg`, real time, at most `cycles` cycles, stopping after 25 late replies
-    /// in a row.
+    /// A 4 ms controller at `start_deg`, real time, waiting one cycle for each reply, at most `cycles`
+    /// cycles, stopping after 25 late replies in a row.
     pub fn new(start_deg: [f64; 6], cycles: usize) -> Self {
         Self {
             start_deg,
             cycle: 0.004,
+            reply_deadline: 0.004,
             cycles,
             pace: Pace::RealTime,
             max_late_in_row: 25,
@@ -107,10 +114,18 @@ pub struct EmulatorReport {
 /// # Errors
 /// Socket errors other than timeouts; an invalid configuration (`InvalidInput`).
 pub fn run(socket: &UdpSocket, config: &EmulatorConfig) -> io::Result<EmulatorReport> {
-    if !(config.cycle > 0.0 && config.cycle <= 1.0) || config.start_deg.iter().any(|a| !a.is_finite()) {
-        return Err(io::Error::new(io::ErrorKind::InvalidInput, "emulator: cycle in (0, 1] s and finite start"));
+    let within = |v: f64, max: f64| v > 0.0 && v <= max;
+    if !within(config.cycle, 1.0)
+        || !within(config.reply_deadline, 10.0)
+        || config.start_deg.iter().any(|a| !a.is_finite())
+    {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "emulator: cycle in (0, 1] s, reply deadline in (0, 10] s and a finite start",
+        ));
     }
     let cycle = Duration::from_secs_f64(config.cycle);
+    let reply_deadline = Duration::from_secs_f64(config.reply_deadline);
     let ipoc_step = ((config.cycle * 1000.0).round() as u64).max(1);
     let mut position = config.start_deg;
     let mut joints_deg = Vec::with_capacity(config.cycles);
@@ -143,9 +158,9 @@ pub fn run(socket: &UdpSocket, config: &EmulatorConfig) -> io::Result<EmulatorRe
             socket.send(&out[..len])?;
         }
         joints_deg.push(reported);
-        // The reply is due one cycle after the datagram left (a late wake-up of the emulator itself
+        // The reply is due `reply_deadline` after the datagram left (a late wake-up of the emulator itself
         // must not count against the server).
-        let deadline = sent_at + cycle;
+        let deadline = sent_at + reply_deadline;
         let mut next = None;
         while next.is_none() {
             let now = Instant::now();
@@ -169,6 +184,9 @@ pub fn run(socket: &UdpSocket, config: &EmulatorConfig) -> io::Result<EmulatorRe
                 }
                 Err(e) => return Err(e),
             }
+        }
+        if matches!(config.inject, Some((at, Injection::DropReply)) if at == k) {
+            next = None;
         }
         match next {
             Some(p) => {

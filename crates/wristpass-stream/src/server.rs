@@ -38,7 +38,8 @@ pub struct ServeConfig {
     pub limits: JointLimits,
     /// Largest |first actual position − program start| accepted, per joint (rad).
     pub start_tolerance: f64,
-    /// Largest |actual position − previous command| accepted, per joint (rad).
+    /// Largest |actual position − setpoint the robot applied| accepted, per joint (rad): the previous command,
+    /// unless the robot held the one before.
     pub max_tracking: f64,
     /// After the program (and after a braking stop), answer this many more cycles; `None`: until the
     /// robot stops sending.
@@ -149,17 +150,21 @@ pub enum Fault {
         /// The stamp received.
         got: u64,
     },
-    /// The actual position is too far from the previous command.
+    /// The actual position is too far from the setpoint the robot applied (the previous command, unless it
+    /// held the one before).
     Tracking {
         /// Joint 1..=6.
         joint: usize,
-        /// |actual − previous command| (rad).
+        /// |actual − setpoint applied| (rad).
         error: f64,
     },
     /// The controller reported a typed failure (IK, invalid sample, a segment that cannot start).
     Controller(ControllerError),
     /// A commanded step would break a joint bound (not sent).
     Bound(Violation),
+    /// The robot stood for a cycle (a datagram not answered, or a reply the controller counted late), and
+    /// sending it the missed command from where it stood would break a joint bound (not sent).
+    MissedReply(Violation),
     /// The robot stopped sending during the motion.
     RobotSilent,
     /// The reply could not be encoded.
@@ -188,20 +193,28 @@ impl fmt::Display for Fault {
                 )
             }
             Self::Controller(e) => write!(f, "the controller failed: {e}"),
-            Self::Bound(v) => match v {
-                Violation::Velocity { joint, value, .. } => {
-                    write!(f, "the next step would move joint {joint} at {value:.4} rad/s, beyond its bound")
-                }
-                Violation::Acceleration { joint, value, .. } => {
-                    write!(f, "the next step would accelerate joint {joint} at {value:.4} rad/s², beyond its bound")
-                }
-                Violation::Position { joint, value, .. } => {
-                    write!(f, "the next step would take joint {joint} to {value:.4} rad, beyond its limits")
-                }
-            },
+            Self::Bound(v) => write_step_violation(f, v),
+            Self::MissedReply(v) => {
+                write!(f, "a reply was missed or late and the robot stood for a cycle; catching up: ")?;
+                write_step_violation(f, v)
+            }
             Self::RobotSilent => write!(f, "the robot stopped sending during the motion"),
             Self::Encode(e) => write!(f, "cannot encode the reply: {e}"),
             Self::Socket(kind) => write!(f, "socket error: {kind}"),
+        }
+    }
+}
+
+fn write_step_violation(f: &mut fmt::Formatter<'_>, v: &Violation) -> fmt::Result {
+    match v {
+        Violation::Velocity { joint, value, .. } => {
+            write!(f, "the next step would move joint {joint} at {value:.4} rad/s, beyond its bound")
+        }
+        Violation::Acceleration { joint, value, .. } => {
+            write!(f, "the next step would accelerate joint {joint} at {value:.4} rad/s², beyond its bound")
+        }
+        Violation::Position { joint, value, .. } => {
+            write!(f, "the next step would take joint {joint} to {value:.4} rad, beyond its limits")
         }
     }
 }
@@ -299,24 +312,29 @@ pub struct Report {
     pub program_cycles: u64,
     /// Largest late-reply count the controller reported.
     pub late_replies: u64,
+    /// Cycles in which the robot stood because it had no reply in time: a datagram the server did not
+    /// answer, or a reply the controller counted late (its late count rose).
+    pub held_cycles: u64,
     /// Datagrams that could not be decoded (never answered).
     pub malformed: u64,
     /// Datagrams from another address than the robot's (ignored).
     pub foreign: u64,
     /// Records that did not fit the log.
     pub dropped_records: u64,
-    /// Largest tracking error |actual − previous command|: (joint 1..=6, rad).
+    /// Largest tracking error |actual − setpoint applied|: (joint 1..=6, rad).
     pub max_tracking: (usize, f64),
     /// Program cycles per controller outcome.
     pub statuses: StatusCounts,
     /// The robot's address.
     pub peer: Option<SocketAddr>,
-    /// The strict checker over every command sent (from rest unless `moving_start`).
+    /// The strict checker over the setpoints the robot applied (from rest unless `moving_start`): every
+    /// command sent, and the previous setpoint again in each held cycle.
     pub checker: StrictChecker,
 }
 
 impl Report {
-    /// Nothing broke: completed, every program cycle succeeded, and every command sent kept the bounds.
+    /// Nothing broke: completed, every program cycle succeeded, and every setpoint the robot applied kept
+    /// the bounds.
     pub fn feasible(&self) -> bool {
         self.ending == Ending::Completed && self.checker.feasible() && self.statuses.failures() == 0
     }
@@ -327,6 +345,16 @@ struct Session {
     phase: Phase,
     /// The last two commands sent (Table-I): newest, previous.
     sent: [Joints; 2],
+    /// The last two setpoints the robot applied (Table-I): newest, previous. A robot without a reply in
+    /// time keeps its setpoint for that cycle, so these are `sent` with the held cycles repeated. The brake
+    /// and the bound checks start from them.
+    robot: [Joints; 2],
+    /// The previous datagram was answered.
+    answered: bool,
+    /// The controller's late-reply count in the previous datagram.
+    late_seen: Option<u64>,
+    /// The brake, built at its first step from `robot` (a stop decided before this cycle's datagram is
+    /// read must start from where the robot is then).
     brake: Option<Brake>,
     /// Cycles answered since the robot came to rest after the program or a stop.
     held: u64,
@@ -350,6 +378,7 @@ pub fn serve<P: Protocol, S: JointSource>(
         cycles: 0,
         program_cycles: 0,
         late_replies: 0,
+        held_cycles: 0,
         malformed: 0,
         foreign: 0,
         dropped_records: 0,
@@ -370,8 +399,16 @@ pub fn serve<P: Protocol, S: JointSource>(
     let mut first_at: Option<Instant> = None;
     let mut last_at = Instant::now();
     let mut last_stamp = 0u64;
-    let mut session =
-        Session { phase: Phase::Motion, sent: [start; 2], brake: None, held: 0, stopping_for_interrupt: false };
+    let mut session = Session {
+        phase: Phase::Motion,
+        sent: [start; 2],
+        robot: [start; 2],
+        answered: false,
+        late_seen: None,
+        brake: None,
+        held: 0,
+        stopping_for_interrupt: false,
+    };
     let mut fault: Option<(u64, Fault)> = None;
     let mut interrupted_at: Option<u64> = None;
 
@@ -383,7 +420,15 @@ pub fn serve<P: Protocol, S: JointSource>(
             }
             session.stopping_for_interrupt = true;
             interrupted_at = Some(report.cycles);
-            session.enter_stop(config);
+            session.enter_stop();
+        }
+        // Checked on every pass, not only at a receive timeout: datagrams that are not answered (from
+        // another address, malformed) must not keep a silent robot's session alive.
+        if first_at.is_some() && last_at.elapsed().as_secs_f64() > config.silence {
+            if session.phase == Phase::Motion {
+                fault.get_or_insert((report.cycles, Fault::RobotSilent));
+            }
+            return finish(report, &session, fault, interrupted_at);
         }
         let (n, from) = match socket.recv_from(&mut input) {
             Ok(received) => received,
@@ -393,26 +438,15 @@ pub fn serve<P: Protocol, S: JointSource>(
                     io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut | io::ErrorKind::Interrupted
                 ) =>
             {
-                match first_at {
-                    None => {
-                        if config.first_wait.is_some_and(|w| waiting_since.elapsed().as_secs_f64() > w) {
-                            report.ending = Ending::NoRobot;
-                            return report;
-                        }
-                    }
-                    Some(_) if last_at.elapsed().as_secs_f64() > config.silence => {
-                        if session.phase == Phase::Motion {
-                            fault.get_or_insert((report.cycles, Fault::RobotSilent));
-                        }
-                        return finish(report, fault, interrupted_at);
-                    }
-                    Some(_) => {}
+                if first_at.is_none() && config.first_wait.is_some_and(|w| waiting_since.elapsed().as_secs_f64() > w) {
+                    report.ending = Ending::NoRobot;
+                    return report;
                 }
                 continue;
             }
             Err(e) => {
                 fault.get_or_insert((report.cycles, Fault::Socket(e.kind())));
-                return finish(report, fault, interrupted_at);
+                return finish(report, &session, fault, interrupted_at);
             }
         };
         match report.peer {
@@ -433,10 +467,14 @@ pub fn serve<P: Protocol, S: JointSource>(
                     report.ending = Ending::Fault { cycle: 0, fault: Fault::Malformed(e) };
                     return report;
                 }
+                // Still one of the robot's cycles: it applied the last reply if it had one.
+                session.robot_cycle(!session.answered, &mut report);
                 if session.phase != Phase::Stop {
                     fault.get_or_insert((report.cycles, Fault::Malformed(e)));
-                    session.enter_stop(config);
+                    session.enter_stop();
                 }
+                // Not answered: the robot keeps its setpoint for the next cycle.
+                session.answered = false;
                 continue;
             }
         };
@@ -448,6 +486,17 @@ pub fn serve<P: Protocol, S: JointSource>(
             report.late_replies = report.late_replies.max(late);
         }
         let actual = config.convention.to_table(&state.actual);
+        // What the robot applied in this cycle: the last reply, unless it had none in time (a datagram not
+        // answered, or the controller's late count rose), in which case it kept its setpoint.
+        let held = !first
+            && (!session.answered
+                || matches!((session.late_seen, state.late_replies), (Some(before), Some(now)) if now > before));
+        if !first {
+            session.robot_cycle(held, &mut report);
+        }
+        if state.late_replies.is_some() {
+            session.late_seen = state.late_replies;
+        }
 
         // Before anything moves: the robot must stand at the program's start.
         if first {
@@ -463,28 +512,38 @@ pub fn serve<P: Protocol, S: JointSource>(
             }
         } else if session.phase != Phase::Stop && state.stamp <= last_stamp {
             fault.get_or_insert((report.cycles, Fault::StampNotIncreasing { previous: last_stamp, got: state.stamp }));
-            session.enter_stop(config);
+            session.enter_stop();
         }
         last_stamp = last_stamp.max(state.stamp);
 
-        let (joint, error) = largest_difference(&actual, &session.sent[0]);
+        let (joint, error) = largest_difference(&actual, &session.robot[0]);
         if !(error <= report.max_tracking.1) {
             report.max_tracking = (joint, error);
         }
         if !(error <= config.max_tracking) && session.phase != Phase::Stop {
             fault.get_or_insert((report.cycles, Fault::Tracking { joint, error }));
-            session.enter_stop(config);
+            session.enter_stop();
         }
 
         let mut command = session.sent[0];
         let mut status = None;
         let mut lookahead_samples = 0;
-        if session.phase == Phase::Motion {
+        if session.phase == Phase::Motion && held {
+            // The robot missed the last command: send it again, and the program waits a cycle, if that keeps
+            // the bounds from where the robot stands; else stop there.
+            let mut probe = report.checker;
+            if !probe.push(&command) {
+                let violation =
+                    probe.first_violation.unwrap_or(Violation::Velocity { k: 0, joint: 1, value: f64::NAN });
+                fault.get_or_insert((report.cycles, Fault::MissedReply(violation)));
+                session.enter_stop();
+            }
+        } else if session.phase == Phase::Motion {
             let result = source.next(&mut command);
             lookahead_samples = source.lookahead_samples();
             if result == Ok(Status::Finished) {
                 session.phase = Phase::Hold;
-                session.start_brake(config);
+                session.start_brake();
             } else {
                 report.statuses.add(&result);
                 report.program_cycles += 1;
@@ -492,12 +551,12 @@ pub fn serve<P: Protocol, S: JointSource>(
                 let mut probe = report.checker;
                 if let Err(e) = result {
                     fault.get_or_insert((report.cycles, Fault::Controller(e)));
-                    session.enter_stop(config);
+                    session.enter_stop();
                 } else if !probe.push(&command) {
                     let violation =
                         probe.first_violation.unwrap_or(Violation::Velocity { k: 0, joint: 1, value: f64::NAN });
                     fault.get_or_insert((report.cycles, Fault::Bound(violation)));
-                    session.enter_stop(config);
+                    session.enter_stop();
                 }
             }
         }
@@ -510,15 +569,17 @@ pub fn serve<P: Protocol, S: JointSource>(
             Ok(len) => len,
             Err(e) => {
                 fault.get_or_insert((report.cycles, Fault::Encode(e)));
-                return finish(report, fault, interrupted_at);
+                session.answered = false;
+                return finish(report, &session, fault, interrupted_at);
             }
         };
         if let Err(e) = socket.send_to(output.get(..len).unwrap_or(&[]), from) {
             fault.get_or_insert((report.cycles, Fault::Socket(e.kind())));
-            return finish(report, fault, interrupted_at);
+            session.answered = false;
+            return finish(report, &session, fault, interrupted_at);
         }
         let latency_ns = u64::try_from(received_at.elapsed().as_nanos()).unwrap_or(u64::MAX);
-        report.checker.push(&command);
+        session.answered = true;
         session.sent = [command, session.sent[0]];
         report.cycles += 1;
         let record = CycleRecord {
@@ -546,7 +607,7 @@ pub fn serve<P: Protocol, S: JointSource>(
                 config.hold_cycles.is_some_and(|h| session.held >= h)
             };
             if done {
-                return finish(report, fault, interrupted_at);
+                return finish(report, &session, fault, interrupted_at);
             }
             session.held += 1;
         }
@@ -555,26 +616,45 @@ pub fn serve<P: Protocol, S: JointSource>(
 
 impl Session {
     /// Stops following the program: brake to rest from the last two commands.
-    fn enter_stop(&mut self, config: &ServeConfig) {
+    fn enter_stop(&mut self) {
         if self.phase != Phase::Stop {
             self.phase = Phase::Stop;
-            self.start_brake(config);
+            self.start_brake();
         }
     }
 
-    fn start_brake(&mut self, config: &ServeConfig) {
-        self.brake = Some(Brake::new(&self.sent[0], &self.sent[1], &config.bounds, config.cycle));
+    /// One cycle of the robot: it applied the last reply, or kept its setpoint when it had none in time
+    /// (`held`). The report's checker follows the setpoints; a brake under way lost its step, so it starts
+    /// again from where the robot stands.
+    fn robot_cycle(&mut self, held: bool, report: &mut Report) {
+        let applied = if held { self.robot[0] } else { self.sent[0] };
+        self.robot = [applied, self.robot[0]];
+        report.checker.push(&applied);
+        if held {
+            report.held_cycles += 1;
+            self.brake = None;
+        }
+    }
+
+    fn start_brake(&mut self) {
+        self.brake = None;
         self.held = 0;
     }
 
+    /// The brake's next command, braking from the robot's last two setpoints.
     fn brake_next(&mut self, config: &ServeConfig) -> Joints {
         let brake =
-            self.brake.get_or_insert_with(|| Brake::new(&self.sent[0], &self.sent[1], &config.bounds, config.cycle));
+            self.brake.get_or_insert_with(|| Brake::new(&self.robot[0], &self.robot[1], &config.bounds, config.cycle));
         brake.step()
     }
 }
 
-fn finish(mut report: Report, fault: Option<(u64, Fault)>, interrupted_at: Option<u64>) -> Report {
+/// The report at the end of a session. The last reply sent counts as applied (no later datagram says
+/// otherwise).
+fn finish(mut report: Report, session: &Session, fault: Option<(u64, Fault)>, interrupted_at: Option<u64>) -> Report {
+    if session.answered {
+        report.checker.push(&session.sent[0]);
+    }
     report.ending = match (fault, interrupted_at) {
         (Some((cycle, fault)), _) => Ending::Fault { cycle, fault },
         (None, Some(cycle)) => Ending::Interrupted { cycle },

@@ -1,6 +1,7 @@
 //! The server against the emulator on loopback (127.0.0.1, OS-chosen port), one test per safety rule.
 //! The program is a synthetic rest-to-rest motion of every joint, within the bounds; the emulator runs
-//! in lockstep at a 4 ms cycle deadline, so each test takes well under a second.
+//! in lockstep with a 20 ms reply deadline (a reply missed under load would stop the motion at speed; the
+//! tests that need one inject it), so each test takes about a second.
 
 use std::net::UdpSocket;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -71,28 +72,43 @@ fn session(
 }
 
 fn lockstep(cycles: usize) -> EmulatorConfig {
-    EmulatorConfig { pace: Pace::Lockstep, max_late_in_row: 15, ..EmulatorConfig::new(START_DEG, cycles) }
+    EmulatorConfig {
+        pace: Pace::Lockstep,
+        reply_deadline: 0.02,
+        max_late_in_row: 15,
+        ..EmulatorConfig::new(START_DEG, cycles)
+    }
 }
 
-/// The largest velocity and acceleration ratios (|q̇|/bound, |q̈|/bound) of the joints the emulated robot
-/// reported, by backward differences from rest at the start. The wire carries 1e-6°: the differences are
-/// taken on quantised values, so the bounds get the quantisation's share (a half unit on each of the
-/// three samples of a second difference).
-fn robot_within_bounds(robot: &EmulatorReport) -> Result<(), String> {
+/// The cycles at which the joints the emulated robot reported break a bound, by backward differences at the
+/// 4 ms cycle from rest at the start. The wire carries 1e-6°: the differences are taken on quantised values,
+/// so the bounds get the quantisation's share (a half unit on each of the three samples of a second
+/// difference).
+fn robot_violations(robot: &EmulatorReport) -> Vec<(usize, f64, f64)> {
     let (v_max, a_max) = (1.0, 5.0);
     let unit = 0.5e-6_f64.to_radians();
     let (v_tol, a_tol) = (2.0 * unit / CYCLE, 4.0 * unit / (CYCLE * CYCLE));
     let q: Vec<Joints> = std::iter::repeat_n(start(), 2)
         .chain(robot.joints_deg.iter().map(|d| Joints::from_fn(|i, _| d[i].to_radians())))
         .collect();
-    for k in 2..q.len() {
-        let v = (q[k] - q[k - 1]) / CYCLE;
-        let a = (q[k] - 2.0 * q[k - 1] + q[k - 2]) / (CYCLE * CYCLE);
-        if v.amax() > v_max + v_tol || a.amax() > a_max + a_tol {
-            return Err(format!("cycle {}: |q̇| {} rad/s, |q̈| {} rad/s²", k - 2, v.amax(), a.amax()));
-        }
+    (2..q.len())
+        .filter_map(|k| {
+            let v = (q[k] - q[k - 1]) / CYCLE;
+            let a = (q[k] - 2.0 * q[k - 1] + q[k - 2]) / (CYCLE * CYCLE);
+            (v.amax() > v_max + v_tol || a.amax() > a_max + a_tol).then_some((k - 2, v.amax(), a.amax()))
+        })
+        .collect()
+}
+
+/// The robot's joints kept the bounds, except in the cycles where it stood for want of a reply in time (the
+/// cycle after each late one): that stop is the controller's, and no command can undo it. What the server
+/// sends after it must keep the bounds from where the robot stood.
+fn robot_within_bounds(robot: &EmulatorReport) -> Result<(), String> {
+    let stood: Vec<usize> = robot.late_cycles.iter().map(|c| c + 1).collect();
+    match robot_violations(robot).into_iter().find(|(k, _, _)| !stood.contains(k)) {
+        None => Ok(()),
+        Some((k, v, a)) => Err(format!("cycle {k}: |q̇| {v} rad/s, |q̈| {a} rad/s² (the robot stood at {stood:?})")),
     }
-    Ok(())
 }
 
 #[test]
@@ -120,12 +136,9 @@ fn a_program_runs_and_the_robot_follows_one_cycle_later() {
     let hold: Vec<&CycleRecord> = out.log.iter().filter(|r| r.phase == Phase::Hold).collect();
     assert!(hold.len() >= 10);
     assert!(hold.iter().all(|r| (r.command - steps[124].0).amax() < 1e-15));
-    // The commands kept the bounds (`feasible` above). The robot's own motion does only when every reply
-    // came in time: a missed reply makes it stand still for a cycle and then catch up, as a real one does
-    // (the same rule as `assert_stopped`'s; under load a reply can be late).
-    if out.robot.late == 0 {
-        robot_within_bounds(&out.robot).unwrap();
-    }
+    // The robot's own motion kept the bounds too (`feasible` above checks what it applied).
+    assert_eq!(out.robot.late, 0);
+    robot_within_bounds(&out.robot).unwrap();
 }
 
 #[test]
@@ -157,12 +170,12 @@ fn assert_stopped(out: &Outcome, at: u64, what: &str) {
     }
     assert!(out.log.iter().any(|r| r.phase == Phase::Stop), "{what}: never stopped");
     assert!(out.report.program_cycles < 125, "{what}: the program went on");
-    // Every command sent kept the bounds, braking included.
-    assert!(out.report.checker.feasible(), "{what}: {:?}", out.report.checker.first_violation);
+    // Every setpoint the robot applied kept the bounds, braking included, except where it stood for want of
+    // a reply (the server's checker sees that stop as well).
+    robot_within_bounds(&out.robot).map_err(|e| format!("{what}: {e}")).unwrap();
+    assert_eq!(out.report.held_cycles, out.robot.late, "{what}");
     if out.robot.late == 0 {
-        // The robot followed them (a missed reply makes a real robot stand still for a cycle, so this
-        // only holds when every reply came in time).
-        robot_within_bounds(&out.robot).unwrap();
+        assert!(out.report.checker.feasible(), "{what}: {:?}", out.report.checker.first_violation);
     }
     let last = out.log.last().unwrap();
     let before = out.log[out.log.len() - 2];
@@ -175,6 +188,52 @@ fn a_malformed_datagram_stops_the_motion() {
     assert_stopped(&out, 40, "malformed");
     assert!(matches!(out.report.ending, Ending::Fault { fault: Fault::Malformed(_), .. }));
     assert_eq!(out.report.malformed, 1);
+    // Not answered, so the robot stood at cycle 41, and it stays there: braking from where it stood (at
+    // rest), not from the velocity of the commands sent before.
+    assert_eq!(out.robot.late_cycles, [40]);
+    let stood = out.robot.joints_deg[41];
+    assert_eq!(out.robot.joints_deg[40], stood);
+    assert!(out.robot.joints_deg[41..].iter().all(|q| *q == stood), "the robot moved after it stood");
+}
+
+#[test]
+fn a_late_reply_at_speed_stops_where_the_robot_stood() {
+    // The reply to cycle 40 comes too late for the controller (0.52 rad/s there): the robot stands for a
+    // cycle. Sending it that command now would ask 130 rad/s² of it, so the motion stops where it stood.
+    let out = session(ramp(125), EmulatorConfig { inject: Some((40, Injection::DropReply)), ..lockstep(400) }, None);
+    assert_stopped(&out, 41, "late");
+    match out.report.ending {
+        Ending::Fault { fault: Fault::MissedReply(violation), .. } => {
+            assert!(matches!(violation, wristpass::sas::Violation::Acceleration { .. }), "{violation:?}")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(out.robot.late_cycles, [40]);
+    assert!(!out.report.feasible());
+    assert!(out.report.checker.first_violation.is_some(), "the stop at cycle 41 is in the checker");
+    let stood = out.robot.joints_deg[41];
+    assert!(out.robot.joints_deg[41..].iter().all(|q| *q == stood), "the robot moved after it stood");
+}
+
+#[test]
+fn a_late_reply_at_low_speed_is_caught_up() {
+    // At cycle 1 of the ramp the joints move at 0.008 rad/s: standing for a cycle and then getting the missed
+    // command keeps the bounds, so the server sends it again and the program goes on one cycle later.
+    let steps = ramp(125);
+    let out =
+        session(steps.clone(), EmulatorConfig { inject: Some((1, Injection::DropReply)), ..lockstep(1000) }, None);
+    assert_eq!(out.report.ending, Ending::Completed, "{:?}", out.report);
+    assert!(out.report.feasible(), "{:?}", out.report.checker.first_violation);
+    assert_eq!((out.report.held_cycles, out.robot.late), (1, 1));
+    assert_eq!(out.report.program_cycles, 125);
+    robot_violations(&out.robot).is_empty().then_some(()).unwrap();
+    // The robot applies program command k at cycle k + 1 up to the late reply, and at k + 2 after it.
+    let robot = |c: usize| Joints::from_fn(|i, _| out.robot.joints_deg[c][i].to_radians());
+    for (k, (q, _)) in steps.iter().enumerate() {
+        let at = if k < 1 { k + 1 } else { k + 2 };
+        assert!((robot(at) - q).amax() < 1e-7, "program command {k} at cycle {at}");
+    }
+    assert_eq!(out.robot.joints_deg[2], out.robot.joints_deg[1], "the robot stood at cycle 2");
 }
 
 #[test]
@@ -229,10 +288,61 @@ fn a_step_beyond_the_bounds_is_never_sent() {
 #[test]
 fn an_interrupt_brakes_and_ends() {
     // Real time: the interrupt comes 0.2 s into the 0.5 s ramp.
+    // (With the 20 ms reply deadline of `lockstep`: the test is about the interrupt, not the timing.)
     let emulator = EmulatorConfig { pace: Pace::RealTime, ..lockstep(400) };
     let out = session(ramp(125), emulator, Some(std::time::Duration::from_millis(200)));
-    assert!(matches!(out.report.ending, Ending::Interrupted { .. }), "{:?}", out.report.ending);
+    eprintln!("late replies: {:?}", out.robot.late_cycles);
+    match out.report.ending {
+        Ending::Interrupted { .. } => {}
+        // Under load a real-time reply can come late, which stops the motion before the interrupt.
+        Ending::Fault { fault: Fault::MissedReply(_), .. } if out.robot.late > 0 => {}
+        other => panic!("{other:?}"),
+    }
     assert!(out.report.program_cycles < 125);
     assert!(out.log.iter().any(|r| r.phase == Phase::Stop));
-    assert!(out.report.checker.feasible());
+    robot_within_bounds(&out.robot).unwrap();
+    if out.robot.late == 0 {
+        assert!(out.report.checker.feasible());
+    }
+}
+
+#[test]
+fn a_silent_robot_is_noticed_while_other_datagrams_arrive() {
+    // The robot stops sending 30 cycles into the ramp while another address keeps sending well-formed
+    // datagrams every 2 ms: those are ignored, and they must not keep the session alive.
+    let server_socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let address = server_socket.local_addr().unwrap();
+    let mut config = ServeConfig::new(CYCLE, bounds());
+    config.silence = 0.2;
+    config.first_wait = Some(5.0);
+    let interrupt = AtomicBool::new(false);
+    let done = AtomicBool::new(false);
+    let mut log = Vec::with_capacity(1000);
+    let mut source = Replay::new(start(), ramp(125));
+    let (report, robot, elapsed) = std::thread::scope(|scope| {
+        let server = scope.spawn(|| {
+            let report = serve(&server_socket, &mut Rsi::new(), &mut source, &config, &mut log, &interrupt);
+            done.store(true, Ordering::Relaxed);
+            report
+        });
+        let robot_socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+        robot_socket.connect(address).unwrap();
+        let robot = emulator::run(&robot_socket, &lockstep(30)).unwrap();
+        let robot_done = std::time::Instant::now();
+        let foreign = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let frame = wristpass_stream::rsi::RobFrame { actual_deg: START_DEG, setpoint_deg: None, delay: None, ipoc: 1 };
+        let mut buf = [0u8; 1024];
+        let len = wristpass_stream::rsi::encode_rob(&frame, "Type", &mut buf).unwrap();
+        // At most 5 s: far beyond the 0.2 s of silence.
+        while !done.load(Ordering::Relaxed) && robot_done.elapsed().as_secs_f64() < 5.0 {
+            let _ = foreign.send_to(&buf[..len], address);
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        let report = server.join().unwrap();
+        (report, robot, robot_done.elapsed().as_secs_f64())
+    });
+    assert_eq!(robot.answered, 30);
+    assert!(matches!(report.ending, Ending::Fault { fault: Fault::RobotSilent, .. }), "{:?}", report.ending);
+    assert!(report.foreign > 10, "{} foreign datagrams", report.foreign);
+    assert!(elapsed < 2.0, "the silence was noticed after {elapsed:.2} s");
 }
