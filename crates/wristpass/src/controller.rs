@@ -275,9 +275,11 @@ pub struct ControllerOutput {
     pub command: SasOutput,
     /// Program sample index of this cycle.
     pub k: usize,
-    /// This cycle started a segment (planning ran in it).
+    /// This cycle started a segment (its first sample). Its planning ran in this cycle too unless it was
+    /// planned ahead ([`ControllerOutput::planned_segment`]).
     pub started_segment: bool,
-    /// A spread look-ahead is still under way after this cycle.
+    /// The current segment's spread look-ahead is still under way after this cycle (the planning of the
+    /// next segment ahead is not counted here; its samples are in `lookahead_samples`).
     pub lookahead_running: bool,
     /// Samples the spread look-ahead simulated in this cycle: its searches' runs and the steps that plan the
     /// next segment ahead. At most [`ControllerConfig::samples_per_cycle`]; 0 without a spread look-ahead,
@@ -307,6 +309,9 @@ pub struct Controller<const N: usize> {
     search: Option<(usize, LookaheadSearch)>,
     /// The next segment, planned ahead while the current one runs (spread look-ahead only).
     ahead: Option<Ahead>,
+    /// The segment whose planning ahead gave up (no samples of its own, a step or the detection failed
+    /// on the way): it is planned at its first sample, not tried ahead again.
+    not_ahead: Option<usize>,
     /// One per segment started so far.
     predictions: heapless::Vec<Prediction, N>,
     /// Simulated samples of the spread look-ahead in this cycle (reset by each `update`).
@@ -402,6 +407,7 @@ impl<const N: usize> Controller<N> {
             started: 0,
             search: None,
             ahead: None,
+            not_ahead: None,
             predictions: heapless::Vec::new(),
             spent: 0,
             planned: false,
@@ -439,7 +445,8 @@ impl<const N: usize> Controller<N> {
         }
         if self.started <= out.sample.segment_index {
             if let Err(e) = self.start_segments_up_to(out.sample.segment_index) {
-                out.sample = self.last_sample;
+                // Stopped: the joints are held from this cycle on, as in every later call.
+                self.hold(out);
                 out.lookahead_samples = self.spent;
                 out.planned_segment = self.planned;
                 return Err(e);
@@ -590,12 +597,12 @@ impl<const N: usize> Controller<N> {
                 self.sas.begin_segment_shared(segment, offset, self.shared.as_ref())?
             }
             Some(share) => {
-                let (mut prediction, mut search) =
-                    self.sas.begin_segment_deferred_shared(segment, offset, self.shared.as_ref())?;
                 // The constructor plans segment 0 outside any cycle and gives the search its first share.
                 // A cycle that plans spends its time on the detection: the search starts in the next one.
                 let in_cycle = self.started > 0;
                 self.planned |= in_cycle;
+                let (mut prediction, mut search) =
+                    self.sas.begin_segment_deferred_shared(segment, offset, self.shared.as_ref())?;
                 let budget = if in_cycle { 0 } else { share.saturating_sub(self.spent) };
                 let verdict = Self::slice(&mut self.spent, &mut search, &mut self.sas, budget);
                 Self::refresh(&mut prediction, &self.sas, &search, verdict);
@@ -639,7 +646,7 @@ impl<const N: usize> Controller<N> {
     /// their own, in which nothing is simulated.
     fn plan_ahead(&mut self, share: usize) {
         if self.ahead.is_none() {
-            if self.started >= self.program.segments().len() {
+            if self.started >= self.program.segments().len() || self.not_ahead == Some(self.started) {
                 return;
             }
             self.ahead = Some(Ahead { index: self.started, sas: self.sas.clone(), k: self.k, planned: None });
@@ -655,7 +662,7 @@ impl<const N: usize> Controller<N> {
                 self.program.segments().get(ahead.index).copied(),
                 self.program.first_sample_offset(ahead.index),
             ) else {
-                self.ahead = None;
+                self.give_up_ahead();
                 return;
             };
             if sample.segment_index >= ahead.index {
@@ -665,14 +672,14 @@ impl<const N: usize> Controller<N> {
                 }
                 // A segment without samples of its own is left to the ordinary planning.
                 if sample.segment_index != ahead.index {
-                    self.ahead = None;
+                    self.give_up_ahead();
                     return;
                 }
                 // The detection and plan are this cycle's work; the search starts in the next one.
                 self.planned = true;
                 ahead.planned = ahead.sas.begin_segment_deferred_shared(&segment, offset, self.shared.as_ref()).ok();
                 if ahead.planned.is_none() {
-                    self.ahead = None;
+                    self.give_up_ahead();
                 }
                 return;
             }
@@ -686,7 +693,7 @@ impl<const N: usize> Controller<N> {
                 SasStatus::Nominal | SasStatus::Active | SasStatus::BoundsInfeasible
             ) {
                 // The real run will fail there too: its error is reported then.
-                self.ahead = None;
+                self.give_up_ahead();
                 return;
             }
             ahead.k += 1;
@@ -697,6 +704,12 @@ impl<const N: usize> Controller<N> {
                 Self::refresh(prediction, &ahead.sas, search, verdict);
             }
         }
+    }
+
+    /// Planning ahead failed for the segment under way (`Ahead::index`): drop it, and leave that segment to
+    /// the planning at its first sample.
+    fn give_up_ahead(&mut self) {
+        self.not_ahead = self.ahead.take().map(|a| a.index);
     }
 
     /// One slice of at most `budget` simulated samples of `search`, counted in `spent` (none when the cycle's

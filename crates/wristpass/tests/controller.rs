@@ -308,6 +308,46 @@ fn a_segment_out_of_reach_stops_the_controller_with_its_index() {
     assert_eq!(out.command.q, held);
 }
 
+/// The same program with a spread look-ahead: planning the second segment ahead fails (its detection
+/// leaves the workspace) and is not tried again; the segment is then planned at its first sample, and that
+/// cycle, which stops the controller, says so and already holds the joints.
+#[test]
+fn a_segment_that_cannot_be_planned_ahead_is_tried_once() {
+    let robot = presets::comau_smart_six();
+    let (centre, rotation) = robot.forward_matrix(&q_sing());
+    let b = centre + Vector3::new(0.0, 0.1, 0.0);
+    let c = b + Vector3::new(5.0, 0.0, 0.0);
+    let mut program = Program::<2>::new(0.002).unwrap();
+    let first = Segment::new(Path::Line(Line::new(centre, b).unwrap()), Orientation::constant(rotation), law(0.1, 0.4));
+    let second = Segment::new(Path::Line(Line::new(b, c).unwrap()), Orientation::constant(rotation), law(5.0, 0.4));
+    program.push(first.unwrap()).unwrap();
+    program.push(second.unwrap()).unwrap();
+    let config = config(Mode::Predictive, Some(10));
+    let mut controller =
+        Controller::new(robot, bounds(), config, program, InitialState::AtStartNear(q_sing())).unwrap();
+    let mut out = ControllerOutput::default();
+    let mut planned = Vec::new();
+    let error = loop {
+        let result = controller.update(&mut out);
+        if out.planned_segment {
+            planned.push(out.k);
+        }
+        match result {
+            Ok(Status::Finished) => panic!("the program cannot finish"),
+            Ok(_) => {}
+            Err(e) => break e,
+        }
+    };
+    assert!(matches!(error, ControllerError::Segment { index: 1, .. }), "{error}");
+    // Once ahead (it fails), once at the segment's first sample (it fails and stops the controller).
+    assert_eq!(planned.len(), 2, "planned in cycles {planned:?}");
+    assert!(out.planned_segment && !out.lookahead_running && out.lookahead_samples == 0);
+    let held = out.command;
+    assert_eq!(held.qd, wristpass::kinematics::Joints::zeros(), "the failing cycle holds the joints");
+    assert_eq!(controller.update(&mut out), Err(error));
+    assert_eq!(out.command.q, held.q);
+}
+
 #[test]
 fn update_allocates_nothing() {
     for (mode, spread) in [(Mode::Paper, None), (Mode::Predictive, Some(300)), (Mode::Bypass, None)] {

@@ -148,6 +148,16 @@ fn presets_and_new_fields_are_validated() {
     c.detector.star_distance = StarDistance::Fixed;
     c.detector.delta = 1e9;
     assert!(matches!(c.validate(), Err(ConfigError::OutOfRange { field: "detector.delta", .. })));
+    // A march step below 1 µm would make the detector's march unbounded in practice (1e-20 m: more steps
+    // than a usize holds).
+    let mut c = SasConfig::default();
+    for step in [1e-20, 9e-7, 0.0] {
+        c.detector.step = step;
+        assert!(matches!(c.validate(), Err(ConfigError::OutOfRange { field: "detector.step", .. })), "{step}");
+    }
+    c.detector.step = 1e-6;
+    (c.detector.slope_step, c.detector.refine_tolerance) = (1e-7, 1e-8);
+    assert_eq!(c.validate(), Ok(()));
 }
 
 #[test]

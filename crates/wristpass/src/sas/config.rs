@@ -608,7 +608,7 @@ impl SasConfig {
         range("margin", c.margin, c.margin > 0.0 && c.margin <= 1.0, "in (0, 1]")?;
         range("discrete_margin", c.discrete_margin, c.discrete_margin > 0.0 && c.discrete_margin <= 1.0, "in (0, 1]")?;
         let d = &c.detector;
-        range("detector.step", d.step, d.step > 0.0 && d.step <= 0.1, "in (0, 0.1] m")?;
+        range("detector.step", d.step, (1e-6..=0.1).contains(&d.step), "in [1e-6, 0.1] m")?;
         range("detector.threshold", d.threshold, d.threshold > 0.0 && d.threshold < 1.5, "in (0, 1.5) rad")?;
         range("detector.delta", d.delta, (0.0..=0.5).contains(&d.delta), "in [0, 0.5] m")?;
         match d.star_distance {
