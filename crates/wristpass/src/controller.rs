@@ -59,7 +59,7 @@ use crate::sas::{
     SasMode, SasOutput, SasStatus, SharedDetection,
 };
 use crate::tolerances::{INITIAL_POSE_ORIENTATION_RAD, INITIAL_POSE_POSITION_M};
-use crate::trajectory::{Program, Sample, Segment};
+use crate::trajectory::{Program, Sample, Segment, SegmentGrid};
 
 /// Which SAS the controller runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -548,8 +548,8 @@ impl<const N: usize> Controller<N> {
     }
 
     fn start_segment(&mut self, index: usize) -> Result<(), SasError> {
-        let (Some(segment), Some(offset)) =
-            (self.program.segments().get(index).copied(), self.program.first_sample_offset(index))
+        let (Some(segment), Some(grid)) =
+            (self.program.segments().get(index).copied(), self.program.segment_grid(index))
         else {
             return Ok(());
         };
@@ -570,7 +570,7 @@ impl<const N: usize> Controller<N> {
                 }
                 prediction
             }
-            (share, _) => self.plan_segment(index, &segment, offset, share)?,
+            (share, _) => self.plan_segment(index, &segment, &grid, share)?,
         };
         // Segments start in order, each once: `index` is the next slot, and there are at most N.
         if let Some(slot) = self.predictions.get_mut(index) {
@@ -588,13 +588,13 @@ impl<const N: usize> Controller<N> {
         &mut self,
         index: usize,
         segment: &Segment,
-        offset: f64,
+        grid: &SegmentGrid,
         samples_per_cycle: Option<usize>,
     ) -> Result<Prediction, SasError> {
         Ok(match samples_per_cycle {
             None => {
                 self.planned |= self.started > 0;
-                self.sas.begin_segment_shared(segment, offset, self.shared.as_ref())?
+                self.sas.begin_segment_on(segment, grid, self.shared.as_ref())?
             }
             Some(share) => {
                 // The constructor plans segment 0 outside any cycle and gives the search its first share.
@@ -602,7 +602,7 @@ impl<const N: usize> Controller<N> {
                 let in_cycle = self.started > 0;
                 self.planned |= in_cycle;
                 let (mut prediction, mut search) =
-                    self.sas.begin_segment_deferred_shared(segment, offset, self.shared.as_ref())?;
+                    self.sas.begin_segment_deferred_on(segment, grid, self.shared.as_ref())?;
                 let budget = if in_cycle { 0 } else { share.saturating_sub(self.spent) };
                 let verdict = Self::slice(&mut self.spent, &mut search, &mut self.sas, budget);
                 Self::refresh(&mut prediction, &self.sas, &search, verdict);
@@ -657,10 +657,10 @@ impl<const N: usize> Controller<N> {
         let mut left = share;
         let (mut sample, mut out) = (Sample::default(), SasOutput::default());
         while ahead.planned.is_none() {
-            let (true, Some(segment), Some(offset)) = (
+            let (true, Some(segment), Some(grid)) = (
                 self.program.sample(ahead.k, &mut sample),
                 self.program.segments().get(ahead.index).copied(),
-                self.program.first_sample_offset(ahead.index),
+                self.program.segment_grid(ahead.index),
             ) else {
                 self.give_up_ahead();
                 return;
@@ -677,7 +677,7 @@ impl<const N: usize> Controller<N> {
                 }
                 // The detection and plan are this cycle's work; the search starts in the next one.
                 self.planned = true;
-                ahead.planned = ahead.sas.begin_segment_deferred_shared(&segment, offset, self.shared.as_ref()).ok();
+                ahead.planned = ahead.sas.begin_segment_deferred_on(&segment, &grid, self.shared.as_ref()).ok();
                 if ahead.planned.is_none() {
                     self.give_up_ahead();
                 }

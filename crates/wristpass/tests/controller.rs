@@ -64,8 +64,9 @@ fn config(mode: Mode, samples_per_cycle: Option<usize>) -> ControllerConfig {
 }
 
 /// The protocol every front end wrote by hand before the controller, kept here as the reference: plan each
-/// segment at its first sample with the offset of the old CLI (`ceil(start / T)·T − start`, snapped to 0
-/// below 1e-9·T), step, and advance a spread search after each step. With `ahead`, a spread look-ahead's
+/// segment at its first sample on the program's grid (`Program::segment_grid`; the old CLI gave the offset
+/// `ceil(start / T)·T − start` instead, whose samples differ from the program's in the last bits), step, and
+/// advance a spread search after each step. With `ahead`, a spread look-ahead's
 /// later segments are planned as the controller plans them ahead: as if the whole search ran at their first
 /// sample (which it did, from the same state, during the segment before).
 fn reference_run(
@@ -79,7 +80,6 @@ fn reference_run(
     let mut sas =
         Sas::new(robot, bounds(), c.effective_sas()).unwrap().with_lookahead(c.effective_lookahead()).unwrap();
     sas.reset(&start_joints(&robot, program)).unwrap();
-    let ts = program.sample_time();
     let mut predictions: Vec<Prediction> = Vec::new();
     let mut search: Option<(usize, LookaheadSearch)> = None;
     let (mut sample, mut out) = (Sample::default(), SasOutput::default());
@@ -90,13 +90,11 @@ fn reference_run(
         while predictions.len() <= sample.segment_index {
             let index = predictions.len();
             let segment = program.segments()[index];
-            let start = program.segment_start_time(index).unwrap();
-            let offset = ((start / ts).ceil() * ts - start).clamp(0.0, ts * (1.0 - 1e-12));
-            let offset = if offset < 1e-9 * ts { 0.0 } else { offset };
+            let grid = program.segment_grid(index).unwrap();
             let prediction = match spread.filter(|_| !(ahead && index > 0)) {
-                None => sas.begin_segment_at(&segment, offset).unwrap(),
+                None => sas.begin_segment_on(&segment, &grid, None).unwrap(),
                 Some(n) => {
-                    let (mut prediction, mut deferred) = sas.begin_segment_deferred(&segment, offset).unwrap();
+                    let (mut prediction, mut deferred) = sas.begin_segment_deferred_on(&segment, &grid, None).unwrap();
                     search = None;
                     match deferred.advance(&mut sas, n) {
                         Some(m) => prediction.manageable = m,

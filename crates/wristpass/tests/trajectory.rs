@@ -626,6 +626,70 @@ fn program_samples_every_ts_and_ends_exactly_at_the_end() {
     assert_eq!(program.sampler().size_hint(), (k, Some(k)));
 }
 
+/// Every program sample, from the grid of the segment it belongs to, bit for bit; returns how many samples
+/// each segment has.
+fn check_segment_grids<const N: usize>(program: &Program<N>) -> Vec<usize> {
+    let mut counts = Vec::new();
+    let mut next = 0;
+    for (i, segment) in program.segments().iter().enumerate() {
+        let grid = program.segment_grid(i).unwrap();
+        assert_eq!(grid.first_sample(), next, "segment {i} starts where the previous one ended");
+        let (mut from_grid, mut from_program) = (Sample::default(), Sample::default());
+        let mut j = 0;
+        while grid.sample(segment, j, &mut from_grid) {
+            assert!(program.sample(next + j, &mut from_program));
+            assert_eq!(from_grid, from_program, "segment {i}, sample {j} (program sample {})", next + j);
+            j += 1;
+        }
+        // The next program sample (if any) belongs to a later segment.
+        if program.sample(next + j, &mut from_program) {
+            assert!(from_program.segment_index > i, "sample {} is segment {i}'s", next + j);
+        }
+        counts.push(j);
+        next += j;
+    }
+    assert_eq!(next, program.sample_count(), "every sample belongs to one segment");
+    assert!(program.segment_grid(program.segments().len()).is_none());
+    counts
+}
+
+#[test]
+fn a_segment_grid_gives_each_segment_exactly_the_programs_samples() {
+    // Grids that hit the junctions and the end, and grids that do not (the end snapped, or an extra
+    // sample at rest).
+    let mut differ = 0;
+    for ts in [0.004, 0.002, 0.001, 0.0037, 0.0123, 0.05] {
+        let program: Program<3> = three_segment_program(ts);
+        let counts = check_segment_grids(&program);
+        assert!(counts.iter().all(|&n| n > 0), "Ts = {ts}: {counts:?}");
+        // What the grid replaces: the later segments sampled at `first_sample_offset + j·Ts` from their
+        // own start differ from the program's samples in the last bits.
+        let (mut first, mut out, mut reference) = (counts[0], Sample::default(), Sample::default());
+        for (i, &n) in counts.iter().enumerate().skip(1) {
+            let offset = program.first_sample_offset(i).unwrap();
+            for j in 0..n.saturating_sub(1) {
+                program.segments()[i].sample_at(offset + j as f64 * ts, &mut out);
+                assert!(program.sample(first + j, &mut reference));
+                differ += usize::from(out.position != reference.position);
+            }
+            first += n;
+        }
+    }
+    assert!(differ > 0, "the offset grid gave the program's samples everywhere");
+    // A middle segment shorter than one sample period has no sample of its own.
+    let r = rot(v3(0.0, 1.0, 0.0), math::PI);
+    let mut program = Program::<3>::new(0.01).unwrap();
+    let mut from = v3(0.4, 0.0, 0.5);
+    for length in [0.1003, 0.0004, 0.2] {
+        let line = Line::new(from, from + v3(length, 0.0, 0.0)).unwrap();
+        let law = TimeLaw::constant_speed(length, 0.2).unwrap();
+        program.push(Segment::new(line.into(), Orientation::constant(r), law).unwrap()).unwrap();
+        from = line.end();
+    }
+    let counts = check_segment_grids(&program);
+    assert_eq!(counts[1], 0, "{counts:?}");
+}
+
 #[test]
 fn program_snaps_the_last_sample_when_the_remainder_is_negligible() {
     // 1 m at 0.5 m/s: T = 2 s = 1000 · 2 ms (up to rounding) → samples 0..=1000, the last exactly at T.

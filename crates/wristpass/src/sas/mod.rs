@@ -76,7 +76,7 @@ pub use lookahead::{Candidate, LookaheadConfig, LookaheadReport, LookaheadSearch
 pub use orientation_modifier::ActivationPlan;
 
 use crate::kinematics::{IkError, Joints, Robot};
-use crate::trajectory::{Sample, Segment};
+use crate::trajectory::{Sample, Segment, SegmentGrid};
 
 /// What one [`Sas::step`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -476,14 +476,66 @@ impl Sas {
         first_sample_offset: f64,
         shared: Option<&SharedDetection>,
     ) -> Result<(Prediction, LookaheadSearch), SasError> {
-        let model = &self.model;
-        if !(first_sample_offset >= 0.0 && first_sample_offset < model.config.sample_time) {
+        if !(first_sample_offset >= 0.0 && first_sample_offset < self.model.config.sample_time) {
             return Err(SasError::Config(ConfigError::OutOfRange {
                 field: "first_sample_offset",
                 value: first_sample_offset,
                 expected: "in [0, sample_time) s",
             }));
         }
+        self.plan_segment(segment, (first_sample_offset, None), shared)
+    }
+
+    /// As [`Sas::begin_segment_shared`], for segment `segment` of a program, `grid` being its
+    /// [`Program::segment_grid`](crate::trajectory::Program::segment_grid): the look-ahead then simulates
+    /// exactly the samples [`Program::sample`](crate::trajectory::Program::sample) gives the segment, bit
+    /// for bit (the controller's way; [`Sas::begin_segment_at`]'s `t = offset + k·T` can differ from them in
+    /// the last bits, and gives a segment that is not the program's last an end sample of its own).
+    ///
+    /// # Errors
+    /// As [`Sas::begin_segment_at`]; [`SasError::Config`] (`grid`) for a grid of another sample time.
+    pub fn begin_segment_on(
+        &mut self,
+        segment: &Segment,
+        grid: &SegmentGrid,
+        shared: Option<&SharedDetection>,
+    ) -> Result<Prediction, SasError> {
+        let (mut prediction, mut search) = self.begin_segment_deferred_on(segment, grid, shared)?;
+        // The total budget (`LookaheadConfig::max_samples`) bounds the search: it ends within this call.
+        prediction.manageable = search.advance(self, usize::MAX).unwrap_or(Manageability::NotChecked);
+        prediction.lookahead = *search.report();
+        prediction.plan = self.state.plans.first().copied();
+        Ok(prediction)
+    }
+
+    /// As [`Sas::begin_segment_deferred_shared`], on the program's grid (see [`Sas::begin_segment_on`]).
+    ///
+    /// # Errors
+    /// As [`Sas::begin_segment_on`].
+    pub fn begin_segment_deferred_on(
+        &mut self,
+        segment: &Segment,
+        grid: &SegmentGrid,
+        shared: Option<&SharedDetection>,
+    ) -> Result<(Prediction, LookaheadSearch), SasError> {
+        if grid.sample_time() != self.model.config.sample_time {
+            return Err(SasError::Config(ConfigError::OutOfRange {
+                field: "grid",
+                value: grid.sample_time(),
+                expected: "the SAS's sample_time",
+            }));
+        }
+        self.plan_segment(segment, (0.0, Some(*grid)), shared)
+    }
+
+    /// Detection, the paper's plan and the look-ahead set up, for the samples `sampling` describes.
+    fn plan_segment(
+        &mut self,
+        segment: &Segment,
+        sampling: (f64, Option<SegmentGrid>),
+        shared: Option<&SharedDetection>,
+    ) -> Result<(Prediction, LookaheadSearch), SasError> {
+        let model = &self.model;
         if !self.state.ready {
             return Err(SasError::NotReady);
         }
@@ -522,7 +574,7 @@ impl Sas {
         };
         self.state.set_plans(plans);
         self.state.last_s = f64::NEG_INFINITY;
-        let mut search = LookaheadSearch::new(self, segment, first_sample_offset, &detection, later);
+        let mut search = LookaheadSearch::new(self, segment, sampling, &detection, later);
         if self.model.config.mode == SasMode::Bypass {
             search.disable();
         }

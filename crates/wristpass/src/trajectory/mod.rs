@@ -46,7 +46,7 @@ mod time_law;
 
 pub use orientation::{rotation_from_quaternion_wxyz, Orientation, OrientationPoint, Slerp};
 pub use path::{Arc, Line, Path, PathPoint};
-pub use sampler::{Program, Sample, Sampler, Segment};
+pub use sampler::{Program, Sample, Sampler, Segment, SegmentGrid};
 pub use time_law::{ConstantSpeed, DoubleS, PathState, TimeLaw, Trapezoid};
 
 use core::fmt;

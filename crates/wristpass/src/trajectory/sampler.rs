@@ -297,11 +297,33 @@ impl<const N: usize> Program<N> {
     /// Program time (s) of sample `k` (meaningful for `k < sample_count()`): `k·Ts`, except a snapped last
     /// sample, which is at exactly `T`.
     pub fn sample_instant(&self, k: usize) -> f64 {
-        if k.saturating_add(1) >= self.sample_count && self.last_sample_snapped() {
-            self.duration
-        } else {
-            k as f64 * self.sample_time
+        instant(k, self.sample_count, self.last_sample_snapped(), self.duration, self.sample_time)
+    }
+
+    /// Where segment `index`'s samples fall on this program's grid, for simulating exactly the samples
+    /// [`Program::sample`] gives it (the look-ahead of a later segment, [`crate::sas::Sas::begin_segment_on`]).
+    /// `None` past the last segment.
+    pub fn segment_grid(&self, index: usize) -> Option<SegmentGrid> {
+        let start = self.segment_start_time(index)?;
+        let snapped = self.last_sample_snapped();
+        // The first sample at or after the start (`sample_at_time` gives it to this segment or a later one).
+        let mut first = math::floor(start / self.sample_time).max(0.0) as usize;
+        while first < self.sample_count && self.sample_instant(first) < start {
+            first += 1;
         }
+        while first > 0 && self.sample_instant(first - 1) >= start {
+            first -= 1;
+        }
+        Some(SegmentGrid {
+            index,
+            first_sample: first,
+            start,
+            next_start: self.segment_start_time(index + 1),
+            sample_time: self.sample_time,
+            duration: self.duration,
+            sample_count: self.sample_count,
+            snapped,
+        })
     }
 
     /// Writes sample `k` into `out`; returns `false` (leaving `out` untouched) when `k ≥ sample_count()`.
@@ -332,8 +354,7 @@ impl<const N: usize> Program<N> {
         let (Some(segment), Some(&start)) = (segments.get(index), starts.get(index)) else {
             return false;
         };
-        let local = if t >= self.duration { segment.duration() } else { t - start };
-        segment.sample_at(local, out);
+        segment.sample_at(local_time(t, start, self.duration, segment), out);
         out.t = t;
         out.segment_index = index;
         true
@@ -342,6 +363,73 @@ impl<const N: usize> Program<N> {
     /// An iterator-like sampler over all samples, from `k = 0`.
     pub fn sampler(&self) -> Sampler<'_, N> {
         Sampler { program: self, next: 0 }
+    }
+}
+
+/// Program time of sample `k`: `k·Ts`, or exactly `T` for a snapped last sample ([`Program::sample_instant`]).
+fn instant(k: usize, sample_count: usize, snapped: bool, duration: f64, sample_time: f64) -> f64 {
+    if k.saturating_add(1) >= sample_count && snapped {
+        duration
+    } else {
+        k as f64 * sample_time
+    }
+}
+
+/// Time on `segment` (starting at program time `start`) of program time `t` in `[0, T]`: the last segment
+/// owns the final instant, evaluated at its own end.
+fn local_time(t: f64, start: f64, duration: f64, segment: &Segment) -> f64 {
+    if t >= duration {
+        segment.duration()
+    } else {
+        t - start
+    }
+}
+
+/// Where one segment's samples fall on its program's grid ([`Program::segment_grid`]): enough to give
+/// sample `j` of the segment exactly as [`Program::sample`] gives program sample `first_sample + j`, bit
+/// for bit, without the program.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SegmentGrid {
+    index: usize,
+    first_sample: usize,
+    start: f64,
+    next_start: Option<f64>,
+    sample_time: f64,
+    duration: f64,
+    sample_count: usize,
+    snapped: bool,
+}
+
+impl SegmentGrid {
+    /// Program sample index of the segment's first sample (the program's sample count when it has none).
+    pub fn first_sample(&self) -> usize {
+        self.first_sample
+    }
+
+    /// The program's sample time (s).
+    pub fn sample_time(&self) -> f64 {
+        self.sample_time
+    }
+
+    /// Writes the segment's sample `j` (program sample `first_sample() + j`) of `segment`, the segment
+    /// this grid was made for, into `out`, as [`Program::sample`] does; `false` once the samples belong to
+    /// the next segment or the program is over.
+    pub fn sample(&self, segment: &Segment, j: usize, out: &mut Sample) -> bool {
+        let Some(k) = self.first_sample.checked_add(j) else {
+            return false;
+        };
+        if k >= self.sample_count {
+            return false;
+        }
+        let t = instant(k, self.sample_count, self.snapped, self.duration, self.sample_time);
+        let clamped = t.clamp(0.0, self.duration);
+        if clamped < self.start || self.next_start.is_some_and(|next| clamped >= next) {
+            return false;
+        }
+        segment.sample_at(local_time(clamped, self.start, self.duration, segment), out);
+        out.t = t;
+        out.segment_index = self.index;
+        true
     }
 }
 

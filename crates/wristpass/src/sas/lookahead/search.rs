@@ -8,7 +8,7 @@ use super::super::{Manageability, Plans, Sas, SasModel, Unmanageable};
 use super::candidates;
 use super::simulation::{verdict, Checkpoints, LimitGuard, Progress, Run, Samples, SimError, Stop};
 use super::{Candidate, LookaheadConfig, LookaheadReport};
-use crate::trajectory::{Program, Segment};
+use crate::trajectory::{Program, Segment, SegmentGrid};
 
 /// Where the search is.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,8 +42,9 @@ enum Phase {
 /// committed. The prediction stays truthful: `Manageable` only for a committed plan that passed the strict
 /// checker.
 ///
-/// The SAS must be fed the very samples the look-ahead simulates: the segment's grid from its start (or
-/// from `first_sample_offset`), one [`Sas::step`] per sample.
+/// The SAS must be fed the very samples the look-ahead simulates, one [`Sas::step`] per sample: the
+/// program's samples of the segment when it was planned on the program's grid ([`Sas::begin_segment_on`],
+/// the controller's way), else the segment's own grid from its start (or from `first_sample_offset`).
 ///
 /// ```
 /// use nalgebra::Vector3;
@@ -156,7 +157,7 @@ impl LookaheadSearch {
     pub(crate) fn new(
         sas: &Sas,
         segment: &Segment,
-        first_sample_offset: f64,
+        (first_sample_offset, grid): (f64, Option<SegmentGrid>),
         detection: &Detection,
         later_gammas: LaterGammas,
     ) -> Self {
@@ -168,7 +169,7 @@ impl LookaheadSearch {
         let samples = Program::<1>::new(model.config.sample_time)
             .ok()
             .and_then(|mut program| program.push(*segment).ok().map(|()| program))
-            .map(|program| Samples { program, offset: first_sample_offset });
+            .map(|program| Samples { program, offset: first_sample_offset, grid });
         let history = state.history();
         let checker = StrictChecker::new(&model.robot, model.bounds, model.config.sample_time).with_history(
             *history.last(),

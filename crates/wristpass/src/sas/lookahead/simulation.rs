@@ -5,7 +5,7 @@ use super::super::checker::{StrictChecker, Violation};
 use super::super::{Manageability, Plans, SasModel, SasOutput, SasState, SasStatus, Unmanageable};
 use super::{Candidate, MAX_DISTANCE_SCALES};
 use crate::tolerances::{LIMIT_TRAVEL_SLACK_RAD, LIMIT_TRAVEL_SLACK_RELATIVE};
-use crate::trajectory::{Program, Sample};
+use crate::trajectory::{Program, Sample, SegmentGrid};
 
 /// Where a simulation may stop.
 #[derive(Clone, Copy, Debug)]
@@ -41,16 +41,21 @@ pub(super) fn checked(v: Option<Violation>) -> Result<(), SimError> {
     }
 }
 
-/// The samples the controller will feed for one segment: the [`Program`] grid when the segment starts on
+/// The samples the controller will feed for one segment: with the program's [`SegmentGrid`], exactly those
+/// of the program (`Controller`); without it, the segment alone: the [`Program`] grid when it starts on
 /// the grid (`offset = 0`), else `t = offset + k·T` for `t ≤` the segment's duration.
 #[derive(Clone, Debug)]
 pub(super) struct Samples {
     pub(super) program: Program<1>,
     pub(super) offset: f64,
+    pub(super) grid: Option<SegmentGrid>,
 }
 
 impl Samples {
     pub(super) fn sample(&self, k: usize, out: &mut Sample) -> bool {
+        if let Some(grid) = &self.grid {
+            return self.program.segments().first().is_some_and(|segment| grid.sample(segment, k, out));
+        }
         if self.offset == 0.0 {
             return self.program.sample(k, out);
         }
