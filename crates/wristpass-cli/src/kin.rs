@@ -378,7 +378,8 @@ pub fn ik(args: &IkArgs) -> Result<(), CliError> {
         solutions.insert(0, nearest);
     }
     if args.within_limits {
-        solutions.retain(|s| robot.limits().check(s).is_ok());
+        // Principal values, turned into the limits where a joint's range reaches past ±π.
+        solutions = solutions.iter().filter_map(|s| robot.limits().turned_within(s)).collect();
         if solutions.is_empty() {
             return Err(CliError::input(format!(
                 "--position/--quaternion: `{}` / `{}` is reachable only outside the joint limits of {}",

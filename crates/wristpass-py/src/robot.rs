@@ -10,7 +10,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonl
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use wristpass::kinematics::{presets, IkSolutions, Joints, Robot as Model};
-use wristpass::tolerances::{IK_VERIFY_ORIENTATION_RAD, IK_VERIFY_POSITION_M, ORTHONORMAL};
+use wristpass::tolerances::{IK_ROTATION_ORTHONORMAL, IK_VERIFY_ORIENTATION_RAD, IK_VERIFY_POSITION_M, ORTHONORMAL};
 use wristpass_cli::spec::{self, Source};
 
 use crate::errors::{value_error, IkError};
@@ -61,9 +61,12 @@ const BATCH_TASK: usize = 2048;
 /// A validated pose: position (m), rotation and how far the rotation is from orthonormal.
 struct Pose {
     position: Vector3<f64>,
+    /// The nearest rotation to the one given (the one given when it is orthonormal to rounding).
     rotation: Matrix3<f64>,
-    /// max |RᵀR − I|.
+    /// max |RᵀR − I| of the rotation given.
     skew: f64,
+    /// The rotation as given.
+    given: Matrix3<f64>,
 }
 
 /// Reads the row-major 4×4 transform `t` (named `name` in messages): finite, last row `[0, 0, 0, 1]`,
@@ -79,6 +82,7 @@ fn pose(t: &[f64], name: Name) -> Result<Pose, String> {
         }
     }
     let rotation = Matrix3::new(t[0], t[1], t[2], t[4], t[5], t[6], t[8], t[9], t[10]);
+    let rotation_given = rotation;
     let skew = (rotation.transpose() * rotation - Matrix3::identity()).abs().max();
     if skew > ORTHONORMAL {
         return Err(format!(
@@ -88,7 +92,19 @@ fn pose(t: &[f64], name: Name) -> Result<Pose, String> {
     if rotation.determinant() <= 0.0 {
         return Err(format!("{name}: the rotation part is a reflection (det R = {})", rotation.determinant()));
     }
-    Ok(Pose { position: Vector3::new(t[3], t[7], t[11]), rotation, skew })
+    // The core's IK takes a rotation orthonormal to 1e-10 (float32 input is about 5e-8 off): solve for the
+    // nearest rotation, U·Vᵀ of the SVD. The result is checked against the pose as given (`reproduces`).
+    // (A rotation the core takes as it is keeps its bits.)
+    let rotation = if (rotation.transpose() * rotation - Matrix3::identity()).norm() > 0.5 * IK_ROTATION_ORTHONORMAL {
+        let svd = rotation.svd(true, true);
+        match (svd.u, svd.v_t) {
+            (Some(u), Some(v_t)) => u * v_t,
+            _ => rotation,
+        }
+    } else {
+        rotation
+    };
+    Ok(Pose { position: Vector3::new(t[3], t[7], t[11]), rotation, skew, given: rotation_given })
 }
 
 /// Finite joints of `q` (named `name`), each |q| ≤ `max_abs`.
@@ -110,7 +126,7 @@ impl Robot {
     fn reproduces(&self, q: &Joints, pose: &Pose) -> Result<(), String> {
         let (p, r) = self.model.forward_matrix(q);
         let pe = (p - pose.position).norm();
-        let re = (r.matrix() - pose.rotation).abs().max();
+        let re = (r.matrix() - pose.given).abs().max();
         if pe <= IK_VERIFY_POSITION_M && re <= IK_VERIFY_ORIENTATION_RAD + 2.0 * pose.skew {
             Ok(())
         } else {
@@ -218,7 +234,9 @@ impl Robot {
                 let found = self.model.inverse_matrix(&pose.position, &pose.rotation, &mut all);
                 let mut k = 0;
                 if found.is_ok() {
-                    for q in all.iter().filter(|q| !within_limits || self.model.limits().check(q).is_ok()) {
+                    let limits = self.model.limits();
+                    // Principal values, turned into the limits where a joint's range reaches past ±π.
+                    for q in all.iter().filter_map(|q| if within_limits { limits.turned_within(q) } else { Some(*q) }) {
                         out[6 * k..6 * k + 6].copy_from_slice(q.as_slice());
                         k += 1;
                     }

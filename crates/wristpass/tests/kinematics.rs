@@ -124,6 +124,43 @@ proptest! {
     }
 
     #[test]
+    fn a_configuration_within_the_limits_is_found_by_turning_the_principal_solutions(u in prop::array::uniform6(0.0f64..1.0), r in 0usize..64) {
+        // Any configuration inside a preset's limits (wrist ranges of ±270° and more included) is one of the
+        // solutions of `inverse` turned into the limits: with the plain check, one whose joint lies more
+        // than π from 0 was dropped.
+        let robots: Vec<Robot> = presets::PRESETS.iter().map(|p| (p.build)()).collect();
+        let robot = robots[r % robots.len()];
+        let (lo, hi) = (robot.limits().lower, robot.limits().upper);
+        let q = Joints::from_fn(|i, _| lo[i] + u[i] * (hi[i] - lo[i]));
+        prop_assume!(q[4].abs() > 1e-3 && robot.limits().check(&q).is_ok());
+        let mut sols = IkSolutions::new();
+        prop_assume!(robot.inverse(&robot.forward(&q), &mut sols).is_ok());
+        // The same configuration: equal modulo 2π (`turned_within` takes the smallest turn, not q's).
+        let same = |s: &Joints| (0..6).all(|i| wrap_to_pi(s[i] - q[i]).abs() < 1e-7);
+        let found = sols.iter().filter_map(|s| robot.limits().turned_within(s)).any(|s| same(&s));
+        prop_assert!(found, "{q} not among {:?}", sols.iter().collect::<Vec<_>>());
+        for s in sols.iter().filter_map(|s| robot.limits().turned_within(s)) {
+            prop_assert!(robot.limits().check(&s).is_ok());
+        }
+    }
+
+    #[test]
+    fn every_solution_of_inverse_is_principal(q in joints(), q5 in q5_special(), r in 0usize..64) {
+        // q1, q2, q4, q6 in [−π, π], as documented (the back shoulder's q1 + π and q2 used to reach past π;
+        // atan2 gives −π for −0.0 / negative).
+        let robot = robots()[r % robots().len()];
+        let mut q = q;
+        q[4] = q5;
+        let mut sols = IkSolutions::new();
+        robot.inverse(&robot.forward(&q), &mut sols).unwrap();
+        for s in sols.iter() {
+            for j in [0, 1, 3, 5] {
+                prop_assert!(s[j].abs() <= std::f64::consts::PI, "q{}: {}", j + 1, s[j]);
+            }
+        }
+    }
+
+    #[test]
     fn jacobian_matches_central_differences(q in joints(), r in 0usize..64) {
         let robot = robots()[r % robots().len()];
         let j = robot.jacobian(&q);

@@ -140,6 +140,11 @@ def test_search_orders_equal_the_cli_and_keep_the_verdicts(cli, tmp_path):
         (dict(chunk_size=0), r"^chunk_size: expected an int >= 1"),
         (dict(search_order="candidates"), r"^search_order: unknown order `candidates`"),
         (dict(least_deviation="yes"), r"^least_deviation: "),
+        (dict(poses=[1.7]), r"^poses: expected pose indices \(ints\), got \[1.7\]"),
+        (dict(poses=[True]), r"^poses: expected pose indices"),
+        (dict(half_length="x"), r"^half_length: expected a number, got 'x'"),
+        (dict(speeds=True), r"^speeds: expected a number or a list of numbers, got True"),
+        (dict(speeds=["fast"]), r"^speeds: expected a number or a list of numbers"),
     ],
 )
 def test_bad_options_name_the_keyword(kwargs, message):

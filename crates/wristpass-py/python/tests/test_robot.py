@@ -1,7 +1,9 @@
 """Robots, FK and IK: shapes, agreement with the CLI (`wristpass fk/ik --json`), and bad input."""
 
 import json
+import os
 import pickle
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -124,6 +126,32 @@ def test_ik_within_limits_filters():
         r.ik(T, near=Q, within_limits=True)
 
 
+def test_ik_of_a_float32_pose_solves_the_nearest_rotation():
+    # float32 rotations are about 5e-8 from orthonormal: accepted (within 1e-6), solved for the nearest
+    # rotation, and the solution reproduces the pose given.
+    r = wp.Robot("comau-smart-six")
+    T = r.fk(Q).astype(np.float32).astype(np.float64)
+    R = T[:3, :3]
+    assert 1e-9 < np.abs(R.T @ R - np.eye(3)).max() < 1e-6
+    q = r.ik(T, near=Q)
+    assert np.abs(q - Q).max() < 1e-5
+    assert np.abs(r.fk(q) - T).max() < 1e-6
+    assert len(r.ik(T)) > 0
+
+
+def test_ik_within_limits_turns_a_wrist_beyond_half_a_turn():
+    # A joint whose range reaches past ±π: the configuration inside the limits can be one turn away from
+    # the principal solution; it is turned into them, not dropped.
+    r = wp.Robot("fanuc-m20ia")
+    lo, hi = r.limits
+    q = 0.5 * (lo + hi)
+    q[4] = 0.5
+    q[5] = np.radians(-225.0)  # q6 in [-450°, 90°]: its principal value, 135°, is outside
+    inside = r.ik(r.fk(q), within_limits=True)
+    assert ((inside >= lo) & (inside <= hi)).all()
+    assert np.abs(inside - q).max(axis=1).min() < 1e-7, (inside, q)
+
+
 def test_unreachable_pose_raises_ik_error_naming_the_index_or_gives_nan():
     r = wp.Robot("comau-smart-six")
     T = r.fk(np.stack([Q, Q, Q]))
@@ -198,6 +226,18 @@ def test_empty_batches():
     assert r.ik(np.zeros((0, 4, 4)), near=Q).shape == (0, 6)
     assert r.ik(np.zeros((0, 4, 4)), near=np.zeros((0, 6))).shape == (0, 6)
     assert r.ik(np.zeros((0, 4, 4))).shape == (0, 8, 6)
+
+
+def test_from_toml_reads_a_regular_file_of_at_most_1_mib(tmp_path):
+    big = tmp_path / "big.toml"
+    big.write_text("# " + "x" * (1 << 20) + "\n")
+    with pytest.raises(ValueError, match=r"^source: the TOML file `.*big.toml` is larger than 1048576 bytes"):
+        wp.Robot.from_toml(big)
+    with pytest.raises(ValueError, match=r"^source: `.*` is not a regular file"):
+        wp.Robot.from_toml(tmp_path)
+    if os.path.exists("/dev/zero"):
+        with pytest.raises(ValueError, match=r"^source: `/dev/zero` is not a regular file"):
+            wp.Robot.from_toml(Path("/dev/zero"))
 
 
 def test_from_toml_text_path_and_trajectory_file(tmp_path):

@@ -4,6 +4,7 @@ float64 (arrays unpickled by Dask can be misaligned)."""
 from __future__ import annotations
 
 import os
+import stat
 from pathlib import Path
 from typing import Any, Tuple, Union
 
@@ -11,6 +12,9 @@ import numpy as np
 
 TomlSource = Union[str, "os.PathLike[str]"]
 
+
+# The largest TOML file read, as the CLI's (`spec/read.rs`, 1 MiB).
+MAX_FILE_BYTES = 1 << 20
 
 def as_f64(value: Any, name: str) -> np.ndarray:
     """``value`` as a C-contiguous float64 array, or a ValueError naming ``name``."""
@@ -42,8 +46,16 @@ def read_toml_source(source: TomlSource, name: str) -> Tuple[str, str]:
     if path is None:
         return str(source), "<toml text>"
     try:
-        return path.read_text(encoding="utf-8"), str(path)
+        # A regular file, read up to the CLI's cap and no further (never a FIFO or /dev/zero).
+        if not stat.S_ISREG(path.stat().st_mode):
+            raise ValueError(f"{name}: `{path}` is not a regular file")
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
     except OSError as e:
         raise ValueError(f"{name}: cannot read the TOML file `{path}`: {e}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ValueError(f"{name}: the TOML file `{path}` is larger than {MAX_FILE_BYTES} bytes")
+    try:
+        return data.decode("utf-8"), str(path)
     except UnicodeDecodeError as e:
         raise ValueError(f"{name}: the TOML file `{path}` is not UTF-8: {e}") from None

@@ -65,12 +65,16 @@ class CampaignResult:
         return out
 
 
-def _numbers(value: Numbers) -> str:
+def _numbers(key: str, value: Numbers) -> str:
     if isinstance(value, str):
         return value
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        return repr(float(value))
-    return ",".join(repr(float(v)) for v in value)
+    values = np.atleast_1d(np.asarray(value, dtype=object))
+    if values.ndim != 1 or any(isinstance(v, (bool, np.bool_)) for v in values):
+        raise ValueError(f"{key}: expected a number or a list of numbers, got {value!r}")
+    try:
+        return ",".join(repr(float(v)) for v in values)
+    except (TypeError, ValueError):
+        raise ValueError(f"{key}: expected a number or a list of numbers, got {value!r}") from None
 
 
 def _options(**given: Any) -> Dict[str, Any]:
@@ -80,9 +84,15 @@ def _options(**given: Any) -> Dict[str, Any]:
         if value is None:
             continue
         if key in ("speeds", "offsets_mm"):
-            value = _numbers(value)
-        elif key == "poses":
-            value = value if isinstance(value, str) else ",".join(str(int(p)) for p in np.atleast_1d(value))
+            value = _numbers(key, value)
+        elif key == "poses" and not isinstance(value, str):
+            poses = np.atleast_1d(np.asarray(value, dtype=object))
+            integral = poses.ndim == 1 and all(
+                isinstance(p, (int, np.integer)) and not isinstance(p, (bool, np.bool_)) for p in poses
+            )
+            if not integral:
+                raise ValueError(f"poses: expected pose indices (ints), got {value!r}")
+            value = ",".join(str(int(p)) for p in poses)
         elif key == "methods":
             value = value if isinstance(value, str) else ",".join(value)
         elif key in ("threads", "lookahead_samples", "samples_per_cycle", "limit_lines"):
@@ -90,7 +100,12 @@ def _options(**given: Any) -> Dict[str, Any]:
                 raise ValueError(f"{key}: expected an int >= 0, got {value!r}")
             value = int(value)
         elif key in ("half_length", "arc_radius", "gamma", "delta_mm", "margin"):
-            value = float(value)
+            if isinstance(value, (bool, np.bool_)):
+                raise ValueError(f"{key}: expected a number, got {value!r}")
+            try:
+                value = float(value)
+            except (TypeError, ValueError):
+                raise ValueError(f"{key}: expected a number, got {value!r}") from None
         options[key] = value
     return options
 

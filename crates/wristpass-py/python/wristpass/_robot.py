@@ -99,14 +99,17 @@ class Robot:
 
         * ``near=None``: every solution. ``(4, 4)`` → ``(k, 6)`` (k ≤ 8); ``(n, 4, 4)`` → ``(n, 8, 6)``,
           padded with NaN rows (``np.isfinite(sol[:, :, 0]).sum(1)`` counts them). ``within_limits`` keeps
-          only the solutions inside the joint limits.
+          only the solutions inside the joint limits, each joint turned by whole turns into them where
+          its range reaches past ±π (a ±270° wrist).
         * ``near=q`` (rad): the continuity solution, the one nearest to ``q`` with every joint unwrapped by
           2π towards it (the SAS's IK). ``(4, 4)`` with ``q (6,)`` → ``(6,)``; ``(n, 4, 4)`` with ``q``
           ``(6,)`` (one hint for all) or ``(n, 6)`` → ``(n, 6)``. With ``chain=True`` pose i is solved
           near the solution of pose i − 1 (a path; ``q`` is the hint of pose 0).
 
-        Rotations must be orthonormal within 1e-6; hints finite with ``|q| <= 1000`` rad. A solution is
-        returned only if FK reproduces the pose (position within 1e-8 m).
+        Rotations must be orthonormal within 1e-6 (one from float32 data is about 5e-8 off); the IK solves for
+        the nearest rotation. Hints finite with ``|q| <= 1000`` rad. A solution is returned only if FK
+        reproduces the pose as given (position within 1e-8 m, rotation within 1e-8 plus twice its distance
+        from orthonormal).
 
         ``errors="raise"``: a pose without solution raises :class:`IkError` (a ``ValueError``) naming
         ``T[i]``; ``errors="nan"`` gives NaN rows instead (malformed input still raises ``ValueError``).

@@ -36,6 +36,12 @@ fn validate_pose(position: &Vector3<f64>, rotation: &Matrix3<f64>) -> Result<(),
     Ok(())
 }
 
+/// q1 of the back shoulder (ε_s = −1) from the front one's: q1 + π, wrapped to (−π, π] like every returned
+/// joint (the continuity solver's fast path and the enumeration take it from here, so they agree bit for bit).
+fn back_shoulder_q1(front_q1: f64) -> f64 {
+    wrap_to_pi(front_q1 + PI)
+}
+
 /// True when the wrist centre is on the shoulder axis, hypot(x, y) ≤ [`SHOULDER_AXIS_M`]: the same
 /// decision as that test, taken from x² + y² (whose relative rounding error is below 4·10⁻¹⁶) except
 /// within a relative 10⁻⁶ of the threshold, where hypot decides.
@@ -247,7 +253,7 @@ impl Robot {
     fn shoulder_branch(&self, front: &FrontShoulder, z: f64, shoulder: i8) -> Result<ShoulderBranch, (f64, f64)> {
         let p = &self.p;
         // q1 + π has (sin, cos) = −(sin, cos) of q1; both elbows share atan2(−z, x) and sin/cos of ±β.
-        let (q1, sign) = if shoulder > 0 { (front.q1, 1.0) } else { (front.q1 + PI, -1.0) };
+        let (q1, sign) = if shoulder > 0 { (front.q1, 1.0) } else { (back_shoulder_q1(front.q1), -1.0) };
         let x = sign * front.radial - p.l1;
         let dist2 = x * x + z * z;
         let d = (dist2 - p.l2 * p.l2 - self.rho * self.rho) / (2.0 * p.l2 * self.rho);
@@ -275,7 +281,9 @@ impl Robot {
     /// The arm solution of one shoulder branch and one elbow.
     fn arm_solution(&self, branch: &ShoulderBranch, elbow: i8) -> ArmSolution {
         let q3 = self.elbow_q3(branch, elbow);
-        let q2 = branch.towards_wrist - f64::from(elbow) * branch.elbow_offset;
+        // Both terms lie in (−π, π]: their difference is wrapped to a principal value, which the wrist
+        // solution then uses too.
+        let q2 = wrap_to_pi(branch.towards_wrist - f64::from(elbow) * branch.elbow_offset);
         ArmSolution { q: [branch.q1, q2, q3], s1: branch.s1, c1: branch.c1, shoulder: branch.shoulder, elbow }
     }
 
@@ -377,8 +385,9 @@ impl Robot {
 
     /// All inverse-kinematics solutions (up to 8) of a world TCP pose, each verified by forward kinematics.
     ///
-    /// Joint values are principal (q1, q2, q4, q6 in (−π, π], q3 in (−π − φ, π − φ]); joint limits are not
-    /// applied (use [`super::JointLimits::check`]). Defined values at singular configurations: on the shoulder
+    /// Joint values are principal (q1, q2, q4, q6 in [−π, π], q3 in [−π − φ, π − φ]); joint limits are not
+    /// applied: a joint whose range spans more than one turn may be within its limits only 2π away (see
+    /// [`super::JointLimits::check`]). Defined values at singular configurations: on the shoulder
     /// axis q1 = 0; at q5 = 0 (|sin q5| ≤ [`WRIST_SINGULAR_SIN_Q5`]) q4 = 0 and q6 carries q4 + q6.
     ///
     /// # Errors
@@ -539,7 +548,7 @@ impl Robot {
         }
         let front = Self::front_shoulder_at(wrist, atan2(wrist.y, wrist.x));
         // q1 and q3 of both branches unwrapped to `near` (kept: `unwrap_arm` would compute the same).
-        let (u1_front, u1_back) = (unwrap_near(front.q1, near[0]), unwrap_near(front.q1 + PI, near[0]));
+        let (u1_front, u1_back) = (unwrap_near(front.q1, near[0]), unwrap_near(back_shoulder_q1(front.q1), near[0]));
         let (e1_front, e1_back) = (u1_front - near[0], u1_back - near[0]);
         let shoulder = if abs(e1_front) <= abs(e1_back) { 1i8 } else { -1i8 };
         let (u1, e1, e1_other) =

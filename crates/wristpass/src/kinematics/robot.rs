@@ -1,7 +1,7 @@
 use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
 
 use super::{IkError, Joints, RobotError};
-use crate::math::{atan2, sqrt};
+use crate::math::{atan2, ceil, floor, sqrt, TAU};
 use crate::tolerances::ORTHONORMAL;
 
 /// Joint position limits (rad, Table-I convention): `lower[i] < upper[i]`.
@@ -45,6 +45,30 @@ impl JointLimits {
             }
         }
         Ok(())
+    }
+
+    /// `q` with each joint turned by the whole number of turns (2π) of smallest magnitude that brings it
+    /// within its limits, or `None` when some joint has no such turn. The same configuration as `q`: for the
+    /// principal values of [`Robot::inverse`](super::Robot::inverse) on a joint whose range reaches past ±π
+    /// (a wrist joint of ±270°, say), the value inside the limits may be one turn away.
+    pub fn turned_within(&self, q: &Joints) -> Option<Joints> {
+        let mut out = *q;
+        for i in 0..6 {
+            let (lo, hi, v) = (self.lower[i], self.upper[i], q[i]);
+            if v >= lo && v <= hi {
+                continue;
+            }
+            // The turns k with lo ≤ v + 2πk ≤ hi, and of those the one nearest 0 (both ends checked, so the
+            // rounding of the division cannot admit a value outside).
+            let (first, last) = (ceil((lo - v) / TAU), floor((hi - v) / TAU));
+            let k = if first > 0.0 { first } else { last };
+            let turned = v + k * TAU;
+            if !(first <= last && turned >= lo && turned <= hi) {
+                return None;
+            }
+            out[i] = turned;
+        }
+        Some(out)
     }
 }
 
