@@ -84,6 +84,11 @@ pub fn hypot(x: f64, y: f64) -> f64 {
 /// Wraps an angle to (−π, π].
 #[inline]
 pub fn wrap_to_pi(angle: f64) -> f64 {
+    // Already there: the reduction below would return it unchanged, bit for bit (|angle/2π| < 1/2 rounds
+    // to 0), so it is skipped (most calls).
+    if angle > -PI && angle < PI {
+        return angle;
+    }
     let wrapped = angle - TAU * round(angle / TAU);
     if wrapped <= -PI {
         wrapped + TAU
