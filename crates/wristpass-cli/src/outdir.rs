@@ -27,10 +27,44 @@ const TMP_INFIX: &str = ".wristpass-tmp-";
 /// Infix of the previous result while it is moved aside (`.{NAME}{OLD_INFIX}{PID}`).
 const OLD_INFIX: &str = ".wristpass-old-";
 
-/// The temporary directories of this process that are not committed yet, and the ancestors it created
-/// for them (removed by the signal handler). Locked for the whole swap so that a signal never interrupts
-/// it half-way.
-static IN_FLIGHT: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+/// What the signal handler removes: the temporary directories of this process that are not committed yet
+/// (with their contents), and the directories it created for them (deepest first, each only if empty).
+/// Locked for the whole swap so that a signal never interrupts it half-way.
+static IN_FLIGHT: Mutex<InFlight> = Mutex::new(InFlight { temporaries: Vec::new(), created: Vec::new() });
+
+struct InFlight {
+    temporaries: Vec<PathBuf>,
+    created: Vec<PathBuf>,
+}
+
+impl InFlight {
+    fn forget(&mut self, out: &OutputDir) {
+        self.temporaries.retain(|p| p != &out.tmp);
+        self.created.retain(|p| !out.created.contains(p));
+    }
+}
+
+/// Removes the directories `created` (deepest first) that are empty: one a concurrent command wrote its own
+/// output into, or a user filled meanwhile, stays.
+fn remove_created(created: &[PathBuf]) {
+    for dir in created {
+        let _ = fs::remove_dir(dir);
+    }
+}
+
+/// `dir` without a trailing separator (`out/` is `out`, so that a symlink or a file named `out` is seen as
+/// such, not followed).
+fn normalized(dir: &Path) -> PathBuf {
+    let path: PathBuf = dir.components().collect();
+    if path.as_os_str().is_empty() {
+        dir.to_path_buf()
+    } else {
+        path
+    }
+}
+
+/// The largest marker read (its text is `wristpass COMMAND`).
+const MARKER_MAX_BYTES: u64 = 256;
 
 /// What a command writes: its name (in the marker) and every file it may write.
 #[derive(Clone, Copy, Debug)]
@@ -60,7 +94,12 @@ fn marker_text(command: &str) -> String {
 /// An input error (exit 2) when `dir` is not a directory or holds anything the tool did not write; an
 /// I/O error (exit 1) when it cannot be listed.
 pub fn check(flag: &str, dir: &Path, outputs: Outputs) -> Result<(), CliError> {
-    let Ok(meta) = fs::symlink_metadata(dir) else { return Ok(()) };
+    let dir = &normalized(dir);
+    let meta = match fs::symlink_metadata(dir) {
+        Ok(meta) => meta,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(CliError::input(format!("{flag}: cannot use `{}`: {e}", dir.display()))),
+    };
     if !meta.is_dir() {
         return Err(CliError::input(format!("{flag}: `{}` exists and is not a directory", dir.display())));
     }
@@ -80,7 +119,19 @@ pub fn check(flag: &str, dir: &Path, outputs: Outputs) -> Result<(), CliError> {
             dir.display()
         ))
     };
-    let marker = fs::read_to_string(dir.join(MARKER)).unwrap_or_default();
+    // A regular file only (a FIFO or a link to /dev/zero is not read), and no more than a marker holds.
+    let marker = if names.iter().any(|(n, is_file)| n == MARKER && *is_file) {
+        use std::io::Read;
+        let mut text = String::new();
+        let read = fs::File::open(dir.join(MARKER)).and_then(|f| f.take(MARKER_MAX_BYTES).read_to_string(&mut text));
+        if read.is_ok() {
+            text
+        } else {
+            String::new()
+        }
+    } else {
+        String::new()
+    };
     if marker != marker_text(outputs.command) {
         let first = names.iter().map(|(n, _)| n.as_str()).find(|n| *n != MARKER).unwrap_or(MARKER);
         let owner = marker.trim();
@@ -106,8 +157,10 @@ pub struct OutputDir {
     target: PathBuf,
     tmp: PathBuf,
     old: PathBuf,
-    /// The first ancestor of the target that did not exist (removed again on failure).
-    created_root: Option<PathBuf>,
+    /// The ancestors of the target this command created, deepest first (removed again on failure, each
+    /// only while empty).
+    created: Vec<PathBuf>,
+    outputs: Outputs,
     committed: bool,
 }
 
@@ -118,22 +171,25 @@ impl OutputDir {
     /// # Errors
     /// As [`check`]; an I/O error (exit 1) when a directory cannot be created.
     pub fn begin(flag: &str, dir: &Path, outputs: Outputs) -> Result<Self, CliError> {
-        check(flag, dir, outputs)?;
+        let dir = &normalized(dir);
         let parent = parent_of(dir);
         let base = base_of(dir);
+        // Swept first: a previous result put back by the sweep is then checked like any other.
+        if parent.exists() {
+            sweep_stale(parent, &base);
+        }
+        check(flag, dir, outputs)?;
         let io = |what: &str, path: &Path, e: std::io::Error| {
             CliError::failure(format!("{flag} `{}`: cannot {what} `{}`: {e}", dir.display(), path.display()))
         };
-        let mut created_root = None;
-        if !parent.exists() {
-            let mut root = parent.to_path_buf();
-            while let Some(up) = root.parent().filter(|p| !p.as_os_str().is_empty() && !p.exists()) {
-                root = up.to_path_buf();
-            }
+        let mut created = Vec::new();
+        let mut missing = Some(parent);
+        while let Some(p) = missing.filter(|p| !p.as_os_str().is_empty() && fs::symlink_metadata(p).is_err()) {
+            created.push(p.to_path_buf());
+            missing = p.parent();
+        }
+        if !created.is_empty() {
             fs::create_dir_all(parent).map_err(|e| io("create", parent, e))?;
-            created_root = Some(root);
-        } else {
-            sweep_stale(parent, &base);
         }
         let pid = std::process::id();
         let out = Self {
@@ -141,12 +197,13 @@ impl OutputDir {
             target: dir.to_path_buf(),
             tmp: parent.join(format!(".{base}{TMP_INFIX}{pid}")),
             old: parent.join(format!(".{base}{OLD_INFIX}{pid}")),
-            created_root,
+            created,
+            outputs,
             committed: false,
         };
         if let Ok(mut list) = IN_FLIGHT.lock() {
-            list.push(out.tmp.clone());
-            list.extend(out.created_root.clone());
+            list.temporaries.push(out.tmp.clone());
+            list.created.extend(out.created.iter().cloned());
         }
         let _ = fs::remove_dir_all(&out.tmp);
         fs::create_dir(&out.tmp).map_err(|e| io("create", &out.tmp, e))?;
@@ -176,19 +233,43 @@ impl OutputDir {
     }
 
     /// Renames the temporary directory onto the target, replacing a previous result of the same command.
+    /// The target is checked again first: something written there since [`OutputDir::begin`] (by the user,
+    /// or another command) is never replaced; this result is then kept next to it, under a name given in
+    /// the error.
     ///
     /// # Errors
-    /// An I/O error (exit 1); the previous result is then left in place.
+    /// An input error (exit 2) when the target no longer passes [`check`]; an I/O error (exit 1); the
+    /// previous result is then left in place.
     pub fn commit(mut self) -> Result<(), CliError> {
         // Held for the whole swap: the signal handler waits, so the swap is never cut in half.
         let mut list = IN_FLIGHT.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Err(e) = check(&self.flag, &self.target, self.outputs) {
+            let kept = self.keep_aside();
+            if kept.is_some() {
+                self.committed = true;
+                list.forget(&self);
+            }
+            drop(list);
+            let where_ = kept.map_or_else(
+                || "this run's result is lost".to_string(),
+                |p| format!("this run's result is kept in `{}`", p.display()),
+            );
+            return Err(CliError::input(format!("{} (it changed during the run; {where_})", e.message)));
+        }
         let result = self.swap();
         if result.is_ok() {
             self.committed = true;
-            list.retain(|p| p != &self.tmp && Some(p) != self.created_root.as_ref());
+            list.forget(&self);
         }
         drop(list);
         result.map_err(|e| self.failure(e))
+    }
+
+    /// Renames the finished temporary directory to a visible name next to the target,
+    /// `NAME.wristpass-PID` (not one the sweep of stale temporaries removes); `None` if that fails.
+    fn keep_aside(&self) -> Option<PathBuf> {
+        let kept = parent_of(&self.target).join(format!("{}.wristpass-{}", base_of(&self.target), std::process::id()));
+        (fs::symlink_metadata(&kept).is_err() && fs::rename(&self.tmp, &kept).is_ok()).then_some(kept)
     }
 
     fn swap(&self) -> Result<(), String> {
@@ -215,11 +296,9 @@ impl Drop for OutputDir {
             return;
         }
         let _ = fs::remove_dir_all(&self.tmp);
-        if let Some(root) = &self.created_root {
-            let _ = fs::remove_dir_all(root);
-        }
+        remove_created(&self.created);
         if let Ok(mut list) = IN_FLIGHT.lock() {
-            list.retain(|p| p != &self.tmp && Some(p) != self.created_root.as_ref());
+            list.forget(self);
         }
     }
 }
@@ -274,7 +353,7 @@ pub fn sweep_stale(parent: &Path, base: &str) {
 /// Removes every temporary directory in flight (the signal handler's job).
 fn remove_in_flight() {
     let list = IN_FLIGHT.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-    for path in list.iter() {
+    for path in &list.temporaries {
         // The main thread may still be creating files in it: retry until it is gone.
         for _ in 0..100 {
             if fs::remove_dir_all(path).is_ok() || fs::symlink_metadata(path).is_err() {
@@ -282,6 +361,7 @@ fn remove_in_flight() {
             }
         }
     }
+    remove_created(&list.created);
 }
 
 /// Exit code after a signal: 128 + its number (130 for SIGINT, 143 for SIGTERM), as shells report it.
@@ -371,6 +451,64 @@ mod tests {
             let _out = OutputDir::begin("--out", &tmp.path().join("new/deeper/out"), OUT).unwrap();
         }
         assert!(!tmp.path().join("new").exists());
+    }
+
+    #[test]
+    fn a_failure_removes_only_the_created_directories_that_stayed_empty() {
+        let tmp = tempfile::tempdir().unwrap();
+        // Another command commits its output into the directory this one created, while this one runs.
+        {
+            let _out = OutputDir::begin("--out", &tmp.path().join("new/a/out"), OUT).unwrap();
+            write_result(&tmp.path().join("new/b"), "other").unwrap();
+            fs::write(tmp.path().join("new/a/notes.txt"), "mine").unwrap();
+        }
+        assert_eq!(fs::read_to_string(tmp.path().join("new/b/a.txt")).unwrap(), "other");
+        assert_eq!(fs::read_to_string(tmp.path().join("new/a/notes.txt")).unwrap(), "mine");
+        assert!(!tmp.path().join("new/a/out").exists());
+    }
+
+    #[test]
+    fn a_target_written_during_the_run_is_not_replaced() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("out");
+        let out = OutputDir::begin("--out", &dir, OUT).unwrap();
+        fs::write(out.file("a.txt"), "new").unwrap();
+        // The user makes the directory while the command runs.
+        fs::create_dir(&dir).unwrap();
+        fs::write(dir.join("notes.txt"), "mine").unwrap();
+        let e = out.commit().unwrap_err();
+        assert!(e.code == 2 && e.message.contains("notes.txt") && e.message.contains("kept in"), "{}", e.message);
+        assert_eq!(fs::read_to_string(dir.join("notes.txt")).unwrap(), "mine");
+        let kept = tmp.path().join(format!("out.wristpass-{}", std::process::id()));
+        assert_eq!(fs::read_to_string(kept.join("a.txt")).unwrap(), "new", "this run's result is kept");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn links_files_and_special_markers_are_refused_before_anything_runs() {
+        let tmp = tempfile::tempdir().unwrap();
+        let real = tmp.path().join("real");
+        write_result(&real, "1").unwrap();
+        let link = tmp.path().join("latest");
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        for dir in [link.clone(), tmp.path().join("latest/")] {
+            let e = check("--out", &dir, OUT).unwrap_err();
+            assert!(e.code == 2 && e.message.contains("not a directory"), "{}", e.message);
+        }
+        fs::write(tmp.path().join("file"), "").unwrap();
+        let e = check("--out", &tmp.path().join("file/"), OUT).unwrap_err();
+        assert!(e.code == 2 && e.message.contains("not a directory"), "{}", e.message);
+        // A marker that is a FIFO (or a link to /dev/zero) is not read: refused at once.
+        let fifo = tmp.path().join("fifo");
+        fs::create_dir(&fifo).unwrap();
+        if std::process::Command::new("mkfifo").arg(fifo.join(MARKER)).status().is_ok_and(|s| s.success()) {
+            let e = check("--out", &fifo, OUT).unwrap_err();
+            assert_eq!(e.code, 2, "{}", e.message);
+        }
+        let zero = tmp.path().join("zero");
+        fs::create_dir(&zero).unwrap();
+        std::os::unix::fs::symlink("/dev/zero", zero.join(MARKER)).unwrap();
+        assert_eq!(check("--out", &zero, OUT).unwrap_err().code, 2);
     }
 
     #[test]
