@@ -27,6 +27,10 @@ pub const REACH_COSINE_SLACK: f64 = 1e-12;
 /// Validation: a quaternion given by a user must have norm 1 within this (dimensionless).
 pub const UNIT_QUATERNION_NORM: f64 = 1e-6;
 
+/// Robot frames (`Robot::new`): a base, flange or tool quaternion whose squared norm is within this of 1
+/// is used as given; farther (but still within [`ORTHONORMAL`]) it is normalised first.
+pub const UNIT_QUATERNION_SLACK: f64 = 1e-14;
+
 /// Validation: a rotation matrix given by a user must satisfy ‖RᵀR − I‖ ≤ this.
 pub const ORTHONORMAL: f64 = 1e-6;
 

@@ -211,6 +211,28 @@ proptest! {
 }
 
 #[test]
+fn a_tool_quaternion_given_to_seven_digits_is_normalised() {
+    // |q|² − 1 ≈ 1.8e-7: accepted (the rotation is orthonormal within 1e-6), and normalised, so that the IK
+    // reproduces the TCP pose, not a pose shifted by the quaternion's scale.
+    let q7 = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(0.7071068, 0.0, 0.0, 0.7071068));
+    let tool = Isometry3::from_parts(Translation3::new(0.0, 0.5, 0.3), q7);
+    let robot = presets::comau_smart_six().with_tool(tool).unwrap();
+    assert!((robot.parameters().tool.rotation.into_inner().norm() - 1.0).abs() < 1e-15);
+    let q = Joints::new(0.2, -0.6, 0.3, 0.7, 0.5, -1.1);
+    let pose = robot.forward(&q);
+    let (pe, re) = pose_error(&robot.forward(&robot.inverse_near(&pose, &q).unwrap()), &pose);
+    assert!(pe <= 1e-9 && re <= 1e-9, "{pe} m, {re} rad");
+    let mut sols = IkSolutions::new();
+    robot.inverse(&pose, &mut sols).unwrap();
+    assert!(!sols.is_empty());
+    // A unit quaternion is kept bit for bit.
+    let unit = UnitQuaternion::from_euler_angles(0.1, -0.3, 0.7);
+    let robot =
+        presets::comau_smart_six().with_tool(Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.1), unit)).unwrap();
+    assert_eq!(robot.parameters().tool.rotation, unit);
+}
+
+#[test]
 fn wrist_axes_in_tool_match_forward_kinematics() {
     let robot = presets::comau_smart_six();
     let q = Joints::new(0.2, -1.0, 0.3, 0.7, 0.5, -1.1);

@@ -1,8 +1,8 @@
 use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
 
 use super::{IkError, Joints, RobotError};
-use crate::math::{atan2, ceil, floor, sqrt, TAU};
-use crate::tolerances::ORTHONORMAL;
+use crate::math::{abs, atan2, ceil, floor, sqrt, TAU};
+use crate::tolerances::{ORTHONORMAL, UNIT_QUATERNION_SLACK};
 
 /// Joint position limits (rad, Table-I convention): `lower[i] < upper[i]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -187,6 +187,16 @@ fn check_finite(field: &'static str, value: f64) -> Result<(), RobotError> {
     }
 }
 
+/// `q` normalised, unless it is a unit quaternion to rounding already (then kept bit for bit).
+fn unit_rotation(q: UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+    let inner = q.into_inner();
+    if abs(inner.norm_squared() - 1.0) <= UNIT_QUATERNION_SLACK {
+        q
+    } else {
+        UnitQuaternion::new_normalize(inner)
+    }
+}
+
 fn check_isometry(field: &'static str, iso: &Isometry3<f64>) -> Result<(), RobotError> {
     let r = iso.rotation.to_rotation_matrix();
     let m: &Matrix3<f64> = r.matrix();
@@ -257,6 +267,12 @@ impl Robot {
         check_isometry("base", &p.base)?;
         check_isometry("flange", &p.flange)?;
         check_isometry("tool", &p.tool)?;
+        // Accepted within `ORTHONORMAL`, but used as exact rotations: a quaternion given to 7 digits would
+        // otherwise scale the TCP offset and shift every IK solution by more than its verification sees.
+        let mut p = p;
+        for iso in [&mut p.base, &mut p.flange, &mut p.tool] {
+            iso.rotation = unit_rotation(iso.rotation);
+        }
         let six_to_tcp = p.flange * p.tool;
         let tcp_is_frame6 = six_to_tcp.translation.vector.norm() == 0.0 && six_to_tcp.rotation.angle() == 0.0;
         let base_is_identity = p.base.translation.vector.norm() == 0.0 && p.base.rotation.angle() == 0.0;
