@@ -211,6 +211,7 @@ proptest! {
 }
 
 #[test]
+#[allow(clippy::approx_constant)] // 0.7071068: 1/√2 to seven digits, on purpose
 fn a_tool_quaternion_given_to_seven_digits_is_normalised() {
     // |q|² − 1 ≈ 1.8e-7: accepted (the rotation is orthonormal within 1e-6), and normalised, so that the IK
     // reproduces the TCP pose, not a pose shifted by the quaternion's scale.
