@@ -96,17 +96,27 @@ pub(crate) fn violation_json(spec: &RunSpec, result: &RunResult, v: &Violation) 
     };
     let i = joint.saturating_sub(1).min(5);
     let b = &spec.bounds;
-    let bound = match (kind, value >= 0.0) {
+    let limits = spec.robot.limits();
+    // For a position, the limit passed (above the upper one, or else below the lower one), whatever the
+    // value's sign.
+    let above = if kind == "position" { value > limits.upper[i] } else { value >= 0.0 };
+    let bound = match (kind, above) {
         ("velocity", true) => b.velocity_max[i],
         ("velocity", false) => -b.velocity_min[i],
-        ("position", true) => spec.robot.limits().upper[i],
-        ("position", false) => spec.robot.limits().lower[i],
+        ("position", true) => limits.upper[i],
+        ("position", false) => limits.lower[i],
         (_, true) => b.acceleration_max[i],
         (_, false) => -b.acceleration_min[i],
     };
     let t_s = result.records.get(k).map_or(f64::NAN, |r| r.t);
-    // A limit and the value past it have the same sign.
-    let ratio = if kind == "position" { value / bound } else { value.abs() / bound };
+    // A position's ratio: how far past the limit, relative to the limit's distance from the range's middle
+    // (1 at the limit, above 1 beyond it), so that it means the same for limits of either sign.
+    let ratio = if kind == "position" {
+        let middle = 0.5 * (limits.lower[i] + limits.upper[i]);
+        (value - middle) / (bound - middle)
+    } else {
+        value.abs() / bound
+    };
     ViolationJson { kind, sample: k, t_s, joint, value, bound, ratio }
 }
 
