@@ -159,7 +159,7 @@ pub fn campaign<'py>(
     let args = args(options)?;
     let config = config(&args)?;
     let result = py.detach(|| run_campaign(&config, &NoProgress)).map_err(value_error)?;
-    let (json, text, md) = tables_of(&args, &result)?;
+    let (json, text, md) = py.detach(|| tables_of(&args, &result))?;
     let timing = serde_json_text(&result.timing);
     Ok((to_columns(py, &result.records)?, json, text, md, timing))
 }
@@ -227,6 +227,7 @@ pub fn campaign_table(
     lines_run: Vec<(f64, usize)>,
     trajectories: usize,
 ) -> PyResult<(String, String, String)> {
+    let py = options.py();
     let args = args(options)?;
     let records = from_columns(columns)?;
     let workspace = workspace
@@ -241,7 +242,7 @@ pub fn campaign_table(
         })
         .collect();
     let result = CampaignResult { records, workspace, lines_run, timing: Timing { trajectories, ..Timing::default() } };
-    tables_of(&args, &result)
+    py.detach(|| tables_of(&args, &result))
 }
 
 /// One trajectory as a row: pose, direction index, azimuth (deg), elevation (deg), offset (mm), centre,

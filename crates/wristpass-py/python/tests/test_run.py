@@ -96,6 +96,16 @@ def test_controller_gives_the_runs_joints():
     assert all(s.lookahead_samples <= 400 for s in spread)
 
 
+def test_numpy_ints_are_counts():
+    text = wp.example("fig10")
+    a = wp.run(text, predictive=True, samples_per_cycle=np.int64(400))
+    b = wp.run(text, predictive=True, samples_per_cycle=400)
+    assert np.array_equal(a.joints, b.joints)
+    assert wp.Controller(text, predictive=True, samples_per_cycle=np.int32(400)).update().lookahead_samples == 400
+    with pytest.raises(ValueError, match="samples_per_cycle: expected an int >= 1"):
+        wp.run(text, samples_per_cycle=np.bool_(True))
+
+
 def test_a_cycle_that_plans_a_segment_simulates_nothing():
     # Two segments: the second is planned in a cycle of its own (ahead of its first sample, or at it), and
     # that cycle simulates no look-ahead sample.

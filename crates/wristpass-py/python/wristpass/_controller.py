@@ -77,7 +77,9 @@ class Controller:
     ) -> None:
         path = toml_path(source, "source")
         if samples_per_cycle is not None and (
-            isinstance(samples_per_cycle, bool) or not isinstance(samples_per_cycle, int) or samples_per_cycle < 1
+            isinstance(samples_per_cycle, (bool, np.bool_))
+            or not isinstance(samples_per_cycle, (int, np.integer))
+            or samples_per_cycle < 1
         ):
             raise ValueError(f"samples_per_cycle: expected an int >= 1, got {samples_per_cycle!r}")
         self._native = _native.Controller(
@@ -86,7 +88,7 @@ class Controller:
             "<toml text>",
             bool(sas),
             bool(predictive),
-            samples_per_cycle,
+            None if samples_per_cycle is None else int(samples_per_cycle),
         )
 
     def update(self) -> ControllerStep:

@@ -84,7 +84,11 @@ def run(
     the trajectory runs.
     """
     path = toml_path(source, "source")
-    if samples_per_cycle is not None and (isinstance(samples_per_cycle, bool) or not isinstance(samples_per_cycle, int) or samples_per_cycle < 1):
+    if samples_per_cycle is not None and (
+        isinstance(samples_per_cycle, (bool, np.bool_))
+        or not isinstance(samples_per_cycle, (int, np.integer))
+        or samples_per_cycle < 1
+    ):
         raise ValueError(f"samples_per_cycle: expected an int >= 1, got {samples_per_cycle!r}")
     d = _native.run(
         None if path is None else str(path),
@@ -92,7 +96,7 @@ def run(
         "<toml text>",
         bool(sas),
         bool(predictive),
-        samples_per_cycle,
+        None if samples_per_cycle is None else int(samples_per_cycle),
     )
     summary = json.loads(d.pop("summary_json"))
     d["status"] = np.array(d["status"], dtype=str)
