@@ -529,3 +529,25 @@ fn a_cycle_that_plans_a_segment_simulates_nothing() {
     }
     assert_eq!(planned, 1);
 }
+
+/// θ of eq. 24 goes negative for θ̄ < θ̄0 above v_ref. With the plan's θ as the deviation cap (presets
+/// v1–v3) that was an empty cap interval, and `f64::clamp` panicked in the per-sample step; θ is floored
+/// at 0 now (no tilt), and the step's clamp cannot panic.
+#[test]
+fn a_negative_theta_from_the_law_plans_no_tilt_and_never_panics() {
+    let (robot, program) = two_segments(0.8, 1e-4);
+    let mut sas = SasConfig::preset("v3").unwrap();
+    sas.theta_law = wristpass::sas::ThetaLaw { a: 0.0, b: 0.0, c: 1.6, theta0: 0.1, reference_speed: 0.4 };
+    assert_eq!(sas.validate(), Ok(()));
+    for mode in [Mode::Paper, Mode::Predictive] {
+        let base = ControllerConfig::new(mode);
+        let config = ControllerConfig { sas: SasConfig { mode: base.sas.mode, ..sas }, ..base };
+        let q0 = start_joints(&robot, &program);
+        let mut controller =
+            Controller::new(robot, bounds(), config, program.clone(), InitialState::Joints(q0)).unwrap();
+        let mut out = ControllerOutput::default();
+        while !matches!(controller.update(&mut out), Ok(Status::Finished)) {}
+        let plan = controller.prediction(0).unwrap().plan;
+        assert!(plan.is_none_or(|p| p.theta >= 0.0), "{mode:?}: {plan:?}");
+    }
+}

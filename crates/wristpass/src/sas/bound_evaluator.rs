@@ -189,7 +189,7 @@ impl SampledJointBounds<'_> {
         let m = self.margin;
         let bounds = self.bounds;
         let history = self.history;
-        let u_wish = u_filter.clamp(cap.0, cap.1);
+        let u_wish = clamp_to(u_filter, cap);
         let mut u_ref = u_wish;
         let mut q_ref = ik(predicted + c * u_ref)?;
         let ratio_ref = self.ratio(&q_ref);
@@ -350,5 +350,16 @@ impl RatioLines {
             }
         }
         x
+    }
+}
+
+/// `u` clamped to `[cap.0, cap.1]` as `f64::clamp` does, without its panic when the interval is empty or NaN
+/// (then `cap.1` wins): per-sample code must not panic whatever the plan.
+#[inline]
+pub(crate) fn clamp_to(u: f64, cap: (f64, f64)) -> f64 {
+    if cap.0 <= cap.1 {
+        u.clamp(cap.0, cap.1)
+    } else {
+        u.max(cap.0).min(cap.1)
     }
 }

@@ -804,7 +804,7 @@ impl SasState {
                 self.ik_at(model, sample, rotation, theta, &solved)
             })
         } else {
-            let u = u_filter.clamp(cap.0, cap.1);
+            let u = bound_evaluator::clamp_to(u_filter, cap);
             self.ik_at(model, sample, rotation, predicted + c * u, &solved)
                 .map(|q| (u, q, matches!(fstatus, FilterStatus::AccelerationIntervalEmpty)))
         };

@@ -227,8 +227,11 @@ pub fn plan(
     theta_scale: f64,
     distance_scale: f64,
 ) -> ActivationPlan {
-    let theta =
-        (config.theta_law.theta(singularity.q5_slope, singularity.speed) * theta_scale).min(config.max_deviation);
+    // Eq. 24 goes negative for θ̄ < θ̄0 at speeds above v_ref: no tilt then, not an inverted one (and a
+    // deviation cap of θ < 0 would be an empty interval).
+    let theta = (config.theta_law.theta(singularity.q5_slope, singularity.speed) * theta_scale)
+        .min(config.max_deviation)
+        .max(0.0);
     // Eq. 25 can go negative for coefficient sets with d̄ < 0 at low speed: no window then, not an inverted one.
     let activation_distance =
         (config.activation_law.activation_distance(singularity.q5_slope, singularity.speed) * distance_scale).max(0.0);
