@@ -27,15 +27,17 @@ def main(argv):
     parts = []
     for d in offsets:
         parts.append(f"d={d:g}: " + " / ".join(f"{by[(d, v)][0]:.1f}" for v in speeds if (d, v) in by))
-    near = sum(1 for r, ntp, _ in by.values() if r >= ntp - 3.0)
-    above = sum(1 for r, ntp, _ in by.values() if r >= ntp)
+    # Cells without a paper value (an offset or speed the paper did not run) are not compared.
+    paper = [(r, ntp) for r, ntp, _ in by.values() if ntp is not None]
+    near = sum(1 for r, ntp in paper if r >= ntp - 3.0)
+    above = sum(1 for r, ntp in paper if r >= ntp)
     fp = sum(f or 0 for _, _, f in by.values())
     trend = ""
     if 1.0 in offsets and 10.0 in offsets:
         ok = all(by[(10.0, v)][0] >= by[(1.0, v)][0] for v in speeds if (10.0, v) in by and (1.0, v) in by)
         trend = f"; d10>=d1 at every speed: {'yes' if ok else 'no'}"
     print(f"{method} [{'/'.join(f'{v:g}' for v in speeds)} m/s] " + "; ".join(parts)
-          + f"; cells >= NTP-3: {near}/{len(by)}; >= NTP: {above}/{len(by)}; FP: {fp}{trend}")
+          + f"; cells >= NTP-3: {near}/{len(paper)}; >= NTP: {above}/{len(paper)}; FP: {fp}{trend}")
     return 0
 
 

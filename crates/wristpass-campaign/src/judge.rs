@@ -18,7 +18,7 @@ pub const DEVIATION_SLACK_RAD: f64 = 1e-12;
 pub const LOOSE_POSITION_M: f64 = 1e-3;
 
 /// Why a trajectory failed (the first failure in time; within one sample in this order: ik, position,
-/// deviation, limits, velocity, acceleration).
+/// deviation, limits, then the rate bounds joint by joint, velocity before acceleration).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Failure {

@@ -779,12 +779,12 @@ impl Runner {
         r.s_star = paper.s_star;
         r.min_abs_q5 = paper.min_abs_q5;
         r.singularities = paper.singularities;
+        // Until a plan of the grid passes, the ceiling is the paper SAS's outcome (all of it: its peaks and
+        // flags, not only the failure, so that the tables' near misses and bounds count it truly).
+        copy_outcome(&mut r, paper);
         if paper.success {
-            copy_outcome(&mut r, paper);
             return r;
         }
-        r.failure = paper.failure;
-        r.failure_sample = paper.failure_sample;
         let mut sas = self.plain.clone();
         if sas.reset(&t.line.q_start).is_err() {
             return r;
@@ -803,44 +803,45 @@ impl Runner {
         let mut judge = self.new_judge();
         let mut k = 0;
         let prefix = simulate(&mut sas, program, &mut k, &mut judge, Some(earliest), true);
-        if !judge.success() {
-            return r;
-        }
-        // No modification at all (θ = 0) belongs to the family too: it is where the predictive SAS starts.
-        r.lookahead_candidates += 1;
-        let mut sim = sas.clone();
-        sim.clear_plans();
-        let (mut jj, mut kk) = (judge, k);
-        let rest = simulate(&mut sim, program, &mut kk, &mut jj, None, true);
-        r.lookahead_samples += kk - k;
-        if jj.success() {
-            fill_judge(&mut r, &jj);
-            prefix.then(rest).fill(&mut r);
-            r.chosen_gamma = Some(0.0);
-            r.chosen_theta_scale = Some(0.0);
-            r.chosen_distance_scale = Some(0.0);
-            return r;
-        }
-        for (cand, p) in &plans {
+        // The nominal prefix failing before the grid's earliest window rules out the grid, not the offline
+        // search below, whose windows may open earlier (so the ceiling is never below the predictive SAS).
+        if judge.success() {
+            // No modification at all (θ = 0) belongs to the family too: it is where the predictive SAS starts.
             r.lookahead_candidates += 1;
             let mut sim = sas.clone();
-            sim.override_first_point_plan(*p);
-            let mut jj = judge;
-            let mut kk = k;
+            sim.clear_plans();
+            let (mut jj, mut kk) = (judge, k);
             let rest = simulate(&mut sim, program, &mut kk, &mut jj, None, true);
             r.lookahead_samples += kk - k;
             if jj.success() {
                 fill_judge(&mut r, &jj);
                 prefix.then(rest).fill(&mut r);
-                r.chosen_gamma = Some(cand.0);
-                r.chosen_theta_scale = Some(cand.1);
-                r.chosen_distance_scale = Some(cand.2);
-                // The grid plans the first point: its s* and slope go with this θ and d_a.
-                r.theta = Some(p.theta);
-                r.activation_distance = Some(p.activation_distance);
-                r.s_star = Some(singularity.s_star);
-                r.q5_slope = Some(singularity.q5_slope);
+                r.chosen_gamma = Some(0.0);
+                r.chosen_theta_scale = Some(0.0);
+                r.chosen_distance_scale = Some(0.0);
                 return r;
+            }
+            for (cand, p) in &plans {
+                r.lookahead_candidates += 1;
+                let mut sim = sas.clone();
+                sim.override_first_point_plan(*p);
+                let mut jj = judge;
+                let mut kk = k;
+                let rest = simulate(&mut sim, program, &mut kk, &mut jj, None, true);
+                r.lookahead_samples += kk - k;
+                if jj.success() {
+                    fill_judge(&mut r, &jj);
+                    prefix.then(rest).fill(&mut r);
+                    r.chosen_gamma = Some(cand.0);
+                    r.chosen_theta_scale = Some(cand.1);
+                    r.chosen_distance_scale = Some(cand.2);
+                    // The grid plans the first point: its s* and slope go with this θ and d_a.
+                    r.theta = Some(p.theta);
+                    r.activation_distance = Some(p.activation_distance);
+                    r.s_star = Some(singularity.s_star);
+                    r.q5_slope = Some(singularity.q5_slope);
+                    return r;
+                }
             }
         }
         // Last, the long offline search (list and pattern search) over the same family.

@@ -291,6 +291,31 @@ fn the_pattern_search_rescues_a_line_the_candidate_list_does_not() {
     assert!(ceiling.success, "{ceiling:?}");
 }
 
+/// A line that fails at its first samples whatever is done (pose 1, 1 mm off, centre 0, direction 203, at
+/// 0.1 m/s): the ceiling fails too, and its record carries the paper SAS's outcome (its peaks, flags and
+/// sample count), not empty fields that the tables would count as a near miss with zero peaks.
+#[test]
+fn a_failed_ceiling_record_carries_the_paper_outcome() {
+    let robot = robot();
+    let cfg = TestSetConfig::default();
+    let direction = directions(&cfg)[203];
+    let test_line = line(1, 1.0, 0, direction.elevation_deg, direction.azimuth_deg);
+    let trajectory = Trajectory { line: test_line, speed: 0.1 };
+    let mut config = RunnerConfig::paper(robot, vec![Method::Paper]);
+    config.ceiling = Some(CeilingConfig::default());
+    let records = Runner::new(config).unwrap().run(&trajectory);
+    let (paper, ceiling) = (&records[0], &records[1]);
+    assert_eq!((paper.method, ceiling.method), ("paper", "ceiling"));
+    assert!(!paper.success && !ceiling.success, "{paper:?} {ceiling:?}");
+    assert!(paper.peak_acceleration_ratio > 1.0 && paper.samples > 0);
+    assert_eq!(
+        (ceiling.failure, ceiling.failure_sample, ceiling.samples, ceiling.bounds_respected),
+        (paper.failure, paper.failure_sample, paper.samples, paper.bounds_respected)
+    );
+    assert_eq!(ceiling.peak_acceleration_ratio, paper.peak_acceleration_ratio);
+    assert_eq!(ceiling.peak_velocity_ratio, paper.peak_velocity_ratio);
+}
+
 #[test]
 fn streamed_records_are_the_per_trajectory_runs_in_trajectory_order() {
     // The campaign runs one line at all its speeds per job (sharing the detection) and streams the

@@ -263,6 +263,9 @@ fn pose_list(flag: &str, text: Option<&str>, count: usize) -> Result<Vec<usize>,
             out.push(p);
         }
     }
+    // In pose order whatever the order given: the records are sorted by pose, and `--limit-lines` strides
+    // over the lines in that order, so `2,1` runs the same subsample as `1,2`.
+    out.sort_unstable();
     Ok(out)
 }
 
@@ -746,7 +749,7 @@ mod tests {
         assert!(positive("--speeds", "0.1,0").unwrap_err().contains("must be > 0"));
         assert_eq!(numbers("--speeds", "0.4,0.4, 0.1,0.4").unwrap(), vec![0.4, 0.1], "deduplicated");
         assert!(gamma("--gamma", 4.0).unwrap_err().starts_with("--gamma: 4"));
-        assert_eq!(pose_list("--poses", Some("9, 1,9"), 12).unwrap(), vec![9, 1]);
+        assert_eq!(pose_list("--poses", Some("9, 1,9"), 12).unwrap(), vec![1, 9]);
         assert!(pose_list("--poses", Some("13"), 12).unwrap_err().contains("13"));
         assert!(robot("--robot", "nope").unwrap_err().contains("comau-smart-six"));
         assert!(threads("--threads", Some(0)).is_err());
