@@ -130,10 +130,12 @@ impl MethodStats {
             if let Some(f) = r.failure {
                 *s.failures.entry(f.name().to_string()).or_insert(0) += 1;
             }
-            // A run stopped by the IK or at a position limit is no near miss of the rate bounds.
+            // A run stopped by the IK or at a position limit is no near miss of the rate bounds, nor is one
+            // whose bounds failed by a joint position limit only (its peak ratios within 1).
             let stopped = matches!(r.failure, Some(crate::judge::Failure::Ik | crate::judge::Failure::Limits));
             if !r.bounds_respected
                 && !stopped
+                && r.peak_velocity_ratio.max(r.peak_acceleration_ratio) > 1.0
                 && r.peak_velocity_ratio <= NEAR_MISS_RATIO
                 && r.peak_acceleration_ratio <= NEAR_MISS_RATIO
             {
@@ -258,6 +260,11 @@ pub fn table2_json(cells: &[Cell], workspace: &[WorkspaceCount], robot: &str, ex
 
 fn pct(x: f64) -> String {
     format!("{:5.1}", 100.0 * x)
+}
+
+/// The line that every table of a subsample starts with (`--limit-lines N`), or `None` for all lines.
+pub fn subsample_note(limit_lines: Option<usize>) -> Option<String> {
+    limit_lines.map(|n| format!("A subsample: at most {n} lines per offset (--limit-lines {n})."))
 }
 
 /// Table II as text: per cell our rate for each method beside the paper's NTP and OTP.

@@ -513,9 +513,17 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
         }
     }
     println!();
+    // Every table and plot of a subsample says so (`--limit-lines`).
+    let subsample = tables::subsample_note(config.limit_lines);
+    if let Some(note) = &subsample {
+        println!("{note}");
+    }
     print!("{}", tables::table2_text(&cells));
     let baselines = methods.len() > 1;
-    let md = tables::baselines_markdown(&cells);
+    let md = match &subsample {
+        Some(note) => format!("{note}\n\n{}", tables::baselines_markdown(&cells)),
+        None => tables::baselines_markdown(&cells),
+    };
     if baselines {
         println!();
         print!("{md}");
@@ -533,7 +541,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
         write(&out.file("baselines.md"), &format!("# Baselines ({})\n\n{md}", args.robot)).map_err(io)?;
     }
     let paper_records: Vec<&Record> = records.iter().filter(|r| r.method == "paper").collect();
-    campaign_plots::rates_png(&out.file("rates.png"), &cells).map_err(io)?;
+    campaign_plots::rates_png(&out.file("rates.png"), &cells, config.limit_lines).map_err(io)?;
     campaign_plots::peak_ratios_png(&out.file("peak_ratios.png"), &paper_records).map_err(io)?;
     out.commit()?;
     println!("wrote {}", args.out.display());

@@ -19,11 +19,12 @@ type Drawn = (String, Vec<(f64, f64)>, usize, Style);
 type Cloud = (Vec<(f64, f64)>, Vec<(f64, f64)>, Vec<(f64, f64)>);
 
 /// Success rate vs speed, one colour per offset: ours (solid, the paper SAS; dotted, the predictive SAS when
-/// run) and the paper's published NTP (dashed).
+/// run) and the paper's published NTP (dashed). `limit_lines`: the subsample's lines per offset, said in the
+/// title.
 ///
 /// # Errors
 /// A message naming `path` when drawing fails.
-pub fn rates_png(path: &Path, cells: &[Cell]) -> Result<(), String> {
+pub fn rates_png(path: &Path, cells: &[Cell], limit_lines: Option<usize>) -> Result<(), String> {
     let mut offsets: Vec<f64> = Vec::new();
     for c in cells {
         if !offsets.contains(&c.offset_mm) {
@@ -64,7 +65,11 @@ pub fn rates_png(path: &Path, cells: &[Cell]) -> Result<(), String> {
         legend_lower_left: true,
         ..Panel::default()
     };
-    panels_png(path, "Table II: success rate vs speed (ours solid, paper NTP dashed)", (1100, 750), &[panel])
+    let title = match limit_lines {
+        Some(n) => format!("Table II, a subsample of at most {n} lines per offset (ours solid, paper NTP dashed)"),
+        None => "Table II: success rate vs speed (ours solid, paper NTP dashed)".to_string(),
+    };
+    panels_png(path, &title, (1100, 750), &[panel])
 }
 
 /// Histogram of log10 of the peak ratios max|q̇|/q̇⁺ and max|q̈|/q̈⁺ (top), and their scatter coloured by

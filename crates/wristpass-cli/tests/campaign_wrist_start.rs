@@ -35,6 +35,10 @@ fn the_wrist_start_variant_runs_and_is_recorded() {
     assert!(inside < 370, "{inside}");
     let records = fs::read_to_string(out.join("records.csv")).unwrap();
     assert_eq!(records.lines().count(), 1 + 2 * 4, "4 lines × 2 methods");
+    // A subsample says so in every table it prints and writes.
+    let note = "A subsample: at most 4 lines per offset (--limit-lines 4).";
+    assert!(fs::read_to_string(out.join("baselines.md")).unwrap().contains(note));
+    assert!(String::from_utf8_lossy(&o.stdout).contains(note) || o.stdout.is_empty());
 }
 
 /// `--ignore-position-limits` judges as the paper does: the paper SAS's runs that fail only by the q4 limit

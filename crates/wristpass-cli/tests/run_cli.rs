@@ -292,6 +292,18 @@ fn replaced(from: &str, to: &str) -> String {
 const FIG10_TO: &str = "to = [1.1838396115694156, 0.29, -0.015505846660787182]";
 
 #[test]
+fn a_tiny_speed_names_the_segment_not_the_sample_time() {
+    // 1e-300 m/s lies in the speed range (0, 10] but makes the program last 5.8e299 s: the error names the
+    // segment's speed and gives the duration in scientific notation, not 300 digits.
+    assert_bad_input(
+        "tiny_speed",
+        &replaced("speed = 0.4 ", "speed = 1e-300 "),
+        "speed = 1e-300",
+        &["segments[0].speed", "e299 s", "this segment alone"],
+    );
+}
+
+#[test]
 fn malformed_toml() {
     assert_bad_input(
         "malformed",

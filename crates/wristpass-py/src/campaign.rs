@@ -139,7 +139,15 @@ fn tables_of(args: &CampaignArgs, result: &CampaignResult) -> PyResult<(String, 
     let (config, methods) = campaign_config(args).map_err(value_error)?;
     let cells = tables::cells(&result.records);
     let json = table2_value(args, &config, &methods, &cells, result).to_string();
-    Ok((json, tables::table2_text(&cells), tables::baselines_markdown(&cells)))
+    // As the CLI prints them: a subsample says so first.
+    let (text, md) = match tables::subsample_note(args.limit_lines) {
+        Some(note) => (
+            format!("{note}\n{}", tables::table2_text(&cells)),
+            format!("{note}\n\n{}", tables::baselines_markdown(&cells)),
+        ),
+        None => (tables::table2_text(&cells), tables::baselines_markdown(&cells)),
+    };
+    Ok((json, text, md))
 }
 
 /// The workspace counts as plain tuples `(offset_mm, candidates, inside, per_pose, unreachable, limits)`.

@@ -158,6 +158,11 @@ fn presets_and_new_fields_are_validated() {
     c.detector.step = 1e-6;
     (c.detector.slope_step, c.detector.refine_tolerance) = (1e-7, 1e-8);
     assert_eq!(c.validate(), Ok(()));
+    // A sample time whose square is subnormal is refused here, by name, not later by the filter.
+    for t in [1e-160, 1e-7, 0.0, 1.5] {
+        let c = SasConfig { sample_time: t, ..SasConfig::default() };
+        assert!(matches!(c.validate(), Err(ConfigError::OutOfRange { field: "sample_time", .. })), "{t}");
+    }
 }
 
 #[test]

@@ -236,14 +236,27 @@ impl Builder<'_> {
         let (config, sas_enabled, predictive, coefficients) = self.sas(file.sas.as_ref(), config, overrides)?;
         let (program, segments) = self.segments(&file.segments, &robot, &initial, sample_time)?;
         if program.sample_count() > MAX_SAMPLES {
-            let message = format!(
-                "the program lasts {:.3} s, i.e. {} samples; at most {MAX_SAMPLES} are supported",
-                program.duration(),
-                program.sample_count()
-            );
-            return Err(match &file.sample_time_s {
-                Some(t) => self.err(&t.span(), "sample_time_s", message),
-                None => self.err(&file.segments.span(), "segments", message),
+            let duration = program.duration();
+            let duration = if duration < 1e6 { format!("{duration:.3}") } else { format!("{duration:.3e}") };
+            let message =
+                format!("the program lasts {duration} s, i.e. more than {MAX_SAMPLES} samples, the most supported");
+            // The segment that lasts longest is the likely cause when it alone is too long (a tiny speed);
+            // else the sample time.
+            let longest = program
+                .segments()
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.duration().total_cmp(&b.1.duration()))
+                .filter(|(_, s)| s.duration() / sample_time > MAX_SAMPLES as f64)
+                .and_then(|(i, _)| file.segments.get_ref().get(i).map(|spec| (i, spec)));
+            return Err(match (longest, &file.sample_time_s) {
+                (Some((i, spec)), _) => self.err(
+                    &spec.speed.span(),
+                    &format!("segments[{i}].speed"),
+                    format!("{message}; this segment alone lasts that long at {} m/s", spec.speed.get_ref()),
+                ),
+                (None, Some(t)) => self.err(&t.span(), "sample_time_s", message),
+                (None, None) => self.err(&file.segments.span(), "segments", message),
             });
         }
         let title = match &file.title {

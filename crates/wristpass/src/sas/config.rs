@@ -584,7 +584,8 @@ impl SasConfig {
     /// [`ConfigError`] naming the first bad field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let c = self;
-        range("sample_time", c.sample_time, c.sample_time > 0.0 && c.sample_time <= 1.0, "in (0, 1] s")?;
+        // From 1 µs: the filter works with T² (a subnormal square would be refused later, misnamed).
+        range("sample_time", c.sample_time, (1e-6..=1.0).contains(&c.sample_time), "in [1e-6, 1] s")?;
         range("max_deviation", c.max_deviation, c.max_deviation > 0.0 && c.max_deviation <= 1.5, "in (0, 1.5] rad")?;
         if let Activation::WhenNeeded { margin } = c.activation {
             range("activation.margin", margin, margin > 0.0 && margin <= 1.0, "in (0, 1]")?;

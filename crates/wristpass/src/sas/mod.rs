@@ -10,7 +10,8 @@
 //! | Inverse kinematics | [`crate::kinematics::Robot::inverse_near_matrix`] |
 //!
 //! The position branch goes straight to the IK: the path and the time law are kept exactly. Only the
-//! orientation is turned, by θ̃ ≤ θ ≤ `max_deviation` about ᵀk̂.
+//! orientation is turned, by |θ̃| ≤ `max_deviation` about ᵀk̂ (with the default deviation cap the filter may
+//! overshoot the plan's θ on its way to it; `DeviationCap::Plan` keeps |θ̃| ≤ θ).
 //!
 //! Real-time API in the style of Ruckig: a fallible [`Sas::new`], then [`Sas::begin_segment`] once per
 //! segment (planning time) and [`Sas::step`] every sample into a caller-owned [`SasOutput`]. Nothing
