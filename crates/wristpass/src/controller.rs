@@ -591,16 +591,13 @@ impl<const N: usize> Controller<N> {
         grid: &SegmentGrid,
         samples_per_cycle: Option<usize>,
     ) -> Result<Prediction, SasError> {
+        // The constructor plans segment 0 outside any cycle (and gives a spread search its first share); a
+        // cycle that plans spends its time on the detection, so a spread search starts in the next one.
+        let in_cycle = self.started > 0;
+        self.planned |= in_cycle;
         Ok(match samples_per_cycle {
-            None => {
-                self.planned |= self.started > 0;
-                self.sas.begin_segment_on(segment, grid, self.shared.as_ref())?
-            }
+            None => self.sas.begin_segment_on(segment, grid, self.shared.as_ref())?,
             Some(share) => {
-                // The constructor plans segment 0 outside any cycle and gives the search its first share.
-                // A cycle that plans spends its time on the detection: the search starts in the next one.
-                let in_cycle = self.started > 0;
-                self.planned |= in_cycle;
                 let (mut prediction, mut search) =
                     self.sas.begin_segment_deferred_on(segment, grid, self.shared.as_ref())?;
                 let budget = if in_cycle { 0 } else { share.saturating_sub(self.spent) };

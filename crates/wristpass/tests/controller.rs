@@ -277,11 +277,10 @@ fn bad_settings_and_initial_states_are_named_errors() {
     ));
 }
 
-#[test]
-fn a_segment_out_of_reach_stops_the_controller_with_its_index() {
+/// A short line from the wrist-singular pose, then a second segment that runs 5 m away: out of reach.
+fn out_of_reach() -> (Robot, Program<2>) {
     let robot = presets::comau_smart_six();
     let (centre, rotation) = robot.forward_matrix(&q_sing());
-    // The second segment runs 5 m away: out of reach.
     let b = centre + Vector3::new(0.0, 0.1, 0.0);
     let c = b + Vector3::new(5.0, 0.0, 0.0);
     let mut program = Program::<2>::new(0.002).unwrap();
@@ -289,6 +288,12 @@ fn a_segment_out_of_reach_stops_the_controller_with_its_index() {
     let second = Segment::new(Path::Line(Line::new(b, c).unwrap()), Orientation::constant(rotation), law(5.0, 0.4));
     program.push(first.unwrap()).unwrap();
     program.push(second.unwrap()).unwrap();
+    (robot, program)
+}
+
+#[test]
+fn a_segment_out_of_reach_stops_the_controller_with_its_index() {
+    let (robot, program) = out_of_reach();
     let mut controller =
         Controller::new(robot, bounds(), ControllerConfig::default(), program, InitialState::AtStartNear(q_sing()))
             .unwrap();
@@ -311,15 +316,7 @@ fn a_segment_out_of_reach_stops_the_controller_with_its_index() {
 /// cycle, which stops the controller, says so and already holds the joints.
 #[test]
 fn a_segment_that_cannot_be_planned_ahead_is_tried_once() {
-    let robot = presets::comau_smart_six();
-    let (centre, rotation) = robot.forward_matrix(&q_sing());
-    let b = centre + Vector3::new(0.0, 0.1, 0.0);
-    let c = b + Vector3::new(5.0, 0.0, 0.0);
-    let mut program = Program::<2>::new(0.002).unwrap();
-    let first = Segment::new(Path::Line(Line::new(centre, b).unwrap()), Orientation::constant(rotation), law(0.1, 0.4));
-    let second = Segment::new(Path::Line(Line::new(b, c).unwrap()), Orientation::constant(rotation), law(5.0, 0.4));
-    program.push(first.unwrap()).unwrap();
-    program.push(second.unwrap()).unwrap();
+    let (robot, program) = out_of_reach();
     let config = config(Mode::Predictive, Some(10));
     let mut controller =
         Controller::new(robot, bounds(), config, program, InitialState::AtStartNear(q_sing())).unwrap();

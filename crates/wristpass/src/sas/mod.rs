@@ -442,12 +442,17 @@ impl Sas {
         first_sample_offset: f64,
         shared: Option<&SharedDetection>,
     ) -> Result<Prediction, SasError> {
-        let (mut prediction, mut search) = self.begin_segment_deferred_shared(segment, first_sample_offset, shared)?;
-        // The total budget (`LookaheadConfig::max_samples`) bounds the search: it ends within this call.
+        let planned = self.begin_segment_deferred_shared(segment, first_sample_offset, shared)?;
+        Ok(self.search_to_the_end(planned))
+    }
+
+    /// The whole look-ahead of a segment just planned, at once: the prediction with its verdict. The total
+    /// budget (`LookaheadConfig::max_samples`) bounds the search: it ends within this call.
+    fn search_to_the_end(&mut self, (mut prediction, mut search): (Prediction, LookaheadSearch)) -> Prediction {
         prediction.manageable = search.advance(self, usize::MAX).unwrap_or(Manageability::NotChecked);
         prediction.lookahead = *search.report();
         prediction.plan = self.state.plans.first().copied();
-        Ok(prediction)
+        prediction
     }
 
     /// Planning time without the look-ahead's cost: detects and plans as [`Sas::begin_segment_at`] and
@@ -501,12 +506,8 @@ impl Sas {
         grid: &SegmentGrid,
         shared: Option<&SharedDetection>,
     ) -> Result<Prediction, SasError> {
-        let (mut prediction, mut search) = self.begin_segment_deferred_on(segment, grid, shared)?;
-        // The total budget (`LookaheadConfig::max_samples`) bounds the search: it ends within this call.
-        prediction.manageable = search.advance(self, usize::MAX).unwrap_or(Manageability::NotChecked);
-        prediction.lookahead = *search.report();
-        prediction.plan = self.state.plans.first().copied();
-        Ok(prediction)
+        let planned = self.begin_segment_deferred_on(segment, grid, shared)?;
+        Ok(self.search_to_the_end(planned))
     }
 
     /// As [`Sas::begin_segment_deferred_shared`], on the program's grid (see [`Sas::begin_segment_on`]).
