@@ -59,10 +59,11 @@ def main(paths):
         c = bins[key]
         label = "0 (crossing)" if key == -math.inf else "unknown" if math.isnan(key) else f"[{10**key:.3g}, {10**(key + 0.5):.3g})"
         print(f"| {label} | {sum(c.values())} | {c['IK only']} | {c['SAS only']} | {c['same']} |")
-        side = "below 1" if key < 0 else "1 and up"
+        # A width the records cannot give (no slope) is in neither total.
+        side = "unknown" if math.isnan(key) else "below 1" if key < 0 else "1 and up"
         total[(side, "IK only")] += c["IK only"]
         total[(side, "SAS only")] += c["SAS only"]
-    for side in ("below 1", "1 and up"):
+    for side in ("below 1", "1 and up", "unknown"):
         print(f"w/(v*T) {side}: IK only {total[(side, 'IK only')]}, SAS only {total[(side, 'SAS only')]}")
 
 

@@ -46,9 +46,10 @@ def main():
             flips.append((key, b["success"], a["success"]))
         for c in ("peak_velocity_ratio", "peak_acceleration_ratio"):
             x, y = float(b[c]), float(a[c])
-            crossings += (x <= 1.0) != (y <= 1.0)
+            # The strict criterion's threshold (docs/campaign.md): a ratio up to 1 + 1e-9 passes.
+            crossings += (x <= 1.0 + 1e-9) != (y <= 1.0 + 1e-9)
             if b["success"] == "true" and x != y:
-                ok_rel = max(ok_rel, abs(x - y) / abs(x))
+                ok_rel = max(ok_rel, abs(x - y) / abs(x) if x != 0 else math.inf)
     print(f"{len(before)} rows, {differing} differ")
     for c, n in sorted(per_col.items()):
         print(f"  {c}: {n} rows")

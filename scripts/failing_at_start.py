@@ -26,7 +26,8 @@ def main(paths):
     for i, b in bypass.items():
         cell = (float(b["offset_mm"]), float(b["speed"]))
         lines[cell] += 1
-        if b["success"] == "false" and b["failure_sample"] and int(b["failure_sample"]) <= 3:
+        # No failure sample: the run failed before its first sample (e.g. start joints out of limits).
+        if b["success"] == "false" and (not b["failure_sample"] or int(b["failure_sample"]) <= 3):
             at_start[cell] += 1
             if i in predictive and predictive[i]["success"] == "false":
                 also_predictive[cell] += 1

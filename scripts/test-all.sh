@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Every test of the repository, on a fresh machine with only Rust and Python 3 (>= 3.9) installed:
+# Every test of the repository, on a fresh machine with only Rust and Python >= 3.11 (with its venv module)
+# installed (the pinned test tools, numpy 2.4 and pandas 3.1 among them, need 3.11; the wheel itself runs on 3.9):
 #   1. a virtualenv (target/venv) with the pinned tools of crates/wristpass-py/requirements-test.txt, from PyPI;
 #   2. cargo test --workspace --locked;
 #   3. the Python package: a wheel built by maturin and installed in the virtualenv;
@@ -16,8 +17,16 @@ VENV=${WRISTPASS_VENV:-target/venv}
 TARGET=${CARGO_TARGET_DIR:-target}
 
 echo "== python tools ($VENV)"
+if ! "$PYTHON" -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
+    echo "error: PYTHON=$PYTHON is $("$PYTHON" --version 2>&1); the pinned test tools need Python >= 3.11 (set PYTHON)" >&2
+    exit 2
+fi
 if [ ! -x "$VENV/bin/python" ]; then
     "$PYTHON" -m venv "$VENV"
+fi
+if ! "$VENV/bin/python" -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
+    echo "error: the virtualenv $VENV has $("$VENV/bin/python" --version 2>&1); remove it to recreate it with PYTHON" >&2
+    exit 2
 fi
 VENV="$(cd "$VENV" && pwd)"
 "$VENV/bin/python" -m pip install --disable-pip-version-check --quiet -r crates/wristpass-py/requirements-test.txt

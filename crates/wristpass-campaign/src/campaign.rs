@@ -3,6 +3,7 @@
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
+use wristpass::math::Shown;
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -78,13 +79,13 @@ impl CampaignConfig {
             return Err("speeds: at least one speed is needed".into());
         }
         if let Some(v) = self.speeds.iter().find(|v| !(v.is_finite() && (MIN_SPEED..=MAX_SPEED).contains(*v))) {
-            return Err(format!("speeds: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s"));
+            return Err(format!("speeds: {} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s", Shown(*v)));
         }
         if self.offsets_mm.is_empty() {
             return Err("offsets_mm: at least one offset is needed".into());
         }
         if let Some(v) = self.offsets_mm.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
-            return Err(format!("offsets_mm: {v} is not an offset >= 0 mm"));
+            return Err(format!("offsets_mm: {} is not an offset >= 0 mm", Shown(*v)));
         }
         let n = self.testset.pose_count();
         if let Some(p) = self.poses.iter().find(|p| **p == 0 || **p > n) {

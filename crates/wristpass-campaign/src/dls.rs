@@ -10,6 +10,7 @@
 use nalgebra::{Matrix6, Vector6};
 use serde::Serialize;
 use wristpass::kinematics::{Joints, Robot};
+use wristpass::math::Shown;
 
 /// Which manipulability measure schedules the damping.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -47,7 +48,7 @@ impl DlsConfig {
     pub fn validate(&self) -> Result<(), String> {
         for (name, v) in [("dls.lambda_max", self.lambda_max), ("dls.w0", self.w0), ("dls.gain", self.gain)] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name}: must be finite and >= 0, got {v}"));
+                return Err(format!("{name}: must be finite and >= 0, got {}", Shown(v)));
             }
         }
         Ok(())

@@ -89,6 +89,11 @@ pub struct Judge {
     pub first_bound_violation: Option<(usize, Failure)>,
     /// First path failure (position or deviation).
     pub first_path_failure: Option<(usize, Failure)>,
+    /// The run was stopped before its end (an IK failure, a joint held at its position limit), whatever
+    /// failed first: what was judged is a prefix, so the path was not kept.
+    pub stopped: bool,
+    /// A NaN position error or deviation was seen (`f64::max` would drop it from the maxima).
+    pub saw_nan: bool,
     samples: usize,
 }
 
@@ -105,6 +110,8 @@ impl Judge {
             first_failure: None,
             first_bound_violation: None,
             first_path_failure: None,
+            stopped: false,
+            saw_nan: false,
             samples: 0,
         }
     }
@@ -129,6 +136,9 @@ impl Judge {
         self.max_position_error = self.max_position_error.max(position_error);
         if let Some(deviation) = deviation {
             self.max_deviation_seen = self.max_deviation_seen.max(deviation);
+        }
+        if position_error.is_nan() || deviation.is_some_and(f64::is_nan) {
+            self.saw_nan = true;
         }
         if position_error.is_nan() || position_error > POSITION_KEPT_M {
             self.fail(k, Failure::Position);
@@ -158,6 +168,7 @@ impl Judge {
     pub fn ik_failed(&mut self) {
         let k = self.samples;
         self.fail(k, Failure::Ik);
+        self.stopped = true;
     }
 
     /// Records, at the next sample, that the SAS held the joints at a position limit.
@@ -165,6 +176,7 @@ impl Judge {
         let k = self.samples;
         self.fail(k, Failure::Limits);
         self.first_bound_violation.get_or_insert((k, Failure::Limits));
+        self.stopped = true;
     }
 
     /// Samples judged.
@@ -174,7 +186,8 @@ impl Judge {
 
     /// Position within [`LOOSE_POSITION_M`] and deviation within the maximum at every sample so far.
     pub fn path_within_loose(&self) -> bool {
-        self.max_position_error <= LOOSE_POSITION_M
+        !self.saw_nan
+            && self.max_position_error <= LOOSE_POSITION_M
             && self.max_deviation_seen <= self.max_deviation + DEVIATION_SLACK_RAD
     }
 

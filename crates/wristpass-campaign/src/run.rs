@@ -327,10 +327,11 @@ pub(crate) fn fill_judge(r: &mut Record, judge: &Judge) {
     r.success = judge.success();
     r.failure = judge.first_failure.map(|(_, f)| f);
     r.failure_sample = judge.first_failure.map(|(k, _)| k);
-    r.bounds_respected =
-        judge.first_bound_violation.is_none() && !matches!(judge.first_failure, Some((_, Failure::Ik)));
-    r.path_kept = judge.first_path_failure.is_none() && !matches!(judge.first_failure, Some((_, Failure::Ik)));
-    r.path_within_1mm = judge.path_within_loose() && !matches!(judge.first_failure, Some((_, Failure::Ik)));
+    // A run stopped early (by the IK or at a position limit) is judged on a prefix: neither its bounds nor
+    // its path count as kept, whatever failed before the stop.
+    r.bounds_respected = judge.first_bound_violation.is_none() && !judge.stopped;
+    r.path_kept = judge.first_path_failure.is_none() && !judge.stopped;
+    r.path_within_1mm = judge.path_within_loose() && !judge.stopped;
     r.peak_velocity_ratio = judge.checker.peak_velocity_ratio;
     r.peak_acceleration_ratio = judge.checker.peak_acceleration_ratio;
     r.max_deviation = judge.max_deviation_seen;
@@ -923,4 +924,50 @@ pub fn static_run(
         k += 1;
     }
     judge
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wristpass::kinematics::{presets, Joints};
+    use wristpass::sas::JointBounds;
+    use wristpass::trajectory::Sample;
+
+    /// A run stopped by the IK after an earlier failure was reported as keeping its path (92 records of
+    /// the full table): only the first failure was looked at.
+    #[test]
+    fn a_run_stopped_early_keeps_neither_its_path_nor_its_bounds() {
+        let robot = presets::comau_smart_six();
+        let bounds = JointBounds::per_joint([10.0; 6], [25.0; 6]);
+        let q = Joints::new(0.1, -0.5, 0.3, 0.4, 0.5, 0.6);
+        let (position, rotation) = robot.forward_matrix(&q);
+        let sample = Sample { position, rotation, ..Sample::default() };
+        let judged = |stop: &dyn Fn(&mut Judge), jump: f64| {
+            let mut judge = Judge::new(robot, bounds, 0.002, 0.18);
+            for _ in 0..3 {
+                let _ = judge.push(&sample, &q);
+            }
+            // q1 jumps by `jump` in one sample, on the path (the sample is the jumped pose): 0.1 rad is a
+            // velocity failure of 50 rad/s, with the path kept; then the stop.
+            let mut jumped = q;
+            jumped[0] += jump;
+            let (position, rotation) = robot.forward_matrix(&jumped);
+            let _ = judge.push(&Sample { position, rotation, ..sample }, &jumped);
+            stop(&mut judge);
+            let (lines, _) =
+                crate::testset::lines_for_offset(&robot, &crate::testset::TestSetConfig::default(), &[1], 0.0);
+            let mut r = empty_record(&Trajectory { line: lines[0], speed: 0.4 }, "paper");
+            fill_judge(&mut r, &judge);
+            r
+        };
+        let kept = judged(&|_| {}, 0.0);
+        assert!(kept.success && kept.path_kept && kept.path_within_1mm && kept.bounds_respected);
+        let unstopped = judged(&|_| {}, 0.1);
+        assert!(unstopped.failure == Some(Failure::Velocity) && unstopped.path_kept && unstopped.path_within_1mm);
+        for stop in [&Judge::ik_failed as &dyn Fn(&mut Judge), &Judge::out_of_limits] {
+            let r = judged(stop, 0.1);
+            assert_eq!(r.failure, Some(Failure::Velocity), "the first failure stays the first");
+            assert!(!r.path_kept && !r.path_within_1mm && !r.bounds_respected, "{r:?}");
+        }
+    }
 }

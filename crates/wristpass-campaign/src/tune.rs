@@ -14,13 +14,14 @@
 //!   reported instead.)
 
 use std::time::Instant;
+use wristpass::math::Shown;
 
 use rayon::prelude::*;
 use serde::Serialize;
 use wristpass::kinematics::Robot;
 use wristpass::sas::detector::{self, Singularity};
 use wristpass::sas::orientation_modifier::{plan, rotation_axis_with};
-use wristpass::sas::{ActivationLaw, JointBounds, LookaheadConfig, Sas, SasConfig, ThetaLaw};
+use wristpass::sas::{ActivationLaw, JointBounds, LookaheadConfig, Sas, SasConfig, ThetaLaw, WindowEnd};
 
 use crate::campaign::{build_lines, pool, CampaignConfig, Progress, MAX_SPEED, MIN_SPEED};
 use crate::judge::Judge;
@@ -102,14 +103,14 @@ impl TuneConfig {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(format!("{name}: must be > 0, got {v}"))
+                Err(format!("{name}: must be > 0, got {}", Shown(v)))
             }
         };
         let speed = |name: &str, v: f64| {
             if v.is_finite() && (MIN_SPEED..=MAX_SPEED).contains(&v) {
                 Ok(())
             } else {
-                Err(format!("{name}: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s"))
+                Err(format!("{name}: {} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s", Shown(v)))
             }
         };
         speed("reference_speed", self.reference_speed)?;
@@ -148,6 +149,31 @@ impl TuneConfig {
         }
         if let Some(g) = self.activation_gamma.filter(|g| !g.is_finite()) {
             return Err(format!("activation_gamma: {g} is not finite"));
+        }
+        // Step 5 fits at the reference speed: without it there every fit is "too few points".
+        if !self.activation_speeds.contains(&self.reference_speed) {
+            return Err(format!(
+                "activation_speeds: must include the reference speed {} m/s (the activation law is fitted there)",
+                Shown(self.reference_speed)
+            ));
+        }
+        // A repeated value would run its lines twice and weigh them twice in the quantile fits.
+        let repeated = |v: &[f64]| v.iter().enumerate().find(|(i, x)| v[..*i].contains(x)).map(|(_, x)| *x);
+        if let Some(v) = repeated(&self.activation_speeds) {
+            return Err(format!("activation_speeds: {} m/s is given twice", Shown(v)));
+        }
+        if let Some(g) = repeated(&self.gammas) {
+            return Err(format!("gammas: {} is given twice", Shown(g)));
+        }
+        if let Some(p) = self.poses.iter().enumerate().find(|(i, p)| self.poses[..*i].contains(p)).map(|(_, p)| p) {
+            return Err(format!("poses: pose {p} is given twice"));
+        }
+        if self.testset.sample_time != self.sas.sample_time {
+            return Err(format!(
+                "sample_time: the test set's {} s differs from the SAS's {} s",
+                Shown(self.testset.sample_time),
+                Shown(self.sas.sample_time)
+            ));
         }
         self.sas.validate().map_err(|e| format!("SAS settings: {e}"))
     }
@@ -416,13 +442,25 @@ fn activation_min(
     base.reset(&line.q_start).ok()?;
     let prediction = base.begin_segment(&segment).ok()?;
     let singularity = *prediction.detection.get(0)?;
-    let paper_plan = plan(&cfg.robot, &singularity, config, config.gamma, 1.0, 1.0);
+    let mut paper_plan = plan(&cfg.robot, &singularity, config, config.gamma, 1.0, 1.0);
+    // The tilt the SAS itself runs on this point: γ signed by the preset's rule (`SasConfig::gamma_sign`),
+    // which `plan` alone does not apply. A point the SAS left unplanned keeps the unsigned γ.
+    if let Some(own) = base.current_plans().iter().find(|p| p.s_star == singularity.s_star) {
+        paper_plan.axis_tool = own.axis_tool;
+    }
+    // The window of `d` as the SAS places it (eq. 25 with the preset's lead, trail and end anchor).
+    let window = &config.window;
+    let anchor = match window.end {
+        WindowEnd::Star => singularity.s_star,
+        WindowEnd::Singular => singularity.s_star.max(singularity.s_singular - config.detector.delta),
+    };
     let feasible = |d: f64| -> bool {
         let mut p = paper_plan;
+        let start = singularity.s_star - window.lead * d;
         p.activation_distance = d;
-        p.s_activate = (singularity.s_star - d).max(0.0);
-        p.s_deactivate = singularity.s_star + d;
-        p.clipped = singularity.s_star - d < 0.0;
+        p.s_activate = start.max(0.0);
+        p.s_deactivate = anchor + window.trail * d;
+        p.clipped = start < 0.0;
         let mut sim = base.clone();
         if !sim.override_first_point_plan(p) {
             return false;
@@ -635,9 +673,14 @@ pub fn run_tune(cfg: &TuneConfig, robot_name: &str, progress: &dyn Progress) -> 
     } else {
         let mut d1 = if den > 0.0 { num / den } else { 0.0 };
         // d̄(v) ≥ 0 at every tuned speed, so that the windows stay positive for large |q5′|.
+        // d̄(v) = d̄_ref + d1·(v/v_ref − 1): below v_ref a large d1, above it a negative one, would take it under 0.
         let v_min = cfg.activation_speeds.iter().copied().fold(v_ref, f64::min);
+        let v_max = cfg.activation_speeds.iter().copied().fold(v_ref, f64::max);
         if d_bar_ref > 0.0 && v_min < v_ref {
             d1 = d1.min(d_bar_ref / (1.0 - v_min / v_ref));
+        }
+        if d_bar_ref > 0.0 && v_max > v_ref {
+            d1 = d1.max(-d_bar_ref / (v_max / v_ref - 1.0));
         }
         ActivationLaw { k, d0: d_bar_ref - d1, d1, q_bar, reference_speed: v_ref }
     };

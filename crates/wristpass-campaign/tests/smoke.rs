@@ -339,3 +339,27 @@ fn streamed_records_are_the_per_trajectory_runs_in_trajectory_order() {
         assert_eq!(got.timing.trajectories, 2 * 4 * 3);
     }
 }
+
+/// The tuning's settings that used to pass and then misled: activation speeds without the reference speed
+/// (every fit then "too few points"), repeated speeds, γs or poses (their lines weighed twice), a test set
+/// sampled at another rate than the SAS.
+#[test]
+fn tuning_settings_that_mislead_are_refused() {
+    use wristpass_campaign::tune::TuneConfig;
+    let ok = TuneConfig::paper(presets::comau_smart_six());
+    assert_eq!(ok.validate(), Ok(()));
+    let cases = [
+        (TuneConfig { activation_speeds: vec![0.1, 0.2], ..ok.clone() }, "must include the reference speed 0.4"),
+        (TuneConfig { activation_speeds: vec![0.1, 0.4, 0.1], ..ok.clone() }, "0.1 m/s is given twice"),
+        (TuneConfig { gammas: vec![0.85, 0.85], ..ok.clone() }, "gammas: 0.85 is given twice"),
+        (TuneConfig { poses: vec![3, 1, 3], ..ok.clone() }, "pose 3 is given twice"),
+        (
+            TuneConfig { testset: TestSetConfig { sample_time: 0.004, ..TestSetConfig::default() }, ..ok.clone() },
+            "the test set's 0.004 s differs",
+        ),
+    ];
+    for (cfg, message) in cases {
+        let e = cfg.validate().unwrap_err();
+        assert!(e.contains(message), "{e}");
+    }
+}

@@ -4,6 +4,7 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use wristpass::math::Shown;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -94,7 +95,7 @@ pub struct CampaignArgs {
     pub sas: SasFlags,
     /// The wrist-start variant (docs/campaign.md): q4 and q6 of every singular pose (deg), e.g. `200,0`
     /// to start q4 near its +210° limit. The protocol's poses have q4 = q6 = 0.
-    #[arg(long = "wrist-start-deg", value_name = "Q4,Q6")]
+    #[arg(long = "wrist-start-deg", value_name = "Q4,Q6", allow_hyphen_values = true)]
     pub wrist_start_deg: Option<String>,
     /// Judge as the paper does: joint velocity and acceleration bounds only, the joint position limits not
     /// enforced (by the SAS, the look-ahead or the judge). For comparisons with the paper's Table II.
@@ -125,7 +126,7 @@ pub struct TuneArgs {
     #[arg(long = "activation-speeds", value_name = "LIST", default_value = "0.1,0.2,0.3,0.4")]
     pub activation_speeds: String,
     /// γ values of the sweep (rad), comma-separated; the one minimising the mean θ̄ is kept.
-    #[arg(long, value_name = "LIST", default_value = "0.5,0.85,1.2,1.5707963267948966")]
+    #[arg(long, value_name = "LIST", default_value = "0.5,0.85,1.2,1.5707963267948966", allow_hyphen_values = true)]
     pub gammas: String,
     /// γ of the activation-distance tuning (rad), or `sweep` for the γ chosen by the static sweep (the
     /// protocol's literal step 3). Default: the SAS's γ (the paper's 0.85 in preset v1), because the static sweep prefers π/2, with which
@@ -237,7 +238,7 @@ fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, String> {
 fn positive(flag: &str, text: &str) -> Result<Vec<f64>, String> {
     let v = numbers(flag, text)?;
     match v.iter().find(|x| **x <= 0.0) {
-        Some(x) => Err(format!("{flag}: {x} must be > 0 (in `{text}`)")),
+        Some(x) => Err(format!("{flag}: {} must be > 0 (in `{text}`)", Shown(*x))),
         None => Ok(v),
     }
 }
@@ -247,7 +248,7 @@ fn gamma(flag: &str, v: f64) -> Result<f64, String> {
     if v.is_finite() && v.abs() <= MAX_GAMMA {
         Ok(v)
     } else {
-        Err(format!("{flag}: {v} rad must lie in [-π, π]"))
+        Err(format!("{flag}: {} rad must lie in [-π, π]", Shown(v)))
     }
 }
 
@@ -289,7 +290,7 @@ fn threads(flag: &str, n: Option<usize>) -> Result<usize, String> {
 fn wrist_start(flag: &str, text: &str, q1_deg: f64) -> Result<[f64; 3], String> {
     match numbers(flag, text)?.as_slice() {
         &[q4, q6] => match [q4, q6].into_iter().find(|v| v.abs() > 720.0) {
-            Some(v) => Err(format!("{flag}: {v}° must lie in [-720, 720]° (in `{text}`)")),
+            Some(v) => Err(format!("{flag}: {}° must lie in [-720, 720]° (in `{text}`)", Shown(v))),
             None => Ok([q1_deg, q4, q6]),
         },
         other => Err(format!("{flag}: expected two values Q4,Q6 (deg), got {} in `{text}`", other.len())),
@@ -300,7 +301,7 @@ fn half_length(flag: &str, h: f64) -> Result<f64, String> {
     if h.is_finite() && h > 0.0 && h <= 5.0 {
         Ok(h)
     } else {
-        Err(format!("{flag}: {h} must lie in (0, 5] m"))
+        Err(format!("{flag}: {} must lie in (0, 5] m", Shown(h)))
     }
 }
 
@@ -352,15 +353,15 @@ pub fn campaign_config(args: &CampaignArgs) -> Result<(CampaignConfig, Vec<Metho
     let mut config = CampaignConfig::paper(robot, methods.clone());
     config.speeds = positive("--speeds", &args.speeds)?;
     if let Some(v) = config.speeds.iter().find(|v| !(MIN_SPEED..=MAX_SPEED).contains(*v)) {
-        return Err(format!("--speeds: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s"));
+        return Err(format!("--speeds: {} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s", Shown(*v)));
     }
     config.offsets_mm = numbers("--offsets-mm", &args.offsets_mm)?;
     if let Some(d) = config.offsets_mm.iter().find(|d| **d < 0.0 || **d > 1000.0) {
-        return Err(format!("--offsets-mm: {d} must lie in [0, 1000] mm"));
+        return Err(format!("--offsets-mm: {} must lie in [0, 1000] mm", Shown(*d)));
     }
     config.testset.half_length = half_length("--half-length", args.half_length)?;
     if let Some(r) = args.arc_radius.filter(|r| !(r.is_finite() && *r <= MAX_ARC_RADIUS)) {
-        return Err(format!("--arc-radius: {r} m must be at most {MAX_ARC_RADIUS} m"));
+        return Err(format!("--arc-radius: {} m must be at most {MAX_ARC_RADIUS} m", Shown(r)));
     }
     config.testset.arc_radius = args.arc_radius;
     if let Some(text) = &args.wrist_start_deg {
@@ -489,51 +490,14 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
     let records = &records;
     let cells = tables::cells(records);
 
-    println!("robot {}: lines inside the workspace per offset (workspace filter, docs/campaign.md):", args.robot);
-    for w in &result.workspace {
-        println!(
-            "  d = {:>4} mm: {:>6} of {:>6} candidates (per pose {:?})",
-            w.offset_mm, w.inside, w.candidates, w.per_pose
-        );
-    }
-    if let Some(w) = result.workspace.iter().find(|w| w.offset_mm == 0.0) {
-        if config.poses.is_empty() && args.robot == "comau-smart-six" {
-            println!(
-                "  d = 0: ours {} vs the paper's {} and the reference count {} {:?}",
-                w.inside,
-                paper::WORKSPACE_COUNT_D0,
-                paper::PROTOTYPE_WORKSPACE_COUNT_D0,
-                paper::PROTOTYPE_PER_POSE_D0
-            );
-        }
-    }
-    for (d, n) in &result.lines_run {
-        if config.limit_lines.is_some() {
-            println!("  d = {d} mm: {n} lines run (--limit-lines)");
-        }
-    }
-    println!();
     // Every table and plot of a subsample says so (`--limit-lines`).
     let subsample = tables::subsample_note(config.limit_lines);
-    if let Some(note) = &subsample {
-        println!("{note}");
-    }
-    print!("{}", tables::table2_text(&cells));
     let baselines = methods.len() > 1;
     let md = match &subsample {
         Some(note) => format!("{note}\n\n{}", tables::baselines_markdown(&cells)),
         None => tables::baselines_markdown(&cells),
     };
-    if baselines {
-        println!();
-        print!("{md}");
-    }
     let t = &result.timing;
-    println!(
-        "\n{} trajectories, {} threads: test set {:.1} s, runs {:.1} s ({:.2} ms per trajectory and thread)",
-        t.trajectories, t.threads, t.testset_s, t.runs_s, t.per_trajectory_ms
-    );
-
     let io = |e: String| out.failure(e);
     write_json(&out.file("table2.json"), &table2_value(args, &config, &methods, &cells, &result)).map_err(io)?;
     write_json(&out.file("timing.json"), &serde_json::to_value(t).unwrap_or(serde_json::Value::Null)).map_err(io)?;
@@ -544,7 +508,52 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), CliError> {
     campaign_plots::rates_png(&out.file("rates.png"), &cells, config.limit_lines).map_err(io)?;
     campaign_plots::peak_ratios_png(&out.file("peak_ratios.png"), &paper_records).map_err(io)?;
     out.commit()?;
-    println!("wrote {}", args.out.display());
+    // Printed after the commit: a stdout that cannot be written (a full disk) loses no result.
+    crate::say!("robot {}: lines inside the workspace per offset (workspace filter, docs/campaign.md):", args.robot);
+    for w in &result.workspace {
+        crate::say!(
+            "  d = {:>4} mm: {:>6} of {:>6} candidates (per pose {:?})",
+            w.offset_mm,
+            w.inside,
+            w.candidates,
+            w.per_pose
+        );
+    }
+    if let Some(w) = result.workspace.iter().find(|w| w.offset_mm == 0.0) {
+        if config.poses.is_empty() && args.robot == "comau-smart-six" {
+            crate::say!(
+                "  d = 0: ours {} vs the paper's {} and the reference count {} {:?}",
+                w.inside,
+                paper::WORKSPACE_COUNT_D0,
+                paper::PROTOTYPE_WORKSPACE_COUNT_D0,
+                paper::PROTOTYPE_PER_POSE_D0
+            );
+        }
+    }
+    for (d, n) in &result.lines_run {
+        if config.limit_lines.is_some() {
+            crate::say!("  d = {d} mm: {n} lines run (--limit-lines)");
+        }
+    }
+    crate::say!();
+    if let Some(note) = &subsample {
+        crate::say!("{note}");
+    }
+    crate::say!("{}", tables::table2_text(&cells).trim_end_matches('\n'));
+    if baselines {
+        crate::say!();
+        crate::say!("{}", md.trim_end_matches('\n'));
+    }
+    crate::say!(
+        "\n{} trajectories, {} threads: test set {:.1} s, runs {:.1} s ({:.2} ms per trajectory and thread)",
+        t.trajectories,
+        t.threads,
+        t.testset_s,
+        t.runs_s,
+        t.per_trajectory_ms
+    );
+
+    crate::say!("wrote {}", args.out.display());
     Ok(())
 }
 
@@ -561,14 +570,14 @@ pub fn tune(args: &TuneArgs) -> Result<(), CliError> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(format!("{flag}: {v} must be > 0"))
+            Err(format!("{flag}: {} must be > 0", Shown(v)))
         }
     };
     let speed = |flag: &str, v: f64| -> Result<f64, String> {
         if v.is_finite() && (MIN_SPEED..=MAX_SPEED).contains(&v) {
             Ok(v)
         } else {
-            Err(format!("{flag}: {v} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s"))
+            Err(format!("{flag}: {} m/s must lie in [{MIN_SPEED}, {MAX_SPEED}] m/s", Shown(v)))
         }
     };
     config.reference_speed = speed("--speed", args.speed)?;
@@ -577,7 +586,8 @@ pub fn tune(args: &TuneArgs) -> Result<(), CliError> {
     for v in positive("--activation-speeds", &args.activation_speeds)? {
         config.activation_speeds.push(speed("--activation-speeds", v)?);
     }
-    if !config.activation_speeds.iter().any(|v| (v - config.reference_speed).abs() < 1e-12) {
+    // Exactly, as `TuneConfig::validate` requires.
+    if !config.activation_speeds.contains(&config.reference_speed) {
         config.activation_speeds.push(config.reference_speed);
     }
     config.gammas = numbers("--gammas", &args.gammas)?;
@@ -595,17 +605,24 @@ pub fn tune(args: &TuneArgs) -> Result<(), CliError> {
     };
     config.theta_step = one("--theta-step", args.theta_step)?;
     if config.theta_step < 1e-4 {
-        return Err(format!("--theta-step: {} rad is below the smallest step 1e-4 rad", config.theta_step).into());
+        return Err(
+            format!("--theta-step: {} rad is below the smallest step 1e-4 rad", Shown(config.theta_step)).into()
+        );
     }
     config.theta_max = one("--theta-max", args.theta_max)?;
     if config.theta_max > MAX_THETA {
-        return Err(format!("--theta-max: {} rad is above {MAX_THETA} rad", config.theta_max).into());
+        return Err(format!("--theta-max: {} rad is above {MAX_THETA} rad", Shown(config.theta_max)).into());
     }
     if config.theta_step > config.theta_max {
-        return Err(format!("--theta-step: {} exceeds --theta-max {}", config.theta_step, config.theta_max).into());
+        return Err(format!(
+            "--theta-step: {} exceeds --theta-max {}",
+            Shown(config.theta_step),
+            Shown(config.theta_max)
+        )
+        .into());
     }
     if !(args.quantile > 0.0 && args.quantile < 1.0) {
-        return Err(format!("--quantile: {} must lie in (0, 1)", args.quantile).into());
+        return Err(format!("--quantile: {} must lie in (0, 1)", Shown(args.quantile)).into());
     }
     config.quantile = args.quantile;
     config.testset.half_length = half_length("--half-length", args.half_length)?;
@@ -618,7 +635,6 @@ pub fn tune(args: &TuneArgs) -> Result<(), CliError> {
 
     let bar = Bar::new(args.quiet);
     let r = run_tune(&config, &args.robot, &bar)?;
-    print_tune(&r);
     let out = OutputDir::begin("--out", &args.out, TUNE_OUTPUTS)?;
     let io = |e: String| out.failure(e);
     write(&out.file("coefficients.toml"), &coefficients_toml(&r)).map_err(io)?;
@@ -662,7 +678,9 @@ pub fn tune(args: &TuneArgs) -> Result<(), CliError> {
     campaign_plots::fig7_png(&out.file("fig7.png"), &r, config.low_speed, config.sas.max_deviation).map_err(io)?;
     campaign_plots::fig8_png(&out.file("fig8.png"), &r).map_err(io)?;
     out.commit()?;
-    println!("wrote {}", args.out.display());
+    // Printed after the commit: a stdout that cannot be written loses no result.
+    print_tune(&r)?;
+    crate::say!("wrote {}", args.out.display());
     Ok(())
 }
 
@@ -678,28 +696,33 @@ struct ThetaRow {
     theta_bar: Option<f64>,
 }
 
-fn print_tune(r: &TuneResult) {
-    println!(
+fn print_tune(r: &TuneResult) -> Result<(), CliError> {
+    crate::say!(
         "robot {}: {} crossing lines (of {} d = 0 lines inside the workspace)",
-        r.robot, r.lines, r.workspace_count
+        r.robot,
+        r.lines,
+        r.workspace_count
     );
-    println!("gamma sweep (static constant-theta runs at {} m/s):", r.theta_law.reference_speed);
+    crate::say!("gamma sweep (static constant-theta runs at {} m/s):", r.theta_law.reference_speed);
     for ((g, m), n) in r.gammas.iter().zip(&r.mean_theta_bar).zip(&r.infeasible_per_gamma) {
-        println!("  gamma = {g:>7.4} rad: mean theta_bar = {m:.4} rad ({n} lines infeasible up to theta_max)");
+        crate::say!("  gamma = {g:>7.4} rad: mean theta_bar = {m:.4} rad ({n} lines infeasible up to theta_max)");
     }
-    println!(
+    crate::say!(
         "chosen gamma = {:.4} rad (paper: 0.8-0.9); activation distances tuned at gamma = {:.4} rad",
-        r.gamma, r.activation_gamma
+        r.gamma,
+        r.activation_gamma
     );
     if r.theta_law_is_paper {
-        println!("WARNING: too few feasible theta_bar points: the theta law was NOT fitted (the paper's is written)");
+        crate::say!(
+            "WARNING: too few feasible theta_bar points: the theta law was NOT fitted (the paper's is written)"
+        );
     }
     if r.activation_law_is_paper {
-        println!("WARNING: too few feasible d_a,min points at the reference speed: the activation law was NOT fitted (the paper's is written)");
+        crate::say!("WARNING: too few feasible d_a,min points at the reference speed: the activation law was NOT fitted (the paper's is written)");
     }
     let t = &r.theta_law;
     let a = &r.activation_law;
-    println!("\n{:>16} {:>12} {:>12}", "coefficient", "fitted", "paper");
+    crate::say!("\n{:>16} {:>12} {:>12}", "coefficient", "fitted", "paper");
     for (name, ours, theirs) in [
         ("a (rad)", t.a, 0.0147),
         ("b", t.b, 0.1033),
@@ -710,23 +733,24 @@ fn print_tune(r: &TuneResult) {
         ("d1 (m)", a.d1, 0.147),
         ("q_bar (rad/m)", a.q_bar, -0.8),
     ] {
-        println!("{name:>16} {ours:>12.4} {theirs:>12.4}");
+        crate::say!("{name:>16} {ours:>12.4} {theirs:>12.4}");
     }
-    println!("\nFig. 7: theta_bar points below the line (paper: 91.0 % at 0.4 m/s, 96.8 % at 0.1 m/s):");
+    crate::say!("\nFig. 7: theta_bar points below the line (paper: 91.0 % at 0.4 m/s, 96.8 % at 0.1 m/s):");
     for b in &r.theta_below {
-        println!(
+        crate::say!(
             "  {} m/s: fitted {:.1} %, paper's line {:.1} % of all; {:.1} % / {:.1} % of the {} feasible ({} infeasible up to theta_max)",
             b.speed, b.fitted_percent, b.paper_percent, b.fitted_percent_of_feasible, b.paper_percent_of_feasible, b.points, b.infeasible
         );
     }
-    println!("Fig. 8: d_a,min points below the activation curve:");
+    crate::say!("Fig. 8: d_a,min points below the activation curve:");
     for b in &r.activation_below {
-        println!(
+        crate::say!(
             "  {} m/s: fitted {:.1} %, paper's curve {:.1} % of all; {:.1} % / {:.1} % of the {} feasible ({} infeasible at any d_a)",
             b.speed, b.fitted_percent, b.paper_percent, b.fitted_percent_of_feasible, b.paper_percent_of_feasible, b.points, b.infeasible
         );
     }
-    println!("tuning took {:.1} s", r.seconds);
+    crate::say!("tuning took {:.1} s", r.seconds);
+    Ok(())
 }
 
 #[cfg(test)]

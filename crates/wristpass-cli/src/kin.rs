@@ -7,9 +7,9 @@
 use clap::Args;
 use nalgebra::{Isometry3, Rotation3, UnitQuaternion, Vector3};
 use serde::Serialize;
-use wristpass::kinematics::{presets, IkError, IkSolutions, Joints, Robot};
-use wristpass::math::wrap_to_pi;
-use wristpass::tolerances::UNIT_QUATERNION_NORM;
+use wristpass::kinematics::{presets, IkError, IkSolutions, JointLimits, Joints, Robot};
+use wristpass::math::{wrap_to_pi, Shown, TAU};
+use wristpass::tolerances::{IK_HINT_MAX_RAD, UNIT_QUATERNION_NORM};
 
 use crate::error::CliError;
 use crate::numbers::parse_list;
@@ -107,12 +107,18 @@ fn rows(rotation: &Rotation3<f64>) -> [[f64; 3]; 3] {
 }
 
 /// User joints (degrees? manufacturer convention?) → Table-I radians.
-fn to_table(robot: &Robot, q: [f64; 6], deg: bool, maker: bool) -> Joints {
+fn to_table(robot: &Robot, q: [f64; 6], deg: bool, maker: bool, flag: &str) -> Result<Joints, CliError> {
     let q = Joints::from_row_slice(&if deg { q.map(f64::to_radians) } else { q });
-    if maker {
-        robot.parameters().convention.to_table(&q)
-    } else {
-        q
+    let q = if maker { robot.parameters().convention.to_table(&q) } else { q };
+    // The joints' physical range, as in trajectory files: beyond it a turn count is meaningless.
+    match q.iter().position(|v| v.is_nan() || v.abs() > IK_HINT_MAX_RAD) {
+        Some(i) => Err(CliError::input(format!(
+            "{flag}: joint {} is {} rad, beyond the ±{} rad that joints may take",
+            i + 1,
+            Shown(q[i]),
+            Shown(IK_HINT_MAX_RAD)
+        ))),
+        None => Ok(q),
     }
 }
 
@@ -235,18 +241,18 @@ pub fn robots(args: &RobotsArgs) -> Result<(), CliError> {
                 }
             })
             .collect();
-        println!("{}", to_json(&RobotsJson { robots })?);
+        crate::say!("{}", to_json(&RobotsJson { robots })?);
         return Ok(());
     }
-    println!("Robot presets (lengths in m, Table I; joint limits in degrees, Table-I convention)");
+    crate::say!("Robot presets (lengths in m, Table I; joint limits in degrees, Table-I convention)");
     for preset in presets::PRESETS {
         let robot = (preset.build)();
         let p = robot.parameters();
         let t = p.base.translation.vector;
         let base_angle = p.base.rotation.angle().to_degrees();
-        println!();
-        println!("{}  —  {}", preset.name, preset.model);
-        println!(
+        crate::say!();
+        crate::say!("{}  —  {}", preset.name, preset.model);
+        crate::say!(
             "  L1 {:<8} L2 {:<8} L3 {:<8} L4 {:<8} L5 {:<8}",
             fmt_len(p.l1),
             fmt_len(p.l2),
@@ -254,7 +260,7 @@ pub fn robots(args: &RobotsArgs) -> Result<(), CliError> {
             fmt_len(p.l4),
             fmt_len(p.l5)
         );
-        println!(
+        crate::say!(
             "  base: translation [{}, {}, {}] m, rotation {:.1}°",
             fmt_len(t.x),
             fmt_len(t.y),
@@ -264,9 +270,9 @@ pub fn robots(args: &RobotsArgs) -> Result<(), CliError> {
         let limits: Vec<String> = (0..6)
             .map(|i| format!("q{} {:.1}…{:.1}", i + 1, p.limits.lower[i].to_degrees(), p.limits.upper[i].to_degrees()))
             .collect();
-        println!("  limits: {}", limits.join("  "));
-        println!("  source: {}", preset.source);
-        println!("  status: {}", preset.status);
+        crate::say!("  limits: {}", limits.join("  "));
+        crate::say!("  source: {}", preset.source);
+        crate::say!("  status: {}", preset.status);
     }
     Ok(())
 }
@@ -297,27 +303,27 @@ struct FkJson {
 pub fn fk(args: &FkArgs) -> Result<(), CliError> {
     let robot = preset("--robot", &args.robot)?;
     let q_user = parse_list::<6>("--joints", &args.joints)?;
-    let q = to_table(&robot, q_user, args.deg, args.maker);
+    let q = to_table(&robot, q_user, args.deg, args.maker, "--joints")?;
     let (position, rotation) = robot.forward_matrix(&q);
     let out = FkJson { position: position.into(), rotation: rows(&rotation), quaternion: quaternion_wxyz(&rotation) };
     if args.json {
-        println!("{}", to_json(&out)?);
+        crate::say!("{}", to_json(&out)?);
         return Ok(());
     }
     let (roll, pitch, yaw) = rotation.euler_angles();
-    println!("robot       {}", args.robot);
-    println!("joints      {} rad (Table-I convention)", fmt_vec(q.as_slice(), 6));
-    println!("position    {} m", fmt_vec(&out.position, 9));
-    println!("rotation    {}", fmt_vec(&out.rotation[0], 9));
-    println!("            {}", fmt_vec(&out.rotation[1], 9));
-    println!("            {}", fmt_vec(&out.rotation[2], 9));
-    println!("quaternion  {} (w, x, y, z)", fmt_vec(&out.quaternion, 9));
-    println!(
+    crate::say!("robot       {}", args.robot);
+    crate::say!("joints      {} rad (Table-I convention)", fmt_vec(q.as_slice(), 6));
+    crate::say!("position    {} m", fmt_vec(&out.position, 9));
+    crate::say!("rotation    {}", fmt_vec(&out.rotation[0], 9));
+    crate::say!("            {}", fmt_vec(&out.rotation[1], 9));
+    crate::say!("            {}", fmt_vec(&out.rotation[2], 9));
+    crate::say!("quaternion  {} (w, x, y, z)", fmt_vec(&out.quaternion, 9));
+    crate::say!(
         "rpy         {} deg (R = Rz(yaw) Ry(pitch) Rx(roll))",
         fmt_vec(&[roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()], 6)
     );
     if let Err(IkError::OutOfLimits { joint, value, lower, upper }) = robot.limits().check(&q) {
-        println!(
+        crate::say!(
             "note        q{joint} = {:.3}° is outside its limits [{:.1}°, {:.1}°]",
             value.to_degrees(),
             lower.to_degrees(),
@@ -335,6 +341,23 @@ fn fmt_vec(v: &[f64], decimals: usize) -> String {
 #[derive(Serialize)]
 struct IkJson {
     solutions: Vec<[f64; 6]>,
+}
+
+/// `q` with each joint turned by the whole number of turns (2π) that brings it within its limits and
+/// nearest to `near`, or `None` when some joint has no turn within its limits.
+fn turned_towards(limits: &JointLimits, q: &Joints, near: &Joints) -> Option<Joints> {
+    let mut out = *q;
+    for i in 0..6 {
+        let (lo, hi, v) = (limits.lower[i], limits.upper[i], q[i]);
+        let (first, last) = (((lo - v) / TAU).ceil(), ((hi - v) / TAU).floor());
+        let k = ((near[i] - v) / TAU).round().clamp(first.min(last), last);
+        let turned = v + k * TAU;
+        if !(first <= last && turned >= lo && turned <= hi) {
+            return None;
+        }
+        out[i] = turned;
+    }
+    Some(out)
 }
 
 fn ik_error(error: IkError, args: &IkArgs) -> CliError {
@@ -359,7 +382,7 @@ pub fn ik(args: &IkArgs) -> Result<(), CliError> {
     let q = parse_list::<4>("--quaternion", &args.quaternion)?;
     let rotation = unit_quaternion("--quaternion", &args.quaternion, q)?;
     let near = match &args.near {
-        Some(text) => Some(to_table(&robot, parse_list::<6>("--near", text)?, args.deg, args.maker)),
+        Some(text) => Some(to_table(&robot, parse_list::<6>("--near", text)?, args.deg, args.maker, "--near")?),
         None => None,
     };
     let mut all = IkSolutions::new();
@@ -377,9 +400,25 @@ pub fn ik(args: &IkArgs) -> Result<(), CliError> {
         }
         solutions.insert(0, nearest);
     }
+    // With --near and --within-limits the nearest solution may lie outside the limits: then the in-limit
+    // solution nearest to --near comes first, and says so.
+    let mut nearest_tag = "  (nearest to --near)";
     if args.within_limits {
-        // Principal values, turned into the limits where a joint's range reaches past ±π.
-        solutions = solutions.iter().filter_map(|s| robot.limits().turned_within(s)).collect();
+        let limits = robot.limits();
+        let first = solutions.first().copied();
+        solutions = match near {
+            // Each joint turned to its in-limit value nearest to --near; the nearest solution first.
+            Some(near) => {
+                let mut kept: Vec<Joints> = solutions.iter().filter_map(|s| turned_towards(limits, s, &near)).collect();
+                kept.sort_by(|a, b| (a - near).norm_squared().total_cmp(&(b - near).norm_squared()));
+                if kept.first() != first.as_ref() {
+                    nearest_tag = "  (nearest to --near within the limits; the nearest is outside them)";
+                }
+                kept
+            }
+            // Principal values, turned into the limits where a joint's range reaches past ±π.
+            None => solutions.iter().filter_map(|s| limits.turned_within(s)).collect(),
+        };
         if solutions.is_empty() {
             return Err(CliError::input(format!(
                 "--position/--quaternion: `{}` / `{}` is reachable only outside the joint limits of {}",
@@ -389,16 +428,16 @@ pub fn ik(args: &IkArgs) -> Result<(), CliError> {
     }
     let user: Vec<[f64; 6]> = solutions.iter().map(|s| from_table(&robot, s, args.deg, args.maker)).collect();
     if args.json {
-        println!("{}", to_json(&IkJson { solutions: user })?);
+        crate::say!("{}", to_json(&IkJson { solutions: user })?);
         return Ok(());
     }
     let unit = if args.deg { "deg" } else { "rad" };
     let convention = if args.maker { "manufacturer" } else { "Table-I" };
-    println!("{} solution(s) for {} ({unit}, {convention} convention):", user.len(), args.robot);
+    crate::say!("{} solution(s) for {} ({unit}, {convention} convention):", user.len(), args.robot);
     for (i, (s, table)) in user.iter().zip(&solutions).enumerate() {
-        let tag = if i == 0 && near.is_some() { "  (nearest to --near)" } else { "" };
+        let tag = if i == 0 && near.is_some() { nearest_tag } else { "" };
         let limits = if robot.limits().check(table).is_ok() { "" } else { "  [outside joint limits]" };
-        println!("  {}: {}{tag}{limits}", i + 1, fmt_vec(s, 6));
+        crate::say!("  {}: {}{tag}{limits}", i + 1, fmt_vec(s, 6));
     }
     Ok(())
 }

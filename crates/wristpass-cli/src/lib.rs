@@ -54,8 +54,10 @@ pub enum Command {
     /// Run a TOML trajectory through the SAS and write joints.csv, summary.json and plots to --out.
     Run(RunArgs),
     /// Run the evaluation campaign (the paper's Section IV test set).
+    #[command(allow_negative_numbers = true)]
     Campaign(campaign_cmd::CampaignArgs),
     /// Tune the SAS coefficients (theta law, activation law) and write a coefficients file.
+    #[command(allow_negative_numbers = true)]
     Tune(campaign_cmd::TuneArgs),
     /// Stream a TOML trajectory's SAS joints to a KUKA controller over RSI (UDP/XML), one reply per cycle.
     Serve(serve::ServeArgs),

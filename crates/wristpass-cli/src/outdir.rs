@@ -95,6 +95,13 @@ fn marker_text(command: &str) -> String {
 /// I/O error (exit 1) when it cannot be listed.
 pub fn check(flag: &str, dir: &Path, outputs: Outputs) -> Result<(), CliError> {
     let dir = &normalized(dir);
+    if dir.file_name().is_none() {
+        // `.`, `..` or `/`: the result would be swapped in for the working directory (or its parent) itself.
+        return Err(CliError::input(format!(
+            "{flag}: `{}` does not name a directory of its own; give one, e.g. `{flag} results`",
+            dir.display()
+        )));
+    }
     let meta = match fs::symlink_metadata(dir) {
         Ok(meta) => meta,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
@@ -172,13 +179,15 @@ impl OutputDir {
     /// As [`check`]; an I/O error (exit 1) when a directory cannot be created.
     pub fn begin(flag: &str, dir: &Path, outputs: Outputs) -> Result<Self, CliError> {
         let dir = &normalized(dir);
-        let parent = parent_of(dir);
-        let base = base_of(dir);
-        // Swept first: a previous result put back by the sweep is then checked like any other.
-        if parent.exists() {
-            sweep_stale(parent, &base);
+        if dir.file_name().is_some() {
+            // Swept first: a previous result put back by the sweep is then checked like any other.
+            let parent = parent_of(dir);
+            if parent.exists() {
+                sweep_stale(parent, &base_of(dir));
+            }
         }
         check(flag, dir, outputs)?;
+        let (parent, base) = (parent_of(dir), base_of(dir));
         let io = |what: &str, path: &Path, e: std::io::Error| {
             CliError::failure(format!("{flag} `{}`: cannot {what} `{}`: {e}", dir.display(), path.display()))
         };

@@ -201,6 +201,11 @@ where
     for s in &panel.series {
         let color = s.color;
         let points = finite_points(s.points).map(clip);
+        // A line through one point draws nothing (a campaign at one speed): mark the point.
+        if !matches!(s.style, Style::Points(_)) && finite_points(s.points).count() == 1 {
+            let marks = finite_points(s.points).map(clip).map(|p| Circle::new(p, 4, color.filled()));
+            chart.draw_series(marks).map_err(err)?;
+        }
         let drawn = match s.style {
             Style::Line(width) => chart.draw_series(LineSeries::new(points, color.stroke_width(width))).map_err(err)?,
             Style::Dashed(width) => {
@@ -525,6 +530,34 @@ pub(crate) fn write_deviation_plot(path: &Path, spec: &RunSpec, result: &RunResu
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A line series of one point (a campaign at one speed) is marked; it drew nothing.
+    #[test]
+    fn a_one_point_line_is_visible() {
+        register_fonts();
+        let (w, h) = (400u32, 300u32);
+        let point = [(0.4, 50.0)];
+        let other = [(0.1, 10.0), (0.4, 90.0)];
+        let color = PALETTE[3];
+        let count = |style| {
+            let mut buffer = vec![0u8; (w * h * 3) as usize];
+            {
+                let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
+                root.fill(&WHITE).unwrap();
+                let series = vec![
+                    Series { label: None, points: &point, color, style },
+                    Series { label: None, points: &other, color: PALETTE[0], style: Style::Line(1) },
+                ];
+                draw_panel(&root, &Panel { series, ..Panel::default() }).unwrap();
+                root.present().unwrap();
+            }
+            let rgb = color.rgb();
+            buffer.chunks(3).filter(|p| (p[0], p[1], p[2]) == rgb).count()
+        };
+        for style in [Style::Line(2), Style::Dashed(2), Style::Dotted] {
+            assert!(count(style) > 20, "{style:?}: {} pixels", count(style));
+        }
+    }
 
     #[test]
     fn helpers_write_non_trivial_pngs() {

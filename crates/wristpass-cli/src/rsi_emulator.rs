@@ -74,7 +74,7 @@ pub fn rsi_emulator(args: &RsiEmulatorArgs) -> Result<(), CliError> {
     let report = emulator::run(&socket, &config).map_err(|e| CliError::failure(format!("emulator: {e}")))?;
     let last = report.joints_deg.last().copied().unwrap_or(start_deg);
     let last: Vec<String> = last.iter().map(|a| format!("{a:.4}")).collect();
-    println!(
+    crate::say!(
         "{} cycles sent, {} answered in time, {} late; {}; last axes [{}]°",
         report.joints_deg.len(),
         report.answered,

@@ -2,6 +2,7 @@
 //! `wristpass campaign` and `wristpass tune`, and the parsers the trajectory file's `[sas]` table reuses.
 
 use clap::Args;
+use wristpass::math::Shown;
 use wristpass::sas::{
     Activation, AxisRule, ClippedWindow, DeviationCap, GammaSign, LeastViolation, RestEnd, SasConfig, SlopeMeasure,
     StarDistance, WindowEnd, WindowShape, PRESETS,
@@ -49,10 +50,10 @@ pub struct SasFlags {
     #[arg(long, value_name = "MU")]
     pub margin: Option<f64>,
     /// Eqs. 23–24 coefficients `a,b,c,theta0` (rad, rad per rad/m, rad/m, rad), as `tune` fits them.
-    #[arg(long = "theta-law", value_name = "A,B,C,THETA0")]
+    #[arg(long = "theta-law", value_name = "A,B,C,THETA0", allow_hyphen_values = true)]
     pub theta_law: Option<String>,
     /// Eqs. 25–26 coefficients `k,d0,d1,q_bar` (m·rad/m, m, m, rad/m), as `tune` fits them.
-    #[arg(long = "activation-law", value_name = "K,D0,D1,QBAR")]
+    #[arg(long = "activation-law", value_name = "K,D0,D1,QBAR", allow_hyphen_values = true)]
     pub activation_law: Option<String>,
     /// How the least-violating filter acceleration is found when no u meets every joint bound: `exact`
     /// (the envelope's minimum, presets v2–v6) or `golden` (80-step golden-section search, preset v1).
@@ -212,7 +213,7 @@ pub fn activation(text: &str) -> Result<Activation, String> {
         ("always", None) => Ok(Activation::Always),
         ("needed", Some(m)) => match finite_argument(t, m)? {
             margin if margin > 0.0 && margin <= 1.0 => Ok(Activation::WhenNeeded { margin }),
-            margin => Err(format!("`{t}`: the margin {margin} is not in (0, 1]")),
+            margin => Err(format!("`{t}`: the margin {} is not in (0, 1]", Shown(margin))),
         },
         _ => Err(format!("`{t}` is not an activation rule (expected always or needed:MARGIN)")),
     }
@@ -253,6 +254,22 @@ fn four(flag: &str, text: &str) -> Result<[f64; 4], String> {
     parse_list::<4>(flag, text).map_err(|e| e.message)
 }
 
+/// The four numbers of `text` ([`four`]), each within ±its limit, or a message naming the flag, the
+/// value's name and the value.
+fn four_within(flag: &str, text: &str, limits: [(&str, f64); 4]) -> Result<[f64; 4], String> {
+    let values = four(flag, text)?;
+    for (v, (name, max)) in values.iter().zip(limits) {
+        if v.is_nan() || v.abs() > max {
+            return Err(format!(
+                "{flag}: {name} = {} must be at most {} in magnitude (in `{text}`)",
+                Shown(*v),
+                Shown(max)
+            ));
+        }
+    }
+    Ok(values)
+}
+
 impl SasFlags {
     /// The configuration these flags select: the preset (or [`SasConfig::default`]) with each given flag
     /// applied, validated.
@@ -266,7 +283,7 @@ impl SasFlags {
         };
         if let Some(d) = self.delta_mm {
             if !(d.is_finite() && (0.0..=500.0).contains(&d)) {
-                return Err(format!("--delta-mm: {d} must lie in [0, 500] mm"));
+                return Err(format!("--delta-mm: {} must lie in [0, 500] mm", Shown(d)));
             }
             c.detector.delta = d * 1e-3;
         }
@@ -274,6 +291,9 @@ impl SasFlags {
             c.detector.star_distance = star_distance(t).map_err(|e| format!("--star-distance: {e}"))?;
         }
         if let Some(m) = self.star_distance_max_mm {
+            if !(m.is_finite() && (0.0..=1000.0).contains(&m)) {
+                return Err(format!("--star-distance-max-mm: {} must lie in [0, 1000] mm", Shown(m)));
+            }
             c.detector.max_star_distance = Some(m * 1e-3);
         }
         if let Some(t) = &self.slope {
@@ -306,12 +326,17 @@ impl SasFlags {
         if let Some(t) = &self.clipped_window {
             c.clipped_window = clipped_window(t).map_err(|e| format!("--clipped-window: {e}"))?;
         }
+        // The coefficients' physical ranges, as in trajectory files (the core checks their signs).
+        use crate::spec::ranges::{ACTIVATION_GAIN, COORDINATE, SLOPE, THETA_COEFFICIENT};
         if let Some(t) = &self.theta_law {
-            let [a, b, cc, theta0] = four("--theta-law", t)?;
+            let limits =
+                [("A", THETA_COEFFICIENT), ("B", THETA_COEFFICIENT), ("C", SLOPE), ("THETA0", THETA_COEFFICIENT)];
+            let [a, b, cc, theta0] = four_within("--theta-law", t, limits)?;
             c.theta_law = wristpass::sas::ThetaLaw { a, b, c: cc, theta0, ..c.theta_law };
         }
         if let Some(t) = &self.activation_law {
-            let [k, d0, d1, q_bar] = four("--activation-law", t)?;
+            let limits = [("K", ACTIVATION_GAIN), ("D0", COORDINATE), ("D1", COORDINATE), ("QBAR", SLOPE)];
+            let [k, d0, d1, q_bar] = four_within("--activation-law", t, limits)?;
             c.activation_law = wristpass::sas::ActivationLaw { k, d0, d1, q_bar, ..c.activation_law };
         }
         c.validate().map_err(|e| {

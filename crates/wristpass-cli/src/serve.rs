@@ -7,6 +7,7 @@ use std::io::{BufWriter, Write};
 use std::net::{ToSocketAddrs, UdpSocket};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use wristpass::math::Shown;
 
 use clap::Args;
 use serde_json::json;
@@ -96,7 +97,7 @@ fn bounded(value: f64, option: &str, unit: &str, lo: f64, hi: f64) -> Result<f64
     if value.is_finite() && value > lo && value <= hi {
         Ok(value)
     } else {
-        Err(CliError::input(format!("{option}: expected a value in ({lo}, {hi}] {unit}, got {value}")))
+        Err(CliError::input(format!("{option}: expected a value in ({lo}, {hi}] {unit}, got {}", Shown(value))))
     }
 }
 
@@ -116,7 +117,7 @@ fn config(args: &ServeArgs, spec: &RunSpec) -> Result<ServeConfig, CliError> {
     }
     if let Some(h) = args.hold_s {
         if !(h.is_finite() && (0.0..=86_400.0).contains(&h)) {
-            return Err(CliError::input(format!("--hold-s: expected a value in [0, 86400] s, got {h}")));
+            return Err(CliError::input(format!("--hold-s: expected a value in [0, 86400] s, got {}", Shown(h))));
         }
         config.hold_cycles = Some((h / cycle).round() as u64);
     }
@@ -208,10 +209,13 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
         UdpSocket::bind(address).map_err(|e| CliError::failure(format!("--rsi: cannot bind UDP {address}: {e}")))?;
     let bound = socket.local_addr().map_err(|e| CliError::failure(format!("--rsi: {e}")))?;
     install_interrupt()?;
-    println!("wristpass serve: listening on {bound} (KUKA RSI, cycle {} ms)", args.cycle_ms);
+    crate::say!("wristpass serve: listening on {bound} (KUKA RSI, cycle {} ms)", args.cycle_ms);
     let start = config.convention.to_maker(&spec.initial);
     let start: Vec<String> = start.iter().map(|q| format!("{:.4}", q.to_degrees())).collect();
-    println!("  the robot must stand at A1..A6 = [{}]° (within 0.01°) when the first datagram comes", start.join(", "));
+    crate::say!(
+        "  the robot must stand at A1..A6 = [{}]° (within 0.01°) when the first datagram comes",
+        start.join(", ")
+    );
     for w in &warnings {
         eprintln!("warning: {w}");
     }
@@ -239,11 +243,12 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
         fs::write(out.file("summary.json"), text + "\n").map_err(|e| out.failure(format!("summary.json: {e}")))?;
         out.commit()?;
     }
-    if !args.quiet {
-        print_summary(&spec, &config, &report, &log, file_sample_time, &args.out);
-    }
+    // The session's ending wins over a stdout that cannot be written: its fault line and exit code say
+    // what the robot did.
+    let printed =
+        if args.quiet { Ok(()) } else { print_summary(&spec, &config, &report, &log, file_sample_time, &args.out) };
     match report.ending {
-        Ending::Completed => Ok(()),
+        Ending::Completed => printed,
         Ending::Fault { cycle, fault } => {
             Err(CliError { code: EXIT_FAILURE, message: format!("stopped at cycle {cycle}: {fault}") })
         }
@@ -284,19 +289,16 @@ fn write_csv(path: &Path, log: &[CycleRecord]) -> Result<(), String> {
         "lookahead_samples".into(),
     ]);
     w.write_record(&header).map_err(|e| e.to_string())?;
-    let mut previous = None;
     for (k, r) in log.iter().enumerate() {
         let mut row = vec![k.to_string(), r.stamp.to_string(), num(r.received), r.phase.name().into()];
         row.push(status_name(&r.status).into());
         row.extend(r.command.iter().map(|v| num(*v)));
         row.extend(r.actual.iter().map(|v| num(*v)));
-        let tracking = previous.map_or(0.0, |p: wristpass::kinematics::Joints| (r.actual - p).amax());
-        row.push(num(tracking));
+        row.push(num(r.tracking_error));
         row.push(num(r.latency_ns as f64 / 1000.0));
         row.push(r.late_replies.map_or(String::new(), |d| d.to_string()));
         row.push(r.lookahead_samples.to_string());
         w.write_record(&row).map_err(|e| e.to_string())?;
-        previous = Some(r.command);
     }
     w.flush().map_err(|e| e.to_string())
 }
@@ -427,11 +429,17 @@ fn print_summary(
     log: &[CycleRecord],
     file_sample_time: f64,
     out: &Path,
-) {
+) -> Result<(), CliError> {
     let (median, p99, max) = latency_us(log);
-    println!("{}: {} on {}, KUKA RSI at {} s per cycle", spec.source.name, spec.title, spec.robot_name, config.cycle);
+    crate::say!(
+        "{}: {} on {}, KUKA RSI at {} s per cycle",
+        spec.source.name,
+        spec.title,
+        spec.robot_name,
+        config.cycle
+    );
     if file_sample_time != config.cycle {
-        println!("  the file's sample_time_s = {file_sample_time} s was replaced by the controller's cycle");
+        crate::say!("  the file's sample_time_s = {file_sample_time} s was replaced by the controller's cycle");
     }
     let ending = match report.ending {
         Ending::Completed => "completed".to_string(),
@@ -439,7 +447,7 @@ fn print_summary(
         Ending::NoRobot => "no robot".to_string(),
         Ending::Fault { cycle, fault } => format!("stopped at cycle {cycle}: {fault}"),
     };
-    println!(
+    crate::say!(
         "  {} cycles answered ({} of the program's {}), {ending}; late replies (robot's count) {}, cycles the robot held {}",
         report.cycles,
         report.program_cycles,
@@ -447,18 +455,19 @@ fn print_summary(
         report.late_replies,
         report.held_cycles
     );
-    println!(
+    crate::say!(
         "  reply latency: median {median:.1} µs, p99 {p99:.1} µs, max {max:.1} µs; largest tracking error {:.4}° (q{})",
         report.max_tracking.1.to_degrees(),
         report.max_tracking.0
     );
-    println!(
+    crate::say!(
         "  commands: peak |dq|/bound {:.4}, |ddq|/bound {:.4}{}",
         report.checker.peak_velocity_ratio,
         report.checker.peak_acceleration_ratio,
         if config.moving_start { " (moving start: the first two steps are not checked)" } else { "" }
     );
     if report.ending != Ending::NoRobot {
-        println!("  wrote {}/{{{}}}", out.display(), OUTPUT_FILES.join(", "));
+        crate::say!("  wrote {}/{{{}}}", out.display(), OUTPUT_FILES.join(", "));
     }
+    Ok(())
 }

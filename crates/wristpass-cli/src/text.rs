@@ -19,6 +19,40 @@ pub fn printable(text: &str) -> String {
     out
 }
 
+/// Writes `line` and a newline to stdout, each of its lines through [`printable`] (a file name or a path
+/// with an escape sequence cannot drive the terminal).
+///
+/// # Errors
+/// An I/O error (exit 1) naming stdout, e.g. a full disk (`> /dev/full`): `println!` would panic there. (A
+/// closed pipe ends the process by SIGPIPE first: `main` restores its default action.)
+pub fn write_line(line: std::fmt::Arguments<'_>) -> Result<(), crate::error::CliError> {
+    use std::io::Write;
+    let text = line.to_string();
+    let mut out = std::io::stdout().lock();
+    let mut write = || -> std::io::Result<()> {
+        for (i, piece) in text.split('\n').enumerate() {
+            if i > 0 {
+                out.write_all(b"\n")?;
+            }
+            out.write_all(printable(piece).as_bytes())?;
+        }
+        out.write_all(b"\n")?;
+        out.flush()
+    };
+    write().map_err(|e| crate::error::CliError::failure(format!("cannot write to stdout: {e}")))
+}
+
+/// `println!` for the commands: through [`write_line`], returning its error with `?`.
+#[macro_export]
+macro_rules! say {
+    () => {
+        $crate::text::write_line(format_args!(""))?
+    };
+    ($($arg:tt)*) => {
+        $crate::text::write_line(format_args!($($arg)*))?
+    };
+}
+
 fn is_unsafe(c: char) -> bool {
     c.is_control() || matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
 }

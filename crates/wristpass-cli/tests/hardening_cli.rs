@@ -10,22 +10,48 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{assert_input_error, repo_root, stderr, stdout, wristpass};
+use common::{assert_input_error, repo_root, stderr, stdout};
 
 fn fig10() -> String {
     fs::read_to_string(repo_root().join("examples/fig10.toml")).unwrap()
 }
 
-/// Runs `wristpass` and asserts it answered within 10 s.
+/// Runs `wristpass` and asserts it answered within 10 s; one that did not is killed (a hang fails the test
+/// instead of stalling it).
 fn timed<I, S>(args: I) -> Output
 where
     I: IntoIterator<Item = S>,
     S: AsRef<std::ffi::OsStr>,
 {
+    use std::io::{Read, Seek};
     let start = Instant::now();
-    let o = wristpass(args);
-    assert!(start.elapsed() < Duration::from_secs(10), "took {:?}: {}", start.elapsed(), stderr(&o));
-    o
+    // Files, not pipes: a child that writes more than a pipe holds would otherwise block until killed.
+    let (mut out, mut err) = (tempfile::tempfile().unwrap(), tempfile::tempfile().unwrap());
+    let mut child = Command::new(env!("CARGO_BIN_EXE_wristpass"))
+        .args(args)
+        .current_dir(repo_root())
+        .stdout(out.try_clone().unwrap())
+        .stderr(err.try_clone().unwrap())
+        .spawn()
+        .expect("run wristpass");
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            break status;
+        }
+        if start.elapsed() > Duration::from_secs(10) {
+            child.kill().ok();
+            let _ = child.wait();
+            panic!("no answer within 10 s");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let read = |f: &mut fs::File| {
+        let mut bytes = Vec::new();
+        f.rewind().unwrap();
+        f.read_to_end(&mut bytes).unwrap();
+        bytes
+    };
+    Output { status, stdout: read(&mut out), stderr: read(&mut err) }
 }
 
 fn run_file(dir: &Path, name: &str, text: &str) -> Output {
@@ -58,10 +84,22 @@ fn absurd_numbers_in_a_trajectory_file_are_refused_by_name() {
         ("max_deviation_rad = 0.18", "max_deviation_rad = 0.18\ngamma = 1e300", "sas.gamma"),
         ("to = [1.1838396115694156,", "to = [1e200,", "segments[0].to[0]"),
         ("near_joints = [0.0,", "near_joints = [1e9,", "initial.near_joints[0]"),
+        // Tiny ones too: a 1e-300 rad/s bound was accepted and printed a 300-digit bound ratio.
+        ("joint_velocity = 10.0", "joint_velocity = 1e-300", "limits.joint_velocity"),
+        (
+            "joint_acceleration = 25.0",
+            "joint_acceleration = [25, 25, 25, 1e-9, 25, 25]",
+            "limits.joint_acceleration[3]",
+        ),
+        ("speed = 0.4 ", "speed = 1e-300 ", "segments[0].speed"),
+        ("speed = 0.4 ", "speed = -1e300 ", "segments[0].speed"),
+        ("sample_time_s = 0.002", "sample_time_s = 1e-300", "sample_time_s"),
     ] {
         assert!(text.contains(from), "{from}");
         let o = run_file(tmp.path(), "bad.toml", &text.replacen(from, to, 1));
         assert_input_error(&o, &[field, "bad.toml:"]);
+        // Every number is shown in its shortest form: no 300-digit message.
+        assert!(stderr(&o).len() < 400, "{}", stderr(&o));
     }
     assert!(!tmp.path().join("out").exists());
 }
@@ -71,10 +109,37 @@ fn input_sizes_are_capped() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
     if Path::new("/dev/zero").exists() {
-        assert_input_error(&timed(["run", "/dev/zero", "--out", out.to_str().unwrap()]), &["/dev/zero", "limit"]);
+        let zero = ["/dev/zero", "not a regular file"];
+        assert_input_error(&timed(["run", "/dev/zero", "--out", out.to_str().unwrap()]), &zero);
         let text =
             fig10().replace("max_deviation_rad = 0.18", "max_deviation_rad = 0.18\ncoefficients = \"/dev/zero\"");
-        assert_input_error(&run_file(tmp.path(), "zero.toml", &text), &["sas.coefficients", "limit"]);
+        assert_input_error(&run_file(tmp.path(), "zero.toml", &text), &["sas.coefficients", "not a regular file"]);
+    }
+    // A FIFO without a writer: opening it to read waited for ever.
+    #[cfg(unix)]
+    {
+        let fifo = tmp.path().join("fifo.toml");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        // SAFETY: a valid NUL-terminated path; mkfifo only creates the node.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        assert_input_error(
+            &timed(["run", fifo.to_str().unwrap(), "--out", out.to_str().unwrap()]),
+            &["fifo.toml", "not a regular file"],
+        );
+        let text = fig10().replace(
+            "max_deviation_rad = 0.18",
+            &format!("max_deviation_rad = 0.18\ncoefficients = \"{}\"", fifo.display()),
+        );
+        assert_input_error(
+            &run_file(tmp.path(), "fifo_coefficients.toml", &text),
+            &["sas.coefficients", "not a regular file"],
+        );
+        let dir = tmp.path().join("dir.toml");
+        fs::create_dir(&dir).unwrap();
+        assert_input_error(
+            &timed(["run", dir.to_str().unwrap(), "--out", out.to_str().unwrap()]),
+            &["dir.toml", "not a regular file"],
+        );
     }
     let big = tmp.path().join("big.toml");
     fs::write(&big, format!("{}\n# {}\n", fig10(), "x".repeat(2 << 20))).unwrap();
@@ -92,6 +157,23 @@ fn terminal_escapes_in_the_title_are_neutralised() {
     let out = stdout(&o);
     assert!(!out.contains('\u{1b}') && !out.contains('\u{7}'), "raw escape on the terminal: {out:?}");
     assert!(out.contains("\\u{1b}[31mred"), "{out}");
+    // In the file's name and the output directory's, too (they were printed raw).
+    let o = run_file(tmp.path(), "e\u{1b}[31mred.toml", &fig10());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(!out.contains('\u{1b}'), "raw escape on the terminal: {out:?}");
+    assert!(out.contains("e\\u{1b}[31mred.toml"), "{out}");
+}
+
+/// `--out .` (or `..`, `sub/..`) ran the whole job, then failed at the commit: its temporary directory was
+/// made inside the target. It is refused at once now, and the working directory is never swapped out.
+#[test]
+fn an_output_directory_must_have_a_name_of_its_own() {
+    for dir in [".", "..", "target/..", "/"] {
+        let o = timed(["run", "--example", "fig10", "--out", dir]);
+        assert_input_error(&o, &["--out", "does not name a directory of its own"]);
+    }
+    assert_no_temporaries(&repo_root());
 }
 
 #[test]
@@ -135,7 +217,25 @@ fn campaign_and_tune_flags_are_bounded_and_lists_deduplicated() {
     assert_input_error(&o, &["--gamma"]);
     let o = timed(["campaign", "--out", out.to_str().unwrap(), "--arc-radius", "1e300"]);
     assert_input_error(&o, &["--arc-radius"]);
+    // Negative values are values, not flags (clap refused `--gamma -0.5` as an unknown argument `-0`).
+    let o = timed(["campaign", "--out", out.to_str().unwrap(), "--gamma", "-1e308"]);
+    assert_input_error(&o, &["--gamma", "-1e308"]);
+    let o = timed(["tune", "--out", out.to_str().unwrap(), "--gammas", "-0.5,1e308"]);
+    assert_input_error(&o, &["--gammas"]);
+    // The coefficients' flags have the trajectory file's ranges (the core checks only their signs).
+    let o = timed(["campaign", "--out", out.to_str().unwrap(), "--theta-law", "1e300,0,1e300,0"]);
+    assert_input_error(&o, &["--theta-law", "A = 1e300"]);
+    let o = timed(["campaign", "--out", out.to_str().unwrap(), "--activation-law", "1e300,1e300,0,-1"]);
+    assert_input_error(&o, &["--activation-law", "K = 1e300"]);
+    let o = timed(["campaign", "--out", out.to_str().unwrap(), "--star-distance-max-mm", "nan"]);
+    assert_input_error(&o, &["--star-distance-max-mm", "NaN"]);
     let args = ["--poses", "9", "--offsets-mm", "0,0", "--limit-lines", "2", "-q"];
+    let o = timed(
+        ["campaign", "--out", out.to_str().unwrap(), "--gamma", "-0.85", "--wrist-start-deg", "-20,0"]
+            .iter()
+            .chain(&args),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
     let o = timed(["campaign", "--out", out.to_str().unwrap(), "--speeds", "0.4,0.4"].iter().chain(&args));
     assert!(o.status.success(), "{}", stderr(&o));
     let json: serde_json::Value = serde_json::from_str(&fs::read_to_string(out.join("table2.json")).unwrap()).unwrap();
@@ -281,4 +381,33 @@ fn temporaries_of_killed_runs_are_swept_by_the_next_run() {
     fs::write(stale.join("joints.csv"), "partial").unwrap();
     assert!(timed(["run", "examples/fig10.toml", "--out", out.to_str().unwrap(), "-q"]).status.success());
     assert_eq!(names(tmp.path()), ["out"]);
+}
+
+/// A stdout that cannot take the report (a full disk: `> /dev/full`) is an I/O error, exit 1 with one line;
+/// `println!` panicked there (exit 101 and a backtrace), after the outputs were committed.
+#[test]
+fn an_unwritable_stdout_is_an_error_not_a_panic() {
+    if !Path::new("/dev/full").exists() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r");
+    let fig10_pose = ["--robot", "comau-smart-six", "--joints", "0.1,-0.5,0.3,0.4,0.5,0.6"];
+    for args in [
+        vec!["run", "--example", "fig10", "--out", out.to_str().unwrap()],
+        vec!["run", "--example", "list"],
+        [["fk"].as_slice(), &fig10_pose].concat(),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_wristpass"))
+            .args(&args)
+            .current_dir(repo_root())
+            .stdout(fs::File::create("/dev/full").unwrap())
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains("cannot write to stdout") && !err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
 }

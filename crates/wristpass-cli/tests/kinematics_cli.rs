@@ -139,6 +139,46 @@ fn ik_within_limits_filters() {
     assert!(n_kept >= 1 && n_kept <= n_all);
 }
 
+/// With `--near` and `--within-limits`, the first solution is the in-limit one nearest to `--near`. When the
+/// nearest of all is outside the limits, the first one kept used to be labelled nearest whatever its
+/// distance (here 2.5 rad farther on q3 than another in-limit solution could be).
+#[test]
+fn ik_near_within_limits_puts_the_nearest_in_limit_solution_first() {
+    let comau = ["--robot", "comau-smart-six", "--position", "1.18,-0.29,-0.0155"];
+    let pose = [comau.as_slice(), &["--quaternion", "0,0.9238795325112867,0,0.3826834323650897"]].concat();
+    let near = [-0.25, 0.63, -2.65, 0.19, 1.26, -0.24];
+    let near_arg = joints_arg(&near);
+    let run = |extra: &[&str]| {
+        let args = [["ik"].as_slice(), &pose, &["--near", &near_arg, "--json"], extra].concat();
+        json(&wristpass(args))["solutions"].as_array().unwrap().iter().map(numbers).collect::<Vec<_>>()
+    };
+    let all = run(&[]);
+    let kept = run(&["--within-limits"]);
+    let limits: Vec<(f64, f64)> =
+        [(-170.0, 170.0), (-175.0, 65.0), (-90.0, 80.0), (-210.0, 210.0), (-130.0, 130.0), (-2700.0, 2700.0)]
+            .iter()
+            .map(|(l, u): &(f64, f64)| (l.to_radians(), u.to_radians()))
+            .collect();
+    let inside = |s: &Vec<f64>| s.iter().zip(&limits).all(|(v, (l, u))| v >= l && v <= u);
+    assert!(!inside(&all[0]), "this pose's nearest solution is outside the limits: {all:?}");
+    assert!(kept.iter().all(inside), "{kept:?}");
+    let d = |s: &Vec<f64>| s.iter().zip(&near).map(|(a, b)| (a - b) * (a - b)).sum::<f64>();
+    assert!(kept.iter().all(|s| d(&kept[0]) <= d(s)), "first is the nearest kept: {kept:?}");
+    let text = stdout(&wristpass([["ik"].as_slice(), &pose, &["--near", &near_arg, "--within-limits"]].concat()));
+    assert!(text.contains("(nearest to --near within the limits; the nearest is outside them)"), "{text}");
+    // A hint 20 rad out on q6 (the Smart SiX's q6 spans ±2700°): each joint is turned towards it within
+    // the limits, and the solution so turned that is nearest comes first (the principal order put one
+    // about 21 rad away first).
+    let far = [-0.25, -0.74, -0.09, 1.28, 0.19, 20.0];
+    let far_arg = joints_arg(&far);
+    let args = [["ik"].as_slice(), &pose, &["--near", &far_arg, "--within-limits", "--json"]].concat();
+    let kept: Vec<Vec<f64>> = json(&wristpass(args))["solutions"].as_array().unwrap().iter().map(numbers).collect();
+    let d = |s: &Vec<f64>| s.iter().zip(&far).map(|(a, b)| (a - b) * (a - b)).sum::<f64>();
+    assert!(kept.iter().all(inside), "{kept:?}");
+    assert!(kept.iter().all(|s| d(&kept[0]) <= d(s)), "first is the nearest kept: {kept:?}");
+    assert!((kept[0][5] - 20.0).abs() < std::f64::consts::PI, "q6 turned towards the hint: {kept:?}");
+}
+
 #[test]
 fn robots_json_lists_every_preset_with_parameters() {
     let v = json(&wristpass(["robots", "--json"]));
@@ -171,6 +211,8 @@ fn bad_arguments_exit_2_with_one_line_naming_them() {
     assert_input_error(&fk("comau-smart-six", "0,0,0,inf,0,0"), &["--joints", "inf"]);
     assert_input_error(&fk("comau-smart-six", "0,0,0,zero,0,0"), &["--joints", "zero", "not a number"]);
     assert_input_error(&fk("comau-smart-six", ""), &["--joints", "got 0"]);
+    // Finite but absurd: a 300-digit joint value and a meaningless pose were printed.
+    assert_input_error(&fk("comau-smart-six", "1e300,0,0,0,0,0"), &["--joints", "joint 1 is 1e300 rad", "±1000"]);
     let ik = |position: &str, quaternion: &str, near: Option<&str>| {
         let mut args = vec!["ik", "--robot", "comau-smart-six", "--position", position, "--quaternion", quaternion];
         if let Some(n) = near {

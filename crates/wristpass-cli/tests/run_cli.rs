@@ -293,14 +293,38 @@ const FIG10_TO: &str = "to = [1.1838396115694156, 0.29, -0.015505846660787182]";
 
 #[test]
 fn a_tiny_speed_names_the_segment_not_the_sample_time() {
-    // 1e-300 m/s lies in the speed range (0, 10] but makes the program last 5.8e299 s: the error names the
-    // segment's speed and gives the duration in scientific notation, not 300 digits.
+    // 1e-300 m/s is below the speed range: refused by name, in the shortest notation.
     assert_bad_input(
         "tiny_speed",
         &replaced("speed = 0.4 ", "speed = 1e-300 "),
         "speed = 1e-300",
-        &["segments[0].speed", "e299 s", "this segment alone"],
+        &["segments[0].speed", "at least 0.0001 m/s, got 1e-300"],
     );
+    // The slowest speed in range makes the 0.58 m line last 5800 s, 2.9 million samples: the error names
+    // the segment's speed, not the sample time.
+    assert_bad_input(
+        "slow_speed",
+        &replaced("speed = 0.4 ", "speed = 0.0001 "),
+        "speed = 0.0001",
+        &["segments[0].speed", "5800.000 s", "this segment alone lasts that long at 0.0001 m/s"],
+    );
+    // At 0.4 m/s with a tiny acceleration, the ramps last: the error names `max_acceleration`.
+    let ramp = replaced("time_law = \"constant\"", "time_law = \"trapezoid\"\nmax_acceleration = 0.0001")
+        .replace("sample_time_s = 0.002", "sample_time_s = 0.00001");
+    assert_bad_input(
+        "slow_ramp",
+        &ramp,
+        "max_acceleration = 0.0001",
+        &["segments[0].max_acceleration", "with max_acceleration = 0.0001 m/s²"],
+    );
+    // A double-S whose acceleration ramp is the long one names max_acceleration too (a set jerk was blamed).
+    let double_s =
+        replaced("time_law = \"constant\"", "time_law = \"double-s\"\nmax_acceleration = 0.0001\nmax_jerk = 10")
+            .replace("sample_time_s = 0.002", "sample_time_s = 0.00001");
+    assert_bad_input("slow_double_s", &double_s, "max_acceleration = 0.0001", &["segments[0].max_acceleration"]);
+    let jerk = replaced("time_law = \"constant\"", "time_law = \"double-s\"\nmax_acceleration = 1\nmax_jerk = 0.0001")
+        .replace("sample_time_s = 0.002", "sample_time_s = 0.00001");
+    assert_bad_input("slow_jerk", &jerk, "max_jerk = 0.0001", &["segments[0].max_jerk", "with max_jerk = 0.0001 m/s³"]);
 }
 
 #[test]
@@ -431,6 +455,18 @@ fn other_semantic_errors_name_their_field() {
     assert_bad_input("missing", &missing, "[[segments]]", &["segments[0]", "missing field `speed`"]);
     let second = format!("{}\n[[segments]]\nkind = \"line\"\nto = [1.0, 0.29, -0.0155]\nspeed = 0.2\n", fig10());
     assert_bad_input("discontinuous", &second, "speed = 0.2", &["segments[1].speed", "continuous"]);
+    // A hint whose turn takes q6 outside its limits (whole turns of it are inside): the hint is at fault, not
+    // the start pose.
+    let hint = replaced("0.0, 0.0, 0.0, 0.0]", "0.0, 0.0, 0.0, 999.0]");
+    assert_bad_input(
+        "hint",
+        &hint,
+        "near_joints = [",
+        &["initial.near_joints", "outside its limits", "the turn this hint chose"],
+    );
+    // The predictive look-ahead with the SAS off was dropped without a word.
+    let off = replaced("enabled = true", "enabled = false\npredictive = true");
+    assert_bad_input("off", &off, "enabled = false", &["sas.enabled", "predictive look-ahead"]);
 }
 
 #[test]
@@ -446,13 +482,8 @@ fn missing_file_is_an_input_error() {
 /// `crates/wristpass/tests/joint_limits.rs`): the run is held at the limit and reported not feasible; the
 /// predictive SAS turns the other way, and so does the default paper SAS (`v5`, `v6`) (its sign rule checks the
 /// limits).
-#[test]
-fn joint_position_limits_make_a_run_infeasible() {
-    let tmp = tempfile::tempdir().unwrap();
-    let trajectory = tmp.path().join("q4_limit.toml");
-    fs::write(
-        &trajectory,
-        r#"
+/// q4 started at 135°: the paper SAS (preset `v4`) turns it past +210°, the predictive SAS does not.
+const Q4_LIMIT: &str = r#"
 title = "q4 started at 135°: the paper's turn passes +210°"
 robot = "comau-smart-six"
 sample_time_s = 0.002
@@ -476,9 +507,13 @@ kind = "line"
 to = [1.3889005781135144, 0.20506096654409875, -0.01460584666078718]
 speed = 0.4
 time_law = "constant"
-"#,
-    )
-    .unwrap();
+"#;
+
+#[test]
+fn joint_position_limits_make_a_run_infeasible() {
+    let tmp = tempfile::tempdir().unwrap();
+    let trajectory = tmp.path().join("q4_limit.toml");
+    fs::write(&trajectory, Q4_LIMIT).unwrap();
     let paper = tmp.path().join("paper");
     let s = run_ok(&["run", trajectory.to_str().unwrap(), "--out", paper.to_str().unwrap()]);
     assert_eq!(s["feasible"], false, "{s}");
@@ -498,6 +533,35 @@ time_law = "constant"
     let d = run_ok(&["run", default_file.to_str().unwrap(), "--out", default.to_str().unwrap()]);
     assert_eq!(d["joint_limits_respected"], true, "{d}");
     assert_eq!(d["feasible"], true, "{d}");
+}
+
+/// `first_violation.sample` is the row of joints.csv that holds the value (it was two samples late for a
+/// program that starts at rest: the checker counted its rest history), and the verdict names the first
+/// reason, a joint held at its limit included (it said "0 IK failure(s)").
+#[test]
+fn the_first_violation_and_the_verdict_name_the_right_sample() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("line");
+    let o = wristpass(["run", "--example", "line_trapezoid", "--no-sas", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = check_outputs(&out);
+    let v = &s["first_violation"];
+    let (k, joint) = (v["sample"].as_u64().unwrap() as usize, v["joint"].as_u64().unwrap());
+    let csv = fs::read_to_string(out.join("joints.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = csv.lines().nth(k + 1).unwrap().split(',').collect();
+    let column = |name: &str| row[header.iter().position(|h| *h == name).unwrap()].parse::<f64>().unwrap();
+    let prefix = if v["kind"] == "velocity" { "qd" } else { "qdd" };
+    assert_eq!(column(&format!("{prefix}{joint}")), v["value"].as_f64().unwrap(), "{v}");
+    assert_eq!(column("t"), v["t_s"].as_f64().unwrap(), "{v}");
+    assert!(stdout(&o).contains(&format!("at t = {:.3} s", column("t"))), "{}", stdout(&o));
+
+    let trajectory = tmp.path().join("q4_limit.toml");
+    fs::write(&trajectory, Q4_LIMIT).unwrap();
+    let held = tmp.path().join("held");
+    let o = wristpass(["run", trajectory.to_str().unwrap(), "--out", held.to_str().unwrap()]);
+    let text = stdout(&o);
+    assert!(text.contains("NOT feasible: q4 = ") && text.contains("outside its position limits"), "{text}");
 }
 
 #[test]

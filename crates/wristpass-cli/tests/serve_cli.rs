@@ -342,6 +342,12 @@ fn a_tracking_error_stops_and_exits_1() {
     let s = summary(&out);
     assert_eq!(s["ending"]["fault"], "tracking-error");
     assert_eq!(s["commands"]["first_violation"], serde_json::Value::Null, "the stop kept the bounds: {s}");
+    // joints.csv's tracking column is what the rule checks: its largest value is the summary's.
+    let csv = std::fs::read_to_string(out.join("joints.csv")).unwrap();
+    let column = csv.lines().next().unwrap().split(',').position(|c| c == "tracking_error_rad").unwrap();
+    let largest =
+        csv.lines().skip(1).map(|l| l.split(',').nth(column).unwrap().parse::<f64>().unwrap()).fold(0.0, f64::max);
+    assert_eq!(largest, s["max_tracking_error"]["rad"].as_f64().unwrap(), "{s}");
 }
 
 /// Sends `signal` 0.4 s into a real-time session: the server brakes, writes its outputs and exits with

@@ -10,6 +10,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonl
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use wristpass::kinematics::{presets, IkSolutions, Joints, Robot as Model};
+use wristpass::math::Shown;
 use wristpass::tolerances::{IK_ROTATION_ORTHONORMAL, IK_VERIFY_ORIENTATION_RAD, IK_VERIFY_POSITION_M, ORTHONORMAL};
 use wristpass_cli::spec::{self, Source};
 
@@ -73,12 +74,15 @@ struct Pose {
 /// rotation orthonormal within [`ORTHONORMAL`] and proper (det > 0).
 fn pose(t: &[f64], name: Name) -> Result<Pose, String> {
     if let Some((k, v)) = t.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(format!("{name}: element [{}, {}] is {v}, expected a finite number", k / 4, k % 4));
+        return Err(format!("{name}: element [{}, {}] is {}, expected a finite number", k / 4, k % 4, Shown(*v)));
     }
     for (j, want) in [0.0, 0.0, 0.0, 1.0].iter().enumerate() {
         let v = t[12 + j];
         if (v - want).abs() > ORTHONORMAL {
-            return Err(format!("{name}: element [3, {j}] is {v}, the last row of a rigid transform is [0, 0, 0, 1]"));
+            return Err(format!(
+                "{name}: element [3, {j}] is {}, the last row of a rigid transform is [0, 0, 0, 1]",
+                Shown(v)
+            ));
         }
     }
     let rotation = Matrix3::new(t[0], t[1], t[2], t[4], t[5], t[6], t[8], t[9], t[10]);
@@ -111,9 +115,9 @@ fn pose(t: &[f64], name: Name) -> Result<Pose, String> {
 fn joints(q: &[f64], name: Name, max_abs: f64) -> Result<Joints, String> {
     if let Some((j, v)) = q.iter().enumerate().find(|(_, v)| !(v.is_finite() && v.abs() <= max_abs)) {
         return Err(if v.is_finite() {
-            format!("{name}: joint {} is {v} rad, not a usable hint (|q| <= {max_abs} rad)", j + 1)
+            format!("{name}: joint {} is {} rad, not a usable hint (|q| <= {max_abs} rad)", j + 1, Shown(*v))
         } else {
-            format!("{name}: joint {} is {v}, expected a finite number (rad)", j + 1)
+            format!("{name}: joint {} is {}, expected a finite number (rad)", j + 1, Shown(*v))
         });
     }
     Ok(Joints::from_row_slice(q))

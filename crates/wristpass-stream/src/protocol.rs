@@ -91,7 +91,9 @@ impl fmt::Display for DecodeError {
             Self::Missing { field } => write!(f, "`{field}` is missing"),
             Self::Duplicate { field } => write!(f, "`{field}` appears twice"),
             Self::NotANumber { field } => write!(f, "`{field}` is not a number"),
-            Self::OutOfRange { field, value, expected } => write!(f, "`{field}` = {value}: expected {expected}"),
+            Self::OutOfRange { field, value, expected } => {
+                write!(f, "`{field}` = {}: expected {expected}", wristpass::math::Shown(*value))
+            }
         }
     }
 }

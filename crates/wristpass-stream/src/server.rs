@@ -292,6 +292,9 @@ pub struct CycleRecord {
     pub actual: Joints,
     /// Commanded joints sent (rad, Table-I convention).
     pub command: Joints,
+    /// Largest |actual − the setpoint the robot applied| over the joints (rad): what the tracking rule
+    /// checks (the applied setpoint is the previous command, unless the robot held for a cycle).
+    pub tracking_error: f64,
     /// Receive → send (ns).
     pub latency_ns: u64,
     /// The controller's late-reply count, if it sent one.
@@ -589,6 +592,7 @@ pub fn serve<P: Protocol, S: JointSource>(
             status,
             actual,
             command,
+            tracking_error: error,
             latency_ns,
             late_replies: state.late_replies,
             lookahead_samples,

@@ -234,6 +234,12 @@ fn a_late_reply_at_low_speed_is_caught_up() {
         assert!((robot(at) - q).amax() < 1e-7, "program command {k} at cycle {at}");
     }
     assert_eq!(out.robot.joints_deg[2], out.robot.joints_deg[1], "the robot stood at cycle 2");
+    // The log's tracking error is against the setpoint the robot applied, which the emulator follows
+    // exactly: about 0 throughout, also where the robot stood and the previous command was not applied.
+    let largest = out.log.iter().map(|r| r.tracking_error).fold(0.0, f64::max);
+    assert!(largest < 1e-7, "tracking error {largest:e} rad (the datagrams give 6 decimals of a degree)");
+    let missed = out.log.windows(2).map(|w| (w[1].actual - w[0].command).amax()).fold(0.0, f64::max);
+    assert!(missed > 1e-5, "against the previous command it would be {missed:e} rad");
 }
 
 #[test]

@@ -160,3 +160,22 @@ mod tests {
         assert!((rotation_angle_between(&Rotation3::identity(), &ours) - 0.7).abs() < 1e-14);
     }
 }
+
+/// A number as error messages show it: the shortest text that parses back to the same `f64`, in exponent
+/// form below 1e-5 and from 1e16 in magnitude, so that `1e-300` is not printed with 300 digits (−0 is shown
+/// as `0`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shown(pub f64);
+
+impl core::fmt::Display for Shown {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let v = self.0;
+        if v == 0.0 {
+            f.write_str("0")
+        } else if (1e-5..1e16).contains(&abs(v)) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}

@@ -31,6 +31,21 @@ pub const UNIT_QUATERNION_NORM: f64 = 1e-6;
 /// is used as given; farther (but still within [`ORTHONORMAL`]) it is normalised first.
 pub const UNIT_QUATERNION_SLACK: f64 = 1e-14;
 
+/// Validation (`Robot::new`): the largest robot length or frame translation (m). Far beyond any arm, and
+/// small enough that squares and sums of lengths stay exact to rounding (1e155 m overflowed them).
+pub const ROBOT_LENGTH_MAX_M: f64 = 1e3;
+
+/// Validation (`Robot::new`): the shortest upper arm L2 and forearm L4 (m). Shorter ones made the IK's
+/// reach cosine underflow (1e-160 m squared is 0).
+pub const ROBOT_LENGTH_MIN_M: f64 = 1e-6;
+
+/// Validation (`Robot::new`): the largest magnitude of a joint limit or joint-convention offset (rad): that
+/// of `JointLimits::unlimited()`, far beyond any joint (1e300 was accepted).
+pub const JOINT_ANGLE_MAX_RAD: f64 = 1e6;
+
+/// `Sas::override_plan`: a plan's axis must be a unit vector within this (dimensionless).
+pub const PLAN_AXIS_UNIT: f64 = 1e-9;
+
 /// Validation: a rotation matrix given by a user must satisfy ‖RᵀR − I‖ ≤ this.
 pub const ORTHONORMAL: f64 = 1e-6;
 

@@ -305,6 +305,26 @@ fn validation_names_the_field() {
         Robot::new(RobotParameters { l3: -0.1, ..p }),
         Err(RobotError::NegativeLength { field: "l3", value: -0.1 })
     );
+    // Finite but absurd: squares of 1e155 m overflow, of 1e-160 m underflow.
+    assert!(matches!(
+        Robot::new(RobotParameters { l4: 1e155, ..p }),
+        Err(RobotError::OutOfRange { field: "l4", unit: "m", .. })
+    ));
+    assert!(matches!(Robot::new(RobotParameters { l2: 1e-160, ..p }), Err(RobotError::OutOfRange { field: "l2", .. })));
+    assert!(matches!(
+        Robot::new(RobotParameters { tool: Isometry3::translation(0.0, 0.0, 1e200), ..p }),
+        Err(RobotError::OutOfRange { field: "tool", .. })
+    ));
+    let mut far = p.limits;
+    far.upper[5] = 1e300;
+    assert!(matches!(
+        Robot::new(RobotParameters { limits: far, ..p }),
+        Err(RobotError::OutOfRange { field: "limits.upper[6]", unit: "rad", .. })
+    ));
+    assert_eq!(
+        Robot::new(RobotParameters { l1: 2e3, ..p }).unwrap_err().to_string(),
+        "robot field `l1` must lie in [0, 1000] m, got 2000"
+    );
     let mut limits = p.limits;
     limits.lower[2] = 1.0;
     limits.upper[2] = 0.5;
@@ -387,4 +407,27 @@ fn huge_continuity_hints_are_refused_and_bounded_ones_stay_exact() {
     let sol = robot.inverse_near(&pose, &near).unwrap();
     let (pe, re) = pose_error(&robot.forward(&sol), &pose);
     assert!(pe < 1e-9 && re < 1e-9, "{pe} {re}");
+}
+
+/// Near |q5| = π (a robot whose wrist reaches half a turn, or the campaign without position limits) q6 was
+/// taken from two entries of size sin q5: the wrist centre verified, the rotation up to 4e-7 rad off.
+#[test]
+fn ik_near_q5_at_half_a_turn_reproduces_the_rotation() {
+    use std::f64::consts::PI;
+    let robot = presets::comau_smart_six();
+    for gap in [1e-6, 1e-8, 1e-9, 3e-10, 1.5e-10] {
+        for (q5, q4, q6) in [(PI - gap, 0.7, -0.5), (-(PI - gap), -2.1, 1.3)] {
+            let q = Joints::new(0.3, -0.4, 0.2, q4, q5, q6);
+            let pose = robot.forward(&q);
+            let near = robot.inverse_near(&pose, &q).unwrap();
+            let (pe, re) = pose_error(&robot.forward(&near), &pose);
+            assert!(pe <= 1e-9 && re <= 1e-9, "gap {gap:e}, q5 {q5}: {pe:e} m, {re:e} rad, {near:?}");
+            let mut all = IkSolutions::new();
+            robot.inverse(&pose, &mut all).unwrap();
+            for s in all.iter() {
+                let (pe, re) = pose_error(&robot.forward(s), &pose);
+                assert!(pe <= 1e-9 && re <= 1e-9, "gap {gap:e}, all: {pe:e} m, {re:e} rad, {s:?}");
+            }
+        }
+    }
 }

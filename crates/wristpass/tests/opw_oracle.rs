@@ -709,3 +709,29 @@ fn from_opw_rejects_sets_outside_table_one() {
     );
     assert!(matches!(presets::from_opw(&presets::ABB_IRB2400_10_OPW, [10.0; 6], [10.0; 6]), Err(OpwError::Robot(_))));
 }
+
+#[test]
+fn from_opw_names_the_opw_field_not_the_table_one_field() {
+    let abb = presets::ABB_IRB2400_10_OPW;
+    let field = |opw: &OpwParameters, lower: [f64; 6]| match presets::from_opw(opw, lower, [180.0; 6]) {
+        Err(OpwError::InvalidField { field, .. }) => field,
+        other => panic!("expected an InvalidField error, got {other:?}"),
+    };
+    // NaN passes `a2 > 0` and reached Table I as `l3`.
+    assert_eq!(field(&OpwParameters { a2: f64::NAN, ..abb }, [-180.0; 6]), "a2");
+    assert_eq!(field(&OpwParameters { c2: 0.0, ..abb }, [-180.0; 6]), "c2");
+    assert_eq!(field(&OpwParameters { c4: -0.1, ..abb }, [-180.0; 6]), "c4");
+    assert_eq!(field(&OpwParameters { c1: f64::INFINITY, ..abb }, [-180.0; 6]), "c1");
+    let mut signs = abb.sign_corrections;
+    signs[3] = 0.0;
+    assert_eq!(field(&OpwParameters { sign_corrections: signs, ..abb }, [-180.0; 6]), "sign_corrections[4]");
+    let mut offsets = abb.offsets;
+    offsets[5] = f64::NAN;
+    assert_eq!(field(&OpwParameters { offsets, ..abb }, [-180.0; 6]), "offsets[6]");
+    let mut lower = [-180.0; 6];
+    lower[1] = f64::NEG_INFINITY;
+    assert_eq!(field(&abb, lower), "lower_maker_deg[2]");
+    let message =
+        presets::from_opw(&OpwParameters { c3: -0.5, ..abb }, [-180.0; 6], [180.0; 6]).unwrap_err().to_string();
+    assert_eq!(message, "OPW field `c3` must be a positive length (m), got -0.5");
+}

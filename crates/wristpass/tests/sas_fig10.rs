@@ -154,3 +154,45 @@ fn non_orthonormal_sample_is_a_typed_failure_never_nominal() {
     }
     assert!(idle_checked && active_checked);
 }
+
+/// `override_plan` refuses a plan the step cannot run (a NaN θ made the deviation cap NaN, which the bound
+/// evaluator's `max`/`min` dropped), and a θ above `max_deviation` never makes the deviation exceed it, with
+/// the plan as deviation cap (preset `v1`).
+#[test]
+fn overridden_plans_are_checked_and_never_exceed_the_deviation_bound() {
+    let robot = presets::comau_smart_six();
+    let (segment, q_sing) = fig10_segment(Vector3::y(), Vector3::zeros());
+    let bounds = JointBounds::symmetric(10.0, 25.0);
+    let config = SasConfig::preset("v1").unwrap();
+    let mut sas = Sas::new(robot, bounds, config).unwrap();
+    let (p0, r0) = segment.pose_at_s(0.0);
+    sas.reset(&robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap()).unwrap();
+    sas.begin_segment(&segment).unwrap();
+    let plan = sas.current_plans()[0];
+    for bad in [f64::NAN, -0.1, f64::INFINITY] {
+        assert!(!sas.override_plan(0, wristpass::sas::ActivationPlan { theta: bad, ..plan }), "θ = {bad}");
+        assert!(!sas.override_first_point_plan(wristpass::sas::ActivationPlan { theta: bad, ..plan }));
+    }
+    assert!(!sas.override_plan(0, wristpass::sas::ActivationPlan { s_activate: f64::NAN, ..plan }));
+    assert_eq!(sas.current_plans()[0], plan, "a refused plan changes nothing");
+    let mut program = Program::<1>::new(0.002).unwrap();
+    program.push(segment).unwrap();
+    let run = |theta: f64| {
+        let mut sas = sas.clone();
+        assert!(sas.override_plan(0, wristpass::sas::ActivationPlan { theta, ..plan }));
+        let (mut sample, mut out) = (Sample::default(), SasOutput::default());
+        let mut sampler = program.sampler();
+        let mut outputs = Vec::new();
+        while sampler.next_sample(&mut sample) {
+            let _ = sas.step(&sample, &mut out);
+            outputs.push((out.q, out.theta));
+        }
+        outputs
+    };
+    // θ = 0.5 is run as max_deviation, the filter's reference included: the same joints bit for bit.
+    let (above, at) = (run(0.5), run(config.max_deviation));
+    let largest = above.iter().map(|(_, t)| t.abs()).fold(0.0, f64::max);
+    assert!(largest > 0.9 * config.max_deviation, "the tilt reaches the bound: {largest}");
+    assert!(largest <= config.max_deviation, "{largest} above {}", config.max_deviation);
+    assert_eq!(above, at);
+}

@@ -29,7 +29,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         (_, Some(name)) if name == "list" => {
             for (name, text) in examples::EXAMPLES {
                 let title = text.lines().find_map(|l| l.strip_prefix("title = ")).unwrap_or("").trim_matches('"');
-                println!("{name:<20} {title}");
+                crate::say!("{name:<20} {title}");
             }
             return Ok(());
         }
@@ -60,7 +60,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let result = simulate(&spec, spread)?;
     write_outputs(&out, &spec, &result)?;
     if !args.quiet {
-        print_summary(&spec, &result, &out);
+        print_summary(&spec, &result, &out)?;
     }
     if args.require_feasible && !result.feasible() {
         return Err(CliError { code: EXIT_FAILURE, message: format!("the run is {}", verdict(&spec, &result)) });

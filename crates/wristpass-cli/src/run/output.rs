@@ -39,14 +39,7 @@ pub(crate) fn write_outputs(dir: &Path, spec: &RunSpec, result: &RunResult) -> R
 /// Shortest representation that parses back to the same `f64` (exponent form for very small or large
 /// magnitudes).
 pub fn num(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 {
-        "0".to_string()
-    } else if (1e-5..1e16).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
+    wristpass::math::Shown(v).to_string()
 }
 
 /// The CSV header.

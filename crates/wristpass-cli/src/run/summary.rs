@@ -419,13 +419,37 @@ pub(crate) fn verdict(spec: &RunSpec, result: &RunResult) -> String {
     if result.feasible() {
         return "feasible".to_string();
     }
-    match &result.checker.first_violation {
-        Some(v) => {
-            let v = violation_json(spec, result, v);
+    // The earliest reason, in sample order: a joint held at its position limit, a bound the commanded
+    // joints exceed, a sample the SAS could not track (IK failure, invalid sample).
+    let time = |k: usize| result.records.get(k).map_or(f64::NAN, |r| r.t);
+    let limit_text = |k: usize, joint: usize, value: f64| {
+        format!("NOT feasible: q{joint} = {value:.4} rad outside its position limits at t = {:.3} s", time(k))
+    };
+    let bound = result.checker.first_violation.as_ref().map(|v| {
+        let v = violation_json(spec, result, v);
+        let text = if v.kind == "position" {
+            limit_text(v.sample, v.joint, v.value)
+        } else {
             format!("NOT feasible: q{} {} {:.2}× bound at t = {:.3} s", v.joint, v.kind, v.ratio, v.t_s)
-        }
-        None => format!("NOT feasible: {} IK failure(s)", result.ik_failures()),
-    }
+        };
+        (v.sample, text)
+    });
+    let held = result.first_limit_violation.map(|(k, joint, value)| (k, limit_text(k, joint, value)));
+    let untracked = result.records.iter().enumerate().find_map(|(k, r)| {
+        let what = match r.status {
+            SasStatus::IkFailed(_) => "the IK failed",
+            SasStatus::InvalidSample => "an invalid sample",
+            _ => return None,
+        };
+        Some((k, format!("NOT feasible: {what} at t = {:.3} s ({} IK failure(s) in all)", r.t, result.ik_failures())))
+    });
+    // `min_by_key` keeps the first of equal samples: a hold (the cause: held joints then exceed the
+    // acceleration bounds at that sample) before a bound before an untracked sample.
+    [held, bound, untracked]
+        .into_iter()
+        .flatten()
+        .min_by_key(|(k, _)| *k)
+        .map_or_else(|| format!("NOT feasible: {} IK failure(s)", result.ik_failures()), |(_, text)| text)
 }
 
 /// `SAS off`, `SAS on` or `SAS on (predictive)`.
@@ -438,8 +462,8 @@ pub(crate) fn sas_mode(spec: &RunSpec) -> &'static str {
 }
 
 /// The text report on stdout.
-pub(crate) fn print_summary(spec: &RunSpec, result: &RunResult, dir: &Path) {
-    println!(
+pub(crate) fn print_summary(spec: &RunSpec, result: &RunResult, dir: &Path) -> Result<(), crate::error::CliError> {
+    crate::say!(
         "{}: {} on {}, {} ({} segment(s), {:.3} s)",
         spec.source.name,
         spec.title,
@@ -478,10 +502,10 @@ pub(crate) fn print_summary(spec: &RunSpec, result: &RunResult, dir: &Path) {
             );
         }
         line += "]";
-        println!("{line}");
+        crate::say!("{line}");
     }
     let c = &result.checker;
-    println!(
+    crate::say!(
         "  {} samples at {} s: {} (strict checker: peak |dq|/bound {:.4}, |ddq|/bound {:.4})",
         result.records.len(),
         spec.program.sample_time(),
@@ -489,18 +513,19 @@ pub(crate) fn print_summary(spec: &RunSpec, result: &RunResult, dir: &Path) {
         c.peak_velocity_ratio,
         c.peak_acceleration_ratio
     );
-    println!(
+    crate::say!(
         "  max deviation {:.6} rad (allowed {}), max position error {:.3e} m",
         result.max_deviation(),
         spec.config.max_deviation,
         result.max_position_error()
     );
     for w in warnings(spec, result) {
-        println!("  warning: {w}");
+        crate::say!("  warning: {w}");
     }
-    println!("  step time: mean {:.0} ns, max {} ns (informative)", result.step_ns_mean, result.step_ns_max);
+    crate::say!("  step time: mean {:.0} ns, max {} ns (informative)", result.step_ns_mean, result.step_ns_max);
     if result.lookahead_samples_max > 0 {
-        println!("  spread look-ahead: at most {} simulated samples in one cycle", result.lookahead_samples_max);
+        crate::say!("  spread look-ahead: at most {} simulated samples in one cycle", result.lookahead_samples_max);
     }
-    println!("  wrote {}/{{{}}}", dir.display(), OUTPUT_FILES.join(", "));
+    crate::say!("  wrote {}/{{{}}}", dir.display(), OUTPUT_FILES.join(", "));
+    Ok(())
 }

@@ -6,6 +6,7 @@
 use std::fmt::Display;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use wristpass::math::Shown;
 
 use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use toml::Spanned;
@@ -144,15 +145,17 @@ impl Builder<'_> {
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(self.err(&n.span(), field, format!("must be a finite number, got {v}")))
+            Err(self.err(&n.span(), field, format!("must be a finite number, got {v}", v = Shown(v))))
         }
     }
 
-    /// A number in (0, `max`].
-    fn positive(&self, n: &Num, field: &str, unit: &str, max: f64) -> Result<f64, CliError> {
+    /// A number in [`min`, `max`], `min` > 0.
+    fn positive(&self, n: &Num, field: &str, unit: &str, (min, max): (f64, f64)) -> Result<f64, CliError> {
         let v = self.finite(n, field)?;
         if v <= 0.0 {
-            Err(self.err(&n.span(), field, format!("must be > 0 {unit}, got {v}")))
+            Err(self.err(&n.span(), field, format!("must be > 0 {unit}, got {v}", v = Shown(v))))
+        } else if v < min {
+            Err(self.err(&n.span(), field, format!("must be at least {} {unit}, got {}", Shown(min), Shown(v))))
         } else if v > max {
             Err(self.err(&n.span(), field, format!("must be at most {max:e} {unit}, got {v:e}")))
         } else {
@@ -176,6 +179,17 @@ impl Builder<'_> {
         let v = *n.get_ref();
         if v.is_finite() && v.abs() > max {
             Err(self.err(&n.span(), field, format!("must be at most {max:e} {unit} in magnitude, got {v:e}")))
+        } else {
+            Ok(v)
+        }
+    }
+
+    /// As [`Self::magnitude`], and a positive value at least `min` (zero and negative values are the
+    /// core's to refuse, with its reason).
+    fn bound(&self, n: &Num, field: &str, unit: &str, (min, max): (f64, f64)) -> Result<f64, CliError> {
+        let v = self.magnitude(n, field, unit, max)?;
+        if v > 0.0 && v < min {
+            Err(self.err(&n.span(), field, format!("must be at least {} {unit}, got {}", Shown(min), Shown(v))))
         } else {
             Ok(v)
         }
@@ -228,7 +242,7 @@ impl Builder<'_> {
         let mut config = SasConfig::default();
         if let Some(t) = &file.sample_time_s {
             let v = *t.get_ref();
-            self.set_sas(&mut config, (&t.span(), "sample_time_s", &format!("{v} s")), |c| c.sample_time = v)?;
+            self.set_sas(&mut config, (&t.span(), "sample_time_s", &format!("{} s", Shown(v))), |c| c.sample_time = v)?;
         }
         let sample_time = config.sample_time;
         let bounds = self.limits(&file.limits)?;
@@ -248,13 +262,43 @@ impl Builder<'_> {
                 .enumerate()
                 .max_by(|a, b| a.1.duration().total_cmp(&b.1.duration()))
                 .filter(|(_, s)| s.duration() / sample_time > MAX_SAMPLES as f64)
-                .and_then(|(i, _)| file.segments.get_ref().get(i).map(|spec| (i, spec)));
+                .and_then(|(i, s)| file.segments.get_ref().get(i).map(|spec| (i, s, spec)));
             return Err(match (longest, &file.sample_time_s) {
-                (Some((i, spec)), _) => self.err(
-                    &spec.speed.span(),
-                    &format!("segments[{i}].speed"),
-                    format!("{message}; this segment alone lasts that long at {} m/s", spec.speed.get_ref()),
-                ),
+                (Some((i, segment, spec)), _) => {
+                    // At its speed the segment would be short: the ramps are what last (a tiny acceleration
+                    // or jerk), so name the time law's value.
+                    let cruise = segment.time_law.length() / *spec.speed.get_ref();
+                    // The longer ramp phase: a/j of the jerk against v/a of the acceleration (double-S).
+                    let (speed, acc) = (*spec.speed.get_ref(), spec.max_acceleration.as_ref().map(|a| *a.get_ref()));
+                    let jerk_longer = match (acc, &spec.max_jerk) {
+                        (Some(a), Some(j)) => a / *j.get_ref() > speed / a,
+                        _ => false,
+                    };
+                    let ramp = if jerk_longer {
+                        spec.max_jerk.as_ref().map(|v| (v, "max_jerk", "m/s³"))
+                    } else {
+                        spec.max_acceleration.as_ref().map(|v| (v, "max_acceleration", "m/s²"))
+                    }
+                    .filter(|_| segment.duration() > 2.0 * cruise);
+                    match ramp {
+                        Some((v, name, unit)) => self.err(
+                            &v.span(),
+                            &format!("segments[{i}].{name}"),
+                            format!(
+                                "{message}; this segment alone lasts that long with {name} = {} {unit}",
+                                Shown(*v.get_ref())
+                            ),
+                        ),
+                        None => self.err(
+                            &spec.speed.span(),
+                            &format!("segments[{i}].speed"),
+                            format!(
+                                "{message}; this segment alone lasts that long at {} m/s",
+                                Shown(*spec.speed.get_ref())
+                            ),
+                        ),
+                    }
+                }
                 (None, Some(t)) => self.err(&t.span(), "sample_time_s", message),
                 (None, None) => self.err(&file.segments.span(), "segments", message),
             });
@@ -404,7 +448,8 @@ impl Builder<'_> {
             RobotError::NonFinite { field, .. }
             | RobotError::NonPositiveLength { field, .. }
             | RobotError::NegativeLength { field, .. }
-            | RobotError::NotARotation { field, .. } => format!("robot.{field}"),
+            | RobotError::NotARotation { field, .. }
+            | RobotError::OutOfRange { field, .. } => format!("robot.{field}"),
             RobotError::InconsistentLimits { .. } => "robot.lower_limits_deg".to_string(),
             RobotError::InvalidSign { .. } => "robot".to_string(),
         };
@@ -413,10 +458,16 @@ impl Builder<'_> {
 
     /// A `[limits]` value: one number for every joint, or six, each within ±`max` (the physical range; the
     /// sign is the core's to check, see [`Self::limits`]), with where each joint's number stands.
-    fn per_joint(&self, v: &Spanned<OneOrSix>, field: &str, unit: &str, max: f64) -> Result<PerJoint, CliError> {
+    fn per_joint(
+        &self,
+        v: &Spanned<OneOrSix>,
+        field: &str,
+        unit: &str,
+        range: (f64, f64),
+    ) -> Result<PerJoint, CliError> {
         let mut out = PerJoint { values: [0.0; 6], field: field.to_string(), whole: v.span(), items: None };
         match v.get_ref() {
-            OneOrSix::One(x) => out.values = [self.magnitude(&Spanned::new(v.span(), *x), field, unit, max)?; 6],
+            OneOrSix::One(x) => out.values = [self.bound(&Spanned::new(v.span(), *x), field, unit, range)?; 6],
             OneOrSix::Six(items) => {
                 if items.len() != 6 {
                     return Err(self.err(
@@ -426,7 +477,7 @@ impl Builder<'_> {
                     ));
                 }
                 for (i, (slot, item)) in out.values.iter_mut().zip(items).enumerate() {
-                    *slot = self.magnitude(item, &format!("{field}[{i}]"), unit, max)?;
+                    *slot = self.bound(item, &format!("{field}[{i}]"), unit, range)?;
                 }
                 out.items = Some(items.iter().map(Spanned::span).collect());
             }
@@ -438,9 +489,18 @@ impl Builder<'_> {
     /// placeholder accelerations, so that an error is the velocities', then with the accelerations.
     fn limits(&self, spec: &Spanned<LimitsSpec>) -> Result<JointBounds, CliError> {
         let l = spec.get_ref();
-        let velocity = self.per_joint(&l.joint_velocity, "limits.joint_velocity", "rad/s", ranges::JOINT_VELOCITY)?;
-        let acceleration =
-            self.per_joint(&l.joint_acceleration, "limits.joint_acceleration", "rad/s²", ranges::JOINT_ACCELERATION)?;
+        let velocity = self.per_joint(
+            &l.joint_velocity,
+            "limits.joint_velocity",
+            "rad/s",
+            (ranges::JOINT_VELOCITY_MIN, ranges::JOINT_VELOCITY),
+        )?;
+        let acceleration = self.per_joint(
+            &l.joint_acceleration,
+            "limits.joint_acceleration",
+            "rad/s²",
+            (ranges::JOINT_ACCELERATION_MIN, ranges::JOINT_ACCELERATION),
+        )?;
         let placeholder = [1.0; 6];
         for (bounds, given, (unit, rule)) in [
             (JointBounds::per_joint(velocity.values, placeholder), &velocity, ("rad/s", "|q̇| <= v")),
@@ -454,7 +514,7 @@ impl Builder<'_> {
                 };
                 let (span, field) = given.joint(joint);
                 let v = given.values[joint.saturating_sub(1).min(5)];
-                self.err(&span, &field, format!("{v} {unit} (a symmetric bound {rule}, so > 0): {e}"))
+                self.err(&span, &field, format!("{} {unit} (a symmetric bound {rule}, so > 0): {e}", Shown(v)))
             })?;
         }
         Ok(JointBounds::per_joint(velocity.values, acceleration.values))
@@ -516,11 +576,21 @@ impl Builder<'_> {
             }
         };
         if let Err(IkError::OutOfLimits { joint, value, lower, upper }) = robot.limits().check(&q) {
+            // The solution is unwrapped towards `near_joints`: when whole turns would bring it within the
+            // limits, the hint chose the turn, and it is what to change.
+            let hinted =
+                i.near_joints.as_ref().filter(|_| i.joints.is_none() && robot.limits().turned_within(&q).is_some());
+            let (span, field, why) = match hinted {
+                Some(near) => {
+                    (near.span(), "initial.near_joints", ", the turn this hint chose (whole turns of it are within)")
+                }
+                None => (span, field, ""),
+            };
             return Err(self.err(
                 &span,
                 field,
                 format!(
-                    "the initial joint q{joint} = {value:.6} rad ({:.3}°) is outside its limits [{:.3}°, {:.3}°]",
+                    "the initial joint q{joint} = {value:.6} rad ({:.3}°) is outside its limits [{:.3}°, {:.3}°]{why}",
                     value.to_degrees(),
                     lower.to_degrees(),
                     upper.to_degrees()
@@ -599,12 +669,28 @@ impl Builder<'_> {
             let paper = config.theta_law == ThetaLaw::default() && config.activation_law == ActivationLaw::default();
             coefficients = if paper { "paper" } else { "fidelity study (presets v2–v6, docs/sas.md)" }.to_string();
         }
+        if overrides.no_sas && overrides.predictive {
+            return Err(CliError::input(
+                "--no-sas with --predictive: the predictive look-ahead runs the SAS; give one of them",
+            ));
+        }
         if overrides.no_sas {
             enabled = false;
             predictive = false;
         }
         if overrides.predictive {
             predictive = true;
+        }
+        // The look-ahead runs the SAS: asked for with the SAS off (by the file), it was dropped without a word.
+        if predictive && !enabled {
+            if let Some(e) = spec.and_then(|s| s.enabled.as_ref()) {
+                let by = if overrides.predictive { "--predictive" } else { "`sas.predictive = true`" };
+                return Err(self.err(
+                    &e.span(),
+                    "sas.enabled",
+                    format!("is false, but {by} asks for the predictive look-ahead, which runs the SAS: drop one"),
+                ));
+            }
         }
         config.mode = if enabled { SasMode::Paper } else { SasMode::Bypass };
         Ok((config, enabled, predictive && enabled, coefficients))
@@ -616,7 +702,9 @@ impl Builder<'_> {
         use crate::sas_flags as f;
         if let Some(d) = &s.delta_mm {
             let v = *d.get_ref();
-            self.set_sas(config, (&d.span(), "sas.delta_mm", &format!("{v} mm")), |c| c.detector.delta = v * 1e-3)?;
+            self.set_sas(config, (&d.span(), "sas.delta_mm", &format!("{} mm", Shown(v))), |c| {
+                c.detector.delta = v * 1e-3
+            })?;
         }
         let text = |t: &Option<Spanned<String>>| t.as_ref().map(|t| (t.get_ref().clone(), t.span()));
         if let Some((t, span)) = text(&s.star_distance) {
@@ -684,6 +772,10 @@ impl Builder<'_> {
         for (n, name, unit, max, set) in entries {
             let field = format!("{prefix}{name}");
             let v = self.within(n, &field, unit, (-max, max))?;
+            if name.ends_with("reference_speed") {
+                // θ and d̄ scale with v / reference_speed (eqs. 24, 26): a tiny one makes them absurd.
+                self.bound(n, &field, unit, (ranges::PATH_SPEED_MIN, max))?;
+            }
             self.set_sas(config, (&n.span(), &field, &v), |c| set(c, v))?;
         }
         Ok(())
@@ -754,7 +846,8 @@ impl Builder<'_> {
                 Orientation::Slerp(slerp) => slerp.angle(),
                 Orientation::Constant(_) => 0.0,
             };
-            let speed = self.positive(&s.speed, &field("speed"), "m/s", ranges::PATH_SPEED)?;
+            let speed =
+                self.positive(&s.speed, &field("speed"), "m/s", (ranges::PATH_SPEED_MIN, ranges::PATH_SPEED))?;
             let law_span = s.time_law.as_ref().map_or_else(|| s.kind.span(), Spanned::span);
             let only = |value: &Option<Num>, name: &str, users: &[TimeLawKind]| -> Result<(), CliError> {
                 match value {
@@ -776,9 +869,9 @@ impl Builder<'_> {
             only(&s.max_acceleration, "max_acceleration", &[TimeLawKind::Trapezoid, TimeLawKind::DoubleS])?;
             only(&s.max_jerk, "max_jerk", &[TimeLawKind::DoubleS])?;
             only(&s.end_speed, "end_speed", &[TimeLawKind::Trapezoid])?;
-            let required = |value: &Option<Num>, name: &str, unit: &str, max: f64| -> Result<f64, CliError> {
+            let required = |value: &Option<Num>, name: &str, unit: &str, range: (f64, f64)| -> Result<f64, CliError> {
                 match value {
-                    Some(v) => self.positive(v, &field(name), unit, max),
+                    Some(v) => self.positive(v, &field(name), unit, range),
                     None => Err(self.err(
                         &law_span,
                         &field(name),
@@ -808,14 +901,24 @@ impl Builder<'_> {
             let law = match law_kind {
                 TimeLawKind::Constant => TimeLaw::constant_speed(length, speed),
                 TimeLawKind::Trapezoid => {
-                    let a = required(&s.max_acceleration, "max_acceleration", "m/s²", ranges::PATH_ACCELERATION)?;
+                    let a = required(
+                        &s.max_acceleration,
+                        "max_acceleration",
+                        "m/s²",
+                        (ranges::PATH_ACCELERATION_MIN, ranges::PATH_ACCELERATION),
+                    )?;
                     // The core checks the end speed against [0, speed].
                     let v1 = s.end_speed.as_ref().map_or(0.0, |v| *v.get_ref());
                     TimeLaw::trapezoid_with_speeds(length, previous_speed.min(speed), speed, v1, a)
                 }
                 TimeLawKind::DoubleS => {
-                    let a = required(&s.max_acceleration, "max_acceleration", "m/s²", ranges::PATH_ACCELERATION)?;
-                    let j = required(&s.max_jerk, "max_jerk", "m/s³", ranges::PATH_JERK)?;
+                    let a = required(
+                        &s.max_acceleration,
+                        "max_acceleration",
+                        "m/s²",
+                        (ranges::PATH_ACCELERATION_MIN, ranges::PATH_ACCELERATION),
+                    )?;
+                    let j = required(&s.max_jerk, "max_jerk", "m/s³", (ranges::PATH_JERK_MIN, ranges::PATH_JERK))?;
                     TimeLaw::double_s(length, speed, a, j)
                 }
             }

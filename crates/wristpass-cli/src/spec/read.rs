@@ -23,13 +23,32 @@ pub struct Source {
     pub dir: Option<PathBuf>,
 }
 
-/// Reads a UTF-8 text file of at most [`MAX_FILE_BYTES`] (never more is read: `/dev/zero` fails at once).
+/// Reads a regular UTF-8 text file of at most [`MAX_FILE_BYTES`] (never more is read).
+///
+/// A FIFO, a device (`/dev/zero`) or a directory is refused before anything is read: opening a FIFO
+/// without a writer would wait for ever. On Unix the file is opened without blocking and its type is
+/// checked on the open descriptor, so a path swapped for a FIFO after a check cannot hang either.
 ///
 /// # Errors
-/// The I/O error, or a message giving the limit.
+/// The I/O error, or a message giving the limit or saying that it is not a regular file.
 pub fn read_capped(path: &Path) -> Result<String, String> {
     use std::io::Read;
-    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let not_regular = || "not a regular file (a FIFO, a pipe, a device or a directory is not read)".to_string();
+    // Checked before opening, so that a device is never opened, and again on the open descriptor.
+    if !std::fs::metadata(path).map_err(|e| e.to_string())?.is_file() {
+        return Err(not_regular());
+    }
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = options.open(path).map_err(|e| e.to_string())?;
+    if !file.metadata().map_err(|e| e.to_string())?.is_file() {
+        return Err(not_regular());
+    }
     let mut bytes = Vec::new();
     file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| e.to_string())?;
     if bytes.len() as u64 > MAX_FILE_BYTES {

@@ -11,6 +11,17 @@ use toml::Spanned;
 pub mod ranges {
     /// Largest joint velocity bound (rad/s); industrial joints reach about 10 rad/s.
     pub const JOINT_VELOCITY: f64 = 100.0;
+    /// Smallest joint velocity bound (rad/s): below it the joints barely move, and the bound ratios of a
+    /// run overflow into 300-digit summaries (1e-300 rad/s was accepted).
+    pub const JOINT_VELOCITY_MIN: f64 = 1e-3;
+    /// Smallest joint acceleration bound (rad/s²).
+    pub const JOINT_ACCELERATION_MIN: f64 = 1e-3;
+    /// Smallest tool speed (m/s) of a segment or a law's reference speed: 0.1 mm/s.
+    pub const PATH_SPEED_MIN: f64 = 1e-4;
+    /// Smallest path acceleration (m/s²) of a time law.
+    pub const PATH_ACCELERATION_MIN: f64 = 1e-4;
+    /// Smallest path jerk (m/s³) of a double-S time law.
+    pub const PATH_JERK_MIN: f64 = 1e-4;
     /// Largest joint acceleration bound (rad/s²).
     pub const JOINT_ACCELERATION: f64 = 1e4;
     /// Largest tool speed (m/s) of a segment; industrial arms reach a few m/s.

@@ -87,6 +87,28 @@ class InlineExecutor(Executor):
         return future
 
 
+class FailFirstExecutor(Executor):
+    """Its first task fails; the others stay pending, as on a busy cluster."""
+
+    def __init__(self):
+        self.futures = []
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = Future()
+        if not self.futures:
+            future.set_exception(RuntimeError("worker lost"))
+        self.futures.append(future)
+        return future
+
+
+def test_a_failed_chunk_cancels_the_chunks_not_started():
+    ex = FailFirstExecutor()
+    with pytest.raises(RuntimeError, match="worker lost"):
+        wp.campaign(**SUBSET, executor=ex, chunk_size=3)
+    assert len(ex.futures) == 4
+    assert all(f.cancelled() for f in ex.futures[1:])
+
+
 def test_any_executor_and_column_types(in_process):
     ex = InlineExecutor()
     result = wp.campaign(**SUBSET, executor=ex, chunk_size=12)
@@ -140,6 +162,7 @@ def test_search_orders_equal_the_cli_and_keep_the_verdicts(cli, tmp_path):
         (dict(chunk_size=0), r"^chunk_size: expected an int >= 1"),
         (dict(search_order="candidates"), r"^search_order: unknown order `candidates`"),
         (dict(least_deviation="yes"), r"^least_deviation: "),
+        (dict(ceiling="no"), r"^ceiling: "),
         (dict(poses=[1.7]), r"^poses: expected pose indices \(ints\), got \[1.7\]"),
         (dict(poses=[True]), r"^poses: expected pose indices"),
         (dict(half_length="x"), r"^half_length: expected a number, got 'x'"),

@@ -218,6 +218,21 @@ def test_bad_hints_and_shapes():
         r.fk([Q, [0, 0, np.nan, 0, 0, 0]])
     with pytest.raises(ValueError, match=r"T: expected an array of numbers"):
         r.ik("pose")
+    # numpy would keep the real part with only a warning.
+    with pytest.raises(ValueError, match=r"q: expected real numbers, got a complex array"):
+        r.fk(Q + 1e-3j)
+    with pytest.raises(ValueError, match=r"T: expected real numbers"):
+        r.ik(T.astype(complex))
+
+
+def test_flags_are_bools_not_truthy_values():
+    r = wp.Robot("comau-smart-six")
+    T = r.fk(Q)
+    with pytest.raises(TypeError, match=r"chain: expected True or False, got 'False'"):
+        r.ik(np.stack([T, T]), near=Q, chain="False")
+    with pytest.raises(TypeError, match=r"within_limits: expected True or False, got 1"):
+        r.ik(T, within_limits=1)
+    assert np.array_equal(r.ik(T, within_limits=np.bool_(True)), r.ik(T, within_limits=True))
 
 
 def test_empty_batches():

@@ -106,6 +106,17 @@ def test_numpy_ints_are_counts():
         wp.run(text, samples_per_cycle=np.bool_(True))
 
 
+def test_flags_are_bools_not_truthy_values():
+    text = wp.example("fig10")
+    with pytest.raises(TypeError, match=r"sas: expected True or False, got 'no'"):
+        wp.run(text, sas="no")
+    with pytest.raises(TypeError, match=r"predictive: expected True or False, got 0"):
+        wp.Controller(text, predictive=0)
+    for call in (wp.run, wp.Controller):
+        with pytest.raises(ValueError, match=r"predictive=True with sas=False"):
+            call(text, predictive=True, sas=False)
+
+
 def test_a_cycle_that_plans_a_segment_simulates_nothing():
     # Two segments: the second is planned in a cycle of its own (ahead of its first sample, or at it), and
     # that cycle simulates no look-ahead sample.

@@ -17,11 +17,26 @@ TomlSource = Union[str, "os.PathLike[str]"]
 MAX_FILE_BYTES = 1 << 20
 
 def as_f64(value: Any, name: str) -> np.ndarray:
-    """``value`` as a C-contiguous float64 array, or a ValueError naming ``name``."""
+    """``value`` as a C-contiguous float64 array, or a ValueError naming ``name``.
+
+    Complex input is refused: numpy would drop the imaginary part with only a warning.
+    """
     try:
+        if np.iscomplexobj(value):
+            raise ValueError(f"{name}: expected real numbers, got a complex array")
         return np.require(value, np.float64, ["C", "A"])
     except (TypeError, ValueError) as e:
+        if str(e).startswith(f"{name}:"):
+            raise
         raise ValueError(f"{name}: expected an array of numbers: {e}") from None
+
+
+def as_flag(value: Any, name: str) -> bool:
+    """``value`` as a bool, or a TypeError naming ``name``: a string such as ``"False"`` is truthy, so only
+    ``bool`` and ``numpy.bool_`` are flags."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise TypeError(f"{name}: expected True or False, got {value!r}")
 
 
 def shape_error(name: str, expected: str, got: Tuple[int, ...]) -> ValueError:

@@ -177,7 +177,8 @@ def campaign(
     clipped_window: Optional[str] = None,
     ignore_position_limits: Optional[bool] = None,
 ) -> CampaignResult:
-    """The paper's Sec. IV evaluation campaign (Table II), with every option of ``wristpass campaign``
+    """The paper's Sec. IV evaluation campaign (Table II), with every option of ``wristpass campaign`` but
+    ``--wrist-start-deg`` and ``--rest-end``
     (``docs/campaign.md``); None takes the CLI's default.
 
     Args:
@@ -282,8 +283,14 @@ def campaign(
     futures = [
         executor.submit(run_chunk, chunk_options, rows[a : a + chunk_size]) for a in range(0, len(rows), chunk_size)
     ]
-    # No trajectory: one empty chunk here, for columns of the right types.
-    parts = [f.result() for f in futures] or [run_chunk(chunk_options, rows)]
+    try:
+        # No trajectory: one empty chunk here, for columns of the right types.
+        parts = [f.result() for f in futures] or [run_chunk(chunk_options, rows)]
+    except BaseException:
+        # A failed chunk (or a KeyboardInterrupt) fails the campaign: the chunks not yet started are dropped.
+        for f in futures:
+            f.cancel()
+        raise
     columns: Dict[str, Any] = {}
     for name in _native.RECORD_COLUMNS:
         pieces = [p[name] for p in parts]

@@ -8,7 +8,7 @@ from typing import Iterator, NamedTuple, Optional
 import numpy as np
 
 from . import _native
-from ._arrays import TomlSource, toml_path
+from ._arrays import TomlSource, as_flag, toml_path
 
 
 class ControllerStep(NamedTuple):
@@ -76,6 +76,8 @@ class Controller:
         samples_per_cycle: Optional[int] = None,
     ) -> None:
         path = toml_path(source, "source")
+        if as_flag(predictive, "predictive") and not as_flag(sas, "sas"):
+            raise ValueError("predictive=True with sas=False: the predictive look-ahead runs the SAS; give one of them")
         if samples_per_cycle is not None and (
             isinstance(samples_per_cycle, (bool, np.bool_))
             or not isinstance(samples_per_cycle, (int, np.integer))
@@ -86,8 +88,8 @@ class Controller:
             None if path is None else str(path),
             str(source) if path is None else None,
             "<toml text>",
-            bool(sas),
-            bool(predictive),
+            as_flag(sas, "sas"),
+            as_flag(predictive, "predictive"),
             None if samples_per_cycle is None else int(samples_per_cycle),
         )
 

@@ -7,7 +7,7 @@ from typing import Any, List, Optional, Tuple
 import numpy as np
 
 from . import _native
-from ._arrays import TomlSource, as_f64, read_toml_source, shape_error
+from ._arrays import TomlSource, as_f64, as_flag, read_toml_source, shape_error
 
 _ERRORS = ("raise", "nan")
 
@@ -116,6 +116,8 @@ class Robot:
         """
         if errors not in _ERRORS:
             raise ValueError(f"errors: expected 'raise' or 'nan', got {errors!r}")
+        chain = as_flag(chain, "chain")
+        within_limits = as_flag(within_limits, "within_limits")
         nan = errors == "nan"
         t = as_f64(T, "T")
         single = t.shape == (4, 4)
@@ -126,7 +128,7 @@ class Robot:
         if near is None:
             if chain:
                 raise ValueError("chain: needs a hint `near` for the first pose")
-            sol = self._native.ik_all_batch(t, bool(within_limits), nan, single)
+            sol = self._native.ik_all_batch(t, within_limits, nan, single)
             if single:
                 return sol[0][np.isfinite(sol[0][:, 0])]
             return sol
@@ -139,7 +141,7 @@ class Robot:
             q = q.reshape(1, 6)
         elif not (q.shape == (t.shape[0], 6)) or chain:
             raise shape_error("near", f"(6,) or ({t.shape[0]}, 6) (only (6,) with chain=True)", q.shape)
-        out = self._native.ik_near_batch(t, q, bool(chain), nan, single)
+        out = self._native.ik_near_batch(t, q, chain, nan, single)
         return out[0] if single else out
 
 

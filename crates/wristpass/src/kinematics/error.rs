@@ -1,3 +1,4 @@
+use crate::math::Shown;
 use core::fmt;
 
 /// A robot description that cannot be used. Every variant names the offending field and value.
@@ -40,6 +41,21 @@ pub enum RobotError {
         /// ‖RᵀR − I‖ (Frobenius).
         error: f64,
     },
+    /// A finite value outside its physical range: a length or translation beyond
+    /// [`crate::tolerances::ROBOT_LENGTH_MAX_M`], L2 or L4 below [`crate::tolerances::ROBOT_LENGTH_MIN_M`], a
+    /// joint limit or offset beyond [`crate::tolerances::JOINT_ANGLE_MAX_RAD`].
+    OutOfRange {
+        /// Field name, e.g. `"l2"`, `"tool"`, `"limits.upper[6]"`.
+        field: &'static str,
+        /// The value given (for a frame, its translation's norm).
+        value: f64,
+        /// Smallest accepted value.
+        min: f64,
+        /// Largest accepted value.
+        max: f64,
+        /// `"m"` or `"rad"`.
+        unit: &'static str,
+    },
     /// A joint-convention sign is not ±1.
     InvalidSign {
         /// Joint number, 1..=6.
@@ -52,18 +68,27 @@ pub enum RobotError {
 impl fmt::Display for RobotError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
-            Self::NonFinite { field, value } => write!(f, "robot field `{field}` is not finite ({value})"),
+            Self::NonFinite { field, value } => write!(f, "robot field `{field}` is not finite ({})", Shown(value)),
             Self::NonPositiveLength { field, value } => {
-                write!(f, "robot field `{field}` must be a positive length in metres, got {value}")
+                write!(f, "robot field `{field}` must be a positive length in metres, got {}", Shown(value))
             }
             Self::NegativeLength { field, value } => {
-                write!(f, "robot field `{field}` must be a non-negative length in metres, got {value}")
+                write!(f, "robot field `{field}` must be a non-negative length in metres, got {}", Shown(value))
             }
             Self::InconsistentLimits { joint, lower, upper } => {
                 write!(f, "joint {joint} limits are inconsistent: lower {lower} rad must be below upper {upper} rad")
             }
             Self::NotARotation { field, error } => {
                 write!(f, "robot field `{field}` is not a rotation (‖RᵀR − I‖ = {error:e})")
+            }
+            Self::OutOfRange { field, value, min, max, unit } => {
+                write!(
+                    f,
+                    "robot field `{field}` must lie in [{}, {}] {unit}, got {}",
+                    Shown(min),
+                    Shown(max),
+                    Shown(value)
+                )
             }
             Self::InvalidSign { joint, value } => {
                 write!(f, "joint convention sign of joint {joint} must be +1 or -1, got {value}")

@@ -338,7 +338,7 @@ impl Robot {
                 _ => -n06[(i, 1)],
             }
         };
-        let (m11, m12, m13, m21, m22, m23) = (m(0, 0), m(0, 1), m(0, 2), m(1, 0), m(1, 1), m(1, 2));
+        let (m11, m12, m13, m22) = (m(0, 0), m(0, 1), m(0, 2), m(1, 1));
         let (m31, m32, m33) = (m(2, 0), m(2, 1), m(2, 2));
         let w = hypot(m12, m32);
         // m13 − m31 = (1 + c5) sin(q4 + q6), m11 + m33 = (1 + c5) cos(q4 + q6): the sum is well
@@ -361,7 +361,11 @@ impl Robot {
         }
         let q5 = atan2(w, m22);
         let q4 = atan2(m32, -m12);
-        let q6 = if m22 > 0.0 { wrap_to_pi(sum46() - q4) } else { atan2(m23, m21) };
+        // q6 from the well-conditioned combination on each side: q4 + q6 for |q5| < π/2, q4 − q6 beyond
+        // (m13 + m31 = (1 − c5) sin(q4 − q6), m33 − m11 = (1 − c5) cos(q4 − q6)). atan2(m23, m21) alone
+        // loses q6 near |q5| = π, where both entries are of size sin q5: that returned a verified wrist
+        // centre with a rotation off by more than the IK's 1e-8 rad (`tests/kinematics.rs`).
+        let q6 = if m22 > 0.0 { wrap_to_pi(sum46() - q4) } else { wrap_to_pi(q4 - atan2(m13 + m31, m33 - m11)) };
         out[0] = mk(q4, q5, q6, 1);
         out[1] = mk(q4 + if q4 > 0.0 { -PI } else { PI }, -q5, q6 + if q6 > 0.0 { -PI } else { PI }, -1);
         WristSolutions { n: 2, s23, c23, r03, n06 }

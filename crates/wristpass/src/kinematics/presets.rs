@@ -73,6 +73,16 @@ pub enum OpwError {
         /// The a2 given (m).
         a2: f64,
     },
+    /// An OPW field (or a maker limit) that no robot has: not finite, a length of the wrong sign, a sign
+    /// correction other than ±1. Named as the OPW set names it, before the mapping to Table I.
+    InvalidField {
+        /// The field, e.g. `"c2"`, `"offsets[3]"`, `"lower_maker_deg[5]"`.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// What it must be.
+        expected: &'static str,
+    },
     /// The mapped parameters are invalid.
     Robot(RobotError),
 }
@@ -82,6 +92,9 @@ impl core::fmt::Display for OpwError {
         match self {
             Self::LateralOffset { b } => write!(f, "OPW field `b` must be 0 for Table I, got {b}"),
             Self::PositiveElbowOffset { a2 } => write!(f, "OPW field `a2` must be <= 0 for Table I, got {a2}"),
+            Self::InvalidField { field, value, expected } => {
+                write!(f, "OPW field `{field}` must be {expected}, got {}", crate::math::Shown(*value))
+            }
             Self::Robot(e) => write!(f, "{e}"),
         }
     }
@@ -99,8 +112,11 @@ const OPW_TO_TABLE: [f64; 6] = [0.0, -FRAC_PI_2, -FRAC_PI_2, 0.0, 0.0, 0.0];
 /// `c1` (floor → shoulder), the flange is OPW's flange frame (frame 6 turned by π about ẑ6).
 ///
 /// # Errors
-/// [`OpwError`] if `b ≠ 0`, `a2 > 0`, or the mapped robot is invalid.
+/// [`OpwError`] naming the OPW field: a non-finite value, `c2` or `c3` not positive, `a1` or `c4`
+/// negative, a sign correction not ±1 ([`OpwError::InvalidField`]), `b ≠ 0`, `a2 > 0`; or the mapped robot
+/// is invalid (e.g. a lower limit not below the upper one).
 pub fn from_opw(opw: &OpwParameters, lower_maker_deg: [f64; 6], upper_maker_deg: [f64; 6]) -> Result<Robot, OpwError> {
+    check_opw_fields(opw, &lower_maker_deg, &upper_maker_deg)?;
     if opw.b != 0.0 {
         return Err(OpwError::LateralOffset { b: opw.b });
     }
@@ -137,6 +153,70 @@ pub fn from_opw(opw: &OpwParameters, lower_maker_deg: [f64; 6], upper_maker_deg:
         convention,
     })
     .map_err(OpwError::Robot)
+}
+
+/// The checks of [`from_opw`] that name OPW fields; what is left (limits' order, the frames) is
+/// [`Robot::new`]'s, after the mapping.
+fn check_opw_fields(opw: &OpwParameters, lower_deg: &[f64; 6], upper_deg: &[f64; 6]) -> Result<(), OpwError> {
+    const OFFSETS: [&str; 6] = ["offsets[1]", "offsets[2]", "offsets[3]", "offsets[4]", "offsets[5]", "offsets[6]"];
+    const SIGNS: [&str; 6] = [
+        "sign_corrections[1]",
+        "sign_corrections[2]",
+        "sign_corrections[3]",
+        "sign_corrections[4]",
+        "sign_corrections[5]",
+        "sign_corrections[6]",
+    ];
+    const LOWER: [&str; 6] = [
+        "lower_maker_deg[1]",
+        "lower_maker_deg[2]",
+        "lower_maker_deg[3]",
+        "lower_maker_deg[4]",
+        "lower_maker_deg[5]",
+        "lower_maker_deg[6]",
+    ];
+    const UPPER: [&str; 6] = [
+        "upper_maker_deg[1]",
+        "upper_maker_deg[2]",
+        "upper_maker_deg[3]",
+        "upper_maker_deg[4]",
+        "upper_maker_deg[5]",
+        "upper_maker_deg[6]",
+    ];
+    let invalid = |field, value, expected| Err(OpwError::InvalidField { field, value, expected });
+    let lengths =
+        [("a1", opw.a1), ("a2", opw.a2), ("b", opw.b), ("c1", opw.c1), ("c2", opw.c2), ("c3", opw.c3), ("c4", opw.c4)];
+    for (field, value) in lengths {
+        if !value.is_finite() {
+            return invalid(field, value, "finite (m)");
+        }
+    }
+    for (field, value) in [("c2", opw.c2), ("c3", opw.c3)] {
+        if value <= 0.0 {
+            return invalid(field, value, "a positive length (m)");
+        }
+    }
+    for (field, value) in [("a1", opw.a1), ("c4", opw.c4)] {
+        if value < 0.0 {
+            return invalid(field, value, "a non-negative length (m)");
+        }
+    }
+    for i in 0..6 {
+        let sign = opw.sign_corrections[i];
+        if sign != 1.0 && sign != -1.0 {
+            return invalid(SIGNS[i], sign, "1 or -1");
+        }
+        for (field, value, unit) in [
+            (OFFSETS[i], opw.offsets[i], "finite (rad)"),
+            (LOWER[i], lower_deg[i], "finite (deg)"),
+            (UPPER[i], upper_deg[i], "finite (deg)"),
+        ] {
+            if !value.is_finite() {
+                return invalid(field, value, unit);
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Floor-to-shoulder height of the Comau Smart SiX 6-1.4 (m): the base plate lies 0.450 m below Table I's

@@ -2,7 +2,9 @@ use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
 
 use super::{IkError, Joints, RobotError};
 use crate::math::{abs, atan2, ceil, floor, sqrt, TAU};
-use crate::tolerances::{ORTHONORMAL, UNIT_QUATERNION_SLACK};
+use crate::tolerances::{
+    JOINT_ANGLE_MAX_RAD, ORTHONORMAL, ROBOT_LENGTH_MAX_M, ROBOT_LENGTH_MIN_M, UNIT_QUATERNION_SLACK,
+};
 
 /// Joint position limits (rad, Table-I convention): `lower[i] < upper[i]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,9 +26,9 @@ impl JointLimits {
         Self { lower: lower_deg.map(f64::to_radians), upper: upper_deg.map(f64::to_radians) }
     }
 
-    /// Unlimited joints (±∞ is not allowed by validation, so ±1e6 rad).
+    /// Unlimited joints (±∞ is not allowed by validation, so ±[`JOINT_ANGLE_MAX_RAD`] = ±1e6 rad).
     pub fn unlimited() -> Self {
-        Self::symmetric([1e6; 6])
+        Self::symmetric([JOINT_ANGLE_MAX_RAD; 6])
     }
 
     /// The first joint (1-based) outside its limits, as an [`IkError::OutOfLimits`].
@@ -187,6 +189,15 @@ fn check_finite(field: &'static str, value: f64) -> Result<(), RobotError> {
     }
 }
 
+/// A finite `value` within `[min, max]`, or [`RobotError::OutOfRange`].
+fn check_range(field: &'static str, value: f64, (min, max): (f64, f64), unit: &'static str) -> Result<(), RobotError> {
+    if (min..=max).contains(&value) {
+        Ok(())
+    } else {
+        Err(RobotError::OutOfRange { field, value, min, max, unit })
+    }
+}
+
 /// `q` normalised, unless it is a unit quaternion to rounding already (then kept bit for bit).
 fn unit_rotation(q: UnitQuaternion<f64>) -> UnitQuaternion<f64> {
     let inner = q.into_inner();
@@ -203,6 +214,7 @@ fn check_isometry(field: &'static str, iso: &Isometry3<f64>) -> Result<(), Robot
     for v in m.iter().chain(iso.translation.vector.iter()) {
         check_finite(field, *v)?;
     }
+    check_range(field, iso.translation.vector.norm(), (0.0, ROBOT_LENGTH_MAX_M), "m")?;
     let q = iso.rotation.quaternion();
     for v in q.coords.iter() {
         check_finite(field, *v)?;
@@ -232,7 +244,10 @@ impl Robot {
     ///
     /// # Errors
     /// A [`RobotError`] naming the first bad field: non-finite values, L2 or L4 not positive, L1, L3 or
-    /// L5 negative, a lower limit not below its upper limit, a non-orthonormal rotation, a sign not ±1.
+    /// L5 negative, a value outside its physical range ([`RobotError::OutOfRange`]: lengths and frame
+    /// translations up to [`ROBOT_LENGTH_MAX_M`], L2 and L4 from [`ROBOT_LENGTH_MIN_M`], joint limits and
+    /// offsets within ±[`JOINT_ANGLE_MAX_RAD`]), a lower limit not below its upper limit, a
+    /// non-orthonormal rotation, a sign not ±1.
     pub fn new(parameters: RobotParameters) -> Result<Self, RobotError> {
         let p = parameters;
         for (field, value) in [("l1", p.l1), ("l2", p.l2), ("l3", p.l3), ("l4", p.l4), ("l5", p.l5)] {
@@ -247,6 +262,10 @@ impl Robot {
             if value < 0.0 {
                 return Err(RobotError::NegativeLength { field, value });
             }
+        }
+        for (field, value) in [("l1", p.l1), ("l2", p.l2), ("l3", p.l3), ("l4", p.l4), ("l5", p.l5)] {
+            let min = if field == "l2" || field == "l4" { ROBOT_LENGTH_MIN_M } else { 0.0 };
+            check_range(field, value, (min, ROBOT_LENGTH_MAX_M), "m")?;
         }
         for i in 0..6 {
             check_finite(LOWER_FIELDS[i], p.limits.lower[i])?;
@@ -263,6 +282,10 @@ impl Robot {
                 return Err(RobotError::InvalidSign { joint: i + 1, value: sign });
             }
             check_finite(OFFSET_FIELDS[i], p.convention.offset[i])?;
+            let angle = (-JOINT_ANGLE_MAX_RAD, JOINT_ANGLE_MAX_RAD);
+            check_range(LOWER_FIELDS[i], p.limits.lower[i], angle, "rad")?;
+            check_range(UPPER_FIELDS[i], p.limits.upper[i], angle, "rad")?;
+            check_range(OFFSET_FIELDS[i], p.convention.offset[i], angle, "rad")?;
         }
         check_isometry("base", &p.base)?;
         check_isometry("flange", &p.flange)?;
@@ -300,7 +323,8 @@ impl Robot {
     /// The same robot with another tool (flange → TCP) transform.
     ///
     /// # Errors
-    /// [`RobotError::NonFinite`] or [`RobotError::NotARotation`] for field `tool`.
+    /// [`RobotError::NonFinite`], [`RobotError::NotARotation`] or [`RobotError::OutOfRange`] (a translation
+    /// beyond [`ROBOT_LENGTH_MAX_M`]) for field `tool`.
     pub fn with_tool(&self, tool: Isometry3<f64>) -> Result<Self, RobotError> {
         Self::new(RobotParameters { tool, ..self.p })
     }
@@ -308,7 +332,8 @@ impl Robot {
     /// The same robot with another base (world → Table-I frame 0) transform.
     ///
     /// # Errors
-    /// [`RobotError::NonFinite`] or [`RobotError::NotARotation`] for field `base`.
+    /// [`RobotError::NonFinite`], [`RobotError::NotARotation`] or [`RobotError::OutOfRange`] (a translation
+    /// beyond [`ROBOT_LENGTH_MAX_M`]) for field `base`.
     pub fn with_base(&self, base: Isometry3<f64>) -> Result<Self, RobotError> {
         Self::new(RobotParameters { base, ..self.p })
     }

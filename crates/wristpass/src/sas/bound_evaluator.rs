@@ -82,13 +82,18 @@ pub fn interval(base: &Joints, g: &Joints, lo: &[f64; 6], hi: &[f64; 6], margin:
     let (mut lower, mut upper) = (-INTERVAL_CLAMP, INTERVAL_CLAMP);
     for i in 0..6 {
         let (l, u) = (lo[i] * margin - base[i], hi[i] * margin - base[i]);
+        // A NaN or infinite quantity (huge sample rates overflow the Jacobian solves) is no constraint met:
+        // `max`/`min` would drop a NaN and `l > 0.0 || u < 0.0` would pass it.
         if abs(g[i]) < G_NEGLIGIBLE {
-            if l > 0.0 || u < 0.0 {
+            if !(l <= 0.0 && u >= 0.0 && l.is_finite() && u.is_finite()) {
                 return (INTERVAL_CLAMP, -INTERVAL_CLAMP);
             }
             continue;
         }
         let (a, b) = if g[i] > 0.0 { (l / g[i], u / g[i]) } else { (u / g[i], l / g[i]) };
+        if !(a.is_finite() && b.is_finite()) {
+            return (INTERVAL_CLAMP, -INTERVAL_CLAMP);
+        }
         lower = lower.max(a);
         upper = upper.min(b);
     }
@@ -248,7 +253,9 @@ impl SampledJointBounds<'_> {
                     }
                 }
             };
-            let q = ik(predicted + c * u)?;
+            // A tilt the IK cannot reach (near the edge of reach) ends the search with the best verified
+            // solution so far: failing the step would hold the joints, a velocity jump to 0.
+            let Ok(q) = ik(predicted + c * u) else { break };
             let ratio = self.ratio(&q);
             if ratio < best.2 {
                 best = (u, q, ratio);
@@ -361,5 +368,58 @@ pub(crate) fn clamp_to(u: f64, cap: (f64, f64)) -> f64 {
         u.clamp(cap.0, cap.1)
     } else {
         u.max(cap.0).min(cap.1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::IkError;
+
+    /// A NaN or infinite quantity makes the interval empty (a NaN bound was dropped by `max`, and a NaN
+    /// joint with a negligible gain passed as within its bounds).
+    #[test]
+    fn non_finite_quantities_give_an_empty_interval() {
+        let (lo, hi) = ([-10.0; 6], [10.0; 6]);
+        let mut base = Joints::zeros();
+        let g = Joints::repeat(1.0);
+        assert!(interval(&base, &g, &lo, &hi, 1.0).0 <= interval(&base, &g, &lo, &hi, 1.0).1);
+        for bad in [f64::NAN, f64::INFINITY] {
+            base[2] = bad;
+            let (a, b) = interval(&base, &g, &lo, &hi, 1.0);
+            assert!(a > b, "{bad}: [{a}, {b}]");
+            let mut small = g;
+            small[2] = 0.0;
+            let (a, b) = interval(&base, &small, &lo, &hi, 1.0);
+            assert!(a > b, "{bad}, negligible gain: [{a}, {b}]");
+        }
+    }
+
+    /// An IK failure inside the search keeps the verified solution of the filter's own choice (the step
+    /// failed and held the joints).
+    #[test]
+    fn an_unreachable_correction_keeps_the_best_solution_so_far() {
+        let bounds = JointBounds::symmetric(10.0, 25.0);
+        let history = JointHistory::from_parts(Joints::zeros(), Joints::zeros(), 2);
+        let sampled = SampledJointBounds {
+            bounds: &bounds,
+            history: &history,
+            sample_time: 0.002,
+            margin: 1.0,
+            least_violation: LeastViolation::Exact,
+        };
+        let calls = core::cell::Cell::new(0);
+        let first = Joints::repeat(0.1); // 50 rad/s: over the bound
+        let ik = |_theta: f64| {
+            calls.set(calls.get() + 1);
+            if calls.get() == 1 {
+                Ok(first)
+            } else {
+                Err(IkError::Unreachable { reach_cosine: 1.5, wrist_distance: 2.0 })
+            }
+        };
+        let (u, q, infeasible) = sampled.enforce(&Joints::repeat(1.0), 0.0, 3.0, (-1e3, 1e3), ik).unwrap();
+        assert!(calls.get() >= 2, "the search asked for another tilt");
+        assert_eq!((u, q, infeasible), (3.0, first, true));
     }
 }

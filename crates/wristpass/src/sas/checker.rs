@@ -13,7 +13,8 @@ use crate::tolerances::STRICT_BOUND_RATIO;
 pub enum Violation {
     /// |q̇ᵢ| above its bound at sample `k`.
     Velocity {
-        /// Sample index.
+        /// Sample index: 0 for the first sample pushed (a history given by
+        /// [`StrictChecker::with_history`] does not count).
         k: usize,
         /// Joint, 1..=6.
         joint: usize,
@@ -22,7 +23,8 @@ pub enum Violation {
     },
     /// |q̈ᵢ| above its bound at sample `k`.
     Acceleration {
-        /// Sample index.
+        /// Sample index: 0 for the first sample pushed (a history given by
+        /// [`StrictChecker::with_history`] does not count).
         k: usize,
         /// Joint, 1..=6.
         joint: usize,
@@ -31,7 +33,8 @@ pub enum Violation {
     },
     /// qᵢ outside its position limits `[lower, upper]` at sample `k`.
     Position {
-        /// Sample index.
+        /// Sample index: 0 for the first sample pushed (a history given by
+        /// [`StrictChecker::with_history`] does not count).
         k: usize,
         /// Joint, 1..=6.
         joint: usize,
@@ -56,6 +59,9 @@ pub struct StrictChecker {
     limits: JointLimits,
     sample_time: f64,
     history: JointHistory,
+    /// `history.count()` before the first push: what [`StrictChecker::with_history`] gave, so that sample
+    /// indices count the pushed samples only.
+    origin: usize,
     /// Largest |q̇ᵢ|/bound over joints and samples so far.
     pub peak_velocity_ratio: f64,
     /// Largest |q̈ᵢ|/bound over joints and samples so far.
@@ -80,6 +86,7 @@ impl StrictChecker {
             limits,
             sample_time,
             history: JointHistory::at_rest(Joints::zeros()),
+            origin: 0,
             peak_velocity_ratio: 0.0,
             peak_acceleration_ratio: 0.0,
             first_violation: None,
@@ -88,15 +95,17 @@ impl StrictChecker {
     }
 
     /// Starts from a known history (the last two commanded positions, newest first), e.g. to check a
-    /// continuation; `count` is the number of samples already seen (≥ 2 for both to be used).
+    /// continuation; `count` is the number of samples already seen (≥ 2 for both to be used). Sample
+    /// indices ([`Violation::k`], [`StrictChecker::count`]) still start at 0 with the first push.
     pub fn with_history(mut self, newest: Joints, previous: Joints, count: usize) -> Self {
         self.history = JointHistory::from_parts(newest, previous, count);
+        self.origin = self.history.count();
         self
     }
 
     /// Adds q_k; returns false once any violation has been seen.
     pub fn push(&mut self, q: &Joints) -> bool {
-        let k = self.history.count();
+        let k = self.count();
         let t = self.sample_time;
         for i in 0..6 {
             if !(q[i] >= self.limits.lower[i] && q[i] <= self.limits.upper[i]) {
@@ -136,13 +145,37 @@ impl StrictChecker {
         self.first_violation.is_none()
     }
 
-    /// Samples seen.
+    /// Samples pushed (the history of [`StrictChecker::with_history`] not counted): the index the next
+    /// one will have.
     pub fn count(&self) -> usize {
-        self.history.count()
+        self.history.count() - self.origin
     }
 
     /// True while no violation has been seen.
     pub fn feasible(&self) -> bool {
         self.first_violation.is_none()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::presets;
+
+    /// Sample indices count the pushed samples only: a history given by `with_history` used to shift them
+    /// (`wristpass run` reported a violation two samples late for a program that starts at rest).
+    #[test]
+    fn indices_start_at_the_first_pushed_sample() {
+        let robot = presets::comau_smart_six();
+        let q = Joints::zeros();
+        let mut checker = StrictChecker::new(&robot, JointBounds::symmetric(10.0, 25.0), 0.002).with_history(q, q, 2);
+        assert_eq!(checker.count(), 0);
+        assert!(checker.push(&q));
+        let mut jump = q;
+        jump[0] = 0.1; // 50 rad/s
+        assert!(!checker.push(&jump));
+        assert_eq!(checker.count(), 2);
+        assert_eq!(checker.first_violation.map(|v| v.k()), Some(1));
+        assert_eq!(checker.last_violation_k, Some(1));
     }
 }

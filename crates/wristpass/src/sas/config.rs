@@ -1,6 +1,7 @@
 //! Configuration of the SAS: every coefficient of the paper's laws (eqs. 23–26) and every choice the
 //! paper leaves open (`docs/sas.md`, register of assumptions), with the paper's values as defaults.
 
+use crate::math::Shown;
 use core::fmt;
 
 use super::filter::FilterLaw;
@@ -548,10 +549,17 @@ pub enum ConfigError {
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
-            Self::NonFinite { field, value } => write!(f, "`{field}` must be finite, got {value}"),
-            Self::OutOfRange { field, value, expected } => write!(f, "`{field}` must be {expected}, got {value}"),
+            Self::NonFinite { field, value } => write!(f, "`{field}` must be finite, got {}", Shown(value)),
+            Self::OutOfRange { field, value, expected } => {
+                write!(f, "`{field}` must be {expected}, got {}", Shown(value))
+            }
             Self::InconsistentBounds { field, joint, lower, upper } => {
-                write!(f, "`{field}` of joint {joint}: lower bound {lower} must be < 0 < upper bound {upper}")
+                write!(
+                    f,
+                    "`{field}` of joint {joint}: lower bound {} must be < 0 < upper bound {}",
+                    Shown(lower),
+                    Shown(upper)
+                )
             }
         }
     }

@@ -65,6 +65,7 @@
 //! assert_eq!((state.position, state.velocity, state.acceleration), (0.18, 0.0, 0.0));
 //! ```
 
+use crate::math::Shown;
 use core::fmt;
 
 use crate::math;
@@ -222,9 +223,9 @@ impl fmt::Display for FilterError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::NonPositiveSampleTime { value } => {
-                write!(f, "filter sample_time must be positive, got {value} s")
+                write!(f, "filter sample_time must be positive, got {} s", Shown(*value))
             }
-            Self::NonFinite { field, value } => write!(f, "filter {field} must be finite, got {value}"),
+            Self::NonFinite { field, value } => write!(f, "filter {field} must be finite, got {}", Shown(*value)),
         }
     }
 }

@@ -77,6 +77,7 @@ pub use lookahead::{Candidate, LookaheadConfig, LookaheadReport, LookaheadSearch
 pub use orientation_modifier::ActivationPlan;
 
 use crate::kinematics::{IkError, Joints, Robot};
+use crate::tolerances::PLAN_AXIS_UNIT;
 use crate::trajectory::{Sample, Segment, SegmentGrid};
 
 /// What one [`Sas::step`] did.
@@ -595,8 +596,13 @@ impl Sas {
     /// offline search. It may be called at any sample: the new window is read from the next `step` on,
     /// and a transient already under way keeps its axis until θ̃ is back at 0. The prediction of
     /// `begin_segment` no longer applies. Returns false (and changes nothing) if `index` is past the
-    /// last plan + 1 or [`MAX_SINGULARITIES`] plans are already there.
+    /// last plan + 1 or [`MAX_SINGULARITIES`] plans are already there, or if the plan is not one the step
+    /// can run ([`plan_is_usable`]: θ and d_a finite and ≥ 0, a finite window, a unit axis). A θ above
+    /// `max_deviation` is run as `max_deviation` (the filter's reference and the deviation cap both).
     pub fn override_plan(&mut self, index: usize, plan: ActivationPlan) -> bool {
+        if !plan_is_usable(&plan) {
+            return false;
+        }
         let plans = &mut self.state.plans;
         match plans.get_mut(index) {
             Some(slot) => {
@@ -611,8 +617,12 @@ impl Sas {
     /// point's plan after [`Sas::begin_segment`]: it replaces the first plan when that one is the first
     /// point's (the same s*), and is put in front of the others when the first point got no plan (e.g. a
     /// clipped narrow minimum, [`ClippedWindow::SkipNarrow`]). For the offline searches (tuning, ceiling)
-    /// that try plans of the first point. Returns false (and changes nothing) when there is no room.
+    /// that try plans of the first point. Returns false (and changes nothing) when there is no room, or for
+    /// a plan that [`Sas::override_plan`] refuses.
     pub fn override_first_point_plan(&mut self, plan: ActivationPlan) -> bool {
+        if !plan_is_usable(&plan) {
+            return false;
+        }
         let plans = &mut self.state.plans;
         match plans.first_mut() {
             Some(first) if first.s_star == plan.s_star => {
@@ -667,6 +677,23 @@ impl Sas {
     pub(crate) fn hold(&mut self, out: &mut SasOutput) {
         self.state.hold(&self.model, out);
     }
+}
+
+/// A plan the step can run: θ and d_a finite and ≥ 0, the window's ends and s* finite, the axis a finite
+/// unit vector (within [`PLAN_AXIS_UNIT`]). A NaN θ made the deviation cap (NaN, NaN), which the bound evaluator's
+/// `max`/`min` then dropped.
+pub fn plan_is_usable(plan: &ActivationPlan) -> bool {
+    let axis = plan.axis_tool.as_ref();
+    plan.theta.is_finite()
+        && plan.theta >= 0.0
+        && plan.activation_distance.is_finite()
+        && plan.activation_distance >= 0.0
+        && plan.s_activate.is_finite()
+        && plan.s_deactivate.is_finite()
+        && plan.s_star.is_finite()
+        && plan.s_singular.is_finite()
+        && axis.iter().all(|v| v.is_finite())
+        && crate::math::abs(axis.norm() - 1.0) <= PLAN_AXIS_UNIT
 }
 
 impl SasState {
@@ -725,11 +752,14 @@ impl SasState {
             }
             if let Some(plan) = self.plans.get(self.current_plan) {
                 if plan.contains(sample.s) {
-                    reference = plan.theta;
+                    // Capped as the deviation is: an overridden θ above max_deviation would drive the filter
+                    // at a bound it may not reach (bit for bit the same for `plan`'s θ, capped already).
+                    reference = plan.theta.min(model.config.max_deviation);
                     if self.filter_at_rest() {
                         self.axis_tool = plan.axis_tool;
+                        // Never above max_deviation, whatever plan was given (`override_plan`).
                         self.theta_cap = match model.config.deviation_cap {
-                            DeviationCap::Plan => plan.theta,
+                            DeviationCap::Plan => plan.theta.min(model.config.max_deviation),
                             DeviationCap::MaxDeviation => model.config.max_deviation,
                         };
                     }

@@ -49,6 +49,7 @@ pub use path::{Arc, Line, Path, PathPoint};
 pub use sampler::{Program, Sample, Sampler, Segment, SegmentGrid};
 pub use time_law::{ConstantSpeed, DoubleS, PathState, TimeLaw, Trapezoid};
 
+use crate::math::Shown;
 use core::fmt;
 
 pub use crate::tolerances::{
@@ -145,10 +146,12 @@ pub enum TrajectoryError {
 impl fmt::Display for TrajectoryError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
-            Self::NonFinite { field, value } => write!(f, "`{field}` must be finite, got {value}"),
-            Self::NonPositive { field, value } => write!(f, "`{field}` must be strictly positive, got {value}"),
+            Self::NonFinite { field, value } => write!(f, "`{field}` must be finite, got {}", Shown(value)),
+            Self::NonPositive { field, value } => {
+                write!(f, "`{field}` must be strictly positive, got {}", Shown(value))
+            }
             Self::OutOfRange { field, value, min, max } => {
-                write!(f, "`{field}` must lie in [{min}, {max}], got {value}")
+                write!(f, "`{field}` must lie in [{}, {}], got {}", Shown(min), Shown(max), Shown(value))
             }
             Self::DegeneratePath { field, reason } => write!(f, "degenerate path: `{field}` {reason}"),
             Self::NonUnitQuaternion { field, norm } => {
