@@ -420,6 +420,29 @@ pub fn fit_hyperbola(points: &[(f64, f64)], tau: f64) -> (f64, f64, f64) {
     (bk, bd, bq)
 }
 
+/// d1 of d̄(v) = d̄_ref + d1·(v/v_ref − 1) (eq. 26 with d0 = d̄_ref − d1): the least-squares slope through
+/// the per-speed d̄ `per_speed` (speed, d̄), capped so that d̄ stays ≥ 0 at every speed of `speeds` (so that
+/// the windows stay positive for large |q5′|): below v_ref a large d1, above it a negative one, would take
+/// it under 0.
+pub fn fit_d1(d_bar_ref: f64, per_speed: &[(f64, f64)], v_ref: f64, speeds: &[f64]) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for (v, d) in per_speed {
+        let u = v / v_ref - 1.0;
+        num += (d - d_bar_ref) * u;
+        den += u * u;
+    }
+    let mut d1 = if den > 0.0 { num / den } else { 0.0 };
+    let v_min = speeds.iter().copied().fold(v_ref, f64::min);
+    let v_max = speeds.iter().copied().fold(v_ref, f64::max);
+    if d_bar_ref > 0.0 && v_min < v_ref {
+        d1 = d1.min(d_bar_ref / (1.0 - v_min / v_ref));
+    }
+    if d_bar_ref > 0.0 && v_max > v_ref {
+        d1 = d1.max(-d_bar_ref / (v_max / v_ref - 1.0));
+    }
+    d1
+}
+
 fn percent(n: usize, total: usize) -> f64 {
     if total == 0 {
         0.0
@@ -662,26 +685,10 @@ pub fn run_tune(cfg: &TuneConfig, robot_name: &str, progress: &dyn Progress) -> 
             d_bar_per_speed.push((v, d));
         }
     }
-    let (mut num, mut den) = (0.0, 0.0);
-    for (v, d) in &d_bar_per_speed {
-        let u = v / v_ref - 1.0;
-        num += (d - d_bar_ref) * u;
-        den += u * u;
-    }
     let activation_law = if activation_law_is_paper {
         ActivationLaw { reference_speed: v_ref, ..ActivationLaw::default() }
     } else {
-        let mut d1 = if den > 0.0 { num / den } else { 0.0 };
-        // d̄(v) ≥ 0 at every tuned speed, so that the windows stay positive for large |q5′|.
-        // d̄(v) = d̄_ref + d1·(v/v_ref − 1): below v_ref a large d1, above it a negative one, would take it under 0.
-        let v_min = cfg.activation_speeds.iter().copied().fold(v_ref, f64::min);
-        let v_max = cfg.activation_speeds.iter().copied().fold(v_ref, f64::max);
-        if d_bar_ref > 0.0 && v_min < v_ref {
-            d1 = d1.min(d_bar_ref / (1.0 - v_min / v_ref));
-        }
-        if d_bar_ref > 0.0 && v_max > v_ref {
-            d1 = d1.max(-d_bar_ref / (v_max / v_ref - 1.0));
-        }
+        let d1 = fit_d1(d_bar_ref, &d_bar_per_speed, v_ref, &cfg.activation_speeds);
         ActivationLaw { k, d0: d_bar_ref - d1, d1, q_bar, reference_speed: v_ref }
     };
     let paper_activation = ActivationLaw::default();

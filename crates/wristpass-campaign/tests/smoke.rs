@@ -363,3 +363,23 @@ fn tuning_settings_that_mislead_are_refused() {
         assert!(e.contains(message), "{e}");
     }
 }
+
+/// The split of d̄ (eq. 26) keeps d̄(v) ≥ 0 at every tuned speed, above the reference speed too (only the
+/// speeds below it were capped).
+#[test]
+fn the_fitted_d_bar_stays_positive_at_every_speed() {
+    use wristpass_campaign::tune::fit_d1;
+    let d_bar = |d_ref: f64, d1: f64, v: f64| d_ref + d1 * (v / 0.4 - 1.0);
+    // Falling with speed, steeply: the least-squares slope would make d̄(0.8) negative.
+    let falling = [(0.4, 0.1), (0.6, 0.0), (0.8, -0.2)];
+    let d1 = fit_d1(0.1, &falling, 0.4, &[0.4, 0.6, 0.8]);
+    assert!(d_bar(0.1, d1, 0.8) >= -1e-15, "d1 = {d1}");
+    assert!((d_bar(0.1, d1, 0.8)).abs() < 1e-12, "the cap binds: d1 = {d1}");
+    // Rising with speed below v_ref: d̄(0.1) would be negative.
+    let rising = [(0.1, -0.3), (0.2, -0.1), (0.4, 0.1)];
+    let d1 = fit_d1(0.1, &rising, 0.4, &[0.1, 0.2, 0.4]);
+    assert!(d_bar(0.1, d1, 0.1) >= -1e-15, "d1 = {d1}");
+    // A gentle slope is the least-squares one.
+    let gentle = [(0.1, 0.07), (0.4, 0.1)];
+    assert!((fit_d1(0.1, &gentle, 0.4, &[0.1, 0.4]) - 0.04).abs() < 1e-12);
+}
