@@ -94,6 +94,10 @@ fn absurd_numbers_in_a_trajectory_file_are_refused_by_name() {
         ("speed = 0.4 ", "speed = 1e-300 ", "segments[0].speed"),
         ("speed = 0.4 ", "speed = -1e300 ", "segments[0].speed"),
         ("sample_time_s = 0.002", "sample_time_s = 1e-300", "sample_time_s"),
+        // SAS settings below their physical minimums: the SAS never acted, with no word.
+        ("max_deviation_rad = 0.18", "max_deviation_rad = 1e-300", "sas.max_deviation_rad"),
+        ("max_deviation_rad = 0.18", "max_deviation_rad = 0.18\nwindow = \"1e-300,1,star\"", "sas.window"),
+        ("max_deviation_rad = 0.18", "max_deviation_rad = 0.18\nstar_distance = \"speed:1e-300\"", "sas.star_distance"),
     ] {
         assert!(text.contains(from), "{from}");
         let o = run_file(tmp.path(), "bad.toml", &text.replacen(from, to, 1));

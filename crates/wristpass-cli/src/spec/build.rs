@@ -637,11 +637,11 @@ impl Builder<'_> {
             self.study_choices(s, &mut config)?;
             if let Some(d) = &s.max_deviation_rad {
                 let v = *d.get_ref();
-                self.set_sas(&mut config, (&d.span(), "sas.max_deviation_rad", &v), |c| c.max_deviation = v)?;
+                self.set_sas(&mut config, (&d.span(), "sas.max_deviation_rad", &Shown(v)), |c| c.max_deviation = v)?;
             }
             if let Some(g) = &s.gamma {
                 let v = self.within(g, "sas.gamma", "rad", (-ranges::GAMMA, ranges::GAMMA))?;
-                self.set_sas(&mut config, (&g.span(), "sas.gamma", &v), |c| c.gamma = v)?;
+                self.set_sas(&mut config, (&g.span(), "sas.gamma", &Shown(v)), |c| c.gamma = v)?;
             }
             if let Some(c) = &s.coefficients {
                 coefficients = match c.get_ref() {
@@ -722,7 +722,7 @@ impl Builder<'_> {
         }
         if let Some(m) = &s.margin {
             let v = *m.get_ref();
-            self.set_sas(config, (&m.span(), "sas.margin", &v), |c| c.margin = v)?;
+            self.set_sas(config, (&m.span(), "sas.margin", &Shown(v)), |c| c.margin = v)?;
         }
         if let Some((t, span)) = text(&s.window) {
             let v = f::window(&t).map_err(|e| self.err(&span, "sas.window", e))?;
@@ -776,7 +776,7 @@ impl Builder<'_> {
                 // θ and d̄ scale with v / reference_speed (eqs. 24, 26): a tiny one makes them absurd.
                 self.bound(n, &field, unit, (ranges::PATH_SPEED_MIN, max))?;
             }
-            self.set_sas(config, (&n.span(), &field, &v), |c| set(c, v))?;
+            self.set_sas(config, (&n.span(), &field, &Shown(v)), |c| set(c, v))?;
         }
         Ok(())
     }

@@ -594,7 +594,10 @@ impl SasConfig {
         let c = self;
         // From 1 µs: the filter works with T² (a subnormal square would be refused later, misnamed).
         range("sample_time", c.sample_time, (1e-6..=1.0).contains(&c.sample_time), "in [1e-6, 1] s")?;
-        range("max_deviation", c.max_deviation, c.max_deviation > 0.0 && c.max_deviation <= 1.5, "in (0, 1.5] rad")?;
+        // Lower ends here and below: physical minimums, below which the SAS silently never acts (a
+        // max_deviation of 1e-300 rad, a window of 1e-300 d_a) or its laws overflow (a reference speed of
+        // 1e-300 m/s scales θ and d̄ by 1e300).
+        range("max_deviation", c.max_deviation, (1e-4..=1.5).contains(&c.max_deviation), "in [1e-4, 1.5] rad")?;
         if let Activation::WhenNeeded { margin } = c.activation {
             range("activation.margin", margin, margin > 0.0 && margin <= 1.0, "in (0, 1]")?;
         }
@@ -603,16 +606,26 @@ impl SasConfig {
         range("theta_law.b", t.b, t.b >= 0.0, ">= 0")?;
         range("theta_law.c", t.c, t.c > 0.0, "> 0 rad/m")?;
         range("theta_law.theta0", t.theta0, t.theta0 >= 0.0, ">= 0 rad")?;
-        range("theta_law.reference_speed", t.reference_speed, t.reference_speed > 0.0, "> 0 m/s")?;
+        range(
+            "theta_law.reference_speed",
+            t.reference_speed,
+            (1e-4..=10.0).contains(&t.reference_speed),
+            "in [1e-4, 10] m/s",
+        )?;
         let a = &c.activation_law;
         range("activation_law.k", a.k, a.k >= 0.0, ">= 0")?;
         finite("activation_law.d0", a.d0)?;
         finite("activation_law.d1", a.d1)?;
         range("activation_law.q_bar", a.q_bar, a.q_bar < 0.0, "< 0 rad/m")?;
-        range("activation_law.reference_speed", a.reference_speed, a.reference_speed > 0.0, "> 0 m/s")?;
+        range(
+            "activation_law.reference_speed",
+            a.reference_speed,
+            (1e-4..=10.0).contains(&a.reference_speed),
+            "in [1e-4, 10] m/s",
+        )?;
         let w = &c.window;
-        range("window.lead", w.lead, w.lead > 0.0 && w.lead <= 10.0, "in (0, 10]")?;
-        range("window.trail", w.trail, w.trail > 0.0 && w.trail <= 10.0, "in (0, 10]")?;
+        range("window.lead", w.lead, (1e-3..=10.0).contains(&w.lead), "in [1e-3, 10]")?;
+        range("window.trail", w.trail, (1e-3..=10.0).contains(&w.trail), "in [1e-3, 10]")?;
         finite("gamma", c.gamma)?;
         range("margin", c.margin, c.margin > 0.0 && c.margin <= 1.0, "in (0, 1]")?;
         range("discrete_margin", c.discrete_margin, c.discrete_margin > 0.0 && c.discrete_margin <= 1.0, "in (0, 1]")?;
@@ -625,8 +638,8 @@ impl SasConfig {
             StarDistance::SpeedScaled { reference_speed } => range(
                 "detector.star_distance.reference_speed",
                 reference_speed,
-                reference_speed > 0.0 && reference_speed <= 10.0,
-                "in (0, 10] m/s",
+                (1e-4..=10.0).contains(&reference_speed),
+                "in [1e-4, 10] m/s",
             )?,
             StarDistance::WidthScaled { factor } => {
                 range("detector.star_distance.factor", factor, (0.0..=100.0).contains(&factor), "in [0, 100]")?
