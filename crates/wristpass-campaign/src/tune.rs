@@ -20,8 +20,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 use wristpass::kinematics::Robot;
 use wristpass::sas::detector::{self, Singularity};
-use wristpass::sas::orientation_modifier::{plan, rotation_axis_with};
-use wristpass::sas::{ActivationLaw, JointBounds, LookaheadConfig, Sas, SasConfig, ThetaLaw, WindowEnd};
+use wristpass::sas::orientation_modifier::{plan, rotation_axis_with, window};
+use wristpass::sas::{ActivationLaw, JointBounds, LookaheadConfig, Sas, SasConfig, ThetaLaw};
 
 use crate::campaign::{build_lines, pool, CampaignConfig, Progress, MAX_SPEED, MIN_SPEED};
 use crate::judge::Judge;
@@ -471,19 +471,11 @@ fn activation_min(
     if let Some(own) = base.current_plans().iter().find(|p| p.s_star == singularity.s_star) {
         paper_plan.axis_tool = own.axis_tool;
     }
-    // The window of `d` as the SAS places it (eq. 25 with the preset's lead, trail and end anchor).
-    let window = &config.window;
-    let anchor = match window.end {
-        WindowEnd::Star => singularity.s_star,
-        WindowEnd::Singular => singularity.s_star.max(singularity.s_singular - config.detector.delta),
-    };
     let feasible = |d: f64| -> bool {
         let mut p = paper_plan;
-        let start = singularity.s_star - window.lead * d;
+        // The window of `d` as the SAS places it (eq. 25 with the preset's lead, trail and end anchor).
         p.activation_distance = d;
-        p.s_activate = start.max(0.0);
-        p.s_deactivate = anchor + window.trail * d;
-        p.clipped = start < 0.0;
+        (p.s_activate, p.s_deactivate, p.clipped) = window(&singularity, config, d);
         let mut sim = base.clone();
         if !sim.override_first_point_plan(p) {
             return false;

@@ -7,8 +7,8 @@
 use clap::Args;
 use nalgebra::{Isometry3, Rotation3, UnitQuaternion, Vector3};
 use serde::Serialize;
-use wristpass::kinematics::{presets, IkError, IkSolutions, JointLimits, Joints, Robot};
-use wristpass::math::{wrap_to_pi, Shown, TAU};
+use wristpass::kinematics::{presets, IkError, IkSolutions, Joints, Robot};
+use wristpass::math::{wrap_to_pi, Shown};
 use wristpass::tolerances::{IK_HINT_MAX_RAD, UNIT_QUATERNION_NORM};
 
 use crate::error::CliError;
@@ -343,23 +343,6 @@ struct IkJson {
     solutions: Vec<[f64; 6]>,
 }
 
-/// `q` with each joint turned by the whole number of turns (2π) that brings it within its limits and
-/// nearest to `near`, or `None` when some joint has no turn within its limits.
-fn turned_towards(limits: &JointLimits, q: &Joints, near: &Joints) -> Option<Joints> {
-    let mut out = *q;
-    for i in 0..6 {
-        let (lo, hi, v) = (limits.lower[i], limits.upper[i], q[i]);
-        let (first, last) = (((lo - v) / TAU).ceil(), ((hi - v) / TAU).floor());
-        let k = ((near[i] - v) / TAU).round().clamp(first.min(last), last);
-        let turned = v + k * TAU;
-        if !(first <= last && turned >= lo && turned <= hi) {
-            return None;
-        }
-        out[i] = turned;
-    }
-    Some(out)
-}
-
 fn ik_error(error: IkError, args: &IkArgs) -> CliError {
     match error {
         IkError::Unreachable { .. } => {
@@ -409,7 +392,7 @@ pub fn ik(args: &IkArgs) -> Result<(), CliError> {
         solutions = match near {
             // Each joint turned to its in-limit value nearest to --near; the nearest solution first.
             Some(near) => {
-                let mut kept: Vec<Joints> = solutions.iter().filter_map(|s| turned_towards(limits, s, &near)).collect();
+                let mut kept: Vec<Joints> = solutions.iter().filter_map(|s| limits.turned_towards(s, &near)).collect();
                 kept.sort_by(|a, b| (a - near).norm_squared().total_cmp(&(b - near).norm_squared()));
                 if kept.first() != first.as_ref() {
                     nearest_tag = "  (nearest to --near within the limits; the nearest is outside them)";

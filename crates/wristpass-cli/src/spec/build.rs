@@ -772,10 +772,6 @@ impl Builder<'_> {
         for (n, name, unit, max, set) in entries {
             let field = format!("{prefix}{name}");
             let v = self.within(n, &field, unit, (-max, max))?;
-            if name.ends_with("reference_speed") {
-                // θ and d̄ scale with v / reference_speed (eqs. 24, 26): a tiny one makes them absurd.
-                self.bound(n, &field, unit, (ranges::PATH_SPEED_MIN, max))?;
-            }
             self.set_sas(config, (&n.span(), &field, &Shown(v)), |c| set(c, v))?;
         }
         Ok(())

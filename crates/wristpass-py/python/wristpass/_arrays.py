@@ -31,6 +31,29 @@ def as_f64(value: Any, name: str) -> np.ndarray:
         raise ValueError(f"{name}: expected an array of numbers: {e}") from None
 
 
+def run_arguments(source: "TomlSource", predictive: Any, sas: Any, samples_per_cycle: Any) -> Tuple[Any, ...]:
+    """The native `run`'s and `Controller`'s arguments (path, text, text's name, sas, predictive,
+    samples_per_cycle), checked: flags are bools, the look-ahead needs the SAS, counts are ints >= 1."""
+    path = toml_path(source, "source")
+    sas, predictive = as_flag(sas, "sas"), as_flag(predictive, "predictive")
+    if predictive and not sas:
+        raise ValueError("predictive=True with sas=False: the predictive look-ahead runs the SAS; give one of them")
+    if samples_per_cycle is not None and (
+        isinstance(samples_per_cycle, (bool, np.bool_))
+        or not isinstance(samples_per_cycle, (int, np.integer))
+        or samples_per_cycle < 1
+    ):
+        raise ValueError(f"samples_per_cycle: expected an int >= 1, got {samples_per_cycle!r}")
+    return (
+        None if path is None else str(path),
+        str(source) if path is None else None,
+        "<toml text>",
+        sas,
+        predictive,
+        None if samples_per_cycle is None else int(samples_per_cycle),
+    )
+
+
 def as_flag(value: Any, name: str) -> bool:
     """``value`` as a bool, or a TypeError naming ``name``: a string such as ``"False"`` is truthy, so only
     ``bool`` and ``numpy.bool_`` are flags."""

@@ -8,7 +8,7 @@ from typing import Iterator, NamedTuple, Optional
 import numpy as np
 
 from . import _native
-from ._arrays import TomlSource, as_flag, toml_path
+from ._arrays import TomlSource, run_arguments
 
 
 class ControllerStep(NamedTuple):
@@ -75,23 +75,7 @@ class Controller:
         sas: bool = True,
         samples_per_cycle: Optional[int] = None,
     ) -> None:
-        path = toml_path(source, "source")
-        if as_flag(predictive, "predictive") and not as_flag(sas, "sas"):
-            raise ValueError("predictive=True with sas=False: the predictive look-ahead runs the SAS; give one of them")
-        if samples_per_cycle is not None and (
-            isinstance(samples_per_cycle, (bool, np.bool_))
-            or not isinstance(samples_per_cycle, (int, np.integer))
-            or samples_per_cycle < 1
-        ):
-            raise ValueError(f"samples_per_cycle: expected an int >= 1, got {samples_per_cycle!r}")
-        self._native = _native.Controller(
-            None if path is None else str(path),
-            str(source) if path is None else None,
-            "<toml text>",
-            as_flag(sas, "sas"),
-            as_flag(predictive, "predictive"),
-            None if samples_per_cycle is None else int(samples_per_cycle),
-        )
+        self._native = _native.Controller(*run_arguments(source, predictive, sas, samples_per_cycle))
 
     def update(self) -> ControllerStep:
         """One control cycle: the next sample of the program through the SAS.

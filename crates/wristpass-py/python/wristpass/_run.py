@@ -9,7 +9,7 @@ from typing import Any, Dict, List, Optional
 import numpy as np
 
 from . import _native
-from ._arrays import TomlSource, as_flag, toml_path
+from ._arrays import TomlSource, run_arguments
 
 
 def examples() -> List[str]:
@@ -83,23 +83,7 @@ def run(
     Errors in the file are ``ValueError`` naming file, line, column and field. The GIL is released while
     the trajectory runs.
     """
-    path = toml_path(source, "source")
-    if as_flag(predictive, "predictive") and not as_flag(sas, "sas"):
-        raise ValueError("predictive=True with sas=False: the predictive look-ahead runs the SAS; give one of them")
-    if samples_per_cycle is not None and (
-        isinstance(samples_per_cycle, (bool, np.bool_))
-        or not isinstance(samples_per_cycle, (int, np.integer))
-        or samples_per_cycle < 1
-    ):
-        raise ValueError(f"samples_per_cycle: expected an int >= 1, got {samples_per_cycle!r}")
-    d = _native.run(
-        None if path is None else str(path),
-        str(source) if path is None else None,
-        "<toml text>",
-        as_flag(sas, "sas"),
-        as_flag(predictive, "predictive"),
-        None if samples_per_cycle is None else int(samples_per_cycle),
-    )
+    d = _native.run(*run_arguments(source, predictive, sas, samples_per_cycle))
     summary = json.loads(d.pop("summary_json"))
     d["status"] = np.array(d["status"], dtype=str)
     return RunResult(summary=summary, **d)

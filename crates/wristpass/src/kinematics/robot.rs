@@ -1,7 +1,7 @@
 use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
 
 use super::{IkError, Joints, RobotError};
-use crate::math::{abs, atan2, ceil, floor, sqrt, TAU};
+use crate::math::{abs, atan2, ceil, floor, round, sqrt, TAU};
 use crate::tolerances::{
     JOINT_ANGLE_MAX_RAD, ORTHONORMAL, ROBOT_LENGTH_MAX_M, ROBOT_LENGTH_MIN_M, UNIT_QUATERNION_SLACK,
 };
@@ -54,18 +54,29 @@ impl JointLimits {
     /// principal values of [`Robot::inverse`](super::Robot::inverse) on a joint whose range reaches past ±π
     /// (a wrist joint of ±270°, say), the value inside the limits may be one turn away.
     pub fn turned_within(&self, q: &Joints) -> Option<Joints> {
+        self.turned_towards(q, q)
+    }
+
+    /// `q` with each joint turned by the whole number of turns (2π) that brings it within its limits and
+    /// nearest to `near`'s joint, or `None` when some joint has no such turn. A joint already within its
+    /// limits and nearest to `near` unturned is kept bit for bit. `turned_towards(q, q)` is
+    /// [`Self::turned_within`].
+    pub fn turned_towards(&self, q: &Joints, near: &Joints) -> Option<Joints> {
         let mut out = *q;
         for i in 0..6 {
             let (lo, hi, v) = (self.lower[i], self.upper[i], q[i]);
-            if v >= lo && v <= hi {
-                continue;
-            }
-            // The turns k with lo ≤ v + 2πk ≤ hi, and of those the one nearest 0 (both ends checked, so the
-            // rounding of the division cannot admit a value outside).
+            // The turns k with lo ≤ v + 2πk ≤ hi (both ends checked below, so the rounding of the division
+            // cannot admit a value outside), and of those the one nearest `near`.
             let (first, last) = (ceil((lo - v) / TAU), floor((hi - v) / TAU));
-            let k = if first > 0.0 { first } else { last };
+            if !(first <= last) {
+                return None;
+            }
+            let k = round((near[i] - v) / TAU).clamp(first, last);
+            if k == 0.0 {
+                continue; // first ≤ 0 ≤ last: v itself lies within [lo, hi]
+            }
             let turned = v + k * TAU;
-            if !(first <= last && turned >= lo && turned <= hi) {
+            if !(turned >= lo && turned <= hi) {
                 return None;
             }
             out[i] = turned;

@@ -235,22 +235,30 @@ pub fn plan(
     // Eq. 25 can go negative for coefficient sets with d̄ < 0 at low speed: no window then, not an inverted one.
     let activation_distance =
         (config.activation_law.activation_distance(singularity.q5_slope, singularity.speed) * distance_scale).max(0.0);
+    let (s_activate, s_deactivate, clipped) = window(singularity, config, activation_distance);
+    ActivationPlan {
+        axis_tool: rotation_axis_with(robot, singularity, gamma, config.axis),
+        theta,
+        activation_distance,
+        s_activate,
+        s_deactivate,
+        s_star: singularity.s_star,
+        s_singular: singularity.s_singular,
+        clipped,
+    }
+}
+
+/// The window [s_a, s_d] of a plan with activation distance `activation_distance` for `singularity`, and
+/// whether it was clipped at s = 0: s_a = s* − lead·d_a, s_d = anchor + trail·d_a (eq. 25 with
+/// `config.window`; the anchor is s*, or max(s*, s_sing − δ) for [`WindowEnd::Singular`]).
+pub fn window(singularity: &Singularity, config: &SasConfig, activation_distance: f64) -> (f64, f64, bool) {
     let window = &config.window;
     let start = singularity.s_star - window.lead * activation_distance;
     let anchor = match window.end {
         WindowEnd::Star => singularity.s_star,
         WindowEnd::Singular => singularity.s_star.max(singularity.s_singular - config.detector.delta),
     };
-    ActivationPlan {
-        axis_tool: rotation_axis_with(robot, singularity, gamma, config.axis),
-        theta,
-        activation_distance,
-        s_activate: start.max(0.0),
-        s_deactivate: anchor + window.trail * activation_distance,
-        s_star: singularity.s_star,
-        s_singular: singularity.s_singular,
-        clipped: start < 0.0,
-    }
+    (start.max(0.0), anchor + window.trail * activation_distance, start < 0.0)
 }
 
 /// The signed γ of each singular point of `detection` after the first (index i holds point i's; index 0
