@@ -226,7 +226,7 @@ fn run_case_to_the_end(c: &Case, mode: Mode) -> Option<Outcome> {
             DeviationCap::Plan => max_theta,
             DeviationCap::MaxDeviation => SasConfig::default().max_deviation,
         };
-        assert!(out.theta.abs() <= cap + 1e-15, "θ̃ {} above its cap {}", out.theta, cap);
+        assert!(out.theta.abs() <= cap, "θ̃ {} above its cap {}", out.theta, cap);
         // While θ̃ = 0 the output is the nominal branch-continuous IK, bit for bit.
         if status == SasStatus::Nominal {
             nominal = robot.inverse_near_matrix(&sample.position, sample.rotation.matrix(), &nominal).unwrap();

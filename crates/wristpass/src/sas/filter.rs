@@ -130,6 +130,17 @@ impl FilterBounds {
             && self.acceleration_max.is_finite()
     }
 
+    /// True if the acceleration `u` (rad/s²) lies within [a⁻, a⁺] and takes the velocity `velocity`
+    /// (rad/s) into [v⁻, v⁺] in one sample of `t` (s), up to the few roundings of the update that the
+    /// filter's [`FilterStatus::Tracking`] allows.
+    pub fn admits(&self, velocity: f64, u: f64, t: f64) -> bool {
+        let slack = reach_slack(velocity, self, t);
+        u >= self.acceleration_min
+            && u <= self.acceleration_max
+            && u >= (self.velocity_min - velocity) / t - slack
+            && u <= (self.velocity_max - velocity) / t + slack
+    }
+
     /// True if `velocity_min > velocity_max`.
     pub fn velocity_interval_empty(&self) -> bool {
         self.velocity_min > self.velocity_max
@@ -400,6 +411,20 @@ impl SecondOrderFilter {
         self.state
     }
 
+    /// Clamps the position to [−`bound`, `bound`] (rad) and returns the state. An acceleration chosen so
+    /// that x_{k+1} lands on a bound can round one unit in the last place beyond it; the SAS's deviation
+    /// bound |θ̃| ≤ θ is exact (`docs/sas.md`, "The deviation bound comes first"). A NaN or negative `bound` leaves the state as it is.
+    pub fn limit_position(&mut self, bound: f64) -> FilterState {
+        if bound >= 0.0 {
+            if self.state.position > bound {
+                self.state.position = bound;
+            } else if self.state.position < -bound {
+                self.state.position = -bound;
+            }
+        }
+        self.state
+    }
+
     /// `ṙ_k` (rad/s) for the reference `r_k`.
     fn reference_rate(&self, reference: f64) -> f64 {
         match self.reference_derivative {
@@ -459,6 +484,13 @@ fn towards(distance: f64, speed: f64, t: f64, braking: f64, scale: f64) -> f64 {
     (next_speed - speed) / t
 }
 
+/// Reachability of [v⁻, v⁺] is judged up to a few roundings of the update (rad/s²), so that a one-ulp miss
+/// is not reported.
+fn reach_slack(velocity: f64, bounds: &FilterBounds, t: f64) -> f64 {
+    REACH_ULPS * f64::EPSILON * (math::abs(velocity) + math::abs(bounds.velocity_min) + math::abs(bounds.velocity_max))
+        / t
+}
+
 /// Projection onto the bounds with acceleration priority and the status (`docs/filter.md`, projection onto
 /// the bounds).
 #[inline]
@@ -474,8 +506,7 @@ fn project(proposal: f64, velocity: f64, t: f64, bounds: &FilterBounds) -> (f64,
     // Nested clamp: the intersection when the intervals meet, else the acceleration bound nearest to the
     // velocity window (full acceleration towards [v⁻, v⁺]).
     let u = clamp(clamp(proposal, u_lo, u_hi), a_lo, a_hi);
-    // Reachability up to a few roundings of the update, so that a one-ulp miss is not reported.
-    let slack = REACH_ULPS * f64::EPSILON * (math::abs(velocity) + math::abs(v_lo) + math::abs(v_hi)) / t;
+    let slack = reach_slack(velocity, bounds, t);
     let status = if u_lo - slack <= a_hi && u_hi + slack >= a_lo {
         FilterStatus::Tracking
     } else {

@@ -837,8 +837,13 @@ impl SasState {
             })
         } else {
             let u = bound_evaluator::clamp_to(u_filter, cap);
-            self.ik_at(model, sample, rotation, predicted + c * u, &solved)
-                .map(|q| (u, q, matches!(fstatus, FilterStatus::AccelerationIntervalEmpty)))
+            // Not `Active` unless the filter met both equivalent bounds and the cap left its u alone (or
+            // moved it within [a⁻, a⁺] and kept ẋ within [v⁻, v⁺]).
+            let infeasible = match fstatus {
+                FilterStatus::Tracking => u != u_filter && !fb.admits(state.velocity, u, t),
+                _ => true,
+            };
+            self.ik_at(model, sample, rotation, predicted + c * u, &solved).map(|q| (u, q, infeasible))
         };
         let (u, q, infeasible) = match step {
             Ok(x) => x,
@@ -848,7 +853,9 @@ impl SasState {
             }
         };
         let filter_before = self.filter;
-        let new_state = self.filter.apply(reference, u);
+        self.filter.apply(reference, u);
+        // u keeps x̂ + (T²/2)u within ±θ_cap, but the sum can round one ulp beyond it; |θ̃| ≤ θ_cap is exact.
+        let new_state = self.filter.limit_position(self.theta_cap);
         let r_mod = match solved.get() {
             (theta, r) if theta == new_state.position => r,
             _ => self.modified_rotation(rotation, new_state.position),
