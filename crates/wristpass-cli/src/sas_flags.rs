@@ -282,8 +282,8 @@ impl SasFlags {
             None => SasConfig::default(),
         };
         if let Some(d) = self.delta_mm {
-            if !(d.is_finite() && (0.0..=500.0).contains(&d)) {
-                return Err(format!("--delta-mm: {} must lie in [0, 500] mm", Shown(d)));
+            if !(d.is_finite() && (0.1..=500.0).contains(&d)) {
+                return Err(format!("--delta-mm: {} must lie in [0.1, 500] mm", Shown(d)));
             }
             c.detector.delta = d * 1e-3;
         }
@@ -402,6 +402,7 @@ mod tests {
         assert!(SasFlags { preset: Some("v9".into()), ..SasFlags::default() }.config().unwrap_err().contains("v9"));
         assert!(SasFlags { margin: Some(1.5), ..SasFlags::default() }.config().unwrap_err().contains("margin"));
         assert!(SasFlags { delta_mm: Some(-1.0), ..SasFlags::default() }.config().unwrap_err().contains("--delta-mm"));
+        assert!(SasFlags { delta_mm: Some(0.0), ..SasFlags::default() }.config().unwrap_err().contains("[0.1, 500]"));
         let bad = SasFlags { star_distance: Some("width:-1".into()), ..SasFlags::default() };
         assert!(bad.config().unwrap_err().contains("factor"));
         let capped = SasFlags { star_distance_max_mm: Some(50.0), ..SasFlags::default() }.config().unwrap();

@@ -632,7 +632,8 @@ impl SasConfig {
         let d = &c.detector;
         range("detector.step", d.step, (1e-6..=0.1).contains(&d.step), "in [1e-6, 0.1] m")?;
         range("detector.threshold", d.threshold, d.threshold > 0.0 && d.threshold < 1.5, "in (0, 1.5) rad")?;
-        range("detector.delta", d.delta, (0.0..=0.5).contains(&d.delta), "in [0, 0.5] m")?;
+        // δ = 0 puts s* on the singular point, where the axis is undefined (docs/sas.md, detector step 4).
+        range("detector.delta", d.delta, (1e-4..=0.5).contains(&d.delta), "in [1e-4, 0.5] m")?;
         match d.star_distance {
             StarDistance::Fixed => {}
             StarDistance::SpeedScaled { reference_speed } => range(

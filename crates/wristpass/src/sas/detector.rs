@@ -22,7 +22,9 @@ pub struct Singularity {
     pub s_singular: f64,
     /// |q5| at the minimum (rad): 0 for a crossing, > 0 for a near miss.
     pub min_abs_q5: f64,
-    /// s* = max(s_sing − δ, 0) (m).
+    /// s* (m): s_sing − δ, the distance δ scaled by `DetectorConfig::star_distance` (with
+    /// [`StarDistance::WidthScaled`](super::StarDistance::WidthScaled), δ + F·w for a minimum of
+    /// half-width w) and capped by `max_star_distance`, clipped at 0 (`docs/sas.md`, detector step 4).
     pub s_star: f64,
     /// |q5′(s*)| (rad/m).
     pub q5_slope: f64,
@@ -281,6 +283,11 @@ impl Tracker<'_> {
     }
 }
 
+/// The most steps of the detector's march on one segment: planning work stays bounded (the march, the
+/// star's fallback march and the clearance marches of the γ sign each take at most about this many IKs).
+/// `Sas::begin_segment` refuses a segment longer than this many `DetectorConfig::step`s.
+pub const MAX_MARCH_STEPS: f64 = 1e6;
+
 /// Scans `segment` from joints `q_start` (near the pose at s = 0).
 ///
 /// # Errors
@@ -404,7 +411,9 @@ fn characterise(
     let q5_slope = measure_slope(tracker, config, s_singular, min_abs_q5, s_star, &q_star)?;
     let speed = tracker.segment.time_law.speed_at_s(s_star);
     let asymptote = asymptote_slope(abs(q_star[4]), min_abs_q5, s_singular - s_star);
-    let half_width = if asymptote > 0.0 { min_abs_q5 / asymptote } else { 0.0 };
+    // A minimum at the segment's end is where |q5| was still falling: its width is unknown, and a hyperbola
+    // through the end is no measure of it. 0 plans it as a crossing is planned (need test, A27).
+    let half_width = if asymptote > 0.0 && !at_end { min_abs_q5 / asymptote } else { 0.0 };
     Ok(Singularity {
         s_singular,
         min_abs_q5,

@@ -288,6 +288,9 @@ pub struct SasState {
     /// s of the last valid sample stepped since `begin_segment` (−∞ before the first one): tells a
     /// deferred look-ahead which windows have been reached.
     last_s: f64,
+    /// A segment was begun since the last reset: the next one starts at a junction of the path, not at
+    /// its start.
+    segment_begun: bool,
 }
 
 /// The Singularity Avoidance System: its [`SasModel`] (fixed) and its [`SasState`] (per sample).
@@ -324,6 +327,7 @@ impl Sas {
                 axis_tool: Vector3::x_axis(),
                 theta_cap: 0.0,
                 last_s: f64::NEG_INFINITY,
+                segment_begun: false,
             },
         })
     }
@@ -397,6 +401,7 @@ impl Sas {
         let state = &mut self.state;
         state.joints = joints;
         state.ready = true;
+        state.segment_begun = false;
         state.plans.clear();
         state.current_plan = 0;
         state.last_s = f64::NEG_INFINITY;
@@ -543,14 +548,30 @@ impl Sas {
             return Err(SasError::NotReady);
         }
         let (q0, config) = (self.state.joints.last(), &model.config.detector);
+        if !(segment.path.length() <= config.step * detector::MAX_MARCH_STEPS) {
+            return Err(SasError::Config(ConfigError::OutOfRange {
+                field: "detector.step",
+                value: config.step,
+                expected: "at least the segment's length / 1e6 (detector::MAX_MARCH_STEPS)",
+            }));
+        }
         let detection = match shared.and_then(|d| d.for_segment(&model.robot, segment, q0, config)) {
             Some(d) => d,
             None => detector::detect(&model.robot, segment, q0, config).map_err(SasError::Detector)?,
         };
-        let unneeded = match model.config.activation {
+        // A window clipped at a junction the robot passes at speed could have opened on the segment
+        // before, where a clipped window at the path's start could not: there it is planned
+        // (`ClippedWindow::SkipNarrow` is about the path's start, docs/sas.md, A27).
+        let at_junction = self.state.segment_begun && segment.time_law.speed_at_s(0.0) > 0.0;
+        let plan_config = if at_junction && model.config.clipped_window == ClippedWindow::SkipNarrow {
+            SasConfig { clipped_window: ClippedWindow::Plan, ..model.config }
+        } else {
+            model.config
+        };
+        let unneeded = match plan_config.activation {
             Activation::Always => false,
             Activation::WhenNeeded { margin } => !detection.needs_avoidance(segment, &model.bounds, margin, |s| {
-                orientation_modifier::left_to_ik(&model.robot, s, &model.config)
+                orientation_modifier::left_to_ik(&model.robot, s, &plan_config)
             }),
         };
         let bypass = model.config.mode == SasMode::Bypass;
@@ -567,7 +588,7 @@ impl Sas {
                 &model.robot,
                 segment,
                 &detection,
-                &model.config,
+                &plan_config,
                 model.config.gamma,
                 1.0,
                 1.0,
@@ -576,6 +597,7 @@ impl Sas {
             )
         };
         self.state.set_plans(plans);
+        self.state.segment_begun = true;
         self.state.last_s = f64::NEG_INFINITY;
         let mut search = LookaheadSearch::new(self, segment, sampling, &detection, later);
         if self.model.config.mode == SasMode::Bypass {
@@ -660,7 +682,8 @@ impl Sas {
             && a.joints == b.joints
             && a.filter == b.filter
             && a.axis_tool == b.axis_tool
-            && a.theta_cap == b.theta_cap;
+            && a.theta_cap == b.theta_cap
+            && a.segment_begun == b.segment_begun;
         if same {
             self.state.set_plans(planned.state.plans.clone());
             self.state.last_s = f64::NEG_INFINITY;

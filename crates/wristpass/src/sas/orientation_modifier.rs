@@ -396,6 +396,9 @@ fn merge_or_push(plans: &mut Plans, p: ActivationPlan) {
     if let Some(prev) = plans.last_mut() {
         // The return transient of the previous window needs about a window half-width.
         if p.s_activate <= prev.s_deactivate + prev.activation_distance {
+            // The later point's lead may reach further back (a small slope, s* moved back by its width).
+            prev.s_activate = prev.s_activate.min(p.s_activate);
+            prev.clipped |= p.clipped;
             prev.s_deactivate = prev.s_deactivate.max(p.s_deactivate);
             prev.s_singular = prev.s_singular.max(p.s_singular);
             prev.theta = prev.theta.max(p.theta);
@@ -489,5 +492,28 @@ mod tests {
         let plan_clipped = SasConfig { clipped_window: ClippedWindow::Plan, ..config };
         let (stars, [first, _, _]) = plan_stars(&plan_clipped, 0.1);
         assert_eq!(stars.first(), Some(&first));
+    }
+
+    #[test]
+    fn a_merged_window_opens_where_the_earlier_of_the_two_opens() {
+        let plan = |s_activate: f64, s_star: f64, s_deactivate: f64, clipped: bool| ActivationPlan {
+            axis_tool: Vector3::z_axis(),
+            theta: 0.1,
+            activation_distance: 0.05,
+            s_activate,
+            s_deactivate,
+            s_star,
+            s_singular: s_star + 0.01,
+            clipped,
+        };
+        // The second point's window (a small slope: a long lead) opens before the first one's and overlaps it.
+        let mut plans = Plans::new();
+        merge_or_push(&mut plans, plan(0.20, 0.25, 0.30, false));
+        merge_or_push(&mut plans, plan(0.0, 0.28, 0.40, true));
+        assert_eq!(plans.len(), 1, "merged");
+        let merged = plans[0];
+        assert_eq!((merged.s_activate, merged.s_deactivate), (0.0, 0.40), "{merged:?}");
+        assert!(merged.clipped, "the merged window starts at the clipped one's start");
+        assert_eq!(merged.s_star, 0.25, "the first point's s* and axis are kept");
     }
 }

@@ -27,8 +27,11 @@ pub(super) fn list(robot: &Robot, singularity: &Singularity, config: &SasConfig,
             for &ds in la.distance_scales.iter().filter(|v| !v.is_nan()) {
                 let candidate = Candidate { gamma, theta_scale: ts * to_law, distance_scale: ds };
                 let p = orientation_modifier::plan(robot, singularity, config, gamma, candidate.theta_scale, ds);
-                // Factors that meet at the cap give the same plan: try it once.
-                let same = |(c, t, d): &Entry| c.gamma == gamma && *t == p.theta && *d == p.activation_distance;
+                // Factors that meet at the cap give the same plan: try it once. Every θ = 0 plan gives the
+                // nominal path whatever its γ and window (eq. 24 reaches 0 at high speed): one is enough.
+                let same = |(c, t, d): &Entry| {
+                    (c.gamma == gamma && *t == p.theta && *d == p.activation_distance) || (*t == 0.0 && p.theta == 0.0)
+                };
                 if candidates.iter().any(same) {
                     continue;
                 }
@@ -47,4 +50,36 @@ pub(super) fn list(robot: &Robot, singularity: &Singularity, config: &SasConfig,
         }
     }
     candidates
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::{presets, Joints};
+    use crate::sas::detector::detect;
+    use crate::trajectory::{Line, Orientation, Path, Segment, TimeLaw};
+    use nalgebra::Vector3;
+
+    #[test]
+    fn plans_without_a_tilt_are_tried_once() {
+        let robot = presets::comau_smart_six();
+        let q_sing = Joints::new(0.0, -core::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0);
+        let (centre, rotation) = robot.forward_matrix(&q_sing);
+        let dir = Vector3::new(0.0, 1.0, 0.0);
+        let line = Line::new(centre - dir * 0.29, centre + dir * 0.29).unwrap();
+        let law = TimeLaw::constant_speed(0.58, 0.4).unwrap();
+        let segment = Segment::new(Path::Line(line), Orientation::constant(rotation), law).unwrap();
+        let (p0, r0) = segment.pose_at_s(0.0);
+        let q0 = robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap();
+        let config = SasConfig::default();
+        let detected = *detect(&robot, &segment, &q0, &config.detector).unwrap().get(0).unwrap();
+        let la = LookaheadConfig::predictive();
+        let with_tilt = list(&robot, &detected, &config, &la);
+        assert!(with_tilt.iter().all(|(_, theta, _)| *theta > 0.0) && with_tilt.len() > 1);
+        // A small slope at a high speed: eq. 24 gives θ = 0, and so does every factor on it.
+        let flat = Singularity { q5_slope: 0.05, speed: 1.5, ..detected };
+        assert_eq!(config.theta_law.theta(flat.q5_slope, flat.speed).max(0.0), 0.0, "the law gives no tilt here");
+        let untilted = list(&robot, &flat, &config, &la);
+        assert_eq!(untilted.iter().filter(|(_, theta, _)| *theta == 0.0).count(), 1, "{untilted:?}");
+    }
 }

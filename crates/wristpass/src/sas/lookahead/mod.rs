@@ -128,15 +128,17 @@ impl LookaheadConfig {
     /// # Errors
     /// [`ConfigError`] naming the first bad field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        for v in self.theta_scales.iter().chain(self.distance_scales.iter()) {
-            let unused = v.is_nan();
-            let valid = v.is_finite() && *v > 0.0;
-            if !(unused || valid) {
-                return Err(ConfigError::OutOfRange {
-                    field: "lookahead.scales",
-                    value: *v,
-                    expected: "> 0 or NaN (unused)",
-                });
+        let scales = [
+            ("lookahead.theta_scales", &self.theta_scales[..]),
+            ("lookahead.distance_scales", &self.distance_scales[..]),
+        ];
+        for (field, values) in scales {
+            for v in values {
+                let unused = v.is_nan();
+                let valid = v.is_finite() && *v > 0.0;
+                if !(unused || valid) {
+                    return Err(ConfigError::OutOfRange { field, value: *v, expected: "> 0 or NaN (unused)" });
+                }
             }
         }
         for v in &self.gammas {

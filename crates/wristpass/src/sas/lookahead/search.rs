@@ -2,8 +2,8 @@
 //! search, window-end cuts at a stop), the choice it commits to the SAS and its verdict.
 
 use super::super::checker::StrictChecker;
-use super::super::detector::{Detection, MAX_SINGULARITIES};
-use super::super::orientation_modifier::LaterGammas;
+use super::super::detector::{Detection, Singularity, MAX_SINGULARITIES};
+use super::super::orientation_modifier::{self, LaterGammas};
 use super::super::{Manageability, Plans, Sas, SasModel, Unmanageable};
 use super::candidates;
 use super::simulation::{verdict, Checkpoints, LimitGuard, Progress, Run, Samples, SimError, Stop};
@@ -96,6 +96,11 @@ pub struct LookaheadSearch {
     running: bool,
     run: Run,
     prefix: Run,
+    /// The prefix before its first sample: the base of a run whose window opens before `prefix_stop`
+    /// (a pattern-search neighbour with a longer window, or merged windows that open earlier).
+    origin: Run,
+    /// Where the prefix stops: the earliest window start of the paper's plan and the candidates.
+    prefix_stop: f64,
     checkpoints: Checkpoints,
     budget: usize,
     report: LookaheadReport,
@@ -183,11 +188,14 @@ impl LookaheadSearch {
             _ => candidates::List::new(),
         };
 
+        // Where each candidate's window opens: s* − lead·d_a, as its plan has it (eq. 25 with the window's
+        // shape, `orientation_modifier::window`).
+        let window_start = |s: &Singularity, d: f64| orientation_modifier::window(s, &model.config, d).0;
         // Shared nominal prefix up to the earliest window start.
         let mut earliest = start_of(&paper_plans);
         if let (Some(s), true) = (first, predictive) {
             for (_, _, d) in &candidates {
-                earliest = earliest.min((s.s_star - d).max(0.0));
+                earliest = earliest.min(window_start(s, *d));
             }
         }
         let mut prefix_state = state.clone();
@@ -207,7 +215,7 @@ impl LookaheadSearch {
         let checkpoints = Checkpoints::new(
             candidates
                 .iter()
-                .filter_map(|(_, _, d)| first.map(|s| (s.s_star - d).max(0.0)))
+                .filter_map(|(_, _, d)| first.map(|s| window_start(s, *d)))
                 .chain(paper_plans.first().map(|p| p.s_activate)),
         );
         Self {
@@ -223,6 +231,8 @@ impl LookaheadSearch {
             phase: if enabled { Phase::Prefix } else { Phase::Done },
             running: enabled,
             run: prefix.clone(),
+            origin: prefix.clone(),
+            prefix_stop: earliest,
             prefix,
             checkpoints,
             budget: la.max_samples,
@@ -333,7 +343,10 @@ impl LookaheadSearch {
     }
 
     fn start_run(&mut self, plans: Plans, candidate: Option<Candidate>, stop: Stop) {
-        let mut run = self.checkpoints.base_for(start_of(&plans), &self.prefix);
+        let start = start_of(&plans);
+        // The prefix ran nominal up to `prefix_stop`: a window opening before that starts from the origin.
+        let base = if start < self.prefix_stop { &self.origin } else { &self.prefix };
+        let mut run = self.checkpoints.base_for(start, base);
         run.state.set_plans(plans.clone());
         run.stop = stop;
         run.key = first_point_key(&plans, &self.detection);
@@ -703,7 +716,8 @@ impl LookaheadSearch {
         } else {
             self.first_failure.map_or(Manageability::NotChecked, verdict)
         };
-        if self.detection.minima_found > MAX_SINGULARITIES {
+        // More minima than planned: unmanageable as planned, unless a run passed the whole segment anyway.
+        if self.detection.minima_found > MAX_SINGULARITIES && verdict != Manageability::Manageable {
             verdict = Manageability::Unmanageable(Unmanageable::TooManySingularities);
         } else if self.detection.is_empty() && verdict == Manageability::Manageable {
             verdict = Manageability::NoSingularity;
