@@ -23,7 +23,7 @@ pub struct Singularity {
     /// |q5| at the minimum (rad): 0 for a crossing, > 0 for a near miss.
     pub min_abs_q5: f64,
     /// s* (m): s_sing − δ, the distance δ scaled by `DetectorConfig::star_distance` (with
-    /// [`StarDistance::WidthScaled`](super::StarDistance::WidthScaled), δ + F·w for a minimum of
+    /// [`super::StarDistance::WidthScaled`], δ + F·w for a minimum of
     /// half-width w) and capped by `max_star_distance`, clipped at 0 (`docs/sas.md`, detector step 4).
     pub s_star: f64,
     /// |q5′(s*)| (rad/m).
