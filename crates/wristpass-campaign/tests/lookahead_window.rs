@@ -5,6 +5,7 @@
 //! and failed at sample 358 (q4 at 3.2× its acceleration bound).
 
 use wristpass::kinematics::presets;
+use wristpass::sas::{WindowEnd, WindowShape};
 use wristpass_campaign::campaign::CampaignConfig;
 use wristpass_campaign::run::{Method, Runner, Trajectory};
 use wristpass_campaign::testset::lines_for_offset;
@@ -13,7 +14,7 @@ use wristpass_campaign::testset::lines_for_offset;
 fn a_plan_the_lookahead_passes_passes_the_run_with_a_longer_lead() {
     let mut cfg = CampaignConfig::paper(presets::comau_smart_six(), vec![Method::Paper, Method::Predictive]);
     cfg.testset.half_length = 0.8;
-    cfg.runner.sas.window.lead = 2.0;
+    cfg.runner.sas.window = WindowShape { lead: 2.0, trail: 1.0, end: WindowEnd::Star };
     cfg.runner.position_limits = false;
     let (lines, _) = lines_for_offset(&cfg.runner.robot, &cfg.testset, &[12], 1.0);
     let line = *lines.iter().find(|l| l.id() == "d1-p12-c3-l224").expect("the test line is in the test set");

@@ -53,6 +53,9 @@ fn a_singular_point_just_after_a_junction_is_managed() {
                 checker.push(&out.command.q);
             }
             let what = format!("junction {junction} m before the singular point, {speed} m/s");
+            // The second segment's window, clipped at the junction, is planned (not left to the IK).
+            let second = controller.prediction(1).and_then(|p| p.plan);
+            assert!(second.is_some_and(|p| p.clipped && p.s_activate == 0.0), "{what}: {second:?}");
             assert!(active, "{what}: the SAS never acted");
             assert!(checker.feasible(), "{what}: {:?}", checker.first_violation);
         }

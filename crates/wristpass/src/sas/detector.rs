@@ -407,7 +407,7 @@ fn characterise(
     let at =
         |s: f64| -> Result<Joints, DetectorError> { joints_at(tracker, config, (ring_s, ring_q, newest), q_start, s) };
     let speed_singular = tracker.segment.time_law.speed_at_s(s_singular);
-    let (s_star, q_star) = locate_star(config, s_singular, min_abs_q5, speed_singular, at)?;
+    let (s_star, q_star) = locate_star(config, s_singular, min_abs_q5, speed_singular, at_end, at)?;
     let q5_slope = measure_slope(tracker, config, s_singular, min_abs_q5, s_star, &q_star)?;
     let speed = tracker.segment.time_law.speed_at_s(s_star);
     let asymptote = asymptote_slope(abs(q_star[4]), min_abs_q5, s_singular - s_star);
@@ -453,12 +453,15 @@ fn locate_star(
     s_singular: f64,
     min_abs_q5: f64,
     speed_singular: f64,
+    at_end: bool,
     at: impl Fn(f64) -> Result<Joints, DetectorError>,
 ) -> Result<(f64, Joints), DetectorError> {
     let base = (s_singular - config.delta).max(0.0);
     let distance = match config.star_distance {
         StarDistance::Fixed => config.delta,
         StarDistance::SpeedScaled { reference_speed } => config.delta * abs(speed_singular) / reference_speed,
+        // A minimum at the segment's end has no width to measure (`Singularity::half_width` is 0): δ alone.
+        StarDistance::WidthScaled { .. } if at_end => return Ok((base, at(base)?)),
         StarDistance::WidthScaled { factor } => {
             let q_base = at(base)?;
             let slope = asymptote_slope(abs(q_base[4]), min_abs_q5, s_singular - base);

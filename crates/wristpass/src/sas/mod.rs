@@ -87,8 +87,11 @@ pub enum SasStatus {
     Nominal,
     /// The orientation is being modified (θ̃ ≠ 0 or the reference is on).
     Active,
-    /// The equivalent bounds were empty this sample: the least-violating acceleration was applied and the
-    /// joint bounds may be exceeded (the trajectory is not manageable as planned).
+    /// The joint bounds could not be met this sample: the least-violating acceleration was applied and the
+    /// joint bounds may be exceeded (the trajectory is not manageable as planned). With the discrete
+    /// enforcement: no u meets the sampled bounds. With the continuous evaluator alone (and on a sample with
+    /// no joint velocity history yet): the filter could not meet the equivalent bounds, or the deviation cap
+    /// moved its u out of them (`docs/sas.md`, equivalent bound evaluator).
     BoundsInfeasible,
     /// The IK failed (pose out of reach): the previous joints are held.
     IkFailed(IkError),
@@ -570,8 +573,11 @@ impl Sas {
         };
         let unneeded = match plan_config.activation {
             Activation::Always => false,
+            // Points the paper's plan leaves alone need nothing: clipped narrow minima (A27) and a minimum at
+            // the end of a segment that ends at rest (A20).
             Activation::WhenNeeded { margin } => !detection.needs_avoidance(segment, &model.bounds, margin, |s| {
                 orientation_modifier::left_to_ik(&model.robot, s, &plan_config)
+                    || (s.at_segment_end && plan_config.rest_end.applies_to(segment))
             }),
         };
         let bypass = model.config.mode == SasMode::Bypass;

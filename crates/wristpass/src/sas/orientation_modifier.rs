@@ -393,20 +393,25 @@ pub(crate) fn plan_all(
 /// Appends `p` to `plans`, or merges it into the last plan when the two windows would overlap or leave no
 /// room for the filter to return in between.
 fn merge_or_push(plans: &mut Plans, p: ActivationPlan) {
-    if let Some(prev) = plans.last_mut() {
-        // The return transient of the previous window needs about a window half-width.
-        if p.s_activate <= prev.s_deactivate + prev.activation_distance {
-            // The later point's lead may reach further back (a small slope, s* moved back by its width).
-            prev.s_activate = prev.s_activate.min(p.s_activate);
-            prev.clipped |= p.clipped;
-            prev.s_deactivate = prev.s_deactivate.max(p.s_deactivate);
-            prev.s_singular = prev.s_singular.max(p.s_singular);
-            prev.theta = prev.theta.max(p.theta);
-            return;
-        }
-    }
     // At most one plan per singular point: there is room.
     let _ = plans.push(p);
+    // The return transient of the previous window needs about a window half-width. A merged window may
+    // open earlier than the last one did (the later point's lead can reach further back: a small slope,
+    // s* moved back by its width), so it is checked against the one before it again.
+    while plans.len() >= 2 {
+        let (last, prev) = (plans[plans.len() - 1], plans[plans.len() - 2]);
+        if last.s_activate > prev.s_deactivate + prev.activation_distance {
+            break;
+        }
+        let _ = plans.pop();
+        if let Some(prev) = plans.last_mut() {
+            prev.s_activate = prev.s_activate.min(last.s_activate);
+            prev.clipped |= last.clipped;
+            prev.s_deactivate = prev.s_deactivate.max(last.s_deactivate);
+            prev.s_singular = prev.s_singular.max(last.s_singular);
+            prev.theta = prev.theta.max(last.theta);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -515,5 +520,13 @@ mod tests {
         assert_eq!((merged.s_activate, merged.s_deactivate), (0.0, 0.40), "{merged:?}");
         assert!(merged.clipped, "the merged window starts at the clipped one's start");
         assert_eq!(merged.s_star, 0.25, "the first point's s* and axis are kept");
+        // A third point whose lead reaches back into the first window's return: all three become one.
+        let mut plans = Plans::new();
+        merge_or_push(&mut plans, plan(0.05, 0.08, 0.10, false));
+        merge_or_push(&mut plans, plan(0.30, 0.35, 0.40, false));
+        assert_eq!(plans.len(), 2, "apart");
+        merge_or_push(&mut plans, plan(0.12, 0.38, 0.50, false));
+        assert_eq!(plans.len(), 1, "the merged second window reached the first one's return: {plans:?}");
+        assert_eq!((plans[0].s_activate, plans[0].s_deactivate, plans[0].s_star), (0.05, 0.50, 0.08));
     }
 }

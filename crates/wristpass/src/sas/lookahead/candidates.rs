@@ -15,8 +15,16 @@ pub(super) type Entry = (Candidate, f64, f64);
 pub(super) type List = heapless::Vec<Entry, MAX_CANDIDATES>;
 
 /// The candidates for the first singular point `singularity` (no allocation, bounded by
-/// [`MAX_CANDIDATES`]; planning time only).
-pub(super) fn list(robot: &Robot, singularity: &Singularity, config: &SasConfig, la: &LookaheadConfig) -> List {
+/// [`MAX_CANDIDATES`]; planning time only). `alone`: it is the segment's only singular point, so that every
+/// θ = 0 plan gives the nominal path (with a later point, a merged window keeps the first one's axis and
+/// start, which depend on γ and d_a).
+pub(super) fn list(
+    robot: &Robot,
+    singularity: &Singularity,
+    config: &SasConfig,
+    la: &LookaheadConfig,
+    alone: bool,
+) -> List {
     let mut candidates = List::new();
     // The factors apply to the capped θ: as a factor on eq. 24 that is ts · θ_paper / θ_law.
     let theta_law = config.theta_law.theta(singularity.q5_slope, singularity.speed);
@@ -27,10 +35,12 @@ pub(super) fn list(robot: &Robot, singularity: &Singularity, config: &SasConfig,
             for &ds in la.distance_scales.iter().filter(|v| !v.is_nan()) {
                 let candidate = Candidate { gamma, theta_scale: ts * to_law, distance_scale: ds };
                 let p = orientation_modifier::plan(robot, singularity, config, gamma, candidate.theta_scale, ds);
-                // Factors that meet at the cap give the same plan: try it once. Every θ = 0 plan gives the
-                // nominal path whatever its γ and window (eq. 24 reaches 0 at high speed): one is enough.
+                // Factors that meet at the cap give the same plan: try it once. On a segment with one singular
+                // point every θ = 0 plan gives the nominal path whatever its γ and window (eq. 24 reaches 0 at
+                // high speed): one is enough.
                 let same = |(c, t, d): &Entry| {
-                    (c.gamma == gamma && *t == p.theta && *d == p.activation_distance) || (*t == 0.0 && p.theta == 0.0)
+                    (c.gamma == gamma && *t == p.theta && *d == p.activation_distance)
+                        || (alone && *t == 0.0 && p.theta == 0.0)
                 };
                 if candidates.iter().any(same) {
                     continue;
@@ -74,12 +84,15 @@ mod tests {
         let config = SasConfig::default();
         let detected = *detect(&robot, &segment, &q0, &config.detector).unwrap().get(0).unwrap();
         let la = LookaheadConfig::predictive();
-        let with_tilt = list(&robot, &detected, &config, &la);
+        let with_tilt = list(&robot, &detected, &config, &la, true);
         assert!(with_tilt.iter().all(|(_, theta, _)| *theta > 0.0) && with_tilt.len() > 1);
         // A small slope at a high speed: eq. 24 gives θ = 0, and so does every factor on it.
         let flat = Singularity { q5_slope: 0.05, speed: 1.5, ..detected };
         assert_eq!(config.theta_law.theta(flat.q5_slope, flat.speed).max(0.0), 0.0, "the law gives no tilt here");
-        let untilted = list(&robot, &flat, &config, &la);
+        let untilted = list(&robot, &flat, &config, &la, true);
         assert_eq!(untilted.iter().filter(|(_, theta, _)| *theta == 0.0).count(), 1, "{untilted:?}");
+        // With a later point they may differ (a merged window keeps the first one's axis and start).
+        let untilted = list(&robot, &flat, &config, &la, false);
+        assert!(untilted.iter().filter(|(_, theta, _)| *theta == 0.0).count() > 1, "{untilted:?}");
     }
 }

@@ -184,7 +184,9 @@ impl LookaheadSearch {
 
         // Candidate list, ordered by (θ, window) so that the first feasible one is the best.
         let candidates = match (first, predictive) {
-            (Some(singularity), true) => candidates::list(&model.robot, singularity, &model.config, &la),
+            (Some(singularity), true) => {
+                candidates::list(&model.robot, singularity, &model.config, &la, detection.len() == 1)
+            }
             _ => candidates::List::new(),
         };
 
