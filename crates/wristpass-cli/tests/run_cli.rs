@@ -668,3 +668,58 @@ fn a_segment_that_ends_at_rest_is_cut_to_end_at_rest_or_warns() {
     assert!(ignore["final_deviation_rad"].as_f64().unwrap() > 1e-4, "{ignore}");
     assert_eq!(ignore["segments"][0]["prediction"]["lookahead"]["ended_tilted"], false);
 }
+
+#[test]
+fn a_nearly_straight_arc_is_refused_on_its_via_point_not_on_a_speed() {
+    // A line to y = -0.1, then an arc whose via point lies 2e-10 m off the straight line: the circle has a
+    // radius of about 1e8 m, whose recomputed start missed the line's end by 7e-9 m; the program refused
+    // the junction, and the tool called it a speed jump ("starts at 0.4 m/s but segments[0] ends at 0.4 m/s").
+    let text = replaced(FIG10_TO, "to = [1.1838396115694156, -0.1, -0.015505846660787182]")
+        + "\n[[segments]]\nkind = \"arc\"\nvia = [1.1838396117694156, 0.1, -0.015505846660787182]\n\
+           to = [1.1838396115694156, 0.29, -0.015505846660787182]\nspeed = 0.4\n";
+    assert_bad_input(
+        "nearly_straight_arc",
+        &text,
+        "via = [1.1838396117694156",
+        &["segments[1].via", "radius of 9499", "more than the 10000 m supported", "kind = \"line\""],
+    );
+}
+
+#[test]
+fn a_half_turn_of_the_tool_is_refused_by_name() {
+    // The start orientation turned by π about the tool z axis: rounding picked the direction of the turn.
+    let text =
+        replaced("speed = 0.4 ", "speed = 0.4\norientation_to = [-0.3826834323650897, 0.0, -0.9238795325112867, 0.0] ");
+    assert_bad_input(
+        "half_turn",
+        &text,
+        "orientation_to",
+        &["segments[0].orientation_to", "3.14159", "180.000000°", "split the turn"],
+    );
+}
+
+#[test]
+fn the_sample_limit_counts_samples_as_the_program_does() {
+    // 0.58 m at 0.00029 m/s: 2000 s, 1 000 001 samples at 2 ms (t = 0 is one). The error named the sample
+    // time, though the speed alone makes the program too long.
+    assert_bad_input(
+        "samples_2000_s",
+        &replaced("speed = 0.4 ", "speed = 0.00029 "),
+        "speed = 0.00029",
+        &["segments[0].speed", "2000.000 s", "1000001 samples", "more than the 1000000 supported"],
+    );
+}
+
+#[test]
+fn a_last_trapezoid_that_ends_in_motion_is_told_to_end_at_rest() {
+    // A trapezoid that ends at 0.4 m/s off the grid: the warning said "End with a trapezoid / double-S".
+    let text = replaced("time_law = \"constant\"", "time_law = \"trapezoid\"\nmax_acceleration = 1.5\nend_speed = 0.4");
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("moving_end.toml");
+    fs::write(&file, &text).unwrap();
+    let out = tmp.path().join("out");
+    let summary = run_ok(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]);
+    let warnings = summary["warnings"].to_string();
+    assert!(warnings.contains("ends at non-zero speed (0.4 m/s)"), "{warnings}");
+    assert!(warnings.contains("end_speed = 0") && !warnings.contains("End with a trapezoid"), "{warnings}");
+}

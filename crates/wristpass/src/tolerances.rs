@@ -94,6 +94,20 @@ pub const MIN_PATH_LENGTH_M: f64 = 1e-9;
 /// (dimensionless). Above it the circle is well defined, although its radius may be large.
 pub const COLLINEAR_SINE: f64 = 1e-9;
 
+/// Arcs ([`Arc::through_points`](crate::trajectory::Arc::through_points),
+/// [`Arc::from_center`](crate::trajectory::Arc::from_center)): the largest radius (m). An arc gives its start and
+/// end as `c + r·(…)` from its centre, so their rounding grows like `r·ε`: about 2e-12 m at this radius, far below
+/// [`JUNCTION_POSITION_M`]. Three points just short of collinear ([`COLLINEAR_SINE`]) made a radius of 1e8 m whose
+/// recomputed start missed the real one by 7e-9 m, and the next segment was refused as discontinuous. 10 km is far
+/// beyond any robot's arc: such a path is a line.
+pub const ARC_MAX_RADIUS_M: f64 = 1e4;
+
+/// [`Orientation::slerp`](crate::trajectory::Orientation::slerp): the largest turn is π minus this (rad). At π the
+/// direction of the turn is ambiguous, and just below it the direction depends on the rounding of the two
+/// orientations (a quaternion rounded to 16 digits moves them by about 1e-16 rad); 1e-6 rad is far above that and
+/// far below any turn a user means.
+pub const SLERP_MAX_ANGLE_MARGIN_RAD: f64 = 1e-6;
+
 /// [`Arc::from_center`](crate::trajectory::Arc::from_center): the start point must lie in the plane through the centre
 /// perpendicular to the axis within this fraction of the radius (dimensionless).
 pub const ARC_PLANE_RELATIVE: f64 = 1e-9;

@@ -290,8 +290,8 @@ fn slerp_reaches_its_target_with_constant_angular_rate() {
     let point = orientation.at(0.3);
     assert!((point.angular_rate - expected_rate).norm() < 1e-13);
     assert_eq!(point.angular_rate_derivative, Vector3::zeros());
-    // Near a half turn the axis is still exact.
-    let half_turn = rot(v3(0.2, -0.4, 0.9), math::PI - 1e-9);
+    // Near a half turn (as near as it is accepted) the axis is still exact.
+    let half_turn = rot(v3(0.2, -0.4, 0.9), math::PI - 2.0 * SLERP_MAX_ANGLE_MARGIN_RAD);
     let orientation = Orientation::slerp(Rotation3::identity(), half_turn, 1.0).unwrap();
     assert!(math::rotation_angle_between(&orientation.end(), &half_turn) < 1e-12);
     // No rotation at all.
@@ -620,10 +620,57 @@ fn program_samples_every_ts_and_ends_exactly_at_the_end() {
     assert!(out.t > total && out.t - total < 0.004);
     assert!((out.position - v3(0.7, 0.4, 0.5)).norm() < 1e-12);
     assert_eq!((out.speed, out.velocity), (0.0, Vector3::zeros()));
+    // At rest means no deceleration either (the trapezoid's left limit at T is −a).
+    assert_eq!((out.path_acceleration, out.acceleration), (0.0, Vector3::zeros()));
+    assert_eq!((out.angular_velocity, out.angular_acceleration), (Vector3::zeros(), Vector3::zeros()));
     assert!(!program.sample(k, &mut out));
     assert!(!sampler.next_sample(&mut out));
     assert_eq!(program.sampler().count(), program.sample_count());
     assert_eq!(program.sampler().size_hint(), (k, Some(k)));
+}
+
+#[test]
+fn the_extra_sample_holds_still_and_an_end_in_motion_is_unchanged() {
+    // examples/line_trapezoid.toml's line (T = 1.533 s, the extra sample at 1.534 s), turning the tool.
+    let line = Line::new(v3(1.097635, -0.287348, -0.015506), v3(1.270044, 0.287348, -0.015506)).unwrap();
+    let (r0, r1) = (rot(v3(0.0, 1.0, 0.0), 2.0), rot(v3(0.3, 1.0, 0.2), 2.3));
+    let law = TimeLaw::trapezoid(line.length(), 0.5, 1.5).unwrap();
+    let segment = Segment::new(line.into(), Orientation::slerp(r0, r1, line.length()).unwrap(), law).unwrap();
+    let mut program = Program::<1>::new(0.002).unwrap();
+    program.push(segment).unwrap();
+    let n = program.sample_count();
+    let (mut last, mut before) = (Sample::default(), Sample::default());
+    assert!(program.sample(n - 1, &mut last) && program.sample(n - 2, &mut before));
+    assert!(last.t > program.duration() && before.t < program.duration(), "{} {}", before.t, last.t);
+    // The sample before is still braking, with the turn under way; the extra one holds the end pose, still.
+    assert!(before.path_acceleration < 0.0 && before.angular_acceleration.norm() > 0.1, "{before:?}");
+    assert_eq!((last.speed, last.path_acceleration), (0.0, 0.0));
+    assert_eq!((last.velocity, last.acceleration), (Vector3::zeros(), Vector3::zeros()));
+    assert_eq!((last.angular_velocity, last.angular_acceleration), (Vector3::zeros(), Vector3::zeros()));
+    assert!((last.position - line.end()).norm() < 1e-12);
+    assert!(math::rotation_angle_between(&last.rotation, &r1) < 1e-12);
+    // The look-ahead's samples (the segment's grid) are the same, bit for bit, and so is any time past T.
+    let grid = program.segment_grid(0).unwrap();
+    let mut other = Sample::default();
+    assert!(grid.sample(&segment, n - 1 - grid.first_sample(), &mut other));
+    assert_eq!(other, last);
+    assert!(program.sample_at_time(program.duration() + 0.5, &mut other));
+    assert_eq!((other.path_acceleration, other.angular_acceleration), (0.0, Vector3::zeros()));
+    // At T itself the law's left limit is kept.
+    assert!(program.sample_at_time(program.duration(), &mut other));
+    assert_eq!(other.path_acceleration, -1.5);
+
+    // A program that ends in motion has no sample past T, and past T it keeps its state at T.
+    let law = TimeLaw::constant_speed(line.length(), 0.5).unwrap();
+    let moving = Segment::new(line.into(), Orientation::slerp(r0, r1, line.length()).unwrap(), law).unwrap();
+    let mut program = Program::<1>::new(0.002).unwrap();
+    program.push(moving).unwrap();
+    assert!(program.sample_instant(program.sample_count() - 1) <= program.duration());
+    let (mut at_end, mut past) = (Sample::default(), Sample::default());
+    assert!(program.sample_at_time(program.duration(), &mut at_end));
+    assert!(program.sample_at_time(program.duration() + 0.5, &mut past));
+    assert_eq!(past, at_end);
+    assert!(past.speed == 0.5 && past.angular_velocity.norm() > 0.1);
 }
 
 /// Every program sample, from the grid of the segment it belongs to, bit for bit; returns how many samples
@@ -818,7 +865,31 @@ fn invalid_paths_are_rejected() {
         Err(DegeneratePath { field: "arc.via", reason: "is collinear with the start and end" })
     );
 
+    // Nearly collinear points (the sine at the start 1.0000001e-9, just above COLLINEAR_SINE): a radius of
+    // 1e8 m, whose recomputed start missed the real one by 7e-9 m, and the next segment was refused.
+    let (start, end) =
+        (v3(1.1838396115694156, -0.1, -0.015505846660787182), v3(1.1838396115694156, 0.29, -0.015505846660787182));
+    let via = v3(1.1838396117694156, 0.1, -0.015505846660787182);
+    match Arc::through_points(start, via, end) {
+        Err(ArcTooLarge { field: "arc.via", radius, max }) => {
+            assert!(radius > 1e7 && max == ARC_MAX_RADIUS_M, "{radius}")
+        }
+        other => panic!("{other:?}"),
+    }
+    // Just within the bound, an arc starts and ends at its points far within the junction tolerance.
+    let r = 0.9 * ARC_MAX_RADIUS_M;
+    let centre = v3(1.0 - r, 0.0, 0.3);
+    let on = |phi: f64| centre + v3(phi.cos(), phi.sin(), 0.0) * r;
+    let big = Arc::through_points(on(-5e-5), on(1e-5), on(5e-5)).unwrap();
+    assert!((big.radius() - r).abs() < 1e-3 && (big.start() - on(-5e-5)).norm() < 1e-3 * JUNCTION_POSITION_M);
+    assert!((big.end() - on(5e-5)).norm() < 1e-9, "{}", (big.end() - on(5e-5)).norm());
     let z = Vector3::z();
+    assert!(matches!(
+        Arc::from_center(o, z, v3(1.1 * ARC_MAX_RADIUS_M, 0.0, 0.0), 1e-5),
+        Err(ArcTooLarge { field: "arc.center", .. })
+    ));
+    let big = Arc::from_center(o, z, v3(r, 0.0, 0.0), 1e-4).unwrap();
+    assert!((big.start() - v3(r, 0.0, 0.0)).norm() < 1e-3 * JUNCTION_POSITION_M);
     assert!(matches!(Arc::from_center(nan, z, a, 1.0), Err(NonFinite { field: "arc.center", .. })));
     assert!(matches!(Arc::from_center(o, nan, a, 1.0), Err(NonFinite { field: "arc.axis", .. })));
     assert!(matches!(Arc::from_center(o, z, nan, 1.0), Err(NonFinite { field: "arc.start", .. })));
@@ -843,6 +914,22 @@ fn invalid_orientations_and_time_laws_are_rejected() {
     assert!(matches!(Orientation::slerp(bad, i, 1.0), Err(NotOrthonormal { field: "orientation.start", .. })));
     assert!(matches!(Orientation::slerp(i, reflection, 1.0), Err(NotOrthonormal { field: "orientation.end", .. })));
     assert!(matches!(Orientation::slerp(i, nan, 1.0), Err(NonFinite { field: "orientation.end", .. })));
+    // A half turn, or nearly: rounding would pick its direction.
+    let max = math::PI - SLERP_MAX_ANGLE_MARGIN_RAD;
+    let axis = v3(0.2, -0.4, 0.9);
+    for angle in [math::PI, math::PI - 1e-9, math::PI - 0.5 * SLERP_MAX_ANGLE_MARGIN_RAD] {
+        match Orientation::slerp(i, rot(axis, angle), 1.0) {
+            Err(TurnTooLarge { field: "orientation.end", angle: found, max: m }) => {
+                assert!((found - angle).abs() < 1e-12 && m == max, "{angle}: {found}");
+            }
+            other => panic!("{angle}: {other:?}"),
+        }
+    }
+    assert!(Orientation::slerp(i, rot(axis, max - 1e-9), 1.0).is_ok());
+    // The review's case: the tool of examples/fig10.toml turned by π about its own z axis.
+    let start = rotation_from_quaternion_wxyz("start", [0.0, 0.9238795325112867, 0.0, 0.3826834323650897]).unwrap();
+    let turned = rotation_from_quaternion_wxyz("end", [-0.3826834323650897, 0.0, -0.9238795325112867, 0.0]).unwrap();
+    assert!(matches!(Orientation::slerp(start, turned, 0.5), Err(TurnTooLarge { .. })));
 
     assert!(matches!(TimeLaw::constant_speed(0.0, 1.0), Err(NonPositive { field: "time_law.length", .. })));
     assert!(matches!(TimeLaw::constant_speed(1.0, -1.0), Err(NonPositive { field: "time_law.speed", value: -1.0 })));
@@ -917,7 +1004,11 @@ fn invalid_segments_and_programs_are_rejected() {
 
 #[test]
 fn errors_display_their_field_and_value() {
-    let cases: [(TrajectoryError, &[&str]); 4] = [
+    let half_turn = Orientation::slerp(Rotation3::identity(), rot(Vector3::z(), math::PI), 1.0).unwrap_err();
+    let far = Arc::from_center(Vector3::zeros(), Vector3::z(), v3(2e4, 0.0, 0.0), 1e-5).unwrap_err();
+    let cases: [(TrajectoryError, &[&str]); 6] = [
+        (half_turn, &["orientation.end", "3.14159", "180°", "split"]),
+        (far, &["arc.center", "20000 m", "10000 m", "line"]),
         (TimeLaw::constant_speed(1.0, -2.5).unwrap_err(), &["time_law.speed", "-2.5"]),
         (rotation_from_quaternion_wxyz("target", [2.0, 0.0, 0.0, 0.0]).unwrap_err(), &["target", "2"]),
         (TimeLaw::trapezoid(0.05, 0.5, 2.0).unwrap().require_max_speed().unwrap_err(), &["time_law.max_speed", "0.5"]),

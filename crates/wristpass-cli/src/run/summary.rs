@@ -23,9 +23,10 @@ pub fn warnings(spec: &RunSpec, result: &RunResult) -> Vec<String> {
         let left = program.duration() - last_t;
         if end_speed > 0.0 && left > END_LEFTOVER_RELATIVE * ts {
             out.push(format!(
-                "the program ends at {end_speed} m/s and its duration {:.6} s is not a whole number of samples: the \
-                 last sample is at {last_t:.6} s, so the final {left:.6} s of motion (about {:.6} m) are left to what \
-                 follows. End with a trapezoid / double-S, or make the duration a multiple of sample_time_s",
+                "the program ends at non-zero speed ({end_speed} m/s) and its duration {:.6} s is not a whole number \
+                 of samples: the last sample is at {last_t:.6} s, so the final {left:.6} s of motion (about {:.6} m) \
+                 are left to what follows. End at rest (end_speed = 0 on a last trapezoid, or a double-S), or make \
+                 the duration a multiple of sample_time_s",
                 program.duration(),
                 left * end_speed
             ));

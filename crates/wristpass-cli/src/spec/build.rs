@@ -25,6 +25,18 @@ use super::schema::{
 use super::{RunProgram, MAX_SAMPLES, MAX_SEGMENTS, MAX_TITLE_CHARS};
 use crate::error::CliError;
 
+/// The samples a program of `segment` alone would have (`Program::sample_count`): the count the file's limit
+/// applies to, so that a segment is blamed exactly when it alone is over it.
+fn samples_alone(segment: &Segment, sample_time: f64) -> usize {
+    let Ok(mut program) = Program::<1>::new(sample_time) else {
+        return 0;
+    };
+    if program.push(*segment).is_err() {
+        return 0;
+    }
+    program.sample_count()
+}
+
 /// One segment as given and as built.
 #[derive(Clone, Debug)]
 pub struct SegmentInfo {
@@ -252,16 +264,20 @@ impl Builder<'_> {
         if program.sample_count() > MAX_SAMPLES {
             let duration = program.duration();
             let duration = if duration < 1e6 { format!("{duration:.3}") } else { format!("{duration:.3e}") };
-            let message =
-                format!("the program lasts {duration} s, i.e. more than {MAX_SAMPLES} samples, the most supported");
-            // The segment that lasts longest is the likely cause when it alone is too long (a tiny speed);
-            // else the sample time.
+            let message = format!(
+                "the program lasts {duration} s, i.e. {} samples (one every {} s from t = 0), more than the \
+                 {MAX_SAMPLES} supported",
+                program.sample_count(),
+                Shown(sample_time)
+            );
+            // The segment that lasts longest is the cause when it alone would have too many samples (a tiny
+            // speed), counted as the program counts them; else the sample time.
             let longest = program
                 .segments()
                 .iter()
                 .enumerate()
                 .max_by(|a, b| a.1.duration().total_cmp(&b.1.duration()))
-                .filter(|(_, s)| s.duration() / sample_time > MAX_SAMPLES as f64)
+                .filter(|(_, s)| samples_alone(s, sample_time) > MAX_SAMPLES)
                 .and_then(|(i, s)| file.segments.get_ref().get(i).map(|spec| (i, s, spec)));
             return Err(match (longest, &file.sample_time_s) {
                 (Some((i, segment, spec)), _) => {
@@ -833,8 +849,21 @@ impl Builder<'_> {
             let orientation = match &s.orientation_to {
                 Some(q) => {
                     let target = self.quaternion(q, &field("orientation_to"))?;
-                    Orientation::slerp(rotation, target, length)
-                        .map_err(|e| self.err(&q.span(), &field("orientation_to"), e))?
+                    Orientation::slerp(rotation, target, length).map_err(|e| match e {
+                        TrajectoryError::TurnTooLarge { angle, max, .. } => self.err(
+                            &q.span(),
+                            &field("orientation_to"),
+                            format!(
+                                "turns the tool by {} rad ({:.6}°) from the orientation at the segment's start, more \
+                                 than π − {} rad: the direction of a half turn is ambiguous; split the turn over two \
+                                 segments",
+                                Shown(angle),
+                                angle.to_degrees(),
+                                Shown(std::f64::consts::PI - max)
+                            ),
+                        ),
+                        e => self.err(&q.span(), &field("orientation_to"), e),
+                    })?
                 }
                 None => Orientation::constant(rotation),
             };
@@ -876,24 +905,6 @@ impl Builder<'_> {
                 }
             };
             let previous_speed = end_speed.unwrap_or(0.0);
-            let mismatch = |expected_start: f64| -> CliError {
-                // At constant speed the speed is what to change; otherwise the time law.
-                let (span, name) = if law_kind == TimeLawKind::Constant {
-                    (s.speed.span(), "speed")
-                } else {
-                    (law_span.clone(), "time_law")
-                };
-                self.err(
-                    &span,
-                    &field(name),
-                    format!(
-                        "time_law = \"{}\" starts at {expected_start} m/s but segments[{}] ends at {previous_speed} m/s \
-                         (the path speed must be continuous)",
-                        law_kind.name(),
-                        i.saturating_sub(1)
-                    ),
-                )
-            };
             let law = match law_kind {
                 TimeLawKind::Constant => TimeLaw::constant_speed(length, speed),
                 TimeLawKind::Trapezoid => {
@@ -921,21 +932,7 @@ impl Builder<'_> {
             .map_err(|e| self.law_error(s, &path, e))?;
             let segment = Segment::new(geo, orientation, law).map_err(|e| self.err(&s.kind.span(), &path, e))?;
             let start_time = program.duration();
-            program.push(segment).map_err(|e| match e {
-                // The segment starts at the previous end's position and orientation by construction, so a
-                // discontinuity the core finds (`Program::push`) is the path speed's.
-                TrajectoryError::Discontinuity { .. } if law_kind == TimeLawKind::Trapezoid => self.err(
-                    &s.speed.span(),
-                    &field("speed"),
-                    format!(
-                        "the trapezoid's maximum speed {speed} m/s is below the speed {previous_speed} m/s at which \
-                         segments[{}] ends",
-                        i.saturating_sub(1)
-                    ),
-                ),
-                TrajectoryError::Discontinuity { .. } => mismatch(law.start_speed()),
-                _ => self.err(&law_span, &path, e),
-            })?;
+            program.push(segment).map_err(|e| self.push_error(s, i, &law, previous_speed, e))?;
             infos.push(SegmentInfo {
                 path: path.clone(),
                 kind,
@@ -958,7 +955,8 @@ impl Builder<'_> {
     fn path_error(&self, s: &SegmentSpec, path: &str, e: TrajectoryError) -> CliError {
         let (name, span) = match e {
             TrajectoryError::DegeneratePath { field: "arc.via", .. }
-            | TrajectoryError::NonFinite { field: "arc.via", .. } => {
+            | TrajectoryError::NonFinite { field: "arc.via", .. }
+            | TrajectoryError::ArcTooLarge { field: "arc.via", .. } => {
                 ("via", s.via.as_ref().map_or_else(|| s.to.span(), Spanned::span))
             }
             _ => ("to", s.to.span()),
@@ -971,9 +969,83 @@ impl Builder<'_> {
                     s.kind.get_ref().name()
                 )
             }
+            TrajectoryError::ArcTooLarge { radius, max, .. } => format!(
+                "the arc from the previous end through `via` to `to` has a radius of {} m, more than the {} m \
+                 supported: the three points are nearly collinear; use kind = \"line\"",
+                Shown(radius),
+                Shown(max)
+            ),
             other => other.to_string(),
         };
         self.err(&span, &format!("{path}.{name}"), message)
+    }
+
+    /// The error of `Program::push` for segment `i` (spec `s`, time law `law`), the previous segment ending
+    /// at `previous_speed` (m/s). A segment starts at the previous end's position and orientation by
+    /// construction, so a jump in either is the geometry's rounding: it is reported as the jump it is, on
+    /// the value that made this segment's start, and only a speed jump as a speed problem.
+    fn push_error(
+        &self,
+        s: &SegmentSpec,
+        i: usize,
+        law: &TimeLaw,
+        previous_speed: f64,
+        e: TrajectoryError,
+    ) -> CliError {
+        let path = format!("segments[{i}]");
+        let law_kind = s.time_law.as_ref().map_or(TimeLawKind::Constant, |t| *t.get_ref());
+        let law_span = s.time_law.as_ref().map_or_else(|| s.kind.span(), Spanned::span);
+        let previous = i.saturating_sub(1);
+        let TrajectoryError::Discontinuity { field, gap, tolerance, .. } = e else {
+            return self.err(&law_span, &path, e);
+        };
+        if field == "speed" {
+            let speed = *s.speed.get_ref();
+            return match law_kind {
+                TimeLawKind::Trapezoid => self.err(
+                    &s.speed.span(),
+                    &format!("{path}.speed"),
+                    format!(
+                        "the trapezoid's maximum speed {speed} m/s is below the speed {previous_speed} m/s at which \
+                         segments[{previous}] ends"
+                    ),
+                ),
+                // At constant speed the speed is what to change; otherwise the time law.
+                _ => {
+                    let (span, name) = if law_kind == TimeLawKind::Constant {
+                        (s.speed.span(), "speed")
+                    } else {
+                        (law_span, "time_law")
+                    };
+                    self.err(
+                        &span,
+                        &format!("{path}.{name}"),
+                        format!(
+                            "time_law = \"{}\" starts at {} m/s but segments[{previous}] ends at {previous_speed} m/s \
+                             (the path speed must be continuous)",
+                            law_kind.name(),
+                            law.start_speed()
+                        ),
+                    )
+                }
+            };
+        }
+        let (name, span, unit) = match (field, &s.via, &s.orientation_to) {
+            ("orientation", _, Some(q)) => ("orientation_to", q.span(), "rad"),
+            ("orientation", _, None) => ("kind", s.kind.span(), "rad"),
+            (_, Some(via), _) => ("via", via.span(), "m"),
+            _ => ("to", s.to.span(), "m"),
+        };
+        self.err(
+            &span,
+            &format!("{path}.{name}"),
+            format!(
+                "the segment's {field} at its start differs from the one at which segments[{previous}] ends by {} \
+                 {unit} (at most {} {unit} is allowed)",
+                Shown(gap),
+                Shown(tolerance)
+            ),
+        )
     }
 
     fn law_error(&self, s: &SegmentSpec, path: &str, e: TrajectoryError) -> CliError {
@@ -1007,6 +1079,65 @@ mod tests {
             Ok(_) => panic!("{to}: accepted"),
             Err(e) => e.message,
         }
+    }
+
+    const FIG10: &str = include_str!("../../../../examples/fig10.toml");
+
+    /// fig10.toml with its speed replaced.
+    fn fig10_at(speed: &str) -> Result<RunSpec, CliError> {
+        assert!(FIG10.contains("speed = 0.4 "));
+        let text = FIG10.replacen("speed = 0.4 ", &format!("speed = {speed} "), 1);
+        load(Source { name: "t.toml".into(), text, dir: None }, Overrides::default())
+    }
+
+    /// The limit is on the program's samples, t = 0 included, and a segment alone is counted the same way.
+    #[test]
+    fn the_sample_limit_is_the_programs_count() {
+        // 0.58 m in 1999.999 s: 1 000 000 samples at 2 ms, the most supported.
+        let spec = fig10_at("0.00029000014500007").expect("1 000 000 samples");
+        assert_eq!(spec.program.sample_count(), MAX_SAMPLES);
+        assert_eq!(samples_alone(&spec.program.segments()[0], 0.002), MAX_SAMPLES);
+        // In 2000 s: one sample more, refused on the speed that makes it.
+        let message = fig10_at("0.00029").expect_err("1 000 001 samples").message;
+        assert!(message.contains("`segments[0].speed`") && message.contains("1000001 samples"), "{message}");
+    }
+
+    /// A position or orientation jump at a junction is reported as such: every jump used to be called a
+    /// speed mismatch ("starts at 0.4 m/s but segments[0] ends at 0.4 m/s").
+    #[test]
+    fn a_junctions_position_gap_is_not_called_a_speed_jump() {
+        let source = Source { name: "t.toml".into(), text: FIG10.into(), dir: None };
+        let file: FileSpec = source.parse().unwrap();
+        let spec = &file.segments.get_ref()[0];
+        let builder = Builder { src: &source };
+        let law = TimeLaw::constant_speed(1.0, 0.4).unwrap();
+        let gap = TrajectoryError::Discontinuity { segment: 1, field: "position", gap: 7e-9, tolerance: 1e-9 };
+        let message = builder.push_error(spec, 1, &law, 0.4, gap).message;
+        assert!(message.contains("`segments[1].to`") && message.contains("position"), "{message}");
+        assert!(message.contains("by 7e-9 m") && message.contains("at most 1e-9 m"), "{message}");
+        assert!(!message.contains("speed"), "{message}");
+        let turn = TrajectoryError::Discontinuity { segment: 1, field: "orientation", gap: 2e-9, tolerance: 1e-9 };
+        let message = builder.push_error(spec, 1, &law, 0.4, turn).message;
+        assert!(message.contains("orientation") && message.contains("2e-9 rad"), "{message}");
+        // Pushed for real, a segment that does not start at the previous end is refused as a gap.
+        let mut program = RunProgram::new(0.002).unwrap();
+        let line = |from: f64, to: f64| {
+            let path = GeoPath::Line(Line::new(Vector3::new(from, 0.0, 0.0), Vector3::new(to, 0.0, 0.0)).unwrap());
+            Segment::new(
+                path,
+                Orientation::constant(Rotation3::identity()),
+                TimeLaw::constant_speed(to - from, 0.4).unwrap(),
+            )
+            .unwrap()
+        };
+        program.push(line(0.0, 1.0)).unwrap();
+        let e = program.push(line(1.0 + 1e-8, 2.0)).unwrap_err();
+        let message = builder.push_error(spec, 1, &law, 0.4, e).message;
+        assert!(message.contains("position") && !message.contains("speed"), "{message}");
+        // A speed jump is still the speed's.
+        let jump = TrajectoryError::Discontinuity { segment: 1, field: "speed", gap: 0.1, tolerance: 4e-10 };
+        let message = builder.push_error(spec, 1, &law, 0.3, jump).message;
+        assert!(message.contains("`segments[1].speed`") && message.contains("ends at 0.3 m/s"), "{message}");
     }
 
     /// The core judges these values; the message names the file's field at its line, and the value.

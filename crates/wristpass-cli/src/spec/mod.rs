@@ -21,7 +21,8 @@ pub use schema::{ranges, SegmentKind, TimeLawKind};
 /// Most segments in one file (the capacity of the fixed-size [`Program`]).
 pub const MAX_SEGMENTS: usize = 64;
 
-/// Most samples in one run (duration / sample time): about 0.4 GB of records in memory, 2000 s at 2 ms.
+/// Most samples in one run, counted as `Program::sample_count` counts them (t = 0 included): about 0.4 GB of
+/// records in memory, a program just short of 2000 s at 2 ms (2000 s is one sample more).
 pub const MAX_SAMPLES: usize = 1_000_000;
 
 /// Longest `title` (characters): it goes into plot titles and the summary.

@@ -53,8 +53,9 @@ use crate::math::Shown;
 use core::fmt;
 
 pub use crate::tolerances::{
-    ARC_PLANE_RELATIVE, COLLINEAR_SINE, JUNCTION_ORIENTATION_RAD, JUNCTION_POSITION_M, JUNCTION_SPEED_RELATIVE,
-    LENGTH_AGREEMENT_RELATIVE, MIN_PATH_LENGTH_M, SAMPLE_SNAP_RELATIVE,
+    ARC_MAX_RADIUS_M, ARC_PLANE_RELATIVE, COLLINEAR_SINE, JUNCTION_ORIENTATION_RAD, JUNCTION_POSITION_M,
+    JUNCTION_SPEED_RELATIVE, LENGTH_AGREEMENT_RELATIVE, MIN_PATH_LENGTH_M, SAMPLE_SNAP_RELATIVE,
+    SLERP_MAX_ANGLE_MARGIN_RAD,
 };
 
 /// Why a trajectory could not be built. Every variant names the offending field.
@@ -91,6 +92,24 @@ pub enum TrajectoryError {
         field: &'static str,
         /// Why it is degenerate.
         reason: &'static str,
+    },
+    /// An arc's radius exceeds [`ARC_MAX_RADIUS_M`]: its points are nearly collinear, and a line is meant.
+    ArcTooLarge {
+        /// The offending field.
+        field: &'static str,
+        /// The arc's radius (m).
+        radius: f64,
+        /// The largest radius (m).
+        max: f64,
+    },
+    /// A SLERP turn is larger than `π −` [`SLERP_MAX_ANGLE_MARGIN_RAD`]: at π its direction is ambiguous.
+    TurnTooLarge {
+        /// The offending field.
+        field: &'static str,
+        /// The turn's angle (rad).
+        angle: f64,
+        /// The largest angle (rad).
+        max: f64,
     },
     /// A quaternion's norm differs from 1 by more than [`crate::tolerances::UNIT_QUATERNION_NORM`].
     NonUnitQuaternion {
@@ -154,6 +173,20 @@ impl fmt::Display for TrajectoryError {
                 write!(f, "`{field}` must lie in [{}, {}], got {}", Shown(min), Shown(max), Shown(value))
             }
             Self::DegeneratePath { field, reason } => write!(f, "degenerate path: `{field}` {reason}"),
+            Self::ArcTooLarge { field, radius, max } => write!(
+                f,
+                "`{field}` gives an arc of radius {} m, more than {} m: the points are nearly collinear (use a line)",
+                Shown(radius),
+                Shown(max)
+            ),
+            Self::TurnTooLarge { field, angle, max } => write!(
+                f,
+                "`{field}` is a turn of {} rad ({}°), more than {} rad: near π its direction is ambiguous (split the \
+                 turn)",
+                Shown(angle),
+                Shown(angle.to_degrees()),
+                Shown(max)
+            ),
             Self::NonUnitQuaternion { field, norm } => {
                 write!(f, "quaternion `{field}` must have unit norm, got norm {norm}")
             }

@@ -17,7 +17,8 @@ pub struct OrientationPoint {
 }
 
 /// SLERP from `R0` to `R1` spread over a path of length `L`, rotation proportional to `s`:
-/// `R(s) = R0 · Exp((s/L) · θ [k]×)`, where `(k, θ)` is the axis–angle of `R0ᵀ R1`, `θ ∈ [0, π]`.
+/// `R(s) = R0 · Exp((s/L) · θ [k]×)`, where `(k, θ)` is the axis–angle of `R0ᵀ R1`,
+/// `θ ∈ [0, π −` [`SLERP_MAX_ANGLE_MARGIN_RAD`](tolerances::SLERP_MAX_ANGLE_MARGIN_RAD)`]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Slerp {
     start: Rotation3<f64>,
@@ -44,7 +45,8 @@ impl Slerp {
         self.axis
     }
 
-    /// Total rotation angle `θ ∈ [0, π]` (rad).
+    /// Total rotation angle `θ ∈ [0, π − ε]` (rad), `ε =`
+    /// [`SLERP_MAX_ANGLE_MARGIN_RAD`](tolerances::SLERP_MAX_ANGLE_MARGIN_RAD).
     pub fn angle(&self) -> f64 {
         self.angle
     }
@@ -75,18 +77,24 @@ impl Orientation {
         Self::Constant(r)
     }
 
-    /// SLERP from `start` to `end` over a path of length `path_length` (m). When the relative rotation is
-    /// exactly π the axis is ambiguous: the one from the largest diagonal entry of `R + Rᵀ` is chosen.
+    /// SLERP from `start` to `end` over a path of length `path_length` (m), the shorter way round. A turn of
+    /// (nearly) π is refused: its direction is ambiguous, so rounding would pick it; split it in two.
     ///
     /// # Errors
     /// [`TrajectoryError::NonFinite`] / [`TrajectoryError::NonPositive`] naming
     /// `"orientation.path_length"`; [`TrajectoryError::NonFinite`] / [`TrajectoryError::NotOrthonormal`]
-    /// naming `"orientation.start"` or `"orientation.end"`.
+    /// naming `"orientation.start"` or `"orientation.end"`; [`TrajectoryError::TurnTooLarge`] naming
+    /// `"orientation.end"` when the angle of `startᵀ end` exceeds `π −`
+    /// [`SLERP_MAX_ANGLE_MARGIN_RAD`](tolerances::SLERP_MAX_ANGLE_MARGIN_RAD).
     pub fn slerp(start: Rotation3<f64>, end: Rotation3<f64>, path_length: f64) -> Result<Self, TrajectoryError> {
         check_positive("orientation.path_length", path_length)?;
         check_rotation("orientation.start", &start)?;
         check_rotation("orientation.end", &end)?;
         let (axis, angle) = log_rotation(&(start.matrix().transpose() * end.matrix()));
+        let max = math::PI - tolerances::SLERP_MAX_ANGLE_MARGIN_RAD;
+        if angle.is_nan() || angle > max {
+            return Err(TrajectoryError::TurnTooLarge { field: "orientation.end", angle, max });
+        }
         let angular_rate = start * axis.into_inner() * (angle / path_length);
         Ok(Self::Slerp(Slerp { start, end, axis, angle, path_length, angular_rate }))
     }

@@ -3,7 +3,8 @@
 use nalgebra::Vector3;
 
 use super::{
-    check_finite, check_finite_vector, TrajectoryError, ARC_PLANE_RELATIVE, COLLINEAR_SINE, MIN_PATH_LENGTH_M,
+    check_finite, check_finite_vector, TrajectoryError, ARC_MAX_RADIUS_M, ARC_PLANE_RELATIVE, COLLINEAR_SINE,
+    MIN_PATH_LENGTH_M,
 };
 use crate::math;
 
@@ -100,7 +101,9 @@ impl Arc {
     /// [`TrajectoryError::NonFinite`] naming `"arc.start"`, `"arc.via"` or `"arc.end"`;
     /// [`TrajectoryError::DegeneratePath`] naming `"arc.via"` or `"arc.end"` when two points coincide
     /// (closer than [`MIN_PATH_LENGTH_M`](super::MIN_PATH_LENGTH_M)), or naming `"arc.via"` when the three
-    /// points are collinear (see [`COLLINEAR_SINE`](super::COLLINEAR_SINE)).
+    /// points are collinear (see [`COLLINEAR_SINE`](super::COLLINEAR_SINE));
+    /// [`TrajectoryError::ArcTooLarge`] naming `"arc.via"` when they are so nearly collinear that the radius
+    /// exceeds [`ARC_MAX_RADIUS_M`](super::ARC_MAX_RADIUS_M).
     pub fn through_points(start: Vector3<f64>, via: Vector3<f64>, end: Vector3<f64>) -> Result<Self, TrajectoryError> {
         check_finite_vector("arc.start", &start)?;
         check_finite_vector("arc.via", &via)?;
@@ -130,6 +133,7 @@ impl Arc {
         let axis = n / nn;
         let radial = start - center;
         let radius = radial.norm();
+        check_radius("arc.via", radius)?;
         let u = radial / radius;
         let v = axis.cross(&u);
         // The points are in counter-clockwise order about n, so `end` is at an angle in (0, 2π).
@@ -152,7 +156,8 @@ impl Arc {
     /// `"arc.angle_rad"`; [`TrajectoryError::DegeneratePath`] naming `"arc.axis"` (zero),
     /// `"arc.start"` (on the axis, or off the plane) or `"arc.angle_rad"` (zero, or an arc shorter than
     /// [`MIN_PATH_LENGTH_M`](super::MIN_PATH_LENGTH_M)); [`TrajectoryError::OutOfRange`] naming
-    /// `"arc.angle_rad"` when `|angle_rad| > 2π`.
+    /// `"arc.angle_rad"` when `|angle_rad| > 2π`; [`TrajectoryError::ArcTooLarge`] naming `"arc.center"` when
+    /// the radius exceeds [`ARC_MAX_RADIUS_M`](super::ARC_MAX_RADIUS_M).
     pub fn from_center(
         center: Vector3<f64>,
         axis: Vector3<f64>,
@@ -186,6 +191,7 @@ impl Arc {
                 reason: "lies on the axis through the centre",
             });
         }
+        check_radius("arc.center", radius)?;
         if math::abs(along) > ARC_PLANE_RELATIVE * radius {
             return Err(TrajectoryError::DegeneratePath {
                 field: "arc.start",
@@ -255,6 +261,16 @@ impl Arc {
             tangent: self.v * cos - self.u * sin,
             curvature_vector: -radial / self.radius,
         }
+    }
+}
+
+/// `Err(ArcTooLarge)` naming `field` unless `radius ≤` [`ARC_MAX_RADIUS_M`]: an arc recomputes its start and
+/// end from its centre, with a rounding of about `r·ε`, which must stay far below the junction tolerance.
+fn check_radius(field: &'static str, radius: f64) -> Result<(), TrajectoryError> {
+    if radius.is_nan() || radius > ARC_MAX_RADIUS_M {
+        Err(TrajectoryError::ArcTooLarge { field, radius, max: ARC_MAX_RADIUS_M })
+    } else {
+        Ok(())
     }
 }
 

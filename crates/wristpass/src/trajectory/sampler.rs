@@ -138,7 +138,9 @@ impl Segment {
 /// (when `T − m·Ts` is within [`SAMPLE_SNAP_RELATIVE`](super::SAMPLE_SNAP_RELATIVE)`·Ts`, sample `m` is
 /// evaluated at exactly `T`). When the remainder is larger:
 /// * a program that ends **at rest** gets one more sample at `t = (m + 1)·Ts`, holding the end pose, so the
-///   last sample is the end of the program and the robot is at rest there;
+///   last sample is the end of the program and the robot is at rest there: its speed, velocity, path and
+///   Cartesian accelerations, angular velocity and angular acceleration are zero (not the left limit of the
+///   law's last ramp at `T`);
 /// * a program that ends **in motion** (e.g. a constant-speed segment entered and left at speed) stops at
 ///   `t_m`: holding the end pose for a shortened period would be a fake stop that the backward differences
 ///   of a drive see as a deceleration spike. The last `< Ts` of motion belongs to whatever follows.
@@ -334,20 +336,23 @@ impl<const N: usize> Program<N> {
             return false;
         }
         let t = self.sample_instant(k);
-        // The extra sample of a program ending at rest lies past T and holds the end pose.
+        // The extra sample of a program ending at rest lies past T and holds the end pose, at rest.
         let ok = self.sample_at_time(t, out);
         out.t = t;
         ok
     }
 
     /// Writes the sample at program time `t` (s, clamped to `[0, T]`) into `out`; returns `false` (leaving
-    /// `out` untouched) for an empty program. No allocation, no panic.
+    /// `out` untouched) for an empty program. Past `T`, a program that ends at rest holds its end pose at
+    /// rest (every rate and acceleration zero); one that ends in motion gives its state at `T`. No
+    /// allocation, no panic.
     pub fn sample_at_time(&self, t: f64, out: &mut Sample) -> bool {
         let segments = self.segments();
         let starts = &self.starts[..];
         let Some(last) = segments.len().checked_sub(1) else {
             return false;
         };
+        let past_end = t > self.duration;
         let t = t.clamp(0.0, self.duration);
         // First segment starting after t, minus one; the last segment owns the final instant.
         let index = starts.partition_point(|&start| start <= t).saturating_sub(1).min(last);
@@ -355,6 +360,9 @@ impl<const N: usize> Program<N> {
             return false;
         };
         segment.sample_at(local_time(t, start, self.duration, segment), out);
+        if past_end {
+            hold_if_at_rest(segment, out);
+        }
         out.t = t;
         out.segment_index = index;
         true
@@ -427,9 +435,26 @@ impl SegmentGrid {
             return false;
         }
         segment.sample_at(local_time(clamped, self.start, self.duration, segment), out);
+        if t > self.duration {
+            hold_if_at_rest(segment, out);
+        }
         out.t = t;
         out.segment_index = self.index;
         true
+    }
+}
+
+/// A sample past the end of a program whose last segment ends at rest holds the end pose: zero speed,
+/// velocity and accelerations (the law's `s̈` at `T` is the left limit of its last ramp, not the hold).
+/// A program that ends in motion keeps its state at `T`.
+fn hold_if_at_rest(last: &Segment, out: &mut Sample) {
+    if last.time_law.end_speed() == 0.0 {
+        out.speed = 0.0;
+        out.path_acceleration = 0.0;
+        out.velocity = Vector3::zeros();
+        out.acceleration = Vector3::zeros();
+        out.angular_velocity = Vector3::zeros();
+        out.angular_acceleration = Vector3::zeros();
     }
 }
 

@@ -161,7 +161,9 @@ impl TimeLaw {
     ///
     /// # Errors
     /// [`TrajectoryError::NonFinite`] / [`TrajectoryError::NonPositive`] naming `"time_law.length"`,
-    /// `"time_law.max_speed"`, `"time_law.max_acceleration"` or `"time_law.max_jerk"`.
+    /// `"time_law.max_speed"`, `"time_law.max_acceleration"` or `"time_law.max_jerk"`;
+    /// [`TrajectoryError::OutOfRange`] naming `"time_law.max_jerk"` when the jerk is so small against the
+    /// length and the acceleration that the profile overflows (`L/2j` or `a²/j²` beyond `f64::MAX`).
     pub fn double_s(
         length: f64,
         max_speed: f64,
@@ -173,7 +175,8 @@ impl TimeLaw {
         let a = check_positive("time_law.max_acceleration", max_acceleration)?;
         let j = check_positive("time_law.max_jerk", max_jerk)?;
         // Largest peak speed reachable within L with no cruise: L = v·Ta(v).
-        let reachable = if l >= 2.0 * a * a * a / (j * j) {
+        let saturated = l >= 2.0 * a * a * a / (j * j);
+        let reachable = if saturated {
             // a_max reached: Ta = a/j + v/a  ⇒  v²/a + v a/j − L = 0.
             0.5 * a * (math::sqrt(a * a / (j * j) + 4.0 * l / a) - a / j)
         } else {
@@ -181,6 +184,13 @@ impl TimeLaw {
             let tj = cbrt(l / (2.0 * j));
             j * tj * tj
         };
+        // A jerk so small that L/2j or a²/j² overflows makes `reachable` ∞ or NaN (∛∞ is NaN here), and
+        // `vmax.min(NaN)` would silently keep a speed the law cannot reach.
+        if !reachable.is_finite() {
+            // The smallest jerk for which the branch taken does not overflow.
+            let min = if saturated { a / math::sqrt(f64::MAX) } else { 0.5 * l / f64::MAX };
+            return Err(TrajectoryError::OutOfRange { field: "time_law.max_jerk", value: j, min, max: f64::MAX });
+        }
         let peak = vmax.min(reachable);
         let (t_jerk, t_acc, peak_acceleration) = if peak * j >= a * a {
             (a / j, a / j + peak / a, a)
@@ -495,6 +505,21 @@ fn cbrt(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_jerk_too_small_to_compute_with_is_refused_by_name() {
+        // L/2j overflows: ∛∞ is NaN, and the law ran at the requested speed instead of refusing.
+        match TimeLaw::double_s(1.0, 1.0, 1.0, 1e-309) {
+            Err(TrajectoryError::OutOfRange { field: "time_law.max_jerk", value, min, max }) => {
+                assert_eq!(value, 1e-309);
+                assert!(value < min && min < 1e-308 && max == f64::MAX, "[{min}, {max}]");
+            }
+            other => panic!("{other:?}"),
+        }
+        // A small jerk that can still be computed with is accepted, its peaks lowered.
+        let law = TimeLaw::double_s(1.0, 1.0, 1.0, 1e-200).unwrap();
+        assert!(law.peak_speed() < 1e-60 && law.duration().is_finite(), "{law:?}");
+    }
 
     #[test]
     fn cube_root() {
