@@ -55,9 +55,10 @@ fn start_joints(robot: &Robot, program: &Program<2>) -> Joints {
 }
 
 /// The controller's configuration for these tests. They are about the per-cycle protocol, and the junction
-/// tests need a window that opens at a segment's first sample: their minimum is narrower than one sample,
-/// which the default (preset v6, `ClippedWindow::SkipNarrow`) would leave to the IK. So clipped windows are
-/// planned here, as in preset v5.
+/// tests need a window that opens at a segment's first sample: their minimum is narrower than one sample.
+/// The default (preset v6, `ClippedWindow::SkipNarrow`) plans such a window at a junction passed at speed
+/// but leaves it to the IK at the program's start; clipped windows are planned everywhere here, as in
+/// preset v5, so that every segment of these programs has its window.
 fn config(mode: Mode, samples_per_cycle: Option<usize>) -> ControllerConfig {
     let base = ControllerConfig::new(mode);
     ControllerConfig { samples_per_cycle, sas: SasConfig { clipped_window: ClippedWindow::Plan, ..base.sas }, ..base }
