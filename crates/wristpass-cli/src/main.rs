@@ -15,9 +15,22 @@ fn restore_default_sigpipe() {
     }
 }
 
+/// `serve` must report how the session ended even when its stdout is a closed pipe: a write there then
+/// fails with EPIPE (and the ending goes to stderr) instead of killing the process mid-session.
+fn ignore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called in `main` before any other thread exists; SIG_IGN is a valid disposition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_IGN);
+    }
+}
+
 fn main() -> ExitCode {
     restore_default_sigpipe();
     let cli = Cli::parse();
+    if matches!(cli.command, wristpass_cli::Command::Serve(_)) {
+        ignore_sigpipe();
+    }
     // SIGINT / SIGTERM: remove the temporary output directory in flight, exit 130 / 143 (docs/cli.md);
     // `serve` handles them itself (it brakes the robot first).
     if !cli.command.handles_signals() {

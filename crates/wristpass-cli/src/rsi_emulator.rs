@@ -52,6 +52,13 @@ pub fn rsi_emulator(args: &RsiEmulatorArgs) -> Result<(), CliError> {
     if !(args.cycle_ms.is_finite() && args.cycle_ms > 0.0 && args.cycle_ms <= 1000.0) {
         return Err(CliError::input(format!("--cycle-ms: expected a value in (0, 1000] ms, got {}", args.cycle_ms)));
     }
+    if args.cycles == 0 || args.cycles > emulator::MAX_CYCLES {
+        return Err(CliError::input(format!(
+            "--cycles: expected 1 to {} (the emulator keeps every cycle's axes), got {}",
+            emulator::MAX_CYCLES,
+            args.cycles
+        )));
+    }
     if args.max_late == 0 {
         return Err(CliError::input("--max-late: expected >= 1"));
     }
@@ -61,7 +68,13 @@ pub fn rsi_emulator(args: &RsiEmulatorArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::input(format!("HOST:PORT: `{}` is not an address: {e}", args.server)))?
         .next()
         .ok_or_else(|| CliError::input(format!("HOST:PORT: `{}` resolves to no address", args.server)))?;
-    let local = if server.is_ipv4() { "0.0.0.0:0" } else { "[::]:0" };
+    // A server on loopback is reached from loopback: nothing listens on the other interfaces.
+    let local = match (server.is_ipv4(), server.ip().is_loopback()) {
+        (true, true) => "127.0.0.1:0",
+        (true, false) => "0.0.0.0:0",
+        (false, true) => "[::1]:0",
+        (false, false) => "[::]:0",
+    };
     let socket = UdpSocket::bind(local).map_err(|e| CliError::failure(format!("cannot bind UDP: {e}")))?;
     socket.connect(server).map_err(|e| CliError::failure(format!("cannot reach {server}: {e}")))?;
     let config = EmulatorConfig {

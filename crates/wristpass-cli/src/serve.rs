@@ -182,7 +182,7 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
     }
     if !dry.feasible() {
         return Err(CliError::failure(format!(
-            "{}: the program is not feasible at a {} ms cycle (`wristpass run` with sample_time_s = {} shows              why); nothing was sent",
+            "{}: the program is not feasible at a {} ms cycle (`wristpass run` with sample_time_s = {} shows why); nothing was sent",
             spec.source.name, args.cycle_ms, config.cycle
         )));
     }
@@ -213,8 +213,9 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
     let start = config.convention.to_maker(&spec.initial);
     let start: Vec<String> = start.iter().map(|q| format!("{:.4}", q.to_degrees())).collect();
     crate::say!(
-        "  the robot must stand at A1..A6 = [{}]° (within 0.01°) when the first datagram comes",
-        start.join(", ")
+        "  the robot must stand at A1..A6 = [{}]° (AIPos and ASPos within {:.4}°) when the first datagram comes",
+        start.join(", "),
+        config.start_tolerance.to_degrees()
     );
     for w in &warnings {
         eprintln!("warning: {w}");
@@ -226,9 +227,11 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
     let mut log = Vec::with_capacity(spec.program.sample_count() + hold.min(1 << 20) + 10_000);
     let report = serve_session(&socket, &mut Rsi::new(), joints.as_mut(), &config, &mut log, &INTERRUPTED);
 
-    if report.ending != Ending::NoRobot {
-        let out = OutputDir::begin("--out", &args.out, OUTPUTS)?;
-        write_csv(&out.file("joints.csv"), &log).map_err(|e| out.failure(format!("joints.csv: {e}")))?;
+    // From here on the robot has (perhaps) moved: every failure is reported together with the session's
+    // ending, never instead of it.
+    let written = if report.ending == Ending::NoRobot {
+        Ok(())
+    } else {
         let planned = Planned { warnings: &warnings, final_deviation: dry.records.last().map_or(0.0, |r| r.deviation) };
         let summary = summary(
             &spec,
@@ -239,28 +242,81 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
             bound.to_string(),
             &planned,
         );
-        let text = serde_json::to_string_pretty(&summary).map_err(|e| out.failure(format!("summary.json: {e}")))?;
-        fs::write(out.file("summary.json"), text + "\n").map_err(|e| out.failure(format!("summary.json: {e}")))?;
-        out.commit()?;
-    }
-    // The session's ending wins over a stdout that cannot be written: its fault line and exit code say
-    // what the robot did.
-    let printed =
-        if args.quiet { Ok(()) } else { print_summary(&spec, &config, &report, &log, file_sample_time, &args.out) };
-    match report.ending {
-        Ending::Completed => printed,
+        write_outputs(&args.out, &log, &summary)
+    };
+    // A stdout that cannot be written (closed, full) loses only the summary lines: the ending goes to
+    // stderr as well, and the exit code is the session's.
+    let printed = if args.quiet || written.is_err() {
+        Ok(())
+    } else {
+        print_summary(&spec, &config, &report, &log, file_sample_time, &args.out)
+    };
+    let session = match report.ending {
+        Ending::Completed => Ok(()),
         Ending::Fault { cycle, fault } => {
             Err(CliError { code: EXIT_FAILURE, message: format!("stopped at cycle {cycle}: {fault}") })
         }
         Ending::Interrupted { cycle } => Err(CliError {
             code: u8::try_from(outdir::signal_exit_code(SIGNAL.load(Ordering::Relaxed) as i32)).unwrap_or(130),
-            message: format!("interrupted at cycle {cycle}: the robot was braked to rest; outputs written"),
+            message: format!("interrupted at cycle {cycle}: the robot was braked to rest"),
         }),
         Ending::NoRobot => Err(CliError::failure(format!(
             "no RSI datagram within --wait-s {} s on {bound}; nothing written",
             config.first_wait.unwrap_or(0.0)
         ))),
+    };
+    finish(session, written, printed, report.cycles, &args.out, args.quiet)
+}
+
+/// The command's result from the session's ending, the outputs and stdout. The session's exit code wins
+/// when it is not 0; a completed session whose outputs were not written fails with the outputs' error.
+/// Every message says how the session ended.
+fn finish(
+    session: Result<(), CliError>,
+    written: Result<(), CliError>,
+    printed: Result<(), CliError>,
+    cycles: u64,
+    out: &Path,
+    quiet: bool,
+) -> Result<(), CliError> {
+    match (session, written) {
+        (Ok(()), Ok(())) => {
+            if let Err(e) = printed {
+                eprintln!(
+                    "wristpass serve: completed, {cycles} cycles answered; outputs written to {} ({})",
+                    out.display(),
+                    e.message
+                );
+            } else if !quiet {
+                eprintln!("wristpass serve: completed, {cycles} cycles answered; outputs written to {}", out.display());
+            }
+            Ok(())
+        }
+        (Ok(()), Err(e)) => Err(CliError {
+            code: e.code,
+            message: format!(
+                "the session completed ({cycles} cycles answered), but the outputs were not written: {}",
+                e.message
+            ),
+        }),
+        (Err(s), Ok(())) => {
+            let written = if s.message.starts_with("no RSI datagram") { "" } else { "; outputs written" };
+            Err(CliError { code: s.code, message: format!("{}{written}", s.message) })
+        }
+        (Err(s), Err(e)) => Err(CliError {
+            code: s.code,
+            message: format!("{}; the outputs were not written: {}", s.message, e.message),
+        }),
     }
+}
+
+/// `joints.csv` and `summary.json`, all or nothing.
+fn write_outputs(dir: &Path, log: &[CycleRecord], summary: &serde_json::Value) -> Result<(), CliError> {
+    let out = OutputDir::begin("--out", dir, OUTPUTS)?;
+    write_csv(&out.file("joints.csv"), log).map_err(|e| out.failure(format!("joints.csv: {e}")))?;
+    let text = serde_json::to_string_pretty(summary).map_err(|e| out.failure(format!("summary.json: {e}")))?;
+    fs::write(out.file("summary.json"), text + "\n").map_err(|e| out.failure(format!("summary.json: {e}")))?;
+    out.commit()
 }
 
 fn status_name(status: &Option<Result<Status, ControllerError>>) -> &'static str {
@@ -322,6 +378,7 @@ fn ending_json(ending: &Ending) -> serde_json::Value {
         Ending::Fault { cycle, fault } => {
             let kind = match fault {
                 Fault::StartMismatch { .. } => "start-mismatch",
+                Fault::InvalidConfig(_) => "invalid-config",
                 Fault::Malformed(_) => "malformed-datagram",
                 Fault::StampNotIncreasing { .. } => "ipoc-not-increasing",
                 Fault::Tracking { .. } => "tracking-error",

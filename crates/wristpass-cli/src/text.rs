@@ -24,7 +24,8 @@ pub fn printable(text: &str) -> String {
 ///
 /// # Errors
 /// An I/O error (exit 1) naming stdout, e.g. a full disk (`> /dev/full`): `println!` would panic there. (A
-/// closed pipe ends the process by SIGPIPE first: `main` restores its default action.)
+/// closed pipe ends the process by SIGPIPE first: `main` restores its default action, except for `serve`,
+/// which gets the EPIPE error here and still reports how its session ended.)
 pub fn write_line(line: std::fmt::Arguments<'_>) -> Result<(), crate::error::CliError> {
     use std::io::Write;
     let text = line.to_string();

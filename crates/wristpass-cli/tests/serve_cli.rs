@@ -321,7 +321,7 @@ fn a_robot_off_the_start_exits_1_and_never_moves() {
     let robot = robot(server.address, &config);
     let (code, _, stderr) = finish(server);
     assert_eq!(code, Some(1), "{stderr}");
-    assert!(stderr.contains("joint 2 is 0.0500° off"), "{stderr}");
+    assert!(stderr.contains("`AIPos.A2` = ") && stderr.contains("(0.0500° off, accepted: 0.0100°)"), "{stderr}");
     assert!(robot.joints_deg.iter().all(|q| *q == start), "the robot moved");
     assert_eq!(robot.answered, 1, "one zero correction");
     assert_eq!(summary(&out)["ending"]["fault"], "start-mismatch");
@@ -472,4 +472,60 @@ fn a_program_leaving_the_position_limits_is_refused() {
     assert!(common::stderr(&o).contains("q1 = 10.0"), "{}", common::stderr(&o));
     assert!(common::stdout(&o).is_empty(), "nothing may be bound: {}", common::stdout(&o));
     assert!(!out.exists());
+}
+
+#[test]
+fn a_closed_stdout_does_not_lose_the_ending() {
+    // The reader of stdout goes away after the first lines: the summary lines cannot be written, but the
+    // process is not killed by SIGPIPE, and stderr and the exit code say how the session ended.
+    let file = repo_root().join("examples/line_trapezoid.toml");
+    let (spec, _) = planned(&file);
+    let (_tmp, out) = out_dir("closed");
+    let mut server = spawn(&file, &out, &["--hold-s", "0.02"]);
+    let mut line = String::new();
+    server.stdout.read_line(&mut line).unwrap();
+    assert!(line.contains("must stand at"), "{line}");
+    let Server { mut child, address, stdout } = server;
+    drop(stdout);
+    let robot = robot(address, &lockstep(start_deg(&spec), 2000));
+    assert!(robot.answered > 100);
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        assert!(Instant::now() < deadline, "wristpass serve did not exit");
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let mut err = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
+    assert_eq!(status.code(), Some(0), "{status:?}: {err}");
+    assert!(err.contains("wristpass serve: completed") && err.contains("cannot write to stdout"), "{err}");
+    assert_eq!(summary(&out)["ending"]["kind"], "completed");
+}
+
+#[test]
+fn outputs_that_cannot_be_written_are_reported_with_the_ending() {
+    // Something else writes into --out during the session: the result cannot replace it, and the error
+    // says both that the session completed and that the outputs are not where asked.
+    let file = repo_root().join("examples/line_trapezoid.toml");
+    let (spec, _) = planned(&file);
+    let (_tmp, out) = out_dir("taken");
+    let server = spawn(&file, &out, &["--hold-s", "0.02"]);
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let robot = robot(server.address, &lockstep(start_deg(&spec), 2000));
+    assert!(robot.answered > 100);
+    let (code, _, stderr) = finish(server);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("the session completed") && stderr.contains("the outputs were not written"), "{stderr}");
+}
+
+#[test]
+fn the_emulator_refuses_a_cycle_count_it_cannot_hold() {
+    for cycles in ["18446744073709551615", "100000000000", "0"] {
+        let o = common::wristpass(["rsi-emulator", "127.0.0.1:9", "--start-deg", "0,0,0,0,0,0", "--cycles", cycles]);
+        let e = common::assert_input_error(&o, &["--cycles"]);
+        assert!(e.contains(cycles), "{e}");
+    }
 }

@@ -32,6 +32,10 @@ pub enum Injection {
     /// Ignore the server's reply to this cycle, as a controller ignores one that came too late: the robot
     /// keeps its position and the late count rises.
     DropReply,
+    /// Lose this cycle's datagram (it is not sent, as if the network dropped it): the server never sees
+    /// the cycle, the robot gets no reply and keeps its position, the late count rises, and the next IPOC
+    /// is two cycles on.
+    Lose,
     /// Report this joint (1..=6) off by this many degrees from this cycle on.
     Offset {
         /// Joint 1..=6.
@@ -63,7 +67,13 @@ pub struct EmulatorConfig {
     pub type_attribute: &'static str,
     /// A fault to inject, at a cycle.
     pub inject: Option<(usize, Injection)>,
+    /// Send `<Delay D="n"/>` (a controller configured without it sends none).
+    pub send_delay: bool,
 }
+
+/// Most cycles an emulator run sends (the report keeps every position, 48 bytes a cycle): 10⁶, 48 MB,
+/// 66 min at 4 ms.
+pub const MAX_CYCLES: usize = 1_000_000;
 
 impl EmulatorConfig {
     /// A 4 ms controller at `start_deg`, real time, waiting one cycle for each reply, at most `cycles`
@@ -79,6 +89,7 @@ impl EmulatorConfig {
             first_ipoc: 1_000_000,
             type_attribute: "Type",
             inject: None,
+            send_delay: true,
         }
     }
 }
@@ -118,17 +129,19 @@ pub fn run(socket: &UdpSocket, config: &EmulatorConfig) -> io::Result<EmulatorRe
     if !within(config.cycle, 1.0)
         || !within(config.reply_deadline, 10.0)
         || config.start_deg.iter().any(|a| !a.is_finite())
+        || config.cycles > MAX_CYCLES
     {
         return Err(io::Error::new(
             io::ErrorKind::InvalidInput,
-            "emulator: cycle in (0, 1] s, reply deadline in (0, 10] s and a finite start",
+            "emulator: cycle in (0, 1] s, reply deadline in (0, 10] s, a finite start and at most 10^6 cycles",
         ));
     }
     let cycle = Duration::from_secs_f64(config.cycle);
     let reply_deadline = Duration::from_secs_f64(config.reply_deadline);
     let ipoc_step = ((config.cycle * 1000.0).round() as u64).max(1);
     let mut position = config.start_deg;
-    let mut joints_deg = Vec::with_capacity(config.cycles);
+    // Grown as the cycles go (a run that stops early never holds the whole count).
+    let mut joints_deg = Vec::with_capacity(config.cycles.min(1 << 16));
     let (mut late, mut late_in_row, mut answered) = (0u64, 0usize, 0usize);
     let mut late_cycles = Vec::new();
     let mut offset = [0.0; 6];
@@ -137,9 +150,10 @@ pub fn run(socket: &UdpSocket, config: &EmulatorConfig) -> io::Result<EmulatorRe
     let mut previous_ipoc = config.first_ipoc;
     for k in 0..config.cycles {
         let mut ipoc = config.first_ipoc + k as u64 * ipoc_step;
-        let mut garbage = false;
+        let (mut garbage, mut lose) = (false, false);
         match config.inject {
             Some((at, Injection::Garbage)) if at == k => garbage = true,
+            Some((at, Injection::Lose)) if at == k => lose = true,
             Some((at, Injection::RepeatStamp)) if at == k => ipoc = previous_ipoc,
             Some((at, Injection::Offset { joint, deg })) if at == k && (1..=6).contains(&joint) => {
                 offset[joint - 1] = deg
@@ -148,11 +162,19 @@ pub fn run(socket: &UdpSocket, config: &EmulatorConfig) -> io::Result<EmulatorRe
         }
         previous_ipoc = ipoc;
         let reported: [f64; 6] = core::array::from_fn(|i| position[i] + offset[i]);
-        let frame = RobFrame { actual_deg: reported, setpoint_deg: Some(config.start_deg), delay: Some(late), ipoc };
+        let frame = RobFrame {
+            actual_deg: reported,
+            setpoint_deg: Some(config.start_deg),
+            delay: config.send_delay.then_some(late),
+            ipoc,
+        };
         let len = encode_rob(&frame, config.type_attribute, &mut out)
             .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e.to_string()))?;
         let sent_at = Instant::now();
-        if garbage {
+        if lose {
+            // Lost on the way: no reply can come; the robot waits out the deadline.
+            std::thread::sleep(reply_deadline);
+        } else if garbage {
             socket.send(b"<Rob><AIPos A1=\"1\"")?;
         } else {
             socket.send(&out[..len])?;

@@ -20,6 +20,10 @@ pub struct RobotState {
     pub stamp: u64,
     /// Late or missing replies so far, as counted by the controller (RSI: `Delay D`), if it says.
     pub late_replies: Option<u64>,
+    /// The position the commands are expressed relative to (rad, controller convention; RSI: the `ASPos`
+    /// of the session's first datagram), if the protocol has one. The server checks it against the
+    /// program's start, as it checks `actual`: a command relative to another position would be a step.
+    pub reference: Option<Joints>,
 }
 
 /// What to command in one reply.
@@ -128,6 +132,20 @@ impl std::error::Error for EncodeError {}
 pub trait Protocol {
     /// The protocol's name, for reports (e.g. `"KUKA RSI"`).
     fn name(&self) -> &'static str;
+
+    /// The wire names of axis `axis` (1..=6) in the actual position and in the reference
+    /// ([`RobotState::reference`]), for messages (RSI: `AIPos.A1`, `ASPos.A1`).
+    fn axis_names(&self, axis: usize) -> (&'static str, &'static str) {
+        let _ = axis;
+        ("actual", "reference")
+    }
+
+    /// Time stamps per second ([`RobotState::stamp`]; RSI: IPOC in ms, 1000), if the stamps count time.
+    /// The server then reads a stamp that advanced by more than one cycle as cycles whose datagrams it
+    /// never got: the robot had no reply in them and kept its setpoint.
+    fn stamps_per_second(&self) -> Option<f64> {
+        None
+    }
 
     /// Forgets the session (the reference of the first datagram): the next datagram starts a new one.
     fn reset(&mut self);

@@ -187,19 +187,29 @@ impl Protocol for Rsi {
         "KUKA RSI"
     }
 
+    fn axis_names(&self, axis: usize) -> (&'static str, &'static str) {
+        const ACTUAL: [&str; 6] = ["AIPos.A1", "AIPos.A2", "AIPos.A3", "AIPos.A4", "AIPos.A5", "AIPos.A6"];
+        const SETPOINT: [&str; 6] = ["ASPos.A1", "ASPos.A2", "ASPos.A3", "ASPos.A4", "ASPos.A5", "ASPos.A6"];
+        let i = axis.clamp(1, 6) - 1;
+        (ACTUAL[i], SETPOINT[i])
+    }
+
+    fn stamps_per_second(&self) -> Option<f64> {
+        Some(1000.0)
+    }
+
     fn reset(&mut self) {
         self.reference_deg = None;
     }
 
     fn decode(&mut self, datagram: &[u8]) -> Result<RobotState, DecodeError> {
         let frame = decode(datagram)?;
-        if self.reference_deg.is_none() {
-            self.reference_deg = Some(frame.setpoint_deg.unwrap_or(frame.actual_deg));
-        }
+        let reference = *self.reference_deg.get_or_insert(frame.setpoint_deg.unwrap_or(frame.actual_deg));
         Ok(RobotState {
             actual: Joints::from_fn(|i, _| frame.actual_deg[i].to_radians()),
             stamp: frame.ipoc,
             late_replies: frame.delay,
+            reference: Some(Joints::from_fn(|i, _| reference[i].to_radians())),
         })
     }
 

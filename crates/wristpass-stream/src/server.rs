@@ -23,6 +23,13 @@ use crate::source::JointSource;
 pub const MAX_DATAGRAM: usize = 4096;
 /// Largest reply written.
 const MAX_REPLY: usize = 1024;
+/// Socket or encode failures in a row (receive, encode or send; a reply sent resets the count) after which
+/// the server gives up. Before that, each one is a cycle without a reply: the motion stops and the brake
+/// goes on with the next datagram.
+pub const MAX_ERRORS_IN_ROW: u32 = 10;
+/// Missed cycles (a stamp that jumped) replayed into the checker one by one; beyond that the robot stands
+/// anyway, and the rest are only counted (bounded work per datagram).
+const MAX_REPLAYED_GAP: u64 = 3;
 
 /// How the server runs. Angles in rad, times in s.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,7 +43,8 @@ pub struct ServeConfig {
     /// Joint position limits (rad, Table-I convention) every command is checked against, as the
     /// velocity and acceleration bounds are. Default unlimited: set the robot's (`Robot::limits`).
     pub limits: JointLimits,
-    /// Largest |first actual position − program start| accepted, per joint (rad).
+    /// Largest |first actual position − program start| accepted, per joint (rad); the same for the
+    /// reference the commands are relative to (RSI: the first `ASPos`).
     pub start_tolerance: f64,
     /// Largest |actual position − setpoint the robot applied| accepted, per joint (rad): the previous command,
     /// unless the robot held the one before.
@@ -134,13 +142,25 @@ impl Phase {
 /// Why the motion stopped early.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Fault {
-    /// The first actual position is not the program's start (nothing moved).
+    /// The first actual position, or the reference the commands are relative to (RSI: `ASPos`), is not
+    /// the program's start (nothing moved).
     StartMismatch {
+        /// The field, in the protocol's words (RSI: `AIPos.A3` or `ASPos.A3`).
+        field: &'static str,
         /// Joint 1..=6.
         joint: usize,
-        /// |actual − start| (rad).
+        /// |value − start| (rad).
         off: f64,
+        /// The value received (rad, controller convention).
+        value: f64,
+        /// The program's start for that axis (rad, controller convention).
+        start: f64,
+        /// The accepted |value − start| (rad): `ServeConfig::start_tolerance`.
+        tolerance: f64,
     },
+    /// The configuration is invalid ([`ServeConfig::validate`]'s message: the field and what it must be);
+    /// nothing was received or sent.
+    InvalidConfig(&'static str),
     /// A datagram could not be decoded (not answered).
     Malformed(DecodeError),
     /// A time stamp did not increase.
@@ -162,25 +182,32 @@ pub enum Fault {
     Controller(ControllerError),
     /// A commanded step would break a joint bound (not sent).
     Bound(Violation),
-    /// The robot stood for a cycle (a datagram not answered, or a reply the controller counted late), and
-    /// sending it the missed command from where it stood would break a joint bound (not sent).
+    /// The robot stood for a cycle (a datagram not answered, a reply the controller counted late, or a
+    /// stamp that advanced by more than one cycle: a datagram that never arrived), and sending it the
+    /// next command from where it stood would break a joint bound (not sent).
     MissedReply(Violation),
     /// The robot stopped sending during the motion.
     RobotSilent,
-    /// The reply could not be encoded.
+    /// The reply could not be encoded (that cycle is not answered; the motion stops and the brake goes on).
     Encode(EncodeError),
-    /// The socket failed.
+    /// The socket failed (that cycle is not answered; the motion stops and the brake goes on, until
+    /// [`MAX_ERRORS_IN_ROW`] failures in a row or the silence).
     Socket(io::ErrorKind),
 }
 
 impl fmt::Display for Fault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::StartMismatch { joint, off } => write!(
+            Self::StartMismatch { field, off, value, start, tolerance, .. } => write!(
                 f,
-                "the robot is not at the program's start: joint {joint} is {:.4}° off (accepted: 0.01°); nothing moved",
-                off.to_degrees()
+                "the robot is not at the program's start: `{field}` = {:.4}°, the program starts at {:.4}° \
+                 ({:.4}° off, accepted: {:.4}°); nothing moved",
+                value.to_degrees(),
+                start.to_degrees(),
+                off.to_degrees(),
+                tolerance.to_degrees()
             ),
+            Self::InvalidConfig(e) => write!(f, "invalid configuration: {e}"),
             Self::Malformed(e) => write!(f, "malformed datagram: {e}"),
             Self::StampNotIncreasing { previous, got } => {
                 write!(f, "the time stamp did not increase: {got} after {previous}")
@@ -188,7 +215,7 @@ impl fmt::Display for Fault {
             Self::Tracking { joint, error } => {
                 write!(
                     f,
-                    "tracking error of joint {joint}: {:.4}° between the actual position and the last command",
+                    "tracking error of joint {joint}: {:.4}° between the actual position and the setpoint the robot applied",
                     error.to_degrees()
                 )
             }
@@ -316,7 +343,8 @@ pub struct Report {
     /// Largest late-reply count the controller reported.
     pub late_replies: u64,
     /// Cycles in which the robot stood because it had no reply in time: a datagram the server did not
-    /// answer, or a reply the controller counted late (its late count rose).
+    /// answer, a reply the controller counted late (its late count rose), or a datagram that never
+    /// arrived (its stamp skipped a cycle).
     pub held_cycles: u64,
     /// Datagrams that could not be decoded (never answered).
     pub malformed: u64,
@@ -376,6 +404,7 @@ pub fn serve<P: Protocol, S: JointSource>(
     interrupt: &AtomicBool,
 ) -> Report {
     let start = source.start();
+    let valid = config.validate();
     let mut report = Report {
         ending: Ending::Completed,
         cycles: 0,
@@ -390,6 +419,10 @@ pub fn serve<P: Protocol, S: JointSource>(
         peer: None,
         checker: config.start_history(&start),
     };
+    if let Err(e) = valid {
+        report.ending = Ending::Fault { cycle: 0, fault: Fault::InvalidConfig(e) };
+        return report;
+    }
     let mut input = [0u8; MAX_DATAGRAM];
     let mut output = [0u8; MAX_REPLY];
     let poll = Duration::from_secs_f64(config.silence.min(0.05));
@@ -402,6 +435,9 @@ pub fn serve<P: Protocol, S: JointSource>(
     let mut first_at: Option<Instant> = None;
     let mut last_at = Instant::now();
     let mut last_stamp = 0u64;
+    // Robot cycles already accounted for since `last_stamp` (malformed datagrams).
+    let mut accounted = 0u64;
+    let mut errors_in_row = 0u32;
     let mut session = Session {
         phase: Phase::Motion,
         sent: [start; 2],
@@ -449,7 +485,14 @@ pub fn serve<P: Protocol, S: JointSource>(
             }
             Err(e) => {
                 fault.get_or_insert((report.cycles, Fault::Socket(e.kind())));
-                return finish(report, &session, fault, interrupted_at);
+                errors_in_row += 1;
+                if first_at.is_none() || errors_in_row >= MAX_ERRORS_IN_ROW {
+                    return finish(report, &session, fault, interrupted_at);
+                }
+                // Transient: stop the motion; the brake answers the next datagram (the stamps tell how
+                // many cycles the robot went without a reply).
+                session.enter_stop();
+                continue;
             }
         };
         match report.peer {
@@ -472,6 +515,7 @@ pub fn serve<P: Protocol, S: JointSource>(
                 }
                 // Still one of the robot's cycles: it applied the last reply if it had one.
                 session.robot_cycle(!session.answered, &mut report);
+                accounted += 1;
                 if session.phase != Phase::Stop {
                     fault.get_or_insert((report.cycles, Fault::Malformed(e)));
                     session.enter_stop();
@@ -489,13 +533,23 @@ pub fn serve<P: Protocol, S: JointSource>(
             report.late_replies = report.late_replies.max(late);
         }
         let actual = config.convention.to_table(&state.actual);
+        // Cycles whose datagram never came (the stamp skipped them): the robot had no reply in them and
+        // kept its setpoint, whether or not it reports a late count.
+        let missed = if first { 0 } else { missed_cycles(protocol, config, last_stamp, state.stamp, accounted) };
+        let late_rise = match (session.late_seen, state.late_replies) {
+            (Some(before), Some(now)) => now.saturating_sub(before),
+            _ => 0,
+        };
         // What the robot applied in this cycle: the last reply, unless it had none in time (a datagram not
-        // answered, or the controller's late count rose), in which case it kept its setpoint.
-        let held = !first
-            && (!session.answered
-                || matches!((session.late_seen, state.late_replies), (Some(before), Some(now)) if now > before));
+        // answered, or the controller's late count rose beyond the missed cycles, which it counts too), in
+        // which case it kept its setpoint. Then the missed cycles, held.
+        let held = !first && (!session.answered || late_rise > missed);
         if !first {
             session.robot_cycle(held, &mut report);
+            for _ in 0..missed.min(MAX_REPLAYED_GAP) {
+                session.robot_cycle(true, &mut report);
+            }
+            report.held_cycles += missed.saturating_sub(MAX_REPLAYED_GAP);
         }
         if state.late_replies.is_some() {
             session.late_seen = state.late_replies;
@@ -503,19 +557,26 @@ pub fn serve<P: Protocol, S: JointSource>(
 
         // Before anything moves: the robot must stand at the program's start.
         if first {
-            let (joint, off) = largest_difference(&actual, &start);
-            if !(off <= config.start_tolerance) {
+            // Both the actual position and the reference of the commands (RSI: AK is relative to the first
+            // ASPos): a reference off the start would make the first command a step.
+            if let Some(mismatch) = start_mismatch(protocol, config, &start, &state) {
                 let reply = Reply { command: Command::Neutral, stamp: state.stamp };
                 if let Ok(len) = protocol.encode(&reply, &mut output) {
                     let _ = socket.send_to(output.get(..len).unwrap_or(&[]), from);
                     report.cycles = 1;
                 }
-                report.ending = Ending::Fault { cycle: 0, fault: Fault::StartMismatch { joint, off } };
+                report.ending = Ending::Fault { cycle: 0, fault: mismatch };
                 return report;
             }
         } else if session.phase != Phase::Stop && state.stamp <= last_stamp {
             fault.get_or_insert((report.cycles, Fault::StampNotIncreasing { previous: last_stamp, got: state.stamp }));
             session.enter_stop();
+        }
+        // A datagram whose stamp did not advance is still one of the robot's cycles.
+        if first || state.stamp > last_stamp {
+            accounted = 0;
+        } else {
+            accounted += 1;
         }
         last_stamp = last_stamp.max(state.stamp);
 
@@ -558,7 +619,9 @@ pub fn serve<P: Protocol, S: JointSource>(
                 } else if !probe.push(&command) {
                     let violation =
                         probe.first_violation.unwrap_or(Violation::Velocity { k: 0, joint: 1, value: f64::NAN });
-                    fault.get_or_insert((report.cycles, Fault::Bound(violation)));
+                    // After missed cycles the robot stood: resuming from there is what breaks the bound.
+                    let f = if missed > 0 { Fault::MissedReply(violation) } else { Fault::Bound(violation) };
+                    fault.get_or_insert((report.cycles, f));
                     session.enter_stop();
                 }
             }
@@ -568,19 +631,25 @@ pub fn serve<P: Protocol, S: JointSource>(
         }
 
         let reply = Reply { command: Command::Joints(config.convention.to_maker(&command)), stamp: state.stamp };
-        let len = match protocol.encode(&reply, &mut output) {
-            Ok(len) => len,
-            Err(e) => {
-                fault.get_or_insert((report.cycles, Fault::Encode(e)));
-                session.answered = false;
+        let sent = match protocol.encode(&reply, &mut output) {
+            Ok(len) => {
+                socket.send_to(output.get(..len).unwrap_or(&[]), from).map(|_| ()).map_err(|e| Fault::Socket(e.kind()))
+            }
+            Err(e) => Err(Fault::Encode(e)),
+        };
+        if let Err(f) = sent {
+            // Not answered: the robot keeps its setpoint this cycle. Stop the motion and go on braking from
+            // where it stands with the next datagram, unless the failures persist.
+            fault.get_or_insert((report.cycles, f));
+            session.answered = false;
+            session.enter_stop();
+            errors_in_row += 1;
+            if errors_in_row >= MAX_ERRORS_IN_ROW {
                 return finish(report, &session, fault, interrupted_at);
             }
-        };
-        if let Err(e) = socket.send_to(output.get(..len).unwrap_or(&[]), from) {
-            fault.get_or_insert((report.cycles, Fault::Socket(e.kind())));
-            session.answered = false;
-            return finish(report, &session, fault, interrupted_at);
+            continue;
         }
+        errors_in_row = 0;
         let latency_ns = u64::try_from(received_at.elapsed().as_nanos()).unwrap_or(u64::MAX);
         session.answered = true;
         session.sent = [command, session.sent[0]];
@@ -651,6 +720,46 @@ impl Session {
             self.brake.get_or_insert_with(|| Brake::new(&self.robot[0], &self.robot[1], &config.bounds, config.cycle));
         brake.step()
     }
+}
+
+/// The start check of the first datagram: the actual position, then the reference of the commands, each
+/// within `start_tolerance` of the program's start.
+fn start_mismatch<P: Protocol>(
+    protocol: &P,
+    config: &ServeConfig,
+    start: &Joints,
+    state: &crate::protocol::RobotState,
+) -> Option<Fault> {
+    let start_maker = config.convention.to_maker(start);
+    for (is_reference, q) in [(false, Some(state.actual)), (true, state.reference)] {
+        let Some(q) = q else { continue };
+        let (joint, off) = largest_difference(&config.convention.to_table(&q), start);
+        if off.is_nan() || off > config.start_tolerance {
+            let (actual_name, reference_name) = protocol.axis_names(joint);
+            let i = joint.clamp(1, 6) - 1;
+            return Some(Fault::StartMismatch {
+                field: if is_reference { reference_name } else { actual_name },
+                joint,
+                off,
+                value: q[i],
+                start: start_maker[i],
+                tolerance: config.start_tolerance,
+            });
+        }
+    }
+    None
+}
+
+/// Cycles between two decoded datagrams whose datagrams never arrived: the stamp's advance in cycles,
+/// less the one expected and those already seen (`accounted`, malformed datagrams). 0 when the protocol's
+/// stamps do not count time, or the stamp did not advance.
+fn missed_cycles<P: Protocol>(protocol: &P, config: &ServeConfig, previous: u64, now: u64, accounted: u64) -> u64 {
+    let Some(per_second) = protocol.stamps_per_second() else { return 0 };
+    let step = (config.cycle * per_second).round().max(1.0);
+    let advance = now.saturating_sub(previous) as f64 / step;
+    // Saturating conversion; jitter of less than half a cycle rounds away.
+    let cycles = advance.round() as u64;
+    cycles.saturating_sub(1).saturating_sub(accounted)
 }
 
 /// The report at the end of a session. The last reply sent counts as applied (no later datagram says

@@ -147,7 +147,7 @@ fn a_robot_away_from_the_start_never_moves() {
     off[2] += 0.02;
     let out = session(ramp(125), EmulatorConfig { start_deg: off, ..lockstep(200) }, None);
     match out.report.ending {
-        Ending::Fault { cycle: 0, fault: Fault::StartMismatch { joint: 3, off } } => {
+        Ending::Fault { cycle: 0, fault: Fault::StartMismatch { field: "AIPos.A3", joint: 3, off, .. } } => {
             assert!((off.to_degrees() - 0.02).abs() < 1e-9, "{off}")
         }
         other => panic!("{other:?}"),
@@ -351,4 +351,170 @@ fn a_silent_robot_is_noticed_while_other_datagrams_arrive() {
     assert!(matches!(report.ending, Ending::Fault { fault: Fault::RobotSilent, .. }), "{:?}", report.ending);
     assert!(report.foreign > 10, "{} foreign datagrams", report.foreign);
     assert!(elapsed < 2.0, "the silence was noticed after {elapsed:.2} s");
+}
+
+/// The server in a thread, with `robot` playing the controller on its own socket (connected to the server).
+fn serve_with<P: wristpass_stream::protocol::Protocol + Send, R: Send>(
+    protocol: &mut P,
+    config: &ServeConfig,
+    steps: Vec<(Joints, Result<Status, ControllerError>)>,
+    robot: impl FnOnce(UdpSocket) -> R + Send,
+) -> (Report, Vec<CycleRecord>, R) {
+    let server_socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let address = server_socket.local_addr().unwrap();
+    let interrupt = AtomicBool::new(false);
+    let mut log = Vec::with_capacity(steps.len() + 400);
+    let mut source = Replay::new(start(), steps);
+    let (report, r) = std::thread::scope(|scope| {
+        let server = scope.spawn(|| serve(&server_socket, protocol, &mut source, config, &mut log, &interrupt));
+        let robot_socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+        robot_socket.connect(address).unwrap();
+        robot_socket.set_read_timeout(Some(std::time::Duration::from_secs(5))).unwrap();
+        let r = robot(robot_socket);
+        (server.join().unwrap(), r)
+    });
+    (report, log, r)
+}
+
+fn test_config() -> ServeConfig {
+    let mut config = ServeConfig::new(CYCLE, bounds());
+    config.hold_cycles = Some(10);
+    config.silence = 0.2;
+    config.first_wait = Some(5.0);
+    config
+}
+
+#[test]
+fn a_reference_away_from_the_start_never_moves() {
+    // AIPos at the start, but ASPos (the reference of AK) 3° off on A1: the first command would be a 3°
+    // step. One zero correction, then nothing.
+    let mut setpoint = START_DEG;
+    setpoint[0] += 3.0;
+    let frame = wristpass_stream::rsi::RobFrame {
+        actual_deg: START_DEG,
+        setpoint_deg: Some(setpoint),
+        delay: Some(0),
+        ipoc: 1000,
+    };
+    let (report, _, reply) = serve_with(&mut Rsi::new(), &test_config(), ramp(125), |socket| {
+        let mut buf = [0u8; 1024];
+        let len = wristpass_stream::rsi::encode_rob(&frame, "Type", &mut buf).unwrap();
+        socket.send(&buf[..len]).unwrap();
+        let n = socket.recv(&mut buf).unwrap();
+        wristpass_stream::rsi::decode_reply(&buf[..n]).unwrap()
+    });
+    assert_eq!(reply.correction_deg, [0.0; 6], "the first reply moves the robot");
+    match report.ending {
+        Ending::Fault { cycle: 0, fault: fault @ Fault::StartMismatch { field: "ASPos.A1", joint: 1, off, .. } } => {
+            assert!((off.to_degrees() - 3.0).abs() < 1e-9, "{off}");
+            let message = fault.to_string();
+            assert!(message.contains("`ASPos.A1` = 13.0000°") && message.contains("accepted: 0.0100°"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(!report.feasible());
+    assert_eq!(report.cycles, 1);
+}
+
+#[test]
+fn a_lost_datagram_without_delay_stops_where_the_robot_stood() {
+    // A controller that sends no `<Delay>`; its datagram of cycle 40 (0.52 rad/s) is lost: the robot stands
+    // a cycle, and the next IPOC is two cycles on. Resuming the program from there would ask ~130 rad/s².
+    let emulator = EmulatorConfig { send_delay: false, inject: Some((40, Injection::Lose)), ..lockstep(400) };
+    let out = session(ramp(125), emulator, None);
+    match out.report.ending {
+        Ending::Fault { fault: Fault::MissedReply(violation), .. } => {
+            assert!(matches!(violation, wristpass::sas::Violation::Acceleration { .. }), "{violation:?}")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(out.robot.late_cycles, [40]);
+    assert_eq!(out.report.held_cycles, 1);
+    assert!(!out.report.feasible());
+    robot_within_bounds(&out.robot).unwrap();
+    let stood = out.robot.joints_deg[41];
+    assert!(out.robot.joints_deg[41..].iter().all(|q| *q == stood), "the robot moved after it stood");
+}
+
+#[test]
+fn a_lost_datagram_at_low_speed_is_caught_up() {
+    let emulator = EmulatorConfig { send_delay: false, inject: Some((1, Injection::Lose)), ..lockstep(1000) };
+    let out = session(ramp(125), emulator, None);
+    assert_eq!(out.report.ending, Ending::Completed, "{:?}", out.report);
+    assert!(out.report.feasible(), "{:?}", out.report.checker.first_violation);
+    assert_eq!((out.report.held_cycles, out.robot.late), (1, 1));
+    assert_eq!(out.report.program_cycles, 125);
+    assert!(robot_violations(&out.robot).is_empty());
+}
+
+/// RSI, but the `fail_at`-th reply (0-based) cannot be encoded.
+struct FailingEncode {
+    rsi: Rsi,
+    calls: std::cell::Cell<u64>,
+    fail_at: u64,
+}
+
+impl wristpass_stream::protocol::Protocol for FailingEncode {
+    fn name(&self) -> &'static str {
+        "failing"
+    }
+    fn reset(&mut self) {
+        self.rsi.reset();
+    }
+    fn stamps_per_second(&self) -> Option<f64> {
+        self.rsi.stamps_per_second()
+    }
+    fn decode(
+        &mut self,
+        datagram: &[u8],
+    ) -> Result<wristpass_stream::protocol::RobotState, wristpass_stream::protocol::DecodeError> {
+        self.rsi.decode(datagram)
+    }
+    fn encode(
+        &self,
+        reply: &wristpass_stream::protocol::Reply,
+        buf: &mut [u8],
+    ) -> Result<usize, wristpass_stream::protocol::EncodeError> {
+        let k = self.calls.get();
+        self.calls.set(k + 1);
+        if k == self.fail_at {
+            return Err(wristpass_stream::protocol::EncodeError::BufferTooSmall);
+        }
+        self.rsi.encode(reply, buf)
+    }
+}
+
+#[test]
+fn a_reply_that_cannot_be_sent_stops_and_brakes() {
+    // At cycle 40 (0.52 rad/s) the reply cannot be encoded: that cycle goes unanswered (the robot stands),
+    // and the server goes on answering with the brake instead of abandoning the robot.
+    use wristpass_stream::protocol::Protocol as _;
+    let _ = Rsi::new().name();
+    let mut protocol = FailingEncode { rsi: Rsi::new(), calls: std::cell::Cell::new(0), fail_at: 40 };
+    let emulator = lockstep(400);
+    let (report, log, robot) =
+        serve_with(&mut protocol, &test_config(), ramp(125), |socket| emulator::run(&socket, &emulator).unwrap());
+    assert!(matches!(report.ending, Ending::Fault { cycle: 40, fault: Fault::Encode(_) }), "{:?}", report.ending);
+    assert!(log.iter().filter(|r| r.phase == Phase::Stop).count() >= 10, "no braking after the failure");
+    assert_eq!(robot.late_cycles, [40]);
+    robot_within_bounds(&robot).unwrap();
+    let stood = robot.joints_deg[41];
+    assert!(robot.joints_deg[41..].iter().all(|q| *q == stood), "the robot moved after it stood");
+}
+
+#[test]
+fn an_invalid_configuration_is_an_ending_not_a_panic() {
+    for (config, field) in [
+        (ServeConfig { silence: -1.0, ..test_config() }, "silence"),
+        (ServeConfig { cycle: 0.0, ..test_config() }, "cycle"),
+    ] {
+        let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let mut source = Replay::new(start(), ramp(10));
+        let report = serve(&socket, &mut Rsi::new(), &mut source, &config, &mut Vec::new(), &AtomicBool::new(false));
+        match report.ending {
+            Ending::Fault { cycle: 0, fault: Fault::InvalidConfig(e) } => assert!(e.starts_with(field), "{e}"),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(report.cycles, 0);
+    }
 }
