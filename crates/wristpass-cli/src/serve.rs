@@ -47,7 +47,8 @@ pub struct ServeArgs {
     /// After the program (or a stop), keep answering for S seconds; default: until the robot stops sending.
     #[arg(long, value_name = "S")]
     pub hold_s: Option<f64>,
-    /// Largest |actual − previous command| of any joint (°) before the motion is stopped.
+    /// Largest |actual − the setpoint the robot applied| of any joint (°) before the motion is stopped (the
+    /// previous command, unless the robot held for a cycle).
     #[arg(long, value_name = "DEG", default_value_t = 5.0)]
     pub max_tracking_deg: f64,
     /// No datagram for this long (ms) means the robot stopped sending.
@@ -67,6 +68,11 @@ pub struct ServeArgs {
     /// the cycle (500: at most about 1.4 ms on the development machine, see docs/serve.md).
     #[arg(long = "samples-per-cycle", value_name = "N", default_value_t = 500)]
     pub samples_per_cycle: usize,
+    /// Accept datagrams only from this controller address (and port, if given); datagrams from other
+    /// senders are ignored and counted (`foreign_datagrams`). Default: the first sender of a well-formed
+    /// datagram becomes the robot.
+    #[arg(long, value_name = "HOST[:PORT]")]
+    pub robot: Option<String>,
     /// Print nothing but the listening address and errors.
     #[arg(long, short)]
     pub quiet: bool,
@@ -125,8 +131,37 @@ fn config(args: &ServeArgs, spec: &RunSpec) -> Result<ServeConfig, CliError> {
         config.first_wait = Some(bounded(w, "--wait-s", "s", 0.0, 1e6)?);
     }
     config.moving_start = args.moving_start;
+    config.robot = args.robot.as_deref().map(robot_filter).transpose()?;
     config.validate().map_err(|e| CliError::input(format!("serve: {e}")))?;
     Ok(config)
+}
+
+/// `--robot HOST[:PORT]`: an IP address with or without a port, or a host name (its first address).
+fn robot_filter(text: &str) -> Result<(std::net::IpAddr, Option<u16>), CliError> {
+    if let Ok(address) = text.parse::<std::net::SocketAddr>() {
+        return Ok((address.ip(), Some(address.port())));
+    }
+    if let Ok(ip) = text.trim_start_matches('[').trim_end_matches(']').parse::<std::net::IpAddr>() {
+        return Ok((ip, None));
+    }
+    let (host, port) = match text.rsplit_once(':') {
+        Some((host, port)) => {
+            let port = port.parse::<u16>().map_err(|_| {
+                CliError::input(format!("--robot: `{text}`: the port `{port}` is not a number in 0..=65535"))
+            })?;
+            (host, Some(port))
+        }
+        None => (text, None),
+    };
+    let ip = (host, 0)
+        .to_socket_addrs()
+        .ok()
+        .and_then(|mut a| a.next())
+        .ok_or_else(|| {
+            CliError::input(format!("--robot: `{text}` is not an address or a known host (HOST or HOST:PORT)"))
+        })?
+        .ip();
+    Ok((ip, port))
 }
 
 /// Re-plans the file's program on the controller's cycle (its `sample_time_s` is replaced).
@@ -261,8 +296,17 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
             message: format!("interrupted at cycle {cycle}: the robot was braked to rest"),
         }),
         Ending::NoRobot => Err(CliError::failure(format!(
-            "no RSI datagram within --wait-s {} s on {bound}; nothing written",
-            config.first_wait.unwrap_or(0.0)
+            "no RSI datagram within --wait-s {} s on {bound}{}; nothing written",
+            config.first_wait.unwrap_or(0.0),
+            if report.foreign > 0 {
+                format!(
+                    " from --robot {} ({} datagrams from other senders ignored)",
+                    args.robot.as_deref().unwrap_or(""),
+                    report.foreign
+                )
+            } else {
+                String::new()
+            }
         ))),
     };
     finish(session, written, printed, report.cycles, &args.out, args.quiet)
@@ -523,6 +567,9 @@ fn print_summary(
         report.checker.peak_acceleration_ratio,
         if config.moving_start { " (moving start: the first two steps are not checked)" } else { "" }
     );
+    if report.foreign > 0 {
+        crate::say!("  {} datagrams from other senders than the robot were ignored", report.foreign);
+    }
     if report.ending != Ending::NoRobot {
         crate::say!("  wrote {}/{{{}}}", out.display(), OUTPUT_FILES.join(", "));
     }

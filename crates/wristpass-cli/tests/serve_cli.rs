@@ -339,6 +339,7 @@ fn a_tracking_error_stops_and_exits_1() {
     let (code, _, stderr) = finish(server);
     assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("stopped at cycle 100: tracking error of joint 6"), "{stderr}");
+    assert!(stderr.contains("between the actual position and the setpoint the robot applied"), "{stderr}");
     let s = summary(&out);
     assert_eq!(s["ending"]["fault"], "tracking-error");
     assert_eq!(s["commands"]["first_violation"], serde_json::Value::Null, "the stop kept the bounds: {s}");
@@ -393,7 +394,9 @@ fn bad_arguments_are_named() {
     let o = common::wristpass(["serve", "examples/fig10.toml", "--rsi", "127.0.0.1:0", "--out", "/nonexistent/x"]);
     common::assert_input_error(&o, &["starts at 0.4 m/s", "--moving-start"]);
     let base = ["serve", "examples/line_trapezoid.toml", "--out", "/nonexistent/x"];
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 8] = [
+        (&["--rsi", "127.0.0.1:0", "--robot", "127.0.0.1:99999"], "--robot"),
+        (&["--rsi", "127.0.0.1:0", "--robot", "127.0.0.1:x"], "--robot"),
         (&["--rsi", "127.0.0.1:0", "--cycle-ms", "nan"], "--cycle-ms"),
         (&["--rsi", "127.0.0.1:0", "--cycle-ms", "5000"], "--cycle-ms"),
         (&["--rsi", "127.0.0.1:0", "--hold-s=-1"], "--hold-s"),

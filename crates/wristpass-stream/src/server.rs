@@ -7,7 +7,7 @@
 
 use core::fmt;
 use std::io;
-use std::net::{SocketAddr, UdpSocket};
+use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -59,6 +59,10 @@ pub struct ServeConfig {
     /// The robot is already moving at the program's start speed when the streaming starts: do not check
     /// the first two steps against a robot at rest.
     pub moving_start: bool,
+    /// Accept datagrams only from this address (and port, if given); others are counted
+    /// ([`Report::foreign`]) and ignored before decoding, also before the first datagram. `None`: the
+    /// first sender of a well-formed datagram becomes the robot.
+    pub robot: Option<(IpAddr, Option<u16>)>,
 }
 
 impl ServeConfig {
@@ -76,6 +80,7 @@ impl ServeConfig {
             silence: 0.5,
             first_wait: None,
             moving_start: false,
+            robot: None,
         }
     }
 
@@ -348,7 +353,7 @@ pub struct Report {
     pub held_cycles: u64,
     /// Datagrams that could not be decoded (never answered).
     pub malformed: u64,
-    /// Datagrams from another address than the robot's (ignored).
+    /// Datagrams from another address than the robot's, or than `ServeConfig::robot` (ignored).
     pub foreign: u64,
     /// Records that did not fit the log.
     pub dropped_records: u64,
@@ -495,12 +500,10 @@ pub fn serve<P: Protocol, S: JointSource>(
                 continue;
             }
         };
-        match report.peer {
-            Some(peer) if peer != from => {
-                report.foreign += 1;
-                continue;
-            }
-            _ => {}
+        let allowed = config.robot.is_none_or(|(ip, port)| ip == from.ip() && port.is_none_or(|p| p == from.port()));
+        if !allowed || report.peer.is_some_and(|peer| peer != from) {
+            report.foreign += 1;
+            continue;
         }
         let received_at = Instant::now();
         let state = match protocol.decode(input.get(..n).unwrap_or(&[])) {

@@ -518,3 +518,35 @@ fn an_invalid_configuration_is_an_ending_not_a_panic() {
         assert_eq!(report.cycles, 0);
     }
 }
+
+#[test]
+fn datagrams_from_another_sender_than_the_robot_are_ignored() {
+    // The server accepts only 127.0.0.1 at one port; the emulator sends from another port: nothing is
+    // answered, every datagram is counted as foreign. From the accepted port the session runs.
+    let robot_socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let robot_address = robot_socket.local_addr().unwrap();
+    let run = |accepted_port: u16, cycles: usize| {
+        let server_socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+        robot_socket.connect(server_socket.local_addr().unwrap()).unwrap();
+        let mut config = test_config();
+        config.first_wait = Some(0.5);
+        config.robot = Some((robot_address.ip(), Some(accepted_port)));
+        let mut source = Replay::new(start(), ramp(125));
+        let mut log = Vec::with_capacity(1000);
+        let interrupt = AtomicBool::new(false);
+        std::thread::scope(|scope| {
+            let server =
+                scope.spawn(|| serve(&server_socket, &mut Rsi::new(), &mut source, &config, &mut log, &interrupt));
+            let emulator = EmulatorConfig { max_late_in_row: 20, ..lockstep(cycles) };
+            let robot = emulator::run(&robot_socket, &emulator).unwrap();
+            (server.join().unwrap(), robot)
+        })
+    };
+    let (report, robot) = run(robot_address.port().wrapping_add(1), 20);
+    assert_eq!(report.ending, Ending::NoRobot, "{report:?}");
+    assert_eq!((report.foreign, report.cycles, robot.answered), (20, 0, 0));
+    let (report, robot) = run(robot_address.port(), 1000);
+    assert_eq!(report.ending, Ending::Completed, "{report:?}");
+    assert_eq!(report.foreign, 0);
+    assert!(robot.answered > 125);
+}
