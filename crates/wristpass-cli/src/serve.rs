@@ -281,10 +281,11 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
     };
     // A stdout that cannot be written (closed, full) loses only the summary lines: the ending goes to
     // stderr as well, and the exit code is the session's.
-    let printed = if args.quiet || written.is_err() {
+    let printed = if args.quiet {
         Ok(())
     } else {
-        print_summary(&spec, &config, &report, &log, file_sample_time, &args.out)
+        let wrote = report.ending != Ending::NoRobot && written.is_ok();
+        print_summary(&spec, &config, &report, &log, file_sample_time, wrote.then_some(args.out.as_path()))
     };
     let session = match report.ending {
         Ending::Completed => Ok(()),
@@ -529,7 +530,7 @@ fn print_summary(
     report: &Report,
     log: &[CycleRecord],
     file_sample_time: f64,
-    out: &Path,
+    wrote: Option<&Path>,
 ) -> Result<(), CliError> {
     let (median, p99, max) = latency_us(log);
     crate::say!(
@@ -570,7 +571,7 @@ fn print_summary(
     if report.foreign > 0 {
         crate::say!("  {} datagrams from other senders than the robot were ignored", report.foreign);
     }
-    if report.ending != Ending::NoRobot {
+    if let Some(out) = wrote {
         crate::say!("  wrote {}/{{{}}}", out.display(), OUTPUT_FILES.join(", "));
     }
     Ok(())

@@ -784,6 +784,22 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_stamp_that_skips_cycles_counts_them_as_missed() {
+        let config = ServeConfig::new(0.004, JointBounds::symmetric(10.0, 25.0));
+        let rsi = crate::rsi::Rsi::new();
+        let missed = |previous, now, accounted| missed_cycles(&rsi, &config, previous, now, accounted);
+        assert_eq!(missed(1000, 1004, 0), 0);
+        assert_eq!(missed(1000, 1005, 0), 0, "jitter under half a cycle");
+        assert_eq!(missed(1000, 1007, 0), 1);
+        assert_eq!(missed(1000, 1008, 0), 1);
+        assert_eq!(missed(1000, 1012, 0), 2);
+        assert_eq!(missed(1000, 1008, 1), 0, "a malformed datagram in between was that cycle");
+        assert_eq!(missed(1000, 1000, 0), 0);
+        assert_eq!(missed(1000, 996, 0), 0);
+        assert!(missed(0, u64::MAX, 0) > 1 << 60);
+    }
+
+    #[test]
     fn the_configuration_is_validated_field_by_field() {
         let good = ServeConfig::new(0.004, JointBounds::symmetric(10.0, 25.0));
         assert_eq!(good.validate(), Ok(()));
