@@ -71,7 +71,7 @@ pub struct ServeArgs {
     /// Accept datagrams only from this controller address (and port, if given); datagrams from other
     /// senders are ignored and counted (`foreign_datagrams`). Default: the first sender of a well-formed
     /// datagram becomes the robot.
-    #[arg(long, value_name = "HOST[:PORT]")]
+    #[arg(long = "controller", value_name = "HOST[:PORT]")]
     pub robot: Option<String>,
     /// Print nothing but the listening address and errors.
     #[arg(long, short)]
@@ -136,7 +136,7 @@ fn config(args: &ServeArgs, spec: &RunSpec) -> Result<ServeConfig, CliError> {
     Ok(config)
 }
 
-/// `--robot HOST[:PORT]`: an IP address with or without a port, or a host name (its first address).
+/// `--controller HOST[:PORT]`: an IP address with or without a port, or a host name (its first address).
 fn robot_filter(text: &str) -> Result<(std::net::IpAddr, Option<u16>), CliError> {
     if let Ok(address) = text.parse::<std::net::SocketAddr>() {
         return Ok((address.ip(), Some(address.port())));
@@ -147,7 +147,7 @@ fn robot_filter(text: &str) -> Result<(std::net::IpAddr, Option<u16>), CliError>
     let (host, port) = match text.rsplit_once(':') {
         Some((host, port)) => {
             let port = port.parse::<u16>().map_err(|_| {
-                CliError::input(format!("--robot: `{text}`: the port `{port}` is not a number in 0..=65535"))
+                CliError::input(format!("--controller: `{text}`: the port `{port}` is not a number in 0..=65535"))
             })?;
             (host, Some(port))
         }
@@ -158,7 +158,7 @@ fn robot_filter(text: &str) -> Result<(std::net::IpAddr, Option<u16>), CliError>
         .ok()
         .and_then(|mut a| a.next())
         .ok_or_else(|| {
-            CliError::input(format!("--robot: `{text}` is not an address or a known host (HOST or HOST:PORT)"))
+            CliError::input(format!("--controller: `{text}` is not an address or a known host (HOST or HOST:PORT)"))
         })?
         .ip();
     Ok((ip, port))
@@ -301,7 +301,7 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
             config.first_wait.unwrap_or(0.0),
             if report.foreign > 0 {
                 format!(
-                    " from --robot {} ({} datagrams from other senders ignored)",
+                    " from --controller {} ({} datagrams from other senders ignored)",
                     args.robot.as_deref().unwrap_or(""),
                     report.foreign
                 )

@@ -395,8 +395,8 @@ fn bad_arguments_are_named() {
     common::assert_input_error(&o, &["starts at 0.4 m/s", "--moving-start"]);
     let base = ["serve", "examples/line_trapezoid.toml", "--out", "/nonexistent/x"];
     let cases: [(&[&str], &str); 8] = [
-        (&["--rsi", "127.0.0.1:0", "--robot", "127.0.0.1:99999"], "--robot"),
-        (&["--rsi", "127.0.0.1:0", "--robot", "127.0.0.1:x"], "--robot"),
+        (&["--rsi", "127.0.0.1:0", "--controller", "127.0.0.1:99999"], "--controller"),
+        (&["--rsi", "127.0.0.1:0", "--controller", "127.0.0.1:x"], "--controller"),
         (&["--rsi", "127.0.0.1:0", "--cycle-ms", "nan"], "--cycle-ms"),
         (&["--rsi", "127.0.0.1:0", "--cycle-ms", "5000"], "--cycle-ms"),
         (&["--rsi", "127.0.0.1:0", "--hold-s=-1"], "--hold-s"),
