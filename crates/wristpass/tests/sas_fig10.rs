@@ -6,7 +6,7 @@ use wristpass::kinematics::{presets, Joints};
 use wristpass::math::rotation_angle_between;
 use wristpass::sas::{JointBounds, Manageability, Sas, SasConfig, SasMode, SasOutput, SasStatus, StrictChecker};
 use wristpass::tolerances::POSITION_KEPT_M;
-use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
+use wristpass::trajectory::{Program, Sample, Segment};
 
 struct Run {
     outputs: Vec<SasOutput>,
@@ -16,17 +16,11 @@ struct Run {
     max_deviation: f64,
 }
 
+#[path = "common/fig10.rs"]
+mod fig10;
+
 fn fig10_segment(direction: Vector3<f64>, offset: Vector3<f64>) -> (Segment, Joints) {
-    let robot = presets::comau_smart_six();
-    let q_sing = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0);
-    let (centre, rotation) = robot.forward_matrix(&q_sing);
-    let centre = centre + offset;
-    let d = direction.normalize();
-    let line = Line::new(centre - d * 0.29, centre + d * 0.29).unwrap();
-    let segment =
-        Segment::new(Path::Line(line), Orientation::constant(rotation), TimeLaw::constant_speed(0.58, 0.4).unwrap())
-            .unwrap();
-    (segment, q_sing)
+    (fig10::line_through(direction, offset, 0.4), fig10::q_sing())
 }
 
 fn run(direction: Vector3<f64>, offset: Vector3<f64>, mode: SasMode) -> Run {

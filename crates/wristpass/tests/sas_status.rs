@@ -10,9 +10,12 @@
 //! with the maximum deviation (the default).
 
 use nalgebra::Vector3;
-use wristpass::kinematics::{presets, Joints};
+use wristpass::kinematics::presets;
 use wristpass::sas::{BoundEvaluation, DeviationCap, JointBounds, Sas, SasConfig, SasOutput, SasStatus};
-use wristpass::trajectory::{Line, Orientation, Path, Program, Sample, Segment, TimeLaw};
+use wristpass::trajectory::{Program, Sample};
+
+#[path = "common/fig10.rs"]
+mod fig10;
 
 /// Counts of what the runs reported.
 #[derive(Default, Debug)]
@@ -31,13 +34,8 @@ fn run(
     seen: &mut Seen,
 ) {
     let robot = presets::comau_smart_six();
-    let q_sing = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0);
-    let (centre, rotation) = robot.forward_matrix(&q_sing);
-    let centre = centre + offset;
-    let d = direction.normalize();
-    let line = Line::new(centre - d * 0.29, centre + d * 0.29).unwrap();
-    let law = TimeLaw::constant_speed(0.58, speed).unwrap();
-    let segment = Segment::new(Path::Line(line), Orientation::constant(rotation), law).unwrap();
+    let q_sing = fig10::q_sing();
+    let segment = fig10::line_through(direction, offset, speed);
     let mut sas = Sas::new(robot, bounds, *config).unwrap();
     let (p0, r0) = segment.pose_at_s(0.0);
     sas.reset(&robot.inverse_near_matrix(&p0, r0.matrix(), &q_sing).unwrap()).unwrap();
