@@ -11,7 +11,8 @@ use serde::Serialize;
 use crate::run::{Method, Record, Runner, RunnerConfig, Trajectory};
 use crate::testset::{lines_for_offset, subsample, TestLine, TestSetConfig, WorkspaceCount};
 
-/// Progress reporting (implemented by the CLI with a progress bar). Called from worker threads.
+/// Progress reporting (implemented by the CLI with a progress bar) and cancellation (the Python package's
+/// Ctrl-C). Called from worker threads.
 pub trait Progress: Sync {
     /// A phase starts with `total` steps.
     fn start(&self, phase: &str, total: u64);
@@ -19,7 +20,16 @@ pub trait Progress: Sync {
     fn inc(&self, n: u64);
     /// The phase is over.
     fn finish(&self);
+    /// The caller wants the campaign stopped: [`run_campaign_streaming`] asks while it builds the test set
+    /// (before each pose and offset), after it, and before each job (one line at every speed), and then
+    /// returns the error [`INTERRUPTED`]. By default never.
+    fn cancelled(&self) -> bool {
+        false
+    }
 }
+
+/// The error of a campaign stopped by [`Progress::cancelled`].
+pub const INTERRUPTED: &str = "interrupted";
 
 /// No progress reporting.
 #[derive(Clone, Copy, Debug, Default)]
@@ -142,13 +152,24 @@ pub fn pool(threads: usize) -> Result<rayon::ThreadPool, String> {
 
 /// The test lines of every offset (parallel over poses, deterministic order), with the filter counts.
 pub fn build_lines(config: &CampaignConfig) -> (Vec<Vec<TestLine>>, Vec<WorkspaceCount>) {
+    build_lines_cancellable(config, &|| false).unwrap_or_default()
+}
+
+/// [`build_lines`], stopped when `cancelled()` (asked before the lines of each pose and offset) returns
+/// true: then None.
+pub fn build_lines_cancellable(
+    config: &CampaignConfig,
+    cancelled: &(dyn Fn() -> bool + Sync),
+) -> Option<(Vec<Vec<TestLine>>, Vec<WorkspaceCount>)> {
     let robot = config.runner.robot;
     let poses: Vec<usize> =
         if config.poses.is_empty() { (1..=config.testset.pose_count()).collect() } else { config.poses.clone() };
     let jobs: Vec<(usize, usize)> =
         (0..config.offsets_mm.len()).flat_map(|o| poses.iter().map(move |p| (o, *p))).collect();
-    let parts: Vec<(Vec<TestLine>, WorkspaceCount)> =
-        jobs.par_iter().map(|(o, p)| lines_for_offset(&robot, &config.testset, &[*p], config.offsets_mm[*o])).collect();
+    let parts: Vec<(Vec<TestLine>, WorkspaceCount)> = jobs
+        .par_iter()
+        .map(|(o, p)| (!cancelled()).then(|| lines_for_offset(&robot, &config.testset, &[*p], config.offsets_mm[*o])))
+        .collect::<Option<_>>()?;
     let mut lines = vec![Vec::new(); config.offsets_mm.len()];
     let mut counts: Vec<WorkspaceCount> =
         config.offsets_mm.iter().map(|d| WorkspaceCount { offset_mm: *d, ..WorkspaceCount::default() }).collect();
@@ -161,7 +182,7 @@ pub fn build_lines(config: &CampaignConfig) -> (Vec<Vec<TestLine>>, Vec<Workspac
         t.limits += c.limits;
         t.per_pose.extend(c.per_pose);
     }
-    (lines, counts)
+    Some((lines, counts))
 }
 
 /// The lines run per offset, after the `limit_lines` subsample, in record order; and their count per
@@ -260,7 +281,8 @@ pub fn run_campaign(config: &CampaignConfig, progress: &dyn Progress) -> Result<
 /// waits for another; memory: at most one offset's records (see the reorder buffer).
 ///
 /// # Errors
-/// A message naming the bad setting, or the sink's first error (the workers then stop).
+/// A message naming the bad setting, the sink's first error (the workers then stop), or [`INTERRUPTED`]
+/// once [`Progress::cancelled`] says so (the workers stop before their next job).
 pub fn run_campaign_streaming(
     config: &CampaignConfig,
     progress: &dyn Progress,
@@ -272,10 +294,14 @@ pub fn run_campaign_streaming(
     let threads = pool.current_num_threads();
     let t0 = Instant::now();
     progress.start("test set", 1);
-    let (lines, workspace) = pool.install(|| build_lines(config));
+    let cancelled = || progress.cancelled();
+    let built = pool.install(|| build_lines_cancellable(config, &cancelled));
     progress.inc(1);
     progress.finish();
     let testset_s = t0.elapsed().as_secs_f64();
+    let Some((lines, workspace)) = built.filter(|_| !progress.cancelled()) else {
+        return Err(INTERRUPTED.into());
+    };
 
     let (chosen, lines_run) = chosen_lines(config, &lines);
     drop(lines);
@@ -301,10 +327,16 @@ pub fn run_campaign_streaming(
     });
     let next = AtomicUsize::new(0);
     let stop = AtomicBool::new(false);
+    let interrupted = AtomicBool::new(false);
     pool.scope(|scope| {
         for _ in 0..threads {
             scope.spawn(|_| {
                 while !stop.load(Ordering::Relaxed) {
+                    if progress.cancelled() {
+                        interrupted.store(true, Ordering::Relaxed);
+                        stop.store(true, Ordering::Relaxed);
+                        break;
+                    }
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(line) = jobs.get(i) else {
                         break;
@@ -321,6 +353,9 @@ pub fn run_campaign_streaming(
         }
     });
     progress.finish();
+    if interrupted.into_inner() {
+        return Err(INTERRUPTED.into());
+    }
     if let Some(e) = reorder.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner).error {
         return Err(e);
     }

@@ -21,8 +21,8 @@ use pyo3::types::PyDict;
 use rayon::prelude::*;
 use wristpass::kinematics::Joints;
 use wristpass_campaign::campaign::{
-    build_lines, pool, run_campaign, trajectories, CampaignConfig, CampaignResult, NoProgress, Timing, MAX_SPEED,
-    MIN_SPEED,
+    build_lines_cancellable, pool, run_campaign, trajectories, CampaignConfig, CampaignResult, Progress, Timing,
+    INTERRUPTED, MAX_SPEED, MIN_SPEED,
 };
 use wristpass_campaign::run::{Record, Runner, Trajectory};
 use wristpass_campaign::tables;
@@ -31,6 +31,7 @@ use wristpass_cli::campaign_cmd::{campaign_config, table2_value, CampaignArgs};
 use wristpass_cli::run::num;
 
 use crate::errors::value_error;
+use crate::interrupt::{interruptible, Cancel};
 use crate::records::{from_columns, to_columns};
 
 /// Numbers per trajectory row of [`campaign_plan`].
@@ -166,10 +167,22 @@ pub fn campaign<'py>(
 ) -> PyResult<(Bound<'py, PyDict>, String, String, String, String)> {
     let args = args(options)?;
     let config = config(&args)?;
-    let result = py.detach(|| run_campaign(&config, &NoProgress)).map_err(value_error)?;
+    let result = interruptible(py, |cancel| run_campaign(&config, &Cancelling(cancel)))?.map_err(value_error)?;
     let (json, text, md) = py.detach(|| tables_of(&args, &result))?;
     let timing = serde_json_text(&result.timing);
     Ok((to_columns(py, &result.records)?, json, text, md, timing))
+}
+
+/// No progress reporting; cancelled with the [`interruptible`] call (Ctrl-C).
+struct Cancelling<'a>(&'a Cancel);
+
+impl Progress for Cancelling<'_> {
+    fn start(&self, _phase: &str, _total: u64) {}
+    fn inc(&self, _n: u64) {}
+    fn finish(&self) {}
+    fn cancelled(&self) -> bool {
+        self.0.is_set()
+    }
 }
 
 fn serde_json_text(t: &Timing) -> String {
@@ -189,13 +202,14 @@ pub fn campaign_plan<'py>(
     options: &Bound<'py, PyDict>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<WorkspaceTuple>, Vec<(f64, usize)>)> {
     let config = config(&args(options)?)?;
-    let (rows, workspace, lines_run) = py
-        .detach(|| -> Result<_, String> {
-            let (lines, workspace) = pool(config.threads)?.install(|| build_lines(&config));
-            let (trajectories, lines_run) = trajectories(&config, &lines);
-            Ok((trajectories.iter().flat_map(encode).collect::<Vec<f64>>(), workspace, lines_run))
-        })
-        .map_err(value_error)?;
+    let (rows, workspace, lines_run) = interruptible(py, |cancel| -> Result<_, String> {
+        let (lines, workspace) = pool(config.threads)?
+            .install(|| build_lines_cancellable(&config, &|| cancel.is_set()))
+            .ok_or_else(|| INTERRUPTED.to_string())?;
+        let (trajectories, lines_run) = trajectories(&config, &lines);
+        Ok((trajectories.iter().flat_map(encode).collect::<Vec<f64>>(), workspace, lines_run))
+    })?
+    .map_err(value_error)?;
     let n = rows.len() / ROW_WIDTH;
     Ok((rows.into_pyarray(py).reshape([n, ROW_WIDTH])?, workspace_tuples(&workspace), lines_run))
 }
@@ -212,16 +226,21 @@ pub fn campaign_chunk<'py>(
         return Err(value_error(format!("rows: expected {ROW_WIDTH} columns, got {}", rows.shape()[1])));
     }
     let rows = rows.as_slice().map_err(|e| value_error(format!("rows: {e}")))?;
-    let records = py
-        .detach(|| -> Result<Vec<Record>, String> {
-            let trajectories =
-                rows.chunks_exact(ROW_WIDTH).enumerate().map(|(i, r)| decode(r, i)).collect::<Result<Vec<_>, _>>()?;
-            let runner = Runner::new(config.runner.clone())?;
-            let per: Vec<Vec<Record>> = pool(config.threads)?
-                .install(|| trajectories.par_iter().with_max_len(16).map(|t| runner.run(t)).collect());
-            Ok(per.into_iter().flatten().collect())
-        })
-        .map_err(value_error)?;
+    let records = interruptible(py, |cancel| -> Result<Vec<Record>, String> {
+        let trajectories =
+            rows.chunks_exact(ROW_WIDTH).enumerate().map(|(i, r)| decode(r, i)).collect::<Result<Vec<_>, _>>()?;
+        let runner = Runner::new(config.runner.clone())?;
+        // Interrupted: the trajectories not yet started are skipped (and the records dropped).
+        let per: Vec<Vec<Record>> = pool(config.threads)?.install(|| {
+            trajectories
+                .par_iter()
+                .with_max_len(16)
+                .map(|t| if cancel.is_set() { Err(INTERRUPTED.to_string()) } else { Ok(runner.run(t)) })
+                .collect::<Result<_, _>>()
+        })?;
+        Ok(per.into_iter().flatten().collect())
+    })?
+    .map_err(value_error)?;
     to_columns(py, &records)
 }
 

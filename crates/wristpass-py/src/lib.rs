@@ -8,20 +8,26 @@
 //! * [`campaign`]: the Table II campaign, whole or as a plan of plain-data chunks;
 //! * [`records`]: campaign records as numpy columns and back.
 //!
-//! Every computation runs with the GIL released (`Python::detach`). Bad input becomes a Python exception
-//! whose message names the argument and the value; nothing here panics across the FFI boundary.
+//! Every computation runs with the GIL released (`Python::detach`); the long ones (a campaign, its plan and
+//! chunks, a run) stop on Ctrl-C with `KeyboardInterrupt` ([`interrupt`]). Bad input becomes a Python
+//! exception whose message names the argument and the value; nothing here panics across the FFI boundary.
 
+use numpy::PyArray1;
 use pyo3::prelude::*;
 
 pub mod campaign;
 pub mod controller;
 pub mod errors;
+pub mod interrupt;
 pub mod records;
 pub mod robot;
 pub mod run;
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Loads numpy's C API now, once: rust-numpy loads it at the first array it makes, and a Ctrl-C
+    // pending then (after a long call) would make that load fail and rust-numpy panic.
+    let _ = PyArray1::<f64>::zeros(m.py(), [0], false);
     m.add("IkError", m.py().get_type::<errors::IkError>())?;
     m.add_class::<robot::Robot>()?;
     m.add_class::<controller::Controller>()?;

@@ -6,10 +6,11 @@ use std::path::PathBuf;
 use numpy::{IntoPyArray, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use wristpass_cli::run::{simulate, status_name, summary_value};
+use wristpass_cli::run::{simulate_cancellable, status_name, summary_value};
 use wristpass_cli::spec::{self, Overrides, Source};
 
 use crate::errors::value_error;
+use crate::interrupt::interruptible;
 
 /// `(name, TOML text)` of every example trajectory file shipped with wristpass (`wristpass run --example`).
 #[pyfunction]
@@ -37,18 +38,17 @@ pub fn run<'py>(
     if samples_per_cycle == Some(0) {
         return Err(value_error("samples_per_cycle: 0 would never finish the look-ahead (expected >= 1)"));
     }
-    let (spec, result) = py
-        .detach(|| {
-            let source = match (path, text) {
-                (Some(path), _) => Source::read(&path)?,
-                (None, Some(text)) => Source { name: source_name, text, dir: None },
-                (None, None) => return Err(wristpass_cli::error::CliError::input("give a path or a TOML text")),
-            };
-            let spec = spec::load(source, Overrides { no_sas: !sas, predictive })?;
-            let result = simulate(&spec, samples_per_cycle)?;
-            Ok((spec, result))
-        })
-        .map_err(|e| value_error(e.message))?;
+    let (spec, result) = interruptible(py, |cancel| {
+        let source = match (path, text) {
+            (Some(path), _) => Source::read(&path)?,
+            (None, Some(text)) => Source { name: source_name, text, dir: None },
+            (None, None) => return Err(wristpass_cli::error::CliError::input("give a path or a TOML text")),
+        };
+        let spec = spec::load(source, Overrides { no_sas: !sas, predictive })?;
+        let result = simulate_cancellable(&spec, samples_per_cycle, &|| cancel.is_set())?;
+        Ok((spec, result))
+    })?
+    .map_err(|e| value_error(e.message))?;
     let r = &result.records;
     let n = r.len();
     let column = |f: &dyn Fn(&wristpass_cli::run::Record) -> f64| r.iter().map(f).collect::<Vec<f64>>();

@@ -17,7 +17,7 @@ pub mod simulation;
 pub mod summary;
 
 pub use output::{csv_header, num, OUTPUT_FILES};
-pub use simulation::{controller_config, controller_error, simulate, Planned, Record, RunResult};
+pub use simulation::{controller_config, controller_error, simulate, simulate_cancellable, Planned, Record, RunResult};
 pub use summary::{status_name, summary_value, warnings};
 
 use output::{write_outputs, OUTPUTS};

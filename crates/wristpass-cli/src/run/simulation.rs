@@ -138,6 +138,19 @@ pub fn controller_config(spec: &RunSpec, spread: Option<usize>) -> ControllerCon
 /// An input error naming the segment when a segment's nominal path leaves the workspace; a failure for
 /// an invalid SAS configuration (validated earlier, so unexpected).
 pub fn simulate(spec: &RunSpec, spread: Option<usize>) -> Result<RunResult, CliError> {
+    simulate_cancellable(spec, spread, &|| false)
+}
+
+/// [`simulate`], stopped when `cancelled()` (asked before every control cycle) returns true: the Python
+/// package's Ctrl-C.
+///
+/// # Errors
+/// Those of [`simulate`]; the failure `interrupted` once cancelled.
+pub fn simulate_cancellable(
+    spec: &RunSpec,
+    spread: Option<usize>,
+    cancelled: &dyn Fn() -> bool,
+) -> Result<RunResult, CliError> {
     let start = Instant::now();
     let built = Controller::new(
         spec.robot,
@@ -163,6 +176,9 @@ pub fn simulate(spec: &RunSpec, spread: Option<usize>) -> Result<RunResult, CliE
     let mut first_limit_violation = None;
     let mut lookahead_samples_max = 0;
     loop {
+        if cancelled() {
+            return Err(CliError::failure("interrupted"));
+        }
         // The segment whose spread look-ahead runs in this cycle, if any.
         let searching = controller.lookahead_segment();
         let start = Instant::now();

@@ -1,5 +1,8 @@
 # Type stubs of the compiled module wristpass._native (crates/wristpass-py/src). Users call the documented
 # wrappers in wristpass/__init__.py; these are their native halves. Arrays are float64, C-contiguous.
+# `run`, `campaign`, `campaign_plan` and `campaign_chunk` wait for their work in 50 ms slices, the GIL
+# released, and run the signal handlers between them: Ctrl-C stops the work at its next job and raises
+# KeyboardInterrupt. The module loads numpy's C API when it is imported.
 from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
@@ -58,7 +61,8 @@ class Controller:
     def joints(self) -> F64: ...
     @property
     def lookahead_segment(self) -> Optional[int]: ...
-    def prediction(self, index: int) -> Optional[Tuple[str, Optional[float], Optional[float], int]]: ...
+    def prediction(self, index: int) -> Optional[Tuple[str, Optional[float], Optional[float], int]]:
+        """``index`` must fit a usize (the wrapper checks it); None before segment ``index`` starts."""
 
 def run(
     path: Optional[str],
@@ -67,14 +71,18 @@ def run(
     sas: bool,
     predictive: bool,
     samples_per_cycle: Optional[int],
-) -> Dict[str, Any]: ...
+) -> Dict[str, Any]:
+    """Raises KeyboardInterrupt on Ctrl-C (the run stops before its next control cycle)."""
 
 WorkspaceTuple = Tuple[float, int, int, List[int], int, int]
 
 def campaign_defaults() -> Dict[str, Any]: ...
-def campaign(options: Dict[str, Any]) -> Tuple[Dict[str, Any], str, str, str, str]: ...
-def campaign_plan(options: Dict[str, Any]) -> Tuple[F64, List[WorkspaceTuple], List[Tuple[float, int]]]: ...
-def campaign_chunk(options: Dict[str, Any], rows: F64) -> Dict[str, Any]: ...
+def campaign(options: Dict[str, Any]) -> Tuple[Dict[str, Any], str, str, str, str]:
+    """Raises KeyboardInterrupt on Ctrl-C (the workers stop before their next line)."""
+def campaign_plan(options: Dict[str, Any]) -> Tuple[F64, List[WorkspaceTuple], List[Tuple[float, int]]]:
+    """Raises KeyboardInterrupt on Ctrl-C (the test set stops before its next pose and offset)."""
+def campaign_chunk(options: Dict[str, Any], rows: F64) -> Dict[str, Any]:
+    """Raises KeyboardInterrupt on Ctrl-C (the trajectories not yet started are skipped)."""
 def campaign_table(
     options: Dict[str, Any],
     columns: Dict[str, Any],
