@@ -168,6 +168,16 @@ def test_search_orders_equal_the_cli_and_keep_the_verdicts(cli, tmp_path):
         (dict(half_length="x"), r"^half_length: expected a number, got 'x'"),
         (dict(speeds=True), r"^speeds: expected a number or a list of numbers, got True"),
         (dict(speeds=["fast"]), r"^speeds: expected a number or a list of numbers"),
+        (dict(speeds=["0.4"]), r"^speeds: expected a number or a list of numbers, got \['0.4'\]"),
+        (dict(offsets_mm=[10**400]), r"^offsets_mm: a number does not fit in a float64"),
+        (dict(half_length=10**400), r"^half_length: a number does not fit in a float64"),
+        (dict(samples_per_cycle=2**64), r"^samples_per_cycle: expected an int >= 0 and <= 1000000000, got 18446744073709551616$"),
+        (dict(limit_lines=2**64), r"^limit_lines: expected an int >= 0 and <= 9223372036854775807, got 18446744073709551616$"),
+        (dict(methods=[1, 2]), r"^methods: expected method names \(str\), got \[1, 2\]"),
+        (dict(methods=5), r"^methods: expected method names \(str\), got 5"),
+        # A value of the user's is never rewritten as a keyword.
+        (dict(methods=["paper", "--magic"]), r"^methods: unknown method `--magic`"),
+        (dict(chunk_size=np.int64(0)), r"^chunk_size: expected an int >= 1, got 0"),
     ],
 )
 def test_bad_options_name_the_keyword(kwargs, message):
@@ -194,3 +204,24 @@ def test_bad_rows_and_columns_are_value_errors():
         _native.campaign_plan(dict(options, colour="red"))
     with pytest.raises(ValueError, match=r"the column `id` is missing"):
         _native.campaign_table(options, {}, [], [], 0)
+
+
+def test_a_numpy_chunk_size_is_a_count_and_a_non_executor_is_refused():
+    ex = InlineExecutor()
+    result = wp.campaign(**SUBSET, executor=ex, chunk_size=np.int64(5))
+    assert ex.tasks == 3 and len(result.records["id"]) == 24
+    with pytest.raises(TypeError, match=r"^executor: expected None or a concurrent.futures.Executor .*got 'dask'"):
+        wp.campaign(**SUBSET, executor="dask")
+
+
+def test_run_chunk_refuses_complex_and_non_numeric_rows():
+    options = wp._campaign._options(**SUBSET)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy's ComplexWarning would otherwise be the only sign
+        with pytest.raises(ValueError, match=r"^rows: expected real numbers, got a complex array"):
+            wp.run_chunk(options, np.zeros((0, _native.TRAJECTORY_ROW_WIDTH), complex))
+    with pytest.raises(ValueError, match=r"^rows: expected an array of numbers, got dtype <U1"):
+        wp.run_chunk(options, np.full((1, _native.TRAJECTORY_ROW_WIDTH), "1"))
+

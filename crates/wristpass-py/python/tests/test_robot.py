@@ -302,3 +302,55 @@ def test_robots_pickle():
         back = pickle.loads(pickle.dumps(r))
         assert back.name == r.name
         assert np.array_equal(back.fk(Q), r.fk(Q))
+
+
+@pytest.mark.parametrize(
+    "value, dtype",
+    [
+        (np.array(["2020-01-01"] * 6, dtype="datetime64[D]"), r"datetime64\[D\]"),
+        (np.arange(6).astype("timedelta64[s]"), r"timedelta64\[s\]"),
+        (np.array(["0.1"] * 6), r"<U3"),
+        (["0.1"] * 6, r"<U3"),
+        (np.ones(6, dtype=bool), r"bool"),
+        ([True] * 6, r"bool"),
+        ([b"1"] * 6, r"\|S1"),
+        ([0.1, None, 0.3, 0.4, 0.5, 0.6], r"object"),
+    ],
+)
+def test_only_integer_and_float_arrays_are_numbers(value, dtype):
+    """numpy would parse strings, count days or take True as 1: such arrays are refused, naming the dtype."""
+    r = wp.Robot("comau-smart-six")
+    with pytest.raises(ValueError, match=rf"^q: expected an array of numbers, got dtype {dtype}$"):
+        r.fk(value)
+    T = r.fk(Q)
+    with pytest.raises(ValueError, match=rf"^near: expected an array of numbers, got dtype {dtype}$"):
+        r.ik(T, near=value)
+
+
+def test_integer_float32_and_unmasked_arrays_are_taken():
+    r = wp.Robot("comau-smart-six")
+    want = r.fk([1, 0, 0, 0, 1, 0])
+    for q in (np.array([1, 0, 0, 0, 1, 0]), np.array([1, 0, 0, 0, 1, 0], dtype=np.uint8),
+              np.array([1, 0, 0, 0, 1, 0], dtype=np.float32), [np.int64(1), 0.0, 0, 0, np.float32(1), 0],
+              np.ma.masked_array([1.0, 0, 0, 0, 1, 0], mask=False)):
+        assert np.array_equal(r.fk(q), want)
+
+
+def test_masked_entries_are_refused():
+    r = wp.Robot("comau-smart-six")
+    q = np.ma.masked_array(Q, mask=[False, False, True, False, False, False])
+    with pytest.raises(ValueError, match=r"^q: the masked array has masked entries"):
+        r.fk(q)
+    with pytest.raises(ValueError, match=r"^T: the masked array has masked entries"):
+        r.ik(np.ma.masked_invalid(np.full((4, 4), np.nan)))
+
+
+def test_numbers_beyond_float64_name_the_argument():
+    r = wp.Robot("comau-smart-six")
+    with pytest.raises(ValueError, match=r"^q: a number does not fit in a float64"):
+        r.fk([10**400] * 6)
+    with pytest.raises(ValueError, match=r"^near: a number does not fit in a float64"):
+        r.ik(r.fk(Q), near=[10**400] * 6)
+    # An int beyond int64 but within float64 is a number (here far from a usable hint).
+    with pytest.raises(ValueError, match=r"^near: joint 1 is .* not a usable hint"):
+        r.ik(r.fk(Q), near=[2**70, 0, 0, 0, 0, 0])

@@ -148,3 +148,17 @@ def test_bad_trajectory_files_name_line_and_field(tmp_path):
             f(3.5)
     with pytest.raises(ValueError, match="unknown example"):
         wp.example("nope")
+
+
+def test_huge_and_negative_counts_name_the_argument():
+    text = wp.example("fig10")
+    for f in (wp.run, wp.Controller):
+        with pytest.raises(ValueError, match=r"^samples_per_cycle: expected an int >= 1 and <= 1000000000, got 18446744073709551616$"):
+            f(text, predictive=True, samples_per_cycle=2**64)
+    c = wp.Controller(text)
+    with pytest.raises(ValueError, match=r"^index: expected an int >= 0, got -1$"):
+        c.prediction(-1)
+    with pytest.raises(ValueError, match=r"^index: expected an int >= 0, got 0.5$"):
+        c.prediction(0.5)
+    assert c.prediction(2**64) is None and c.prediction(np.int64(0)) == c.prediction(0)
+

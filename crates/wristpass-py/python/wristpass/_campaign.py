@@ -10,6 +10,7 @@ records in the CLI's order whatever the executor and the chunking.
 from __future__ import annotations
 
 import json
+import numbers
 import re
 from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Union
@@ -17,6 +18,10 @@ from typing import Any, Dict, List, Optional, Sequence, Union
 import numpy as np
 
 from . import _native
+from ._arrays import MAX_SAMPLES_PER_CYCLE, as_count, as_f64
+
+# Counts beyond this would not fit the native usize.
+_MAX_COUNT = 2**63 - 1
 
 Numbers = Union[str, float, Sequence[float]]
 
@@ -69,12 +74,20 @@ def _numbers(key: str, value: Numbers) -> str:
     if isinstance(value, str):
         return value
     values = np.atleast_1d(np.asarray(value, dtype=object))
-    if values.ndim != 1 or any(isinstance(v, (bool, np.bool_)) for v in values):
-        raise ValueError(f"{key}: expected a number or a list of numbers, got {value!r}")
+    if values.ndim != 1 or any(isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) for v in values):
+        raise ValueError(f"{key}: expected a number or a list of numbers, got {_shown(value)}")
     try:
         return ",".join(repr(float(v)) for v in values)
+    except OverflowError:
+        raise ValueError(f"{key}: a number does not fit in a float64: {_shown(value)}") from None
     except (TypeError, ValueError):
-        raise ValueError(f"{key}: expected a number or a list of numbers, got {value!r}") from None
+        raise ValueError(f"{key}: expected a number or a list of numbers, got {_shown(value)}") from None
+
+
+def _shown(value: Any) -> str:
+    """``repr(value)``, cut to 80 characters (``10**400`` has 401 digits)."""
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _options(**given: Any) -> Dict[str, Any]:
@@ -93,31 +106,45 @@ def _options(**given: Any) -> Dict[str, Any]:
             if not integral:
                 raise ValueError(f"poses: expected pose indices (ints), got {value!r}")
             value = ",".join(str(int(p)) for p in poses)
-        elif key == "methods":
-            value = value if isinstance(value, str) else ",".join(value)
+        elif key == "methods" and not isinstance(value, str):
+            try:
+                names = list(value)
+            except TypeError:
+                names = None
+            if names is None or not all(isinstance(m, str) for m in names):
+                raise ValueError(f"methods: expected method names (str), got {_shown(value)}")
+            value = ",".join(names)
         elif key in ("threads", "lookahead_samples", "samples_per_cycle", "limit_lines"):
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
-                raise ValueError(f"{key}: expected an int >= 0, got {value!r}")
-            value = int(value)
+            # Zero reaches the CLI's own check (and message); the bound keeps the value within a usize.
+            high = MAX_SAMPLES_PER_CYCLE if key == "samples_per_cycle" else _MAX_COUNT
+            value = as_count(value, key, 0, high)
         elif key in ("half_length", "arc_radius", "gamma", "delta_mm", "margin"):
             if isinstance(value, (bool, np.bool_)):
                 raise ValueError(f"{key}: expected a number, got {value!r}")
             try:
                 value = float(value)
+            except OverflowError:
+                raise ValueError(f"{key}: a number does not fit in a float64: {_shown(value)}") from None
             except (TypeError, ValueError):
-                raise ValueError(f"{key}: expected a number, got {value!r}") from None
+                raise ValueError(f"{key}: expected a number, got {_shown(value)}") from None
         options[key] = value
     return options
 
 
 _FLAG = re.compile(r"--([a-z][a-z0-9-]*)")
-_KEYWORD = {"jobs": "threads"}
+# The CLI's `--jobs` is `campaign`'s `threads` keyword; every other option's flag is its keyword with `-`.
+_KEYWORD = {"jobs": "threads", **{k.replace("_", "-"): k for k in _native.CAMPAIGN_OPTIONS}}
+# A value quoted in a message (`magic`): the user's text, never rewritten.
+_QUOTED = re.compile(r"(`[^`]*`)")
 
 
 def _renamed(e: ValueError) -> ValueError:
-    """The CLI's message with its flags (``--offsets-mm``) named as the keywords (``offsets_mm``)."""
-    # The CLI's `--jobs` is `campaign`'s `threads` keyword; every other flag is its keyword with `_`.
-    return ValueError(_FLAG.sub(lambda m: _KEYWORD.get(m.group(1), m.group(1).replace("-", "_")), str(e)))
+    """The CLI's message with its flags (``--offsets-mm``) named as the keywords (``offsets_mm``): only the
+    flags of the options, and never inside a quoted value (``methods=["--magic"]`` stays `--magic`)."""
+    parts = _QUOTED.split(str(e))
+    for i in range(0, len(parts), 2):
+        parts[i] = _FLAG.sub(lambda m: _KEYWORD.get(m.group(1), m.group(0)), parts[i])
+    return ValueError("".join(parts))
 
 
 def _native_call(f: Any, *args: Any) -> Any:
@@ -135,9 +162,11 @@ def run_chunk(options: Dict[str, Any], rows: np.ndarray) -> Dict[str, Any]:
     """Runs trajectory rows of a campaign plan (plain data in, plain data out); what executors run.
 
     ``options`` is the options dict of :func:`campaign`; ``rows`` a slice of the plan's rows. Returns the
-    records of those trajectories as columns (text columns as lists of str).
+    records of those trajectories as columns (text columns as lists of str). ``rows`` must hold integers or
+    floats (complex, bool, string or object arrays are a ``ValueError``). Ctrl-C raises
+    ``KeyboardInterrupt`` (the trajectories not yet started are skipped).
     """
-    return _native_call(_native.campaign_chunk, options, np.require(rows, np.float64, ["C", "A"]))
+    return _native_call(_native.campaign_chunk, options, as_f64(rows, "rows"))
 
 
 def campaign(
@@ -236,10 +265,15 @@ def campaign(
     Returns:
         A :class:`CampaignResult`: the records as numpy columns, and Table II.
 
-    Bad options raise ``ValueError`` naming the keyword and value.
+    Bad options raise ``ValueError`` naming the keyword and value (``executor`` without ``submit()``: a
+    ``TypeError``). Ctrl-C raises ``KeyboardInterrupt``: in process, the workers stop before their next
+    line; with an executor, the chunks not yet started are cancelled.
     """
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise ValueError(f"chunk_size: expected an int >= 1, got {chunk_size!r}")
+    chunk_size = as_count(chunk_size, "chunk_size", 1)
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise TypeError(
+            f"executor: expected None or a concurrent.futures.Executor (an object with submit()), got {_shown(executor)}"
+        )
     options = _options(
         robot=robot,
         poses=poses,

@@ -8,7 +8,10 @@ from typing import Iterator, NamedTuple, Optional
 import numpy as np
 
 from . import _native
-from ._arrays import TomlSource, run_arguments
+from ._arrays import TomlSource, as_count, run_arguments
+
+#: Segment indices beyond this are no segment of any program (and would not fit the native index).
+_MAX_INDEX = 2**63 - 1
 
 
 class ControllerStep(NamedTuple):
@@ -129,7 +132,12 @@ class Controller:
     def prediction(self, index: int) -> Optional[dict]:
         """The prediction of segment ``index`` once started, else None: ``manageability``
         (``no-singularity``, ``manageable``, ``unmanageable``, ``not-checked``), the plan's ``theta`` (rad)
-        and ``activation_distance`` (m) (None without a singularity), and the look-ahead's ``cycles``."""
+        and ``activation_distance`` (m) (None without a singularity), and the look-ahead's ``cycles``.
+
+        ``index`` is an int >= 0 (a ValueError otherwise); one past the program's segments gives None."""
+        index = as_count(index, "index", 0)
+        if index > _MAX_INDEX:
+            return None
         p = self._native.prediction(index)
         if p is None:
             return None

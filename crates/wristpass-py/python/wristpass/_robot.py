@@ -23,6 +23,10 @@ class Robot:
     ``Robot(name)`` builds a preset (:func:`robots` lists them); :meth:`from_toml` a custom robot. Joint
     values are radians in the Table-I convention; poses are 4x4 homogeneous TCP transforms in the world
     frame, positions in metres. A robot is immutable and picklable.
+
+    Arrays of joints and poses are numbers: numpy arrays of integers or floats, or lists of real numbers;
+    complex, bool, string, bytes, datetime, timedelta and object arrays, and masked arrays with masked
+    entries, are a ``ValueError`` naming the argument and the dtype.
     """
 
     __slots__ = ("_native", "_state")

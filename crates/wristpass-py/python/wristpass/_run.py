@@ -80,8 +80,9 @@ def run(
     ``samples_per_cycle=N`` spreads each segment's look-ahead over the control cycles, at most N simulated
     samples per cycle (``--samples-per-cycle``).
 
-    Errors in the file are ``ValueError`` naming file, line, column and field. The GIL is released while
-    the trajectory runs.
+    Errors in the file are ``ValueError`` naming file, line, column and field; ``samples_per_cycle`` is an
+    int in [1, 10**9]. The GIL is released while the trajectory runs; Ctrl-C stops it before the next
+    control cycle with ``KeyboardInterrupt``.
     """
     d = _native.run(*run_arguments(source, predictive, sas, samples_per_cycle))
     summary = json.loads(d.pop("summary_json"))
