@@ -162,3 +162,34 @@ def test_huge_and_negative_counts_name_the_argument():
         c.prediction(0.5)
     assert c.prediction(2**64) is None and c.prediction(np.int64(0)) == c.prediction(0)
 
+
+def test_a_controller_shared_by_two_threads_serializes_its_calls():
+    """update() runs without the GIL: another thread's call waits for it instead of failing with
+    'Already mutably borrowed', and every cycle is commanded once, in order."""
+    import threading
+
+    text = wp.example("fig10")
+    kwargs = dict(predictive=True, samples_per_cycle=5)
+    want = wp.run(text, **kwargs).joints
+    for _ in range(3):
+        c = wp.Controller(text, **kwargs)
+        errors, steps = [], []
+
+        def drive():
+            try:
+                while not c.finished:
+                    step = c.update()
+                    assert c.joints.shape == (6,) and c.sample_index >= step.k
+                    if step.status != "finished":
+                        steps.append(step)
+            except BaseException as e:  # noqa: BLE001 - reported by the main thread
+                errors.append(e)
+
+        threads = [threading.Thread(target=drive) for _ in range(2)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(timeout=60)
+        assert not errors, errors
+        assert sorted(s.k for s in steps) == list(range(len(want)))
+        assert np.array_equal(np.array([s.q for s in sorted(steps, key=lambda s: s.k)]), want)

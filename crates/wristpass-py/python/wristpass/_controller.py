@@ -3,6 +3,7 @@ for people who drive their own loop or simulator."""
 
 from __future__ import annotations
 
+import threading
 from typing import Iterator, NamedTuple, Optional
 
 import numpy as np
@@ -65,10 +66,13 @@ class Controller:
     ``source``, ``predictive``, ``sas`` and ``samples_per_cycle`` are those of :func:`wristpass.run`
     (``samples_per_cycle=N``: the look-ahead runs at most N simulated samples per cycle, spread over the
     cycles after a segment starts). The whole program through :meth:`update` gives the joints of
-    :func:`wristpass.run`. Each call releases the GIL.
+    :func:`wristpass.run`. Each :meth:`update` releases the GIL.
+
+    A controller may be shared between threads: its calls are serialized by a lock (a call waits for the
+    one under way to return), so the cycles stay in order whichever thread asks for them.
     """
 
-    __slots__ = ("_native",)
+    __slots__ = ("_native", "_lock")
 
     def __init__(
         self,
@@ -79,13 +83,17 @@ class Controller:
         samples_per_cycle: Optional[int] = None,
     ) -> None:
         self._native = _native.Controller(*run_arguments(source, predictive, sas, samples_per_cycle))
+        # The native controller is borrowed mutably while `update` runs without the GIL: another thread's
+        # call would fail with "Already borrowed"; the lock makes it wait instead.
+        self._lock = threading.Lock()
 
     def update(self) -> ControllerStep:
         """One control cycle: the next sample of the program through the SAS.
 
         Raises ``ValueError`` only if the controller has stopped (a segment that cannot be started).
         """
-        status, k, t, s, segment, (q, qd, qdd), theta, active, flags, error = self._native.update()
+        with self._lock:
+            status, k, t, s, segment, (q, qd, qdd), theta, active, flags, error = self._native.update()
         started, planned, running, samples = flags
         return ControllerStep(
             status, k, t, s, segment, q, qd, qdd, theta, active, started, running, samples, planned, error
@@ -102,32 +110,38 @@ class Controller:
     @property
     def sample_time(self) -> float:
         """The control cycle: the program's sample time (s)."""
-        return self._native.sample_time
+        with self._lock:
+            return self._native.sample_time
 
     @property
     def sample_count(self) -> int:
         """Samples (cycles) in the program."""
-        return self._native.sample_count
+        with self._lock:
+            return self._native.sample_count
 
     @property
     def sample_index(self) -> int:
         """Program sample index of the next cycle."""
-        return self._native.sample_index
+        with self._lock:
+            return self._native.sample_index
 
     @property
     def finished(self) -> bool:
         """Every sample has been commanded."""
-        return self._native.finished
+        with self._lock:
+            return self._native.finished
 
     @property
     def joints(self) -> np.ndarray:
         """The last commanded joints (rad), ``(6,)``."""
-        return self._native.joints
+        with self._lock:
+            return self._native.joints
 
     @property
     def lookahead_segment(self) -> Optional[int]:
         """The segment whose spread look-ahead is under way, or None."""
-        return self._native.lookahead_segment
+        with self._lock:
+            return self._native.lookahead_segment
 
     def prediction(self, index: int) -> Optional[dict]:
         """The prediction of segment ``index`` once started, else None: ``manageability``
@@ -138,7 +152,8 @@ class Controller:
         index = as_count(index, "index", 0)
         if index > _MAX_INDEX:
             return None
-        p = self._native.prediction(index)
+        with self._lock:
+            p = self._native.prediction(index)
         if p is None:
             return None
         manageability, theta, activation, cycles = p

@@ -35,6 +35,9 @@ class Robot:
     def ik_near_batch(self, t: F64, near: F64, chain: bool, nan_on_error: bool, single: bool) -> F64: ...
 
 class Controller:
+    """Not for two threads at once: ``update`` borrows it mutably without the GIL, and a call from another
+    thread meanwhile raises RuntimeError ("Already borrowed"); ``wristpass.Controller`` serializes its calls
+    with a lock."""
     def __init__(
         self,
         path: Optional[str],
