@@ -225,3 +225,17 @@ def test_run_chunk_refuses_complex_and_non_numeric_rows():
     with pytest.raises(ValueError, match=r"^rows: expected an array of numbers, got dtype <U1"):
         wp.run_chunk(options, np.full((1, _native.TRAJECTORY_ROW_WIDTH), "1"))
 
+
+#: Two speeds: in process, a line's detection is shared by its speeds (`Runner::run_line`); in a chunk each
+#: trajectory runs alone.
+TWO_SPEEDS = dict(poses=[9], offsets_mm=[5], speeds=[0.1, 0.4], limit_lines=3, methods=["paper", "bypass"],
+                  prediction=True)
+
+
+def test_executor_equals_in_process_at_two_speeds():
+    whole = wp.campaign(**TWO_SPEEDS)
+    assert sorted(set(whole.records["speed"])) == [0.1, 0.4]
+    for chunk_size in (1, 4):
+        chunked = wp.campaign(**TWO_SPEEDS, executor=InlineExecutor(), chunk_size=chunk_size)
+        assert_same_records(chunked.records, whole.records)
+        assert chunked.table2 == whole.table2
