@@ -2,12 +2,12 @@
 //! search, window-end cuts at a stop), the choice it commits to the SAS and its verdict.
 
 use super::super::checker::StrictChecker;
-use super::super::detector::{Detection, Singularity, MAX_SINGULARITIES};
+use super::super::detector::{Detection, MAX_SINGULARITIES};
 use super::super::orientation_modifier::{self, LaterGammas};
 use super::super::{Manageability, Plans, Sas, SasModel, Unmanageable};
 use super::candidates;
 use super::simulation::{verdict, Checkpoints, LimitGuard, Progress, Run, Samples, SimError, Stop};
-use super::{Candidate, LookaheadConfig, LookaheadReport};
+use super::{Candidate, LookaheadConfig, LookaheadReport, MAX_CANDIDATES};
 use crate::trajectory::{Program, Segment, SegmentGrid};
 
 /// Where the search is.
@@ -190,16 +190,26 @@ impl LookaheadSearch {
             _ => candidates::List::new(),
         };
 
-        // Where each candidate's window opens: s* − lead·d_a, as its plan has it (eq. 25 with the window's
-        // shape, `orientation_modifier::window`).
-        let window_start = |s: &Singularity, d: f64| orientation_modifier::window(s, &model.config, d).0;
-        // Shared nominal prefix up to the earliest window start.
-        let mut earliest = start_of(&paper_plans);
-        if let (Some(s), true) = (first, predictive) {
-            for (_, _, d) in &candidates {
-                earliest = earliest.min(window_start(s, *d));
-            }
+        // Where each candidate's plans open: s* − lead·d_a of its first window (eq. 25 with the window's
+        // shape), or earlier when a later point's window merged into it reaches further back.
+        let mut starts = heapless::Vec::<f64, MAX_CANDIDATES>::new();
+        for (c, _, _) in &candidates {
+            let plans = orientation_modifier::plan_all(
+                &model.robot,
+                segment,
+                detection,
+                &model.config,
+                c.gamma,
+                c.theta_scale,
+                c.distance_scale,
+                false,
+                Some(&later_gammas),
+            );
+            // As many starts as candidates: there is room.
+            let _ = starts.push(start_of(&plans));
         }
+        // Shared nominal prefix up to the earliest window start.
+        let earliest = starts.iter().fold(start_of(&paper_plans), |e, s| e.min(*s));
         let mut prefix_state = state.clone();
         prefix_state.set_plans(Plans::new());
         let prefix = Run {
@@ -214,12 +224,7 @@ impl LookaheadSearch {
             travel: [0.0; 6],
         };
         let enabled = la.enabled && samples.is_some();
-        let checkpoints = Checkpoints::new(
-            candidates
-                .iter()
-                .filter_map(|(_, _, d)| first.map(|s| window_start(s, *d)))
-                .chain(paper_plans.first().map(|p| p.s_activate)),
-        );
+        let checkpoints = Checkpoints::new(starts.iter().copied().chain(paper_plans.first().map(|p| p.s_activate)));
         Self {
             config: la,
             samples,
