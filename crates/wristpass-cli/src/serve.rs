@@ -138,6 +138,16 @@ fn config(args: &ServeArgs, spec: &RunSpec) -> Result<ServeConfig, CliError> {
 
 /// `--controller HOST[:PORT]`: an IP address with or without a port, or a host name (its first address).
 fn robot_filter(text: &str) -> Result<(std::net::IpAddr, Option<u16>), CliError> {
+    let (ip, port) = robot_address(text)?;
+    if port == Some(0) {
+        return Err(CliError::input(format!(
+            "--controller: `{text}`: port 0 is no sender's port; give none or the real one"
+        )));
+    }
+    Ok((ip, port))
+}
+
+fn robot_address(text: &str) -> Result<(std::net::IpAddr, Option<u16>), CliError> {
     if let Ok(address) = text.parse::<std::net::SocketAddr>() {
         return Ok((address.ip(), Some(address.port())));
     }

@@ -397,6 +397,7 @@ fn bad_arguments_are_named() {
     let cases: [(&[&str], &str); 8] = [
         (&["--rsi", "127.0.0.1:0", "--controller", "127.0.0.1:99999"], "--controller"),
         (&["--rsi", "127.0.0.1:0", "--controller", "127.0.0.1:x"], "--controller"),
+        (&["--rsi", "127.0.0.1:0", "--controller", "127.0.0.1:0"], "port 0"),
         (&["--rsi", "127.0.0.1:0", "--cycle-ms", "nan"], "--cycle-ms"),
         (&["--rsi", "127.0.0.1:0", "--cycle-ms", "5000"], "--cycle-ms"),
         (&["--rsi", "127.0.0.1:0", "--hold-s=-1"], "--hold-s"),

@@ -500,7 +500,7 @@ pub fn serve<P: Protocol, S: JointSource>(
                 continue;
             }
         };
-        let allowed = config.robot.is_none_or(|(ip, port)| ip == from.ip() && port.is_none_or(|p| p == from.port()));
+        let allowed = config.robot.is_none_or(|filter| from_controller(filter, from));
         if !allowed || report.peer.is_some_and(|peer| peer != from) {
             report.foreign += 1;
             continue;
@@ -552,7 +552,7 @@ pub fn serve<P: Protocol, S: JointSource>(
             for _ in 0..missed.min(MAX_REPLAYED_GAP) {
                 session.robot_cycle(true, &mut report);
             }
-            report.held_cycles += missed.saturating_sub(MAX_REPLAYED_GAP);
+            report.held_cycles = report.held_cycles.saturating_add(missed.saturating_sub(MAX_REPLAYED_GAP));
         }
         if state.late_replies.is_some() {
             session.late_seen = state.late_replies;
@@ -707,7 +707,7 @@ impl Session {
         self.robot = [applied, self.robot[0]];
         report.checker.push(&applied);
         if held {
-            report.held_cycles += 1;
+            report.held_cycles = report.held_cycles.saturating_add(1);
             self.brake = None;
         }
     }
@@ -779,8 +779,24 @@ fn finish(mut report: Report, session: &Session, fault: Option<(u64, Fault)>, in
     report
 }
 
+/// Whether a datagram from `from` comes from the controller `(ip, port)` of `ServeConfig::robot`. Canonical
+/// forms: on a dual-stack socket an IPv4 sender arrives as ::ffff:a.b.c.d.
+fn from_controller((ip, port): (IpAddr, Option<u16>), from: SocketAddr) -> bool {
+    ip.to_canonical() == from.ip().to_canonical() && port.is_none_or(|p| p == from.port())
+}
+
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_controller_filter_matches_an_ipv4_sender_on_a_dual_stack_socket() {
+        let controller: IpAddr = "192.168.1.20".parse().unwrap();
+        let mapped: SocketAddr = "[::ffff:192.168.1.20]:49152".parse().unwrap();
+        assert!(from_controller((controller, None), mapped));
+        assert!(from_controller((controller, Some(49152)), mapped));
+        assert!(!from_controller((controller, Some(49153)), mapped));
+        assert!(!from_controller(("192.168.1.21".parse().unwrap(), None), mapped));
+    }
     use super::*;
 
     #[test]

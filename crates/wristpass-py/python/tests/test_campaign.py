@@ -239,3 +239,12 @@ def test_executor_equals_in_process_at_two_speeds():
         chunked = wp.campaign(**TWO_SPEEDS, executor=InlineExecutor(), chunk_size=chunk_size)
         assert_same_records(chunked.records, whole.records)
         assert chunked.table2 == whole.table2
+
+
+def test_zero_d_arrays_are_numbers_in_the_lists():
+    from wristpass._campaign import _options
+
+    assert _options(speeds=[np.array(0.1), np.array(0.4)])["speeds"] == _options(speeds=[0.1, 0.4])["speeds"]
+    assert _options(offsets_mm=np.array(5.0))["offsets_mm"] == _options(offsets_mm=[5])["offsets_mm"]
+    with pytest.raises(ValueError, match="^speeds:"):
+        _options(speeds=[np.array([0.1, 0.2])])

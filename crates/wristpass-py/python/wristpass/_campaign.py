@@ -74,7 +74,10 @@ def _numbers(key: str, value: Numbers) -> str:
     if isinstance(value, str):
         return value
     values = np.atleast_1d(np.asarray(value, dtype=object))
-    if values.ndim != 1 or any(isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) for v in values):
+    if values.ndim == 1:
+        # A list of 0-d arrays (np.array(0.4)) holds numbers too.
+        values = [v.item() if isinstance(v, np.ndarray) and v.ndim == 0 else v for v in values]
+    if np.ndim(values) != 1 or any(isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) for v in values):
         raise ValueError(f"{key}: expected a number or a list of numbers, got {_shown(value)}")
     try:
         return ",".join(repr(float(v)) for v in values)
