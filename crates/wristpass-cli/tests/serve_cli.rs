@@ -394,7 +394,7 @@ fn bad_arguments_are_named() {
     let o = common::wristpass(["serve", "examples/fig10.toml", "--rsi", "127.0.0.1:0", "--out", "/nonexistent/x"]);
     common::assert_input_error(&o, &["starts at 0.4 m/s", "--moving-start"]);
     let base = ["serve", "examples/line_trapezoid.toml", "--out", "/nonexistent/x"];
-    let cases: [(&[&str], &str); 8] = [
+    let cases: [(&[&str], &str); 9] = [
         (&["--rsi", "127.0.0.1:0", "--controller", "127.0.0.1:99999"], "--controller"),
         (&["--rsi", "127.0.0.1:0", "--controller", "127.0.0.1:x"], "--controller"),
         (&["--rsi", "127.0.0.1:0", "--controller", "127.0.0.1:0"], "port 0"),
