@@ -460,8 +460,6 @@ fn locate_star(
     let distance = match config.star_distance {
         StarDistance::Fixed => config.delta,
         StarDistance::SpeedScaled { reference_speed } => config.delta * abs(speed_singular) / reference_speed,
-        // A minimum at the segment's end has no width to measure (`Singularity::half_width` is 0): δ alone.
-        StarDistance::WidthScaled { .. } if at_end => return Ok((base, at(base)?)),
         StarDistance::WidthScaled { factor } => {
             let q_base = at(base)?;
             let slope = asymptote_slope(abs(q_base[4]), min_abs_q5, s_singular - base);
