@@ -407,7 +407,7 @@ fn characterise(
     let at =
         |s: f64| -> Result<Joints, DetectorError> { joints_at(tracker, config, (ring_s, ring_q, newest), q_start, s) };
     let speed_singular = tracker.segment.time_law.speed_at_s(s_singular);
-    let (s_star, q_star) = locate_star(config, s_singular, min_abs_q5, speed_singular, at_end, at)?;
+    let (s_star, q_star) = locate_star(config, s_singular, min_abs_q5, speed_singular, at)?;
     let q5_slope = measure_slope(tracker, config, s_singular, min_abs_q5, s_star, &q_star)?;
     let speed = tracker.segment.time_law.speed_at_s(s_star);
     let asymptote = asymptote_slope(abs(q_star[4]), min_abs_q5, s_singular - s_star);
@@ -453,7 +453,6 @@ fn locate_star(
     s_singular: f64,
     min_abs_q5: f64,
     speed_singular: f64,
-    at_end: bool,
     at: impl Fn(f64) -> Result<Joints, DetectorError>,
 ) -> Result<(f64, Joints), DetectorError> {
     let base = (s_singular - config.delta).max(0.0);
