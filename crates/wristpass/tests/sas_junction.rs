@@ -7,15 +7,17 @@
 //! velocity bound).
 
 use nalgebra::Vector3;
-use wristpass::kinematics::{presets, Joints};
+use wristpass::kinematics::presets;
 use wristpass::sas::{JointBounds, StrictChecker};
 use wristpass::trajectory::{Line, Orientation, Path, Program, Segment, TimeLaw};
 use wristpass::{Controller, ControllerConfig, ControllerOutput, InitialState, Mode, Status};
 
+#[allow(dead_code)] // the shared helpers: this test splits the line itself
+#[path = "common/fig10.rs"]
+mod fig10;
+
 fn split_fig10(junction_before_singular_m: f64, speed: f64) -> Program<2> {
-    let robot = presets::comau_smart_six();
-    let q_sing = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0);
-    let (centre, rotation) = robot.forward_matrix(&q_sing);
+    let (centre, rotation) = presets::comau_smart_six().forward_matrix(&fig10::q_sing());
     let centre = centre + Vector3::new(0.0, 0.0, 1e-4); // 0.1 mm above, as examples/fig10.toml
     let d = Vector3::new(0.0, 1.0, 0.0);
     let (a, b, c) = (centre - d * 0.29, centre - d * junction_before_singular_m, centre + d * 0.29);
@@ -34,7 +36,7 @@ fn split_fig10(junction_before_singular_m: f64, speed: f64) -> Program<2> {
 fn a_singular_point_just_after_a_junction_is_managed() {
     let robot = presets::comau_smart_six();
     let bounds = JointBounds::symmetric(10.0, 25.0);
-    let q_sing = Joints::new(0.0, -std::f64::consts::FRAC_PI_4, 0.0, 0.0, 0.0, 0.0);
+    let q_sing = fig10::q_sing();
     for junction in [0.02, 0.01, 0.005] {
         for speed in [0.3, 0.4] {
             let program = split_fig10(junction, speed);

@@ -151,6 +151,28 @@ fn first_point_key(plans: &Plans, detection: &Detection) -> (f64, f64) {
     }
 }
 
+/// The plans of a look-ahead candidate on `segment`: every singular point planned, the first with the
+/// candidate's γ and scales, the later ones with their known signed γ (`orientation_modifier::plan_all`).
+fn candidate_plans(
+    model: &SasModel,
+    segment: &Segment,
+    detection: &Detection,
+    later_gammas: &LaterGammas,
+    candidate: &Candidate,
+) -> Plans {
+    orientation_modifier::plan_all(
+        &model.robot,
+        segment,
+        detection,
+        &model.config,
+        candidate.gamma,
+        candidate.theta_scale,
+        candidate.distance_scale,
+        false,
+        Some(later_gammas),
+    )
+}
+
 fn start_of(plans: &Plans) -> f64 {
     plans.first().map_or(f64::INFINITY, |p| p.s_activate)
 }
@@ -194,19 +216,8 @@ impl LookaheadSearch {
         // shape), or earlier when a later point's window merged into it reaches further back.
         let mut starts = heapless::Vec::<f64, MAX_CANDIDATES>::new();
         for (c, _, _) in &candidates {
-            let plans = orientation_modifier::plan_all(
-                &model.robot,
-                segment,
-                detection,
-                &model.config,
-                c.gamma,
-                c.theta_scale,
-                c.distance_scale,
-                false,
-                Some(&later_gammas),
-            );
             // As many starts as candidates: there is room.
-            let _ = starts.push(start_of(&plans));
+            let _ = starts.push(start_of(&candidate_plans(model, segment, detection, &later_gammas, c)));
         }
         // Shared nominal prefix up to the earliest window start.
         let earliest = starts.iter().fold(start_of(&paper_plans), |e, s| e.min(*s));
@@ -608,17 +619,7 @@ impl LookaheadSearch {
 
     /// Every singular point planned with `candidate` for the first one.
     fn plans_for(&self, model: &SasModel, candidate: &Candidate) -> Plans {
-        super::super::orientation_modifier::plan_all(
-            &model.robot,
-            &self.segment,
-            &self.detection,
-            &model.config,
-            candidate.gamma,
-            candidate.theta_scale,
-            candidate.distance_scale,
-            false,
-            Some(&self.later_gammas),
-        )
+        candidate_plans(model, &self.segment, &self.detection, &self.later_gammas, candidate)
     }
 
     /// Starts the next candidate worth a run, or ends the search.
